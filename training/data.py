@@ -1,0 +1,94 @@
+"""Reading `envlight dataset` shards (docs/DESIGN.md) with numpy alone, plus train-time mirroring.
+
+Per split S: S_frames.npy uint8 [N,192,256,3] sRGB, S_sh.npy f32 [N,27], S_irr.npy f32 [N,512,3]
+(directly integrated irradiance at manifest['normals']), S_luv.npy f16 [N,48,64,3], S_meta.npy f32 [N,8].
+"""
+import json
+import os
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+
+from . import sh as shmod
+
+
+def load_manifest(root):
+    with open(os.path.join(root, "manifest.json")) as f:
+        return json.load(f)
+
+
+def resize_frames(frames_u8: np.ndarray, h: int, w: int, chunk: int = 512) -> torch.Tensor:
+    """[N,H0,W0,3] uint8 -> [N,3,h,w] float16 in [0,1] (sRGB/255).
+
+    Downscaling is an area (box) filter, exact for the integer factors 2 and 4 used by the
+    ladder (256x192 -> 128x96 / 64x48); the Rust side (frame::to_model_input) should resize
+    the same way for the model to see what it was trained on.
+    """
+    n = frames_u8.shape[0]
+    out = torch.empty((n, 3, h, w), dtype=torch.float16)
+    for s in range(0, n, chunk):
+        x = torch.from_numpy(np.array(frames_u8[s:s + chunk])).permute(0, 3, 1, 2).float() / 255.0
+        if x.shape[-2:] != (h, w):
+            x = F.interpolate(x, size=(h, w), mode="area")
+        out[s:s + chunk] = x.half()
+    return out
+
+
+class Split:
+    """One split held in memory at the model's input size."""
+
+    def __init__(self, root, split, input_hw, want_luv=False, limit=None, rank_slice=None):
+        p = lambda name: os.path.join(root, f"{split}_{name}.npy")
+        if not os.path.exists(p("sh")):
+            raise FileNotFoundError(f"{root}: split '{split}' has no shards ({p('sh')})")
+        man = load_manifest(root)
+        self.normals = torch.tensor(np.asarray(man["normals"], dtype=np.float32))
+        sh = np.load(p("sh"), mmap_mode="r")
+        n = sh.shape[0] if limit is None else min(limit, sh.shape[0])
+        idx = np.arange(n)
+        self.index = idx
+        self.sh = torch.from_numpy(np.array(sh[:n], dtype=np.float32))
+        self.irr = torch.from_numpy(np.array(np.load(p("irr"), mmap_mode="r")[:n], dtype=np.float32))
+        self.meta = torch.from_numpy(np.array(np.load(p("meta"), mmap_mode="r")[:n], dtype=np.float32))
+        frames = np.load(p("frames"), mmap_mode="r")[:n]
+        self.x = resize_frames(frames, *input_hw)
+        # gray-world input for the Python baseline: mean linear colour of the full-size frame
+        self.frame_mean_lin = torch.empty((n, 3))
+        for s in range(0, n, 512):
+            f = torch.from_numpy(np.array(frames[s:s + 512])).float() / 255.0
+            self.frame_mean_lin[s:s + 512] = shmod.srgb_to_linear(f).mean(dim=(1, 2))
+        self.luv = None
+        if want_luv:
+            # LUV normalised to ~unit range: L/100, u/100, v/100
+            self.luv = torch.from_numpy(np.array(np.load(p("luv"), mmap_mode="r")[:n], dtype=np.float32)).permute(0, 3, 1, 2) / 100.0
+        views = [v for v in man.get("views", []) if v.get("split") == split]
+        self.panorama = [v.get("panorama", "?") for v in views][:n] if len(views) >= n else ["?"] * n
+        # Irradiance beyond band 2 (bands >= 4; A_3 = 0): kept so mirrored targets stay near-exact.
+        m = shmod.irradiance_matrix(self.normals, 2)
+        self.residual = self.irr - torch.einsum("bck,nk->bnc", self.sh.view(-1, 3, 9), m)
+        mirrored = self.normals * torch.tensor([-1.0, 1.0, 1.0])
+        self.mirror_perm = torch.cdist(mirrored, self.normals).argmin(dim=1)
+        self.irr_matrix = m
+
+    def __len__(self):
+        return self.x.shape[0]
+
+    def batch(self, idx: torch.Tensor, mirror: torch.Tensor = None):
+        """Batch at indices; `mirror` (bool [B]) flips frames horizontally with exact SH."""
+        x = self.x[idx].float()
+        sh = self.sh[idx]
+        irr = self.irr[idx]
+        luv = self.luv[idx] if self.luv is not None else None
+        if mirror is not None and bool(mirror.any()):
+            m = mirror
+            x[m] = x[m].flip(-1)
+            sh_m = shmod.mirror_x(sh[m])
+            sh = sh.clone()
+            sh[m] = sh_m
+            irr = irr.clone()
+            irr[m] = torch.einsum("bck,nk->bnc", sh_m.view(-1, 3, 9), self.irr_matrix) + self.residual[idx[m]][:, self.mirror_perm]
+            if luv is not None:
+                luv = luv.clone()
+                luv[m] = luv[m].flip(-1)
+        return x, sh, irr, luv

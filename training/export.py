@@ -1,0 +1,113 @@
+"""Export a trained run to one self-contained ONNX file (opset 17, dynamic batch, no LUV decoder).
+
+    python -m training.export --run runs/compact128 [--out model/envlight.onnx]
+
+Input `frame` float32 [N,3,H,W] (sRGB/255), output `sh` float32 [N,K]; metadata_props carry
+`envlight.encoding` and `envlight.sh_order` (docs/DESIGN.md). The file is checked against
+PyTorch with onnxruntime (max abs difference <= 1e-4) and the result goes to OUT.json.
+"""
+import argparse
+import json
+import os
+import warnings
+
+import numpy as np
+import onnx
+import torch
+
+from . import encoding as encmod
+from . import models
+from . import sh as shmod
+
+OPSET = 17
+TOL = 1e-4
+
+
+def load_run(run_dir, which="best.pt"):
+    ck = torch.load(os.path.join(run_dir, which), map_location="cpu", weights_only=False)
+    info = ck["info"]
+    cfg = info["config"]
+    n = shmod.n_coeffs(cfg["sh_order"])
+    encoder = encmod.build(cfg["encoding"], n)
+    encoder.load_state_dict(ck["encoder"])
+    model = models.build(cfg["arch"], encoder.out_dim(), width=cfg["width"], dropout=cfg["dropout"], luv=False)
+    state = {k: v for k, v in ck["model"].items() if not k.startswith("luv.")}
+    model.load_state_dict(state)
+    model.eval()
+    encoder.eval()
+    return model, encoder, info, ck.get("epoch")
+
+
+def export_run(run_dir, out_path, which="best.pt"):
+    import onnxruntime as ort
+
+    model, encoder, info, epoch = load_run(run_dir, which)
+    cfg = info["config"]
+    w, h = (int(v) for v in cfg["input_size"].lower().split("x"))
+    net = models.Exported(model, encoder).eval()
+    gen = torch.Generator().manual_seed(0)
+    dummy = torch.rand(2, 3, h, w, generator=gen)
+    tmp = out_path + ".tmp"
+    warnings.filterwarnings("ignore", message="Converting a tensor to a Python integer")
+    torch.onnx.export(net, (dummy,), tmp, input_names=["frame"], output_names=["sh"],
+                      dynamic_axes={"frame": {0: "N"}, "sh": {0: "N"}}, opset_version=OPSET,
+                      do_constant_folding=True, dynamo=False)
+    m = onnx.load(tmp)
+    meta = {
+        "envlight.encoding": encoder.onnx_name,
+        "envlight.sh_order": str(cfg["sh_order"]),
+        "envlight.arch": cfg["arch"],
+        "envlight.width": str(cfg["width"]),
+        "envlight.input_size": cfg["input_size"],
+        "envlight.train_encoding": cfg["encoding"],
+        "envlight.run": os.path.basename(os.path.normpath(run_dir)),
+        "envlight.epoch": str(epoch),
+    }
+    del m.metadata_props[:]
+    for k, v in meta.items():
+        p = m.metadata_props.add()
+        p.key, p.value = k, v
+    m.producer_name = "envlight-training"
+    onnx.checker.check_model(m)
+    onnx.save_model(m, out_path, save_as_external_data=False)
+    os.remove(tmp)
+    for init in m.graph.initializer:
+        assert init.data_location != onnx.TensorProto.EXTERNAL, "external data in export"
+
+    sess = ort.InferenceSession(out_path, providers=["CPUExecutionProvider"])
+    probes = {
+        "random_b5": torch.rand(5, 3, h, w, generator=gen),
+        "black": torch.zeros(1, 3, h, w),
+        "white": torch.ones(1, 3, h, w),
+        "red": torch.cat([torch.ones(1, 1, h, w), torch.zeros(1, 2, h, w)], 1),
+    }
+    max_diff = 0.0
+    with torch.no_grad():
+        for name, x in probes.items():
+            ref = net(x).numpy()
+            got = sess.run(["sh"], {"frame": x.numpy()})[0]
+            assert got.shape == ref.shape, (name, got.shape, ref.shape)
+            assert np.all(np.isfinite(got)), name
+            max_diff = max(max_diff, float(np.max(np.abs(got - ref))))
+    ok = max_diff <= TOL
+    report = {"onnx": out_path, "bytes": os.path.getsize(out_path), "opset": OPSET, "max_abs_diff_vs_torch": max_diff,
+              "tolerance": TOL, "ok": ok, "metadata": meta, "input": [None, 3, h, w], "output_dim": encoder.out_dim()}
+    with open(out_path + ".json", "w") as f:
+        json.dump(report, f, indent=2)
+    print(f"[export] {out_path}: {report['bytes']} bytes, max |onnx - torch| = {max_diff:.2e} ({'ok' if ok else 'FAIL'})", flush=True)
+    if not ok:
+        raise SystemExit(f"export mismatch {max_diff} > {TOL}")
+    return report
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--run", required=True)
+    p.add_argument("--out", default=None, help="default RUN/model.onnx")
+    p.add_argument("--checkpoint", default="best.pt")
+    a = p.parse_args(argv)
+    export_run(a.run, a.out or os.path.join(a.run, "model.onnx"), a.checkpoint)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,218 @@
+"""Networks: the paper replica (SqueezeNet 1.1 + FC 2048-1024 head + LUV decoder) and a ladder
+of compact depthwise-separable nets. Every model maps sRGB/255 NCHW -> raw output y [B, K];
+`encoding.py` turns y into SH. Input normalisation is inside the graph.
+"""
+import torch
+import torch.nn as nn
+import torch.nn.functional as F
+
+from . import encoding as enc
+
+
+class Normalize(nn.Module):
+    """sRGB/255 in [0,1] -> roughly zero-mean unit-variance (fixed constants, exported in-graph)."""
+
+    def __init__(self):
+        super().__init__()
+        self.register_buffer("mean", torch.tensor([0.45, 0.43, 0.40]).view(1, 3, 1, 1))
+        self.register_buffer("std", torch.tensor([0.27, 0.26, 0.27]).view(1, 3, 1, 1))
+
+    def forward(self, x):
+        return (x - self.mean) / self.std
+
+
+class AdaptiveAvgPool(nn.Module):
+    """nn.AdaptiveAvgPool2d written as slices + means so that it exports to ONNX for any input size
+    (the torchscript exporter only handles output sizes that divide the input). Same bins as torch:
+    [floor(i*H/oh), ceil((i+1)*H/oh))."""
+
+    def __init__(self, out_hw):
+        super().__init__()
+        self.oh, self.ow = out_hw
+
+    def forward(self, x):
+        h, w = int(x.shape[-2]), int(x.shape[-1])
+        rows = []
+        for i in range(self.oh):
+            h0, h1 = (i * h) // self.oh, -((-(i + 1) * h) // self.oh)
+            cols = []
+            for j in range(self.ow):
+                w0, w1 = (j * w) // self.ow, -((-(j + 1) * w) // self.ow)
+                cols.append(x[:, :, h0:h1, w0:w1].mean(dim=(2, 3)))
+            rows.append(torch.stack(cols, dim=-1))
+        return torch.stack(rows, dim=-2)
+
+
+# ---------------------------------------------------------------- paper replica: SqueezeNet 1.1
+class Fire(nn.Module):
+    def __init__(self, cin, squeeze, e1, e3):
+        super().__init__()
+        self.squeeze = nn.Conv2d(cin, squeeze, 1)
+        self.e1 = nn.Conv2d(squeeze, e1, 1)
+        self.e3 = nn.Conv2d(squeeze, e3, 3, padding=1)
+
+    def forward(self, x):
+        s = F.relu(self.squeeze(x), inplace=True)
+        return torch.cat([F.relu(self.e1(s), inplace=True), F.relu(self.e3(s), inplace=True)], 1)
+
+
+def squeezenet11_features():
+    """torchvision.models.squeezenet1_1().features, written out (no pretrained weights)."""
+    return nn.Sequential(
+        nn.Conv2d(3, 64, 3, stride=2), nn.ReLU(inplace=True),
+        nn.MaxPool2d(3, 2, ceil_mode=True),
+        Fire(64, 16, 64, 64), Fire(128, 16, 64, 64),
+        nn.MaxPool2d(3, 2, ceil_mode=True),
+        Fire(128, 32, 128, 128), Fire(256, 32, 128, 128),
+        nn.MaxPool2d(3, 2, ceil_mode=True),
+        Fire(256, 48, 192, 192), Fire(384, 48, 192, 192), Fire(384, 64, 256, 256), Fire(512, 64, 256, 256),
+    )
+
+
+class LuvDecoder(nn.Module):
+    """Training-only auxiliary head: latent feature map -> the view in CIELUV at 64x48 (paper Sec. 3.2)."""
+
+    def __init__(self, cin, mid=64):
+        super().__init__()
+        self.proj = nn.Sequential(nn.Conv2d(cin, mid, 1), nn.ReLU(inplace=True))
+        self.refine = nn.Sequential(nn.Conv2d(mid, mid, 3, padding=1), nn.ReLU(inplace=True), nn.Conv2d(mid, 3, 3, padding=1))
+
+    def forward(self, f):
+        y = self.proj(f)
+        y = F.interpolate(y, size=(48, 64), mode="bilinear", align_corners=False)
+        return self.refine(y)
+
+
+class PaperReplica(nn.Module):
+    """SqueezeNet 1.1 features -> pool 2x2 (2048) -> FC 2048 -> FC 1024 -> K, ReLU + dropout.
+
+    The paper gives the head widths (2048, 1024, 27) but not how the latent is flattened; a 2x2
+    average pool of the 512-channel map gives 2048 inputs and keeps coarse spatial layout.
+    """
+
+    def __init__(self, out_dim, dropout=0.5, luv=True):
+        super().__init__()
+        self.norm = Normalize()
+        self.features = squeezenet11_features()
+        self.pool = AdaptiveAvgPool((2, 2))
+        self.head = nn.Sequential(
+            nn.Flatten(), nn.Linear(2048, 2048), nn.ReLU(inplace=True), nn.Dropout(dropout),
+            nn.Linear(2048, 1024), nn.ReLU(inplace=True), nn.Dropout(dropout), nn.Linear(1024, out_dim))
+        self.luv = LuvDecoder(512) if luv else None
+
+    def forward(self, x, with_luv=False):
+        f = self.features(self.norm(x))
+        y = self.head(self.pool(f))
+        if with_luv and self.luv is not None:
+            return y, self.luv(f)
+        return y
+
+
+# ---------------------------------------------------------------- compact ladder
+def conv_bn(cin, cout, k, s, groups=1):
+    return nn.Sequential(nn.Conv2d(cin, cout, k, s, k // 2, groups=groups, bias=False), nn.BatchNorm2d(cout), nn.ReLU6(inplace=True))
+
+
+class DSBlock(nn.Module):
+    """Depthwise-separable block (MobileNet v1) with a residual when shapes match."""
+
+    def __init__(self, cin, cout, stride):
+        super().__init__()
+        self.dw = conv_bn(cin, cin, 3, stride, groups=cin)
+        self.pw = nn.Sequential(nn.Conv2d(cin, cout, 1, bias=False), nn.BatchNorm2d(cout))
+        self.res = stride == 1 and cin == cout
+
+    def forward(self, x):
+        y = self.pw(self.dw(x))
+        return F.relu6(y + x if self.res else y)
+
+
+# (channels, stride) after the stem; total stride 32
+LADDER_PLAN = [(32, 2), (64, 2), (64, 1), (128, 2), (128, 1), (256, 2), (256, 1)]
+
+
+def _ch(c, width):
+    return max(8, int(round(c * width / 8.0)) * 8)
+
+
+class CompactNet(nn.Module):
+    """Stem conv 3x3/2 + depthwise-separable blocks (stride 32), 3x4 spatial pool, FC head.
+
+    The 3x4 pool (rather than a global one) keeps where in the frame bright regions are,
+    which is what light direction depends on.
+    """
+
+    def __init__(self, out_dim, width=1.0, head=256, dropout=0.2, luv=False):
+        super().__init__()
+        self.norm = Normalize()
+        c0 = _ch(16, width)
+        layers = [conv_bn(3, c0, 3, 2)]
+        cin = c0
+        for c, s in LADDER_PLAN:
+            cout = _ch(c, width)
+            layers.append(DSBlock(cin, cout, s))
+            cin = cout
+        self.features = nn.Sequential(*layers)
+        self.pool = AdaptiveAvgPool((3, 4))
+        self.head = nn.Sequential(nn.Flatten(), nn.Linear(cin * 12, head), nn.ReLU(inplace=True), nn.Dropout(dropout), nn.Linear(head, out_dim))
+        self.luv = LuvDecoder(cin, 32) if luv else None
+
+    def forward(self, x, with_luv=False):
+        f = self.features(self.norm(x))
+        y = self.head(self.pool(f))
+        if with_luv and self.luv is not None:
+            return y, self.luv(f)
+        return y
+
+
+def build(arch, out_dim, width=1.0, dropout=None, luv=False):
+    if arch == "replica":
+        return PaperReplica(out_dim, dropout=0.5 if dropout is None else dropout, luv=luv)
+    if arch == "compact":
+        return CompactNet(out_dim, width=width, dropout=0.2 if dropout is None else dropout, luv=luv)
+    raise ValueError(f"unknown arch {arch!r} (replica | compact)")
+
+
+class Exported(nn.Module):
+    """What goes into the ONNX file: model (no LUV decoder) + the in-graph part of the encoding."""
+
+    def __init__(self, model, encoder):
+        super().__init__()
+        self.model = model
+        self.encoder = encoder
+
+    def forward(self, frame):
+        return self.encoder.graph_output(self.model(frame))
+
+
+def count_params(m, exclude_luv=True):
+    return sum(p.numel() for n, p in m.named_parameters() if not (exclude_luv and n.startswith("luv.")))
+
+
+def count_flops(model, hw):
+    """Multiply-accumulates of conv/linear layers for one frame (hooks; excludes the LUV decoder)."""
+    macs = [0]
+
+    def conv_hook(mod, inp, out):
+        k = mod.kernel_size[0] * mod.kernel_size[1] * (mod.in_channels // mod.groups)
+        macs[0] += out.numel() // out.shape[0] * k
+
+    def lin_hook(mod, inp, out):
+        macs[0] += mod.in_features * mod.out_features
+
+    hooks = []
+    for n, m in model.named_modules():
+        if n.startswith("luv"):
+            continue
+        if isinstance(m, nn.Conv2d):
+            hooks.append(m.register_forward_hook(conv_hook))
+        elif isinstance(m, nn.Linear):
+            hooks.append(m.register_forward_hook(lin_hook))
+    was = model.training
+    model.eval()
+    with torch.no_grad():
+        model(torch.zeros(1, 3, *hw))
+    model.train(was)
+    for h in hooks:
+        h.remove()
+    return macs[0]

@@ -1,0 +1,86 @@
+"""Synthetic shards in the DESIGN.md format -> train -> export (ONNX vs torch) -> report."""
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import onnx
+import torch
+
+from training import data, export, report, sh, train
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+
+def test_synth_shards_follow_design(synth_dir):
+    assert np.load(os.path.join(synth_dir, "train_frames.npy")).dtype == np.uint8
+    assert np.load(os.path.join(synth_dir, "train_frames.npy")).shape[1:] == (192, 256, 3)
+    assert np.load(os.path.join(synth_dir, "train_sh.npy")).shape[1:] == (27,)
+    assert np.load(os.path.join(synth_dir, "train_irr.npy")).shape[1:] == (512, 3)
+    assert np.load(os.path.join(synth_dir, "train_luv.npy")).dtype == np.float16
+    assert np.load(os.path.join(synth_dir, "train_meta.npy")).shape[1:] == (8,)
+    man = json.load(open(os.path.join(synth_dir, "manifest.json")))
+    assert len(man["normals"]) == 512 and set(man["splits"]) >= {"train", "val"}
+
+
+def test_mirror_batch(synth_dir):
+    s = data.Split(synth_dir, "train", (96, 128))
+    idx = torch.arange(4)
+    x0, sh0, irr0, _ = s.batch(idx)
+    x1, sh1, irr1, _ = s.batch(idx, torch.tensor([True, False, True, False]))
+    assert torch.equal(x1[0], x0[0].flip(-1)) and torch.equal(x1[1], x0[1])
+    assert torch.allclose(sh1[0], sh.mirror_x(sh0[0]))
+    # mirrored irradiance at n == original at mirror(n) (up to the nearest-normal residual)
+    nm = s.normals * torch.tensor([-1.0, 1.0, 1.0])
+    direct = sh.irradiance(sh0[:1].view(1, 3, 9), nm)
+    rel = (irr1[:1] - direct).norm() / direct.norm()
+    assert float(rel) < 0.05
+
+
+def test_train_export_report(synth_dir, tmp_path):
+    out = str(tmp_path / "run")
+    train.main(["--data", synth_dir, "--out", out, "--epochs", "2", "--batch-size", "16", "--input-size", "64x48",
+                "--threads", "1", "--luv-weight", "0.2", "--width", "0.5"])
+    for f in ["config.json", "metrics.json", "best.pt", "model.onnx", "summary.json", "model.onnx.json"]:
+        assert os.path.exists(os.path.join(out, f)), f
+    hist = json.load(open(os.path.join(out, "metrics.json")))
+    assert len(hist) == 2 and np.isfinite(hist[-1]["val_nrmse_mean"])
+    rep = json.load(open(os.path.join(out, "model.onnx.json")))
+    assert rep["ok"] and rep["max_abs_diff_vs_torch"] <= 1e-4
+    m = onnx.load(os.path.join(out, "model.onnx"))
+    meta = {p.key: p.value for p in m.metadata_props}
+    assert meta["envlight.encoding"] == "log_scale" and meta["envlight.sh_order"] == "2"
+    assert [i.name for i in m.graph.input] == ["frame"] and [o.name for o in m.graph.output] == ["sh"]
+    assert m.graph.input[0].type.tensor_type.shape.dim[0].dim_param  # dynamic batch
+    assert m.opset_import[0].version >= 17
+    assert not any(i.name.startswith("model.luv") for i in m.graph.initializer)  # no LUV decoder
+    # the ONNX holds exactly the inference parameters (no training-only branch)
+    info = json.load(open(os.path.join(out, "config.json")))
+    n_onnx = sum(int(np.prod(i.dims)) for i in m.graph.initializer)
+    assert n_onnx <= info["params"] + 64
+    md = str(tmp_path / "report.md")
+    report.main(["--data", synth_dir, "--runs", out, "--out", md, "--timing-runs", "5"])
+    assert "gray-world" in open(md).read()
+
+
+def test_sh_order_1_and_linear(synth_dir, tmp_path):
+    out = str(tmp_path / "l1")
+    train.main(["--data", synth_dir, "--out", out, "--epochs", "1", "--batch-size", "16", "--input-size", "64x48",
+                "--threads", "1", "--sh-order", "1", "--encoding", "linear", "--width", "0.5"])
+    m = onnx.load(os.path.join(out, "model.onnx"))
+    assert m.graph.output[0].type.tensor_type.shape.dim[1].dim_value == 12
+
+
+def test_ddp_two_processes_gloo(synth_dir, tmp_path):
+    """2 CPU processes on gloo for a few steps (what CI runs via training/smoke.sh)."""
+    out = str(tmp_path / "ddp")
+    env = dict(os.environ, OMP_NUM_THREADS="1", PYTHONPATH=ROOT)
+    cmd = [sys.executable, "-m", "torch.distributed.run", "--nproc_per_node", "2", "--master_port", "29561", "-m", "training.train",
+           "--data", synth_dir, "--out", out, "--epochs", "2", "--batch-size", "8", "--input-size", "64x48", "--threads", "1",
+           "--width", "0.5", "--max-steps", "4"]
+    r = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-3000:]
+    cfg = json.load(open(os.path.join(out, "config.json")))
+    assert cfg["world_size"] == 2
+    assert os.path.exists(os.path.join(out, "model.onnx"))

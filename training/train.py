@@ -1,0 +1,301 @@
+"""Train one lighting model on `envlight dataset` shards.
+
+    python -m training.train --data data/ds1 --out runs/compact128 --arch compact --input-size 128x96
+    torchrun --nproc_per_node 2 -m training.train ...      # DDP (gloo on CPU, nccl on CUDA)
+
+Every hyperparameter is a flag and is written to OUT/config.json; OUT/metrics.json gets one
+record per epoch; OUT/best.pt is the checkpoint with the lowest validation mean nrmse; the
+exported ONNX goes to OUT/model.onnx (unless --no-export). Seeds make runs repeatable on a fixed
+thread count (the optional --max-minutes cut-off is the only wall-clock dependent setting).
+"""
+import argparse
+import json
+import math
+import os
+import random
+import time
+
+import numpy as np
+import torch
+import torch.distributed as dist
+import torch.nn.functional as F
+
+from . import data as datamod
+from . import encoding as encmod
+from . import metrics as M
+from . import models
+from . import sh as shmod
+
+
+def parse_args(argv=None):
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    a = p.add_argument
+    a("--data", required=True, help="envlight dataset output folder (manifest.json + *_frames.npy ...)")
+    a("--out", required=True, help="run directory")
+    a("--arch", default="compact", choices=["compact", "replica"])
+    a("--width", type=float, default=1.0, help="channel width multiplier (compact)")
+    a("--input-size", default="128x96", help="WxH model input, e.g. 64x48, 128x96, 256x192")
+    a("--sh-order", type=int, default=2, choices=[1, 2, 3])
+    a("--encoding", default="log_scale", choices=["log_scale", "linear", "softsign"])
+    a("--epochs", type=int, default=20)
+    a("--batch-size", type=int, default=64)
+    a("--lr", type=float, default=2e-3)
+    a("--weight-decay", type=float, default=1e-4)
+    a("--warmup-epochs", type=float, default=0.5)
+    a("--dropout", type=float, default=None, help="default: 0.2 compact, 0.5 replica")
+    a("--patience", type=int, default=10, help="early stop after this many epochs without val improvement")
+    a("--seed", type=int, default=0)
+    a("--threads", type=int, default=0, help="torch intra-op threads (0 = torch default)")
+    a("--channels-last", type=int, default=1)
+    a("--mirror-prob", type=float, default=0.5, help="train-time horizontal mirror (exact SH transform)")
+    a("--luv-weight", type=float, default=0.0, help="1 - alpha of L = alpha*L_SH + (1-alpha)*L_LUV; > 0 adds the LUV decoder")
+    a("--w-irr", type=float, default=1.0, help="irradiance nrmse at the dataset normals")
+    a("--w-si", type=float, default=0.5, help="scale-invariant irradiance nrmse")
+    a("--w-sh", type=float, default=0.1, help="SH MSE (normalised by the GT DC scale unless --sh-loss raw)")
+    a("--sh-loss", default="normalised", choices=["normalised", "raw"])
+    a("--w-log", type=float, default=0.1, help="squared log ratio of mean irradiance")
+    a("--w-neg", type=float, default=1.0, help="penalty on negative predicted irradiance")
+    a("--max-minutes", type=float, default=0.0, help="stop after this wall time (0 = off)")
+    a("--limit-train", type=int, default=None)
+    a("--limit-val", type=int, default=None)
+    a("--max-steps", type=int, default=0, help="stop after this many optimizer steps (smoke tests)")
+    a("--eval-batch", type=int, default=256)
+    a("--no-export", action="store_true")
+    return p.parse_args(argv)
+
+
+def parse_hw(s):
+    w, h = (int(v) for v in s.lower().split("x"))
+    return h, w
+
+
+class Loss:
+    def __init__(self, cfg, normals, n):
+        self.cfg = cfg
+        self.n = n
+        self.order = {4: 1, 9: 2}[n]
+        self.normals = normals
+
+    def __call__(self, sh_pred, irr_gt, sh_gt, luv_pred=None, luv_gt=None):
+        c = self.cfg
+        ep = shmod.irradiance(sh_pred, self.normals, self.order)
+        eg = irr_gt
+        terms = {}
+        terms["irr"] = M.nrmse(ep, eg).mean()
+        terms["si"] = M.si_nrmse(ep, eg).mean()
+        g = sh_gt.view(-1, 3, 9)[:, :, : self.n]
+        if c.sh_loss == "normalised":
+            s = g[:, :, 0].mean(1).clamp_min(1e-4).view(-1, 1, 1)
+            terms["sh"] = (((sh_pred - g) / s) ** 2).mean()
+        else:
+            terms["sh"] = ((sh_pred - g) ** 2).mean()
+        mp = ep.mean((1, 2)).clamp_min(1e-6)
+        mg = eg.mean((1, 2)).clamp_min(1e-6)
+        terms["log"] = ((mp.log() - mg.log()) ** 2).mean()
+        terms["neg"] = (F.relu(-ep).mean((1, 2)) / mg).mean()
+        loss = c.w_irr * terms["irr"] + c.w_si * terms["si"] + c.w_sh * terms["sh"] + c.w_log * terms["log"] + c.w_neg * terms["neg"]
+        if luv_pred is not None and c.luv_weight > 0:
+            terms["luv"] = F.mse_loss(luv_pred, luv_gt)
+            loss = (1 - c.luv_weight) * loss + c.luv_weight * terms["luv"]
+        return loss, terms
+
+
+class TrainNet(torch.nn.Module):
+    """model + encoder as one module (so DDP also syncs the encoder's parameters)."""
+
+    def __init__(self, model, encoder):
+        super().__init__()
+        self.model = model
+        self.encoder = encoder
+
+    def forward(self, x, with_luv=False):
+        if with_luv:
+            y, luv = self.model(x, with_luv=True)
+        else:
+            y, luv = self.model(x), None
+        return self.encoder.graph_output(y), luv
+
+
+def evaluate(model, encoder, split, n, cfg, device, mf):
+    """Validation metrics over a split (no mirroring), per view."""
+    model.eval()
+    order = {4: 1, 9: 2}[n]
+    eps, shs = [], []
+    with torch.no_grad():
+        for s in range(0, len(split), cfg.eval_batch):
+            idx = torch.arange(s, min(s + cfg.eval_batch, len(split)))
+            x, _, _, _ = split.batch(idx)
+            x = x.to(device).contiguous(memory_format=mf)
+            shp = encoder.decode(encoder.graph_output(model(x))).float().cpu()
+            eps.append(shmod.irradiance(shp, split.normals, order))
+            full = torch.zeros(shp.shape[0], 3, 9)
+            full[:, :, :n] = shp
+            shs.append(full.view(-1, 27))
+    ep = torch.cat(eps)
+    shp = torch.cat(shs)
+    per = M.all_metrics(ep, split.irr, shp, split.sh)
+    model.train()
+    return per
+
+
+def main(argv=None):
+    cfg = parse_args(argv)
+    world = int(os.environ.get("WORLD_SIZE", "1"))
+    rank = int(os.environ.get("RANK", "0"))
+    local_rank = int(os.environ.get("LOCAL_RANK", "0"))
+    use_cuda = torch.cuda.is_available()
+    if world > 1:
+        dist.init_process_group("nccl" if use_cuda else "gloo")
+    device = torch.device(f"cuda:{local_rank}" if use_cuda else "cpu")
+    if use_cuda:
+        torch.cuda.set_device(device)
+    if cfg.threads > 0:
+        torch.set_num_threads(cfg.threads)
+    if cfg.sh_order == 3:
+        raise SystemExit("sh-order 3 needs band-3 ground truth, which the dataset does not store (S_sh.npy is L2, "
+                         "27 numbers); band 3 also has zero weight in irradiance (A_3 = 0), so the irradiance "
+                         "loss cannot supervise it. Use --sh-order 1 or 2.")
+    random.seed(cfg.seed)
+    np.random.seed(cfg.seed)
+    torch.manual_seed(cfg.seed)
+    hw = parse_hw(cfg.input_size)
+    n = shmod.n_coeffs(cfg.sh_order)
+    is_main = rank == 0
+    if is_main:
+        os.makedirs(cfg.out, exist_ok=True)
+
+    t_load = time.time()
+    want_luv = cfg.luv_weight > 0
+    train = datamod.Split(cfg.data, "train", hw, want_luv=want_luv, limit=cfg.limit_train)
+    val = datamod.Split(cfg.data, "val", hw, limit=cfg.limit_val) if is_main else None
+    t_load = time.time() - t_load
+
+    encoder = encmod.build(cfg.encoding, n).to(device)
+    model = models.build(cfg.arch, encoder.out_dim(), width=cfg.width, dropout=cfg.dropout, luv=want_luv).to(device)
+    mf = torch.channels_last if cfg.channels_last else torch.contiguous_format
+    model = model.to(memory_format=mf)
+    # log_scale: start at the mean log intensity of the training targets and a mean shape so
+    # early steps are not spent finding the overall scale.
+    last = model.head[-1]
+    with torch.no_grad():
+        g = train.sh.view(-1, 3, 9)[:, :, :n]
+        if cfg.encoding == "log_scale":
+            s = g[:, :, 0].mean(1).clamp_min(1e-4)
+            last.bias[0] = s.log().mean()
+            last.bias[1:] = (g / s.view(-1, 1, 1)).mean(0).flatten()
+        elif cfg.encoding == "linear":
+            last.bias[:] = g.mean(0).flatten()
+    full = TrainNet(model, encoder)
+    ddp_model = full
+    if world > 1:
+        ddp_model = torch.nn.parallel.DistributedDataParallel(full, device_ids=[local_rank] if use_cuda else None)
+    opt = torch.optim.AdamW(full.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
+    loss_fn = Loss(cfg, train.normals.to(device), n)
+
+    per_rank = len(train) // world
+    steps_per_epoch = max(1, per_rank // cfg.batch_size)
+    bs = min(cfg.batch_size, per_rank)
+    total_steps = steps_per_epoch * cfg.epochs
+    warm = max(1, int(cfg.warmup_epochs * steps_per_epoch))
+
+    def lr_at(step):
+        if step < warm:
+            return cfg.lr * (step + 1) / warm
+        t = (step - warm) / max(1, total_steps - warm)
+        return cfg.lr * 0.5 * (1 + math.cos(math.pi * min(1.0, t)))
+
+    info = {
+        "config": vars(cfg), "world_size": world, "device": str(device), "torch": torch.__version__,
+        "threads": torch.get_num_threads(), "n_train": len(train), "n_val": len(val) if val is not None else None,
+        "params": models.count_params(model), "macs": models.count_flops(model, hw),
+        "train_panoramas": sorted(set(train.panorama)), "load_s": t_load,
+    }
+    if is_main:
+        with open(os.path.join(cfg.out, "config.json"), "w") as f:
+            json.dump(info, f, indent=2)
+        print(f"[train] {cfg.arch} w={cfg.width} {cfg.input_size} enc={cfg.encoding} order={cfg.sh_order} "
+              f"params={info['params']} macs={info['macs']/1e6:.1f}M train={len(train)} val={info['n_val']} "
+              f"world={world} threads={info['threads']} load={t_load:.1f}s", flush=True)
+
+    history, best, best_epoch, step = [], float("inf"), -1, 0
+    t0 = time.time()
+    stop = False
+    for epoch in range(cfg.epochs):
+        te = time.time()
+        gen = torch.Generator().manual_seed(cfg.seed * 1000 + epoch)
+        perm = torch.randperm(len(train), generator=gen)[: per_rank * world]
+        mine = perm[rank::world]
+        mirror_all = torch.rand(len(train), generator=gen) < cfg.mirror_prob
+        sums, count = {}, 0
+        model.train()
+        for b in range(steps_per_epoch):
+            idx = mine[b * bs:(b + 1) * bs]
+            x, sh, irr, luv = train.batch(idx, mirror_all[idx])
+            x = x.to(device, non_blocking=True).contiguous(memory_format=mf)
+            for gparam in opt.param_groups:
+                gparam["lr"] = lr_at(step)
+            g, luv_pred = ddp_model(x, with_luv=want_luv)
+            shp = encoder.decode(g)
+            loss, terms = loss_fn(shp, irr.to(device), sh.to(device), luv_pred, luv.to(device) if luv is not None else None)
+            opt.zero_grad(set_to_none=True)
+            loss.backward()
+            torch.nn.utils.clip_grad_norm_(full.parameters(), 5.0)
+            opt.step()
+            step += 1
+            count += 1
+            for k, v in terms.items():
+                sums[k] = sums.get(k, 0.0) + float(v.detach())
+            sums["loss"] = sums.get("loss", 0.0) + float(loss.detach())
+            if cfg.max_steps and step >= cfg.max_steps:
+                stop = True
+                break
+        train_s = time.time() - te
+        rec = {"epoch": epoch, "step": step, "lr": lr_at(step - 1), "train_s": train_s,
+               "images_per_s": count * bs * world / max(train_s, 1e-9)}
+        rec.update({f"train_{k}": v / max(1, count) for k, v in sums.items()})
+        flag = torch.zeros(1)
+        if is_main:
+            per = evaluate(model, encoder, val, n, cfg, device, mf)
+            rec.update({f"val_{k}": v for k, v in M.summarize(per).items()})
+            rec["elapsed_s"] = time.time() - t0
+            score = rec["val_nrmse_mean"]
+            if not math.isfinite(score):
+                score = float("inf")
+            if score < best:
+                best, best_epoch = score, epoch
+                torch.save({"model": model.state_dict(), "encoder": encoder.state_dict(), "info": info, "epoch": epoch}, os.path.join(cfg.out, "best.pt"))
+            rec["best_epoch"] = best_epoch
+            history.append(rec)
+            with open(os.path.join(cfg.out, "metrics.json"), "w") as f:
+                json.dump(history, f, indent=1)
+            print(f"[train] ep {epoch:3d} loss {rec['train_loss']:.4f} irr {rec['train_irr']:.4f} | val nrmse "
+                  f"mean {rec['val_nrmse_mean']:.4f} med {rec['val_nrmse_median']:.4f} si med {rec['val_si_nrmse_median']:.4f} "
+                  f"chroma med {rec['val_chroma_deg_median']:.2f} neg {rec['val_neg_mean']:.3f} | {rec['images_per_s']:.0f} img/s "
+                  f"{rec['elapsed_s']/60:.1f} min", flush=True)
+            if epoch - best_epoch >= cfg.patience:
+                print(f"[train] early stop: no val improvement for {cfg.patience} epochs", flush=True)
+                stop = True
+            if cfg.max_minutes and (time.time() - t0) / 60 > cfg.max_minutes:
+                print(f"[train] stop: --max-minutes {cfg.max_minutes} reached", flush=True)
+                stop = True
+            flag[0] = float(stop)
+        if world > 1:
+            dist.broadcast(flag, 0)
+        if bool(flag[0]) or stop:
+            break
+    if is_main:
+        summary = {"best_epoch": best_epoch, "best_val_nrmse_mean": best, "train_minutes": (time.time() - t0) / 60,
+                   "epochs_run": len(history), "steps": step}
+        with open(os.path.join(cfg.out, "summary.json"), "w") as f:
+            json.dump(summary, f, indent=2)
+        print(f"[train] done: {summary}", flush=True)
+        if not cfg.no_export:
+            from . import export
+            export.export_run(cfg.out, os.path.join(cfg.out, "model.onnx"))
+    if world > 1:
+        dist.barrier()
+        dist.destroy_process_group()
+
+
+if __name__ == "__main__":
+    main()
