@@ -19,19 +19,20 @@ def load_manifest(root):
 
 
 def resize_frames(frames_u8: np.ndarray, h: int, w: int, chunk: int = 512) -> torch.Tensor:
-    """[N,H0,W0,3] uint8 -> [N,3,h,w] float16 in [0,1] (sRGB/255).
+    """[N,H0,W0,3] uint8 -> [N,3,h,w] uint8 (sRGB), to be divided by 255 for the model.
 
     Downscaling is an area (box) filter, exact for the integer factors 2 and 4 used by the
     ladder (256x192 -> 128x96 / 64x48); the Rust side (frame::to_model_input) should resize
     the same way for the model to see what it was trained on.
     """
     n = frames_u8.shape[0]
-    out = torch.empty((n, 3, h, w), dtype=torch.float16)
+    out = torch.empty((n, 3, h, w), dtype=torch.uint8)
     for s in range(0, n, chunk):
-        x = torch.from_numpy(np.array(frames_u8[s:s + chunk])).permute(0, 3, 1, 2).float() / 255.0
+        x = torch.from_numpy(np.array(frames_u8[s:s + chunk])).permute(0, 3, 1, 2)
         if x.shape[-2:] != (h, w):
-            x = F.interpolate(x, size=(h, w), mode="area")
-        out[s:s + chunk] = x.half()
+            # like frame.rs (fast_image_resize Box convolution on 8-bit pixels): average, round to u8
+            x = torch.round(F.interpolate(x.float(), size=(h, w), mode="area")).clamp(0, 255).to(torch.uint8)
+        out[s:s + chunk] = x
     return out
 
 
@@ -76,7 +77,7 @@ class Split:
 
     def batch(self, idx: torch.Tensor, mirror: torch.Tensor = None):
         """Batch at indices; `mirror` (bool [B]) flips frames horizontally with exact SH."""
-        x = self.x[idx].float()
+        x = self.x[idx].float() / 255.0
         sh = self.sh[idx]
         irr = self.irr[idx]
         luv = self.luv[idx] if self.luv is not None else None

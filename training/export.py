@@ -30,7 +30,8 @@ def load_run(run_dir, which="best.pt"):
     n = shmod.n_coeffs(cfg["sh_order"])
     encoder = encmod.build(cfg["encoding"], n)
     encoder.load_state_dict(ck["encoder"])
-    model = models.build(cfg["arch"], encoder.out_dim(), width=cfg["width"], dropout=cfg["dropout"], luv=False)
+    model = models.build(cfg["arch"], encoder.out_dim(), width=cfg["width"], dropout=cfg["dropout"], luv=False,
+                         prior=bool(cfg.get("gray_prior", 0)), skip_scale=cfg["encoding"] == "log_scale")
     state = {k: v for k, v in ck["model"].items() if not k.startswith("luv.")}
     model.load_state_dict(state)
     model.eval()

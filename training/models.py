@@ -21,6 +21,31 @@ class Normalize(nn.Module):
         return (x - self.mean) / self.std
 
 
+def srgb_to_linear(x):
+    return torch.where(x <= 0.04045, x / 12.92, torch.pow((x.clamp_min(0.04045) + 0.055) / 1.055, 2.4))
+
+
+class GrayPrior(nn.Module):
+    """The gray-world statistic as an in-graph feature: log of the frame's mean linear colour.
+
+    Appended to the head's input, and (log_scale encoding) added to y[0] as a skip, so the net
+    predicts the lighting's intensity *relative to* what the auto-exposed frame shows, which is
+    what generalises across scenes with only ~80 training panoramas."""
+
+    def __init__(self, skip_scale):
+        super().__init__()
+        self.skip_scale = skip_scale
+
+    def forward(self, x):
+        g = srgb_to_linear(x).mean(dim=(2, 3))
+        return torch.log(g + 1e-3), torch.log(g.mean(dim=1, keepdim=True) + 1e-3)
+
+    def apply(self, y, logmean):
+        if not self.skip_scale:
+            return y
+        return torch.cat([y[:, :1] + logmean, y[:, 1:]], dim=1)
+
+
 class AdaptiveAvgPool(nn.Module):
     """nn.AdaptiveAvgPool2d written as slices + means so that it exports to ONNX for any input size
     (the torchscript exporter only handles output sizes that divide the input). Same bins as torch:
@@ -90,19 +115,25 @@ class PaperReplica(nn.Module):
     average pool of the 512-channel map gives 2048 inputs and keeps coarse spatial layout.
     """
 
-    def __init__(self, out_dim, dropout=0.5, luv=True):
+    def __init__(self, out_dim, dropout=0.5, luv=True, prior=None):
         super().__init__()
         self.norm = Normalize()
         self.features = squeezenet11_features()
         self.pool = AdaptiveAvgPool((2, 2))
+        self.prior = prior
         self.head = nn.Sequential(
-            nn.Flatten(), nn.Linear(2048, 2048), nn.ReLU(inplace=True), nn.Dropout(dropout),
+            nn.Linear(2048 + (3 if prior else 0), 2048), nn.ReLU(inplace=True), nn.Dropout(dropout),
             nn.Linear(2048, 1024), nn.ReLU(inplace=True), nn.Dropout(dropout), nn.Linear(1024, out_dim))
         self.luv = LuvDecoder(512) if luv else None
 
     def forward(self, x, with_luv=False):
         f = self.features(self.norm(x))
-        y = self.head(self.pool(f))
+        z = torch.flatten(self.pool(f), 1)
+        if self.prior is not None:
+            lg, lm = self.prior(x)
+            y = self.prior.apply(self.head(torch.cat([z, lg], 1)), lm)
+        else:
+            y = self.head(z)
         if with_luv and self.luv is not None:
             return y, self.luv(f)
         return y
@@ -142,7 +173,7 @@ class CompactNet(nn.Module):
     which is what light direction depends on.
     """
 
-    def __init__(self, out_dim, width=1.0, head=256, dropout=0.2, luv=False):
+    def __init__(self, out_dim, width=1.0, head=256, dropout=0.2, luv=False, prior=None):
         super().__init__()
         self.norm = Normalize()
         c0 = _ch(16, width)
@@ -154,22 +185,29 @@ class CompactNet(nn.Module):
             cin = cout
         self.features = nn.Sequential(*layers)
         self.pool = AdaptiveAvgPool((3, 4))
-        self.head = nn.Sequential(nn.Flatten(), nn.Linear(cin * 12, head), nn.ReLU(inplace=True), nn.Dropout(dropout), nn.Linear(head, out_dim))
+        self.prior = prior
+        self.head = nn.Sequential(nn.Linear(cin * 12 + (3 if prior else 0), head), nn.ReLU(inplace=True), nn.Dropout(dropout), nn.Linear(head, out_dim))
         self.luv = LuvDecoder(cin, 32) if luv else None
 
     def forward(self, x, with_luv=False):
         f = self.features(self.norm(x))
-        y = self.head(self.pool(f))
+        z = torch.flatten(self.pool(f), 1)
+        if self.prior is not None:
+            lg, lm = self.prior(x)
+            y = self.prior.apply(self.head(torch.cat([z, lg], 1)), lm)
+        else:
+            y = self.head(z)
         if with_luv and self.luv is not None:
             return y, self.luv(f)
         return y
 
 
-def build(arch, out_dim, width=1.0, dropout=None, luv=False):
+def build(arch, out_dim, width=1.0, dropout=None, luv=False, prior=False, skip_scale=False):
+    pr = GrayPrior(skip_scale) if prior else None
     if arch == "replica":
-        return PaperReplica(out_dim, dropout=0.5 if dropout is None else dropout, luv=luv)
+        return PaperReplica(out_dim, dropout=0.5 if dropout is None else dropout, luv=luv, prior=pr)
     if arch == "compact":
-        return CompactNet(out_dim, width=width, dropout=0.2 if dropout is None else dropout, luv=luv)
+        return CompactNet(out_dim, width=width, dropout=0.2 if dropout is None else dropout, luv=luv, prior=pr)
     raise ValueError(f"unknown arch {arch!r} (replica | compact)")
 
 

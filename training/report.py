@@ -47,7 +47,7 @@ def run_onnx(path, split_root, split, frames_cache, timing_runs=200):
     h, w = shape[2], shape[3]
     key = (h, w)
     if key not in frames_cache:
-        frames_cache[key] = datamod.resize_frames(np.load(os.path.join(split_root, f"{split}_frames.npy"), mmap_mode="r"), h, w).float().numpy()
+        frames_cache[key] = datamod.resize_frames(np.load(os.path.join(split_root, f"{split}_frames.npy"), mmap_mode="r"), h, w).float().numpy() / 255.0
     x = frames_cache[key]
     so = ort.SessionOptions()
     so.intra_op_num_threads = 1

@@ -48,6 +48,7 @@ def parse_args(argv=None):
     a("--threads", type=int, default=0, help="torch intra-op threads (0 = torch default)")
     a("--channels-last", type=int, default=1)
     a("--mirror-prob", type=float, default=0.5, help="train-time horizontal mirror (exact SH transform)")
+    a("--gray-prior", type=int, default=1, help="feed log mean linear frame colour to the head (+ log-scale skip)")
     a("--luv-weight", type=float, default=0.0, help="1 - alpha of L = alpha*L_SH + (1-alpha)*L_LUV; > 0 adds the LUV decoder")
     a("--w-irr", type=float, default=1.0, help="irradiance nrmse at the dataset normals")
     a("--w-si", type=float, default=0.5, help="scale-invariant irradiance nrmse")
@@ -171,7 +172,8 @@ def main(argv=None):
     t_load = time.time() - t_load
 
     encoder = encmod.build(cfg.encoding, n).to(device)
-    model = models.build(cfg.arch, encoder.out_dim(), width=cfg.width, dropout=cfg.dropout, luv=want_luv).to(device)
+    model = models.build(cfg.arch, encoder.out_dim(), width=cfg.width, dropout=cfg.dropout, luv=want_luv,
+                         prior=bool(cfg.gray_prior), skip_scale=cfg.encoding == "log_scale").to(device)
     mf = torch.channels_last if cfg.channels_last else torch.contiguous_format
     model = model.to(memory_format=mf)
     # log_scale: start at the mean log intensity of the training targets and a mean shape so
@@ -181,7 +183,8 @@ def main(argv=None):
         g = train.sh.view(-1, 3, 9)[:, :, :n]
         if cfg.encoding == "log_scale":
             s = g[:, :, 0].mean(1).clamp_min(1e-4)
-            last.bias[0] = s.log().mean()
+            gm = train.frame_mean_lin.mean(1)
+            last.bias[0] = (s.log() - ((gm + 1e-3).log() if cfg.gray_prior else 0.0)).mean()
             last.bias[1:] = (g / s.view(-1, 1, 1)).mean(0).flatten()
         elif cfg.encoding == "linear":
             last.bias[:] = g.mean(0).flatten()
