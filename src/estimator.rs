@@ -1,1 +1,395 @@
-//! TODO(owner): see docs/DESIGN.md
+//! The estimator: one frame in, camera- and world-space SH27 lighting out.
+//!
+//! Pipeline: frame → preprocess ([`Frame::to_model_input`] or the classical estimator's
+//! linear image) → CNN ([`Model`]) or [`ClassicalEstimator`] → decode → optional deringing
+//! ([`sh::dering`]) → optional temporal smoothing ([`TemporalFilter`]) → rotation to world
+//! space by the camera orientation ([`sh::rotate`]) → dominant light ([`sh::dominant_light`]).
+//!
+//! Smoothing happens in **world** space when an orientation is given (the lighting of the
+//! scene is what is stable while the camera turns; smoothing camera-space SH would smear the
+//! light around during a head turn) and in camera space otherwise; the camera-space result is
+//! then the smoothed world SH rotated back. Switching between frames with and without an
+//! orientation resets the filter (the two spaces cannot be mixed).
+//!
+//! Fallback: with [`Method::Cnn`], if ONNX Runtime or the model cannot be loaded and
+//! `fallback_to_classical` is set, the classical estimator is used instead; every estimate then
+//! says `used_fallback` (the C ABI returns `ENVLIGHT_OK_FALLBACK`) and
+//! [`Estimator::fallback_reason`] tells why.
+//!
+//! `Estimator` is `Send + Sync`: the ONNX Runtime session and the temporal state are each
+//! behind a `Mutex`; concurrent `estimate` calls are safe (they serialise on the session).
+//! Every output is checked to be finite; a non-finite result is an `Inference` error, never a
+//! value.
+
+use std::path::PathBuf;
+use std::sync::Mutex;
+
+use glam::Quat;
+
+use crate::classical::{validate_hfov, ClassicalEstimator, DEFAULT_HFOV_DEG};
+use crate::error::{Error, Status};
+use crate::frame::Frame;
+pub use crate::model::ModelSource;
+use crate::model::{embedded_model, Model, ModelOptions};
+use crate::sh::{self, DominantLight, ShCoefficients};
+use crate::temporal::TemporalFilter;
+
+/// Which estimator produces the SH.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Method {
+    /// The CNN through ONNX Runtime (needs a model: embedded or a file).
+    Cnn = 0,
+    /// The model-free classical estimator (visible-frame projection).
+    Classical = 1,
+}
+
+/// Estimator configuration. `Default` gives the documented defaults.
+#[derive(Clone, Debug)]
+pub struct EstimatorConfig {
+    /// Default: `Cnn` when this build embeds a model, else `Classical`.
+    pub method: Method,
+    /// Default: `Embedded`.
+    pub model: ModelSource,
+    /// ONNX Runtime intra-op threads, ≥ 1. Default 1.
+    pub intra_op_threads: usize,
+    /// Explicit `libonnxruntime.so`, first in the runtime lookup order. Default none.
+    pub runtime_path: Option<PathBuf>,
+    /// Horizontal field of view (degrees) for the classical estimator, in (1, 179). Default 75.
+    pub hfov_deg: f32,
+    /// Temporal smoothing half-life in seconds, ≥ 0; 0 = off (default).
+    pub smoothing_half_life_s: f32,
+    /// Apply the deringing window (irradiance ≥ 0 everywhere). Default true.
+    pub dering: bool,
+    /// When the CNN cannot be loaded, use the classical estimator and flag it. Default true.
+    pub fallback_to_classical: bool,
+}
+
+impl Default for EstimatorConfig {
+    fn default() -> Self {
+        EstimatorConfig {
+            method: if embedded_model().is_some() { Method::Cnn } else { Method::Classical },
+            model: ModelSource::Embedded,
+            intra_op_threads: 1,
+            runtime_path: None,
+            hfov_deg: DEFAULT_HFOV_DEG,
+            smoothing_half_life_s: 0.0,
+            dering: true,
+            fallback_to_classical: true,
+        }
+    }
+}
+
+impl EstimatorConfig {
+    /// Checks the numeric fields (`InvalidArgument` with the field's name).
+    pub fn validate(&self) -> Result<(), Error> {
+        if self.intra_op_threads == 0 {
+            return Err(Error::invalid_argument("intra_op_threads must be at least 1"));
+        }
+        validate_hfov(self.hfov_deg)?;
+        if !self.smoothing_half_life_s.is_finite() || self.smoothing_half_life_s < 0.0 {
+            return Err(Error::invalid_argument(format!(
+                "smoothing_half_life_s is {}; must be finite and >= 0 (0 = off)",
+                self.smoothing_half_life_s
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// One estimate.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Estimate {
+    /// Camera space, after deringing/smoothing.
+    pub sh_camera: ShCoefficients,
+    /// World space: rotated by the orientation (equal to `sh_camera` when none was given).
+    pub sh_world: ShCoefficients,
+    /// Dominant light in world space (camera space when no orientation was given).
+    pub dominant: DominantLight,
+    /// World-space remainder after removing the dominant light.
+    pub ambient: ShCoefficients,
+    /// The classical estimator stood in for the CNN.
+    pub used_fallback: bool,
+}
+
+enum Backend {
+    Cnn(Model),
+    Classical,
+}
+
+/// Temporal state plus the space it lives in.
+struct Smoothing {
+    filter: TemporalFilter,
+    world_space: bool,
+}
+
+/// Frame → lighting. See the module docs.
+pub struct Estimator {
+    config: EstimatorConfig,
+    backend: Backend,
+    classical: ClassicalEstimator,
+    smoothing: Mutex<Smoothing>,
+    fallback_reason: Option<Error>,
+}
+
+impl std::fmt::Debug for Estimator {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Estimator")
+            .field("config", &self.config)
+            .field("method_in_use", &self.method_in_use())
+            .field("fallback_reason", &self.fallback_reason)
+            .finish()
+    }
+}
+
+impl Estimator {
+    /// Builds an estimator; with `Method::Cnn` this initialises ONNX Runtime and loads the model
+    /// (the slow part — do it once). Errors: `InvalidArgument` for bad config fields; without
+    /// fallback, the runtime/model errors (`RuntimeNotFound`, `RuntimeIncompatible`,
+    /// `ModelInvalid`, `Io`).
+    pub fn new(config: EstimatorConfig) -> Result<Estimator, Error> {
+        config.validate()?;
+        let classical = ClassicalEstimator::new(config.hfov_deg)?;
+        let mut fallback_reason = None;
+        let backend = match config.method {
+            Method::Classical => Backend::Classical,
+            Method::Cnn => {
+                let options = ModelOptions {
+                    intra_op_threads: config.intra_op_threads,
+                    runtime_path: config.runtime_path.clone(),
+                };
+                match Model::load(&config.model, &options) {
+                    Ok(m) => Backend::Cnn(m),
+                    Err(e) if config.fallback_to_classical && can_fall_back(e.status) => {
+                        fallback_reason = Some(e);
+                        Backend::Classical
+                    }
+                    Err(e) => return Err(e),
+                }
+            }
+        };
+        let smoothing =
+            Smoothing { filter: TemporalFilter::new(config.smoothing_half_life_s), world_space: false };
+        Ok(Estimator { config, backend, classical, smoothing: Mutex::new(smoothing), fallback_reason })
+    }
+
+    /// The configuration this estimator was built with.
+    pub fn config(&self) -> &EstimatorConfig {
+        &self.config
+    }
+
+    /// The method actually producing estimates (`Classical` when falling back).
+    pub fn method_in_use(&self) -> Method {
+        match self.backend {
+            Backend::Cnn(_) => Method::Cnn,
+            Backend::Classical => Method::Classical,
+        }
+    }
+
+    /// True when the CNN was requested but the classical estimator is used instead.
+    pub fn uses_fallback(&self) -> bool {
+        self.fallback_reason.is_some()
+    }
+
+    /// Why the CNN could not be used (when [`Estimator::uses_fallback`]).
+    pub fn fallback_reason(&self) -> Option<&Error> {
+        self.fallback_reason.as_ref()
+    }
+
+    /// The loaded model, if the CNN is in use.
+    pub fn model(&self) -> Option<&Model> {
+        match &self.backend {
+            Backend::Cnn(m) => Some(m),
+            Backend::Classical => None,
+        }
+    }
+
+    /// Clears the temporal smoothing state.
+    pub fn reset(&self) {
+        self.smoothing.lock().unwrap_or_else(|e| e.into_inner()).filter.reset();
+    }
+
+    /// The raw camera-space SH of the backend (no deringing, smoothing or rotation).
+    pub fn estimate_raw(&self, frame: &Frame<'_>) -> Result<ShCoefficients, Error> {
+        let sh = match &self.backend {
+            Backend::Cnn(m) => m.estimate(frame)?,
+            Backend::Classical => self.classical.estimate(frame),
+        };
+        if !sh.is_finite() {
+            return Err(Error::inference("the estimator produced non-finite SH"));
+        }
+        Ok(sh)
+    }
+
+    /// Estimates the lighting of `frame`.
+    ///
+    /// * `orientation`: camera-to-world rotation (normalised here; must be finite and non-zero:
+    ///   `NonFinite` / `InvalidArgument` otherwise).
+    /// * `timestamp_s`: seconds on any monotonic clock, for smoothing; `None` = no smoothing step
+    ///   (the raw estimate is returned and the filter state is untouched). Non-finite timestamps
+    ///   are treated like `None`.
+    pub fn estimate(
+        &self,
+        frame: &Frame<'_>,
+        orientation: Option<Quat>,
+        timestamp_s: Option<f64>,
+    ) -> Result<Estimate, Error> {
+        let q = match orientation {
+            None => None,
+            Some(q) => Some(normalized_orientation(q)?),
+        };
+        let mut cam = self.estimate_raw(frame)?;
+        if self.config.dering {
+            cam = sh::dering(&cam).0;
+        }
+        let world_raw = match q {
+            Some(q) => sh::rotate(&cam, q),
+            None => cam,
+        };
+        let world = {
+            let mut s = self.smoothing.lock().unwrap_or_else(|e| e.into_inner());
+            let world_space = q.is_some();
+            if s.world_space != world_space {
+                s.filter.reset();
+                s.world_space = world_space;
+            }
+            s.filter.update(&world_raw, timestamp_s)
+        };
+        // Unsmoothed world SH rotate back to exactly `cam`; skip the round trip then.
+        let sh_camera = match q {
+            None => world,
+            Some(_) if world == world_raw => cam,
+            Some(q) => sh::rotate(&world, q.inverse()),
+        };
+        let (dominant, ambient) = sh::dominant_light(&world);
+        let est =
+            Estimate { sh_camera, sh_world: world, dominant, ambient, used_fallback: self.uses_fallback() };
+        let finite = est.sh_camera.is_finite()
+            && est.sh_world.is_finite()
+            && est.ambient.is_finite()
+            && est.dominant.direction.is_finite()
+            && est.dominant.color.is_finite();
+        if !finite {
+            return Err(Error::inference("the estimate is not finite"));
+        }
+        Ok(est)
+    }
+}
+
+/// Load errors after which the classical estimator may stand in.
+fn can_fall_back(status: Status) -> bool {
+    matches!(
+        status,
+        Status::RuntimeNotFound | Status::RuntimeIncompatible | Status::ModelInvalid | Status::Io
+    )
+}
+
+/// Checks and normalises a camera-to-world rotation.
+pub fn normalized_orientation(q: Quat) -> Result<Quat, Error> {
+    if !q.is_finite() {
+        return Err(Error::non_finite("orientation"));
+    }
+    let len = q.length();
+    if !(len > 1e-6) || !len.is_finite() {
+        return Err(Error::invalid_argument(format!(
+            "orientation quaternion has length {len}; must be non-zero"
+        )));
+    }
+    Ok(q / len)
+}
+
+// Estimator is shared across threads by the C ABI; keep that a compile-time fact.
+const _: fn() = || {
+    fn assert<T: Send + Sync>() {}
+    assert::<Estimator>();
+};
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn classical(half_life: f32) -> Estimator {
+        Estimator::new(EstimatorConfig {
+            method: Method::Classical,
+            smoothing_half_life_s: half_life,
+            ..EstimatorConfig::default()
+        })
+        .unwrap()
+    }
+
+    fn top_bright_frame() -> Vec<u8> {
+        let (w, h) = (64usize, 48usize);
+        let mut buf = vec![0u8; w * h * 4];
+        for y in 0..h / 2 {
+            buf[y * w * 4..(y + 1) * w * 4].fill(255);
+        }
+        buf
+    }
+
+    #[test]
+    fn config_validation() {
+        for cfg in [
+            EstimatorConfig { hfov_deg: f32::NAN, ..Default::default() },
+            EstimatorConfig { hfov_deg: 0.0, ..Default::default() },
+            EstimatorConfig { smoothing_half_life_s: -1.0, ..Default::default() },
+            EstimatorConfig { smoothing_half_life_s: f32::INFINITY, ..Default::default() },
+            EstimatorConfig { intra_op_threads: 0, ..Default::default() },
+        ] {
+            assert_eq!(Estimator::new(cfg).unwrap_err().status, Status::InvalidArgument);
+        }
+        if embedded_model().is_none() {
+            assert_eq!(EstimatorConfig::default().method, Method::Classical);
+        }
+    }
+
+    #[test]
+    fn classical_pipeline_and_orientation() {
+        let e = classical(0.0);
+        let buf = top_bright_frame();
+        let fr = Frame::rgba_tight(&buf, 64, 48).unwrap();
+        let a = e.estimate(&fr, None, None).unwrap();
+        assert!(!a.used_fallback);
+        assert_eq!(a.sh_camera, a.sh_world);
+        assert!(a.dominant.direction.y > 0.5, "{:?}", a.dominant.direction);
+        // Camera pitched down by 90° about +x: its "up" (+y) becomes world +z... check the
+        // light follows the rotation and the camera-space SH is unchanged.
+        let q = Quat::from_rotation_x(std::f32::consts::FRAC_PI_2);
+        let b = e.estimate(&fr, Some(q * 3.0), None).unwrap();
+        assert_eq!(b.sh_camera, a.sh_camera);
+        let want = q * a.dominant.direction;
+        assert!((b.dominant.direction - want).length() < 1e-4, "{:?} vs {want:?}", b.dominant.direction);
+        assert_eq!(
+            e.estimate(&fr, Some(Quat::from_xyzw(f32::NAN, 0.0, 0.0, 1.0)), None).unwrap_err().status,
+            Status::NonFinite
+        );
+        assert_eq!(
+            e.estimate(&fr, Some(Quat::from_xyzw(0.0, 0.0, 0.0, 0.0)), None).unwrap_err().status,
+            Status::InvalidArgument
+        );
+        // Deringing leaves non-negative irradiance.
+        let mins = sh::min_irradiance(&a.sh_camera);
+        assert!(mins.iter().all(|&m| m >= 0.0), "{mins:?}");
+    }
+
+    #[test]
+    fn smoothing_in_world_space_is_stable_under_rotation() {
+        // The same lighting seen by a turning camera: world SH stays put from the first frame.
+        let e = classical(0.5);
+        let buf = top_bright_frame();
+        let fr = Frame::rgba_tight(&buf, 64, 48).unwrap();
+        let first = e.estimate(&fr, Some(Quat::IDENTITY), Some(0.0)).unwrap();
+        // Same frame, same orientation: smoothing is a fixed point.
+        let again = e.estimate(&fr, Some(Quat::IDENTITY), Some(0.1)).unwrap();
+        for (x, y) in first.sh_world.to_packed().iter().zip(again.sh_world.to_packed()) {
+            assert!((x - y).abs() < 1e-5);
+        }
+        // A black frame half a half-life... one half-life later: DC halfway.
+        let black = vec![0u8; 64 * 48 * 4];
+        let frb = Frame::rgba_tight(&black, 64, 48).unwrap();
+        let half = e.estimate(&frb, Some(Quat::IDENTITY), Some(0.6)).unwrap();
+        assert!((half.sh_world.rgb[0][0] - 0.5 * first.sh_world.rgb[0][0]).abs() < 1e-4);
+        e.reset();
+        let after_reset = e.estimate(&frb, Some(Quat::IDENTITY), Some(0.7)).unwrap();
+        assert!(after_reset.sh_world.rgb[0][0].abs() < 1e-6);
+    }
+}

@@ -1,1 +1,546 @@
-//! TODO(owner): see docs/DESIGN.md
+//! Camera frames: validation of a caller's pixel buffer and its conversion to what the
+//! estimators consume.
+//!
+//! A [`Frame`] borrows 8-bit pixels in one of three layouts ([`PixelFormat`]), with any row
+//! stride, top-left or bottom-left origin ([`Origin`]; Unity textures are bottom-up) and sRGB or
+//! linear encoding ([`Encoding`]). It is validated on construction, so every later conversion is
+//! infallible and never reads outside the buffer.
+//!
+//! Conversions resize the **whole** frame (no crop: a 16:9 frame is squeezed into a 4:3 model
+//! input, which is what the camera's field of view means to the estimators) with
+//! `fast_image_resize`'s box convolution, i.e. an area average, so that large downscales
+//! (1920×1080 → 128×96) do not alias. Resizing happens on the 8-bit values in the frame's own
+//! encoding (fast: one SIMD pass over the source), then a 256-entry lookup table converts to
+//! floats. Averaging sRGB-encoded values is what the model's training pipeline does too; for the
+//! linear output it slightly under-weights small bright details (Jensen's inequality), which is
+//! accepted in exchange for speed.
+//!
+//! Stride and origin are handled without copying: a strided, optionally row-reversed
+//! [`fast_image_resize::ImageView`] over the caller's buffer feeds the resizer directly. BGRA is
+//! resized as-is and the channels swapped in the lookup pass. The same image in any layout
+//! therefore gives bit-identical output.
+
+use std::cell::RefCell;
+
+use fast_image_resize::images::TypedImage;
+use fast_image_resize::pixels::{InnerPixel, U8x3, U8x4};
+use fast_image_resize::{FilterType, ImageView, ImageViewMut, PixelTrait, ResizeAlg, ResizeOptions, Resizer};
+
+use crate::error::Error;
+
+/// Smallest accepted frame width/height in pixels.
+pub const MIN_FRAME_SIZE: u32 = 16;
+/// Largest accepted frame width/height in pixels.
+pub const MAX_FRAME_SIZE: u32 = 8192;
+
+/// Memory layout of one pixel.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum PixelFormat {
+    /// Bytes R, G, B, A (alpha ignored).
+    Rgba8 = 0,
+    /// Bytes B, G, R, A (alpha ignored).
+    Bgra8 = 1,
+    /// Bytes R, G, B.
+    Rgb8 = 2,
+}
+
+impl PixelFormat {
+    pub fn bytes_per_pixel(self) -> usize {
+        match self {
+            PixelFormat::Rgba8 | PixelFormat::Bgra8 => 4,
+            PixelFormat::Rgb8 => 3,
+        }
+    }
+    /// Byte offsets of R, G, B inside one pixel.
+    fn rgb_offsets(self) -> [usize; 3] {
+        match self {
+            PixelFormat::Rgba8 | PixelFormat::Rgb8 => [0, 1, 2],
+            PixelFormat::Bgra8 => [2, 1, 0],
+        }
+    }
+}
+
+/// Where row 0 of the buffer is on screen.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Origin {
+    /// Row 0 of the buffer is the top of the image (most image files, most cameras).
+    TopLeft = 0,
+    /// Row 0 of the buffer is the bottom of the image (OpenGL / Unity textures).
+    BottomLeft = 1,
+}
+
+/// Transfer function of the 8-bit values.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Encoding {
+    /// sRGB-encoded (gamma) values, as produced by cameras and stored in image files.
+    Srgb = 0,
+    /// Values proportional to linear radiance (e.g. a linear-colour-space render target).
+    Linear = 1,
+}
+
+/// sRGB decoding (IEC 61966-2-1) of a value in [0, 1].
+#[inline]
+pub fn srgb_to_linear(v: f32) -> f32 {
+    if v <= 0.04045 {
+        v / 12.92
+    } else {
+        ((v + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// sRGB encoding (IEC 61966-2-1) of a linear value in [0, 1].
+#[inline]
+pub fn linear_to_srgb(v: f32) -> f32 {
+    if v <= 0.003_130_8 {
+        v * 12.92
+    } else {
+        1.055 * v.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+/// Lookup tables from an 8-bit value to the float the estimators want.
+struct Luts {
+    /// v / 255 (the value as stored).
+    identity: [f32; 256],
+    /// sRGB decoding of v / 255.
+    srgb_to_linear: [f32; 256],
+    /// sRGB encoding of v / 255 (for linear frames fed to the model, which wants sRGB).
+    linear_to_srgb: [f32; 256],
+}
+
+fn luts() -> &'static Luts {
+    static LUTS: std::sync::OnceLock<Luts> = std::sync::OnceLock::new();
+    LUTS.get_or_init(|| {
+        let mut l = Luts { identity: [0.0; 256], srgb_to_linear: [0.0; 256], linear_to_srgb: [0.0; 256] };
+        for v in 0..256 {
+            let x = v as f32 / 255.0;
+            l.identity[v] = x;
+            l.srgb_to_linear[v] = srgb_to_linear(x);
+            l.linear_to_srgb[v] = linear_to_srgb(x);
+        }
+        l
+    })
+}
+
+/// A validated, borrowed camera frame.
+#[derive(Clone, Copy, Debug)]
+pub struct Frame<'a> {
+    data: &'a [u8],
+    width: u32,
+    height: u32,
+    stride: usize,
+    format: PixelFormat,
+    origin: Origin,
+    encoding: Encoding,
+}
+
+impl<'a> Frame<'a> {
+    /// The number of bytes a frame of this geometry occupies:
+    /// `stride × (height − 1) + width × bytes_per_pixel`.
+    ///
+    /// Checks, in this order: each dimension in `16..=8192` (`InvalidSize`), `stride ≥ width × bpp`
+    /// (`InvalidStride`), the length computation without overflow (`SizeOverflow`).
+    /// The FFI layer uses it to know how many bytes it may read behind a pointer.
+    pub fn required_len(width: u32, height: u32, stride: usize, format: PixelFormat) -> Result<usize, Error> {
+        for (what, v) in [("width", width), ("height", height)] {
+            if !(MIN_FRAME_SIZE..=MAX_FRAME_SIZE).contains(&v) {
+                return Err(Error::invalid_size(format!(
+                    "frame {what} {v} is outside {MIN_FRAME_SIZE}..={MAX_FRAME_SIZE}"
+                )));
+            }
+        }
+        let bpp = format.bytes_per_pixel();
+        let row = (width as usize)
+            .checked_mul(bpp)
+            .ok_or_else(|| Error::size_overflow("width x bytes per pixel overflows"))?;
+        if stride < row {
+            return Err(Error::invalid_stride(format!(
+                "stride {stride} is smaller than width {width} x {bpp} bytes per pixel = {row}"
+            )));
+        }
+        stride
+            .checked_mul(height as usize - 1)
+            .and_then(|v| v.checked_add(row))
+            .ok_or_else(|| Error::size_overflow(format!("stride {stride} x height {height} overflows")))
+    }
+
+    /// Validates a frame descriptor. See [`Frame::required_len`] for the checks; additionally
+    /// `data.len()` must be at least the required length (`BufferTooSmall`).
+    pub fn new(
+        data: &'a [u8],
+        width: u32,
+        height: u32,
+        stride: usize,
+        format: PixelFormat,
+        origin: Origin,
+        encoding: Encoding,
+    ) -> Result<Self, Error> {
+        let need = Self::required_len(width, height, stride, format)?;
+        if data.len() < need {
+            return Err(Error::buffer_too_small(format!(
+                "frame buffer has {} bytes, {width}x{height} with stride {stride} needs {need}",
+                data.len()
+            )));
+        }
+        Ok(Frame { data, width, height, stride, format, origin, encoding })
+    }
+
+    /// A tightly packed RGBA8, sRGB, top-left frame (the layout of `envlight_estimate_sh`).
+    pub fn rgba_tight(data: &'a [u8], width: u32, height: u32) -> Result<Self, Error> {
+        let stride = (width as usize).saturating_mul(4);
+        Self::new(data, width, height, stride, PixelFormat::Rgba8, Origin::TopLeft, Encoding::Srgb)
+    }
+
+    /// A tightly packed RGB8, sRGB, top-left frame (what the `image` crate decodes to).
+    pub fn rgb_tight(data: &'a [u8], width: u32, height: u32) -> Result<Self, Error> {
+        let stride = (width as usize).saturating_mul(3);
+        Self::new(data, width, height, stride, PixelFormat::Rgb8, Origin::TopLeft, Encoding::Srgb)
+    }
+
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+    pub fn stride(&self) -> usize {
+        self.stride
+    }
+    pub fn format(&self) -> PixelFormat {
+        self.format
+    }
+    pub fn origin(&self) -> Origin {
+        self.origin
+    }
+    pub fn encoding(&self) -> Encoding {
+        self.encoding
+    }
+    /// Width / height.
+    pub fn aspect(&self) -> f32 {
+        self.width as f32 / self.height as f32
+    }
+
+    /// The model's input: NCHW (N = 1) float32, channels R, G, B, row 0 = top of the image,
+    /// values = **sRGB-encoded** 8-bit value / 255 (linear frames are sRGB-encoded on the way).
+    /// `width`/`height` are the model's input size (each ≥ 1).
+    pub fn to_model_input(&self, width: u32, height: u32) -> Vec<f32> {
+        let mut out = vec![0.0; 3 * width.max(1) as usize * height.max(1) as usize];
+        self.write_model_input(width, height, &mut out);
+        out
+    }
+
+    /// [`Frame::to_model_input`] into a caller-provided buffer of `3 × width × height` floats.
+    ///
+    /// # Panics
+    /// If `out.len() != 3 × width × height` (a programming error, not bad input).
+    pub fn write_model_input(&self, width: u32, height: u32, out: &mut [f32]) {
+        let (width, height) = (width.max(1), height.max(1));
+        let plane = width as usize * height as usize;
+        assert_eq!(out.len(), 3 * plane, "model input buffer has the wrong length");
+        let lut = match self.encoding {
+            Encoding::Srgb => &luts().identity,
+            Encoding::Linear => &luts().linear_to_srgb,
+        };
+        let offs = self.format.rgb_offsets();
+        self.with_resized(width, height, |px, bpp| {
+            let (r, rest) = out.split_at_mut(plane);
+            let (g, b) = rest.split_at_mut(plane);
+            for (i, p) in px.chunks_exact(bpp).enumerate() {
+                r[i] = lut[p[offs[0]] as usize];
+                g[i] = lut[p[offs[1]] as usize];
+                b[i] = lut[p[offs[2]] as usize];
+            }
+        });
+    }
+
+    /// Linear RGB, HWC float32, row 0 = top: sRGB frames are decoded, linear frames are value/255.
+    pub fn to_linear_rgb(&self, width: u32, height: u32) -> Vec<f32> {
+        let (width, height) = (width.max(1), height.max(1));
+        let lut = match self.encoding {
+            Encoding::Srgb => &luts().srgb_to_linear,
+            Encoding::Linear => &luts().identity,
+        };
+        self.map_resized(width, height, |v| lut[v as usize])
+    }
+
+    /// 8-bit RGB, HWC, row 0 = top, in the frame's own encoding (for previews and tools).
+    pub fn to_rgb8(&self, width: u32, height: u32) -> Vec<u8> {
+        self.map_resized(width.max(1), height.max(1), |v| v)
+    }
+
+    /// Resizes and maps every R, G, B byte (in that order) through `f`, HWC.
+    fn map_resized<T: Copy + Default>(&self, width: u32, height: u32, f: impl Fn(u8) -> T) -> Vec<T> {
+        let mut out = vec![T::default(); 3 * width as usize * height as usize];
+        let offs = self.format.rgb_offsets();
+        self.with_resized(width, height, |px, bpp| {
+            for (o, p) in out.chunks_exact_mut(3).zip(px.chunks_exact(bpp)) {
+                o[0] = f(p[offs[0]]);
+                o[1] = f(p[offs[1]]);
+                o[2] = f(p[offs[2]]);
+            }
+        });
+        out
+    }
+
+    /// Resizes the frame (top row first, source channel order) to `width × height` and hands the
+    /// tightly packed 8-bit pixels and their bytes per pixel to `f`.
+    fn with_resized(&self, width: u32, height: u32, f: impl FnOnce(&[u8], usize)) {
+        match self.format {
+            PixelFormat::Rgba8 | PixelFormat::Bgra8 => {
+                let buf = self.resize_typed::<U8x4>(width, height);
+                f(as_bytes(buf.pixels()), 4)
+            }
+            PixelFormat::Rgb8 => {
+                let buf = self.resize_typed::<U8x3>(width, height);
+                f(as_bytes(buf.pixels()), 3)
+            }
+        }
+    }
+
+    fn resize_typed<P: PixelTrait>(&self, width: u32, height: u32) -> TypedImage<'static, P> {
+        let src = StridedView::<P> {
+            data: self.data,
+            width: self.width,
+            height: self.height,
+            stride: self.stride,
+            flip: self.origin == Origin::BottomLeft,
+            _p: std::marker::PhantomData,
+        };
+        let mut dst = TypedImage::<P>::new(width, height);
+        // Box convolution = area average: alias-free for any downscale factor. Alpha (when
+        // present) is just another channel here; premultiplication would change RGB.
+        let options =
+            ResizeOptions::new().resize_alg(ResizeAlg::Convolution(FilterType::Box)).use_alpha(false);
+        thread_local! {
+            static RESIZER: RefCell<Resizer> = RefCell::new(Resizer::new());
+        }
+        let ok = RESIZER.with(|r| r.borrow_mut().resize_typed(&src, &mut dst, &options));
+        // Cannot fail: pixel types match and both images are non-empty (validated sizes).
+        debug_assert!(ok.is_ok(), "{ok:?}");
+        if ok.is_err() {
+            // Defensive: fall back to nearest sampling rather than returning garbage.
+            nearest(&src, &mut dst);
+        }
+        dst
+    }
+}
+
+fn as_bytes<P: InnerPixel>(px: &[P]) -> &[u8] {
+    // SAFETY: fast_image_resize's pixels are `#[repr(C)]` wrappers around `[u8; N]`
+    // (alignment 1, no padding), so a slice of them is a valid byte slice of size_of_val bytes.
+    unsafe { std::slice::from_raw_parts(px.as_ptr().cast::<u8>(), std::mem::size_of_val(px)) }
+}
+
+fn nearest<P: InnerPixel>(src: &StridedView<'_, P>, dst: &mut TypedImage<'_, P>) {
+    let (sw, sh, dw, dh) =
+        (src.width as usize, src.height as usize, dst.width() as usize, dst.height() as usize);
+    let rows: Vec<&[P]> = src.iter_rows(0).collect();
+    for (y, row) in dst.iter_rows_mut(0).enumerate() {
+        let s = rows[(y * sh / dh).min(sh - 1)];
+        for (x, p) in row.iter_mut().enumerate() {
+            *p = s[(x * sw / dw).min(sw - 1)];
+        }
+    }
+}
+
+/// A zero-copy view of the caller's buffer with an arbitrary row stride, optionally bottom-up.
+struct StridedView<'a, P> {
+    data: &'a [u8],
+    width: u32,
+    height: u32,
+    stride: usize,
+    /// Row 0 of the buffer is the bottom of the image.
+    flip: bool,
+    _p: std::marker::PhantomData<P>,
+}
+
+impl<P: InnerPixel> StridedView<'_, P> {
+    /// Image row `y` (0 = top) as pixels.
+    fn row(&self, y: u32) -> &[P] {
+        let buf_row = if self.flip { self.height - 1 - y } else { y } as usize;
+        let start = buf_row * self.stride;
+        let len = self.width as usize * P::size();
+        let bytes = &self.data[start..start + len];
+        // SAFETY: P is a `#[repr(C)]` wrapper of `[u8; P::size()]` with alignment 1, and `bytes`
+        // holds exactly `width` pixels (bounds checked by the slice index above; `Frame::new`
+        // guarantees that every row is inside the buffer).
+        unsafe { std::slice::from_raw_parts(bytes.as_ptr().cast::<P>(), self.width as usize) }
+    }
+}
+
+// SAFETY: every row returned has exactly `width` pixels; the view is immutable.
+unsafe impl<P: InnerPixel> ImageView for StridedView<'_, P> {
+    type Pixel = P;
+
+    fn width(&self) -> u32 {
+        self.width
+    }
+
+    fn height(&self) -> u32 {
+        self.height
+    }
+
+    fn iter_rows(&self, start_row: u32) -> impl Iterator<Item = &[P]> {
+        (start_row.min(self.height)..self.height).map(move |y| self.row(y))
+    }
+}
+
+// `ImageView` needs Send + Sync; the view only holds a shared byte slice.
+const _: fn() = || {
+    fn assert<T: Send + Sync>() {}
+    assert::<StridedView<'static, U8x4>>();
+};
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::error::Status;
+
+    /// A deterministic test image: RGB8, top-left, tight.
+    fn test_rgb(w: u32, h: u32) -> Vec<u8> {
+        let mut v = Vec::with_capacity((w * h * 3) as usize);
+        let mut s: u32 = 12345;
+        for y in 0..h {
+            for x in 0..w {
+                s = s.wrapping_mul(1_103_515_245).wrapping_add(12345);
+                v.push((x * 255 / w) as u8);
+                v.push((y * 255 / h) as u8);
+                v.push((s >> 24) as u8);
+            }
+        }
+        v
+    }
+
+    /// Re-lays out a tight top-left RGB8 image in `format`, with `pad` extra bytes per row and
+    /// the given origin.
+    fn relayout(
+        rgb: &[u8],
+        w: u32,
+        h: u32,
+        format: PixelFormat,
+        pad: usize,
+        origin: Origin,
+    ) -> (Vec<u8>, usize) {
+        let bpp = format.bytes_per_pixel();
+        let stride = w as usize * bpp + pad;
+        let mut out = vec![0xAB; stride * h as usize];
+        for y in 0..h as usize {
+            let by = if origin == Origin::BottomLeft { h as usize - 1 - y } else { y };
+            for x in 0..w as usize {
+                let s = &rgb[(y * w as usize + x) * 3..][..3];
+                let d = &mut out[by * stride + x * bpp..][..bpp];
+                match format {
+                    PixelFormat::Rgba8 => d.copy_from_slice(&[s[0], s[1], s[2], 7]),
+                    PixelFormat::Bgra8 => d.copy_from_slice(&[s[2], s[1], s[0], 200]),
+                    PixelFormat::Rgb8 => d.copy_from_slice(s),
+                }
+            }
+        }
+        (out, stride)
+    }
+
+    #[test]
+    fn validation_statuses() {
+        let buf = vec![0u8; 64 * 64 * 4];
+        let f = |w, h, stride, len: usize| {
+            Frame::new(&buf[..len], w, h, stride, PixelFormat::Rgba8, Origin::TopLeft, Encoding::Srgb)
+                .map(|_| ())
+        };
+        assert!(f(16, 16, 64, 16 * 64).is_ok());
+        for (w, h) in [(0, 16), (15, 16), (16, 15), (8193, 16), (16, 8193), (0, 0)] {
+            assert_eq!(f(w, h, 1 << 16, 0).unwrap_err().status, Status::InvalidSize, "{w}x{h}");
+        }
+        assert_eq!(f(16, 16, 63, 16 * 64).unwrap_err().status, Status::InvalidStride);
+        assert_eq!(f(16, 16, 0, 16 * 64).unwrap_err().status, Status::InvalidStride);
+        assert_eq!(f(16, 16, usize::MAX, 16 * 64).unwrap_err().status, Status::SizeOverflow);
+        assert_eq!(f(16, 16, usize::MAX / 8, 16 * 64).unwrap_err().status, Status::SizeOverflow);
+        // Exactly stride*(h-1) + w*bpp is enough; one byte less is not.
+        assert!(f(16, 16, 100, 100 * 15 + 64).is_ok());
+        assert_eq!(f(16, 16, 100, 100 * 15 + 63).unwrap_err().status, Status::BufferTooSmall);
+        assert_eq!(Frame::rgba_tight(&buf, 8193, 1).unwrap_err().status, Status::InvalidSize);
+        assert_eq!(Frame::required_len(8192, 8192, 8192 * 4, PixelFormat::Rgba8).unwrap(), 8192 * 8192 * 4);
+        assert_eq!(Frame::required_len(16, 16, 48, PixelFormat::Rgb8).unwrap(), 48 * 16);
+    }
+
+    #[test]
+    fn every_layout_gives_identical_output() {
+        let (w, h) = (97, 61);
+        let rgb = test_rgb(w, h);
+        let reference = Frame::rgb_tight(&rgb, w, h).unwrap();
+        let want_model = reference.to_model_input(64, 48);
+        let want_lin = reference.to_linear_rgb(32, 24);
+        for format in [PixelFormat::Rgba8, PixelFormat::Bgra8, PixelFormat::Rgb8] {
+            for pad in [0, 1, 13] {
+                for origin in [Origin::TopLeft, Origin::BottomLeft] {
+                    let (buf, stride) = relayout(&rgb, w, h, format, pad, origin);
+                    let fr = Frame::new(&buf, w, h, stride, format, origin, Encoding::Srgb).unwrap();
+                    assert_eq!(fr.to_model_input(64, 48), want_model, "{format:?} pad {pad} {origin:?}");
+                    assert_eq!(fr.to_linear_rgb(32, 24), want_lin, "{format:?} pad {pad} {origin:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn same_size_is_exact_and_oriented() {
+        // No resize: the values are the bytes / 255, in NCHW with row 0 = top.
+        let (w, h) = (16, 16);
+        let rgb = test_rgb(w, h);
+        let (buf, stride) = relayout(&rgb, w, h, PixelFormat::Bgra8, 3, Origin::BottomLeft);
+        let fr =
+            Frame::new(&buf, w, h, stride, PixelFormat::Bgra8, Origin::BottomLeft, Encoding::Srgb).unwrap();
+        let m = fr.to_model_input(w, h);
+        let plane = (w * h) as usize;
+        for i in 0..plane {
+            for c in 0..3 {
+                assert_eq!(m[c * plane + i], rgb[i * 3 + c] as f32 / 255.0);
+            }
+        }
+        assert_eq!(fr.to_rgb8(w, h), rgb);
+    }
+
+    #[test]
+    fn box_downscale_is_an_area_average() {
+        // 4x4 blocks of alternating 0/255 columns average to 127 or 128 (u8 rounding), a
+        // checkerboard would alias to 0 or 255 with point sampling.
+        let (w, h) = (64, 64);
+        let mut rgb = vec![0u8; (w * h * 3) as usize];
+        for y in 0..h as usize {
+            for x in 0..w as usize {
+                let v = if (x + y) % 2 == 0 { 255 } else { 0 };
+                rgb[(y * w as usize + x) * 3..][..3].fill(v);
+            }
+        }
+        let fr = Frame::rgb_tight(&rgb, w, h).unwrap();
+        for v in fr.to_rgb8(16, 16) {
+            assert!((127..=128).contains(&v), "{v}");
+        }
+        // Uniform images stay exact at any size.
+        let solid = vec![200u8; 1920 * 1080 * 4];
+        let fr = Frame::rgba_tight(&solid, 1920, 1080).unwrap();
+        assert!(fr.to_model_input(128, 96).iter().all(|&v| v == 200.0 / 255.0));
+    }
+
+    #[test]
+    fn encodings() {
+        let buf = [[255u8, 128, 0, 255]; 256].concat();
+        let srgb = Frame::rgba_tight(&buf, 16, 16).unwrap();
+        let lin =
+            Frame::new(&buf, 16, 16, 64, PixelFormat::Rgba8, Origin::TopLeft, Encoding::Linear).unwrap();
+        let l = srgb.to_linear_rgb(4, 4);
+        assert!((l[0] - 1.0).abs() < 1e-6 && (l[1] - 0.215_861).abs() < 1e-5 && l[2] == 0.0);
+        let l = lin.to_linear_rgb(4, 4);
+        assert_eq!(&l[..3], &[1.0, 128.0 / 255.0, 0.0]);
+        // Linear frames are sRGB-encoded for the model.
+        let m = lin.to_model_input(4, 4);
+        assert!((m[16] - linear_to_srgb(128.0 / 255.0)).abs() < 1e-7);
+        assert!((m[16] - 0.736_65).abs() < 1e-4, "{}", m[16]);
+        for i in 0..=255 {
+            let x = i as f32 / 255.0;
+            assert!((linear_to_srgb(srgb_to_linear(x)) - x).abs() < 2e-6);
+        }
+    }
+}

@@ -1,1 +1,377 @@
-//! TODO(owner): see docs/DESIGN.md
+//! The CNN: an ONNX model run by ONNX Runtime, checked against the model I/O contract of
+//! `docs/DESIGN.md` when it loads.
+//!
+//! * Input: exactly one, `frame`, float32 `[N, 3, H, W]`, N dynamic or 1, H and W fixed (the
+//!   model's input size). Values are sRGB-encoded / 255 (see [`crate::frame::Frame::to_model_input`]).
+//! * Output: exactly one, `sh`, float32 `[N, K]`.
+//! * Metadata `envlight.encoding` (`linear` default, or `log_scale`) and `envlight.sh_order`
+//!   (1, 2 default, or 3) fix K: `linear` K = 3n, `log_scale` K = 1 + 3n, n = (order + 1)².
+//!
+//! The session sits behind a `Mutex` (ONNX Runtime's `Run` is thread-safe, but `ort` wants
+//! `&mut Session`; the lock also keeps one estimator's intra-op thread budget honest). Every
+//! `ort` call runs inside `catch_unwind`, so a panic in the binding becomes a status.
+
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+use ort::session::Session;
+use ort::value::{TensorElementType, TensorRef};
+
+use crate::error::{Error, Status};
+use crate::frame::Frame;
+use crate::sh::{ShCoefficients, SH_COEFFS};
+
+/// Where the model comes from.
+#[derive(Clone, Debug, PartialEq, Eq, Default)]
+pub enum ModelSource {
+    /// The model embedded in the library at build time (`model/envlight.onnx`), if any.
+    #[default]
+    Embedded,
+    /// An `.onnx` file.
+    File(PathBuf),
+    /// `.onnx` bytes.
+    Bytes(Vec<u8>),
+}
+
+/// The model embedded in this build, if `model/envlight.onnx` existed when it was compiled.
+pub fn embedded_model() -> Option<&'static [u8]> {
+    #[cfg(envlight_embedded_model)]
+    {
+        Some(include_bytes!("../model/envlight.onnx"))
+    }
+    #[cfg(not(envlight_embedded_model))]
+    {
+        None
+    }
+}
+
+/// How the model's output vector maps to SH coefficients.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OutputEncoding {
+    /// `y = sh`, channel-major `[c*n + i]`, K = 3n.
+    Linear,
+    /// `sh = exp(y[0]) · y[1..]`, K = 1 + 3n (a log-intensity and a normalised shape).
+    LogScale,
+}
+
+/// Options for loading a model.
+#[derive(Clone, Debug)]
+pub struct ModelOptions {
+    /// ONNX Runtime intra-op threads (≥ 1; default 1).
+    pub intra_op_threads: usize,
+    /// Explicit `libonnxruntime.so`, first in the runtime lookup order.
+    pub runtime_path: Option<PathBuf>,
+}
+
+impl Default for ModelOptions {
+    fn default() -> Self {
+        ModelOptions { intra_op_threads: 1, runtime_path: None }
+    }
+}
+
+/// A loaded, validated model.
+pub struct Model {
+    session: Mutex<Session>,
+    input_width: u32,
+    input_height: u32,
+    dynamic_batch: bool,
+    encoding: OutputEncoding,
+    sh_order: u32,
+    output_len: usize,
+}
+
+impl std::fmt::Debug for Model {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Model")
+            .field("input", &(self.input_width, self.input_height))
+            .field("encoding", &self.encoding)
+            .field("sh_order", &self.sh_order)
+            .field("output_len", &self.output_len)
+            .finish()
+    }
+}
+
+fn guarded<T>(what: &str, f: impl FnOnce() -> Result<T, Error>) -> Result<T, Error> {
+    match catch_unwind(AssertUnwindSafe(f)) {
+        Ok(r) => r,
+        Err(p) => {
+            Err(Error::new(Status::Panic, format!("{what}: {}", Error::from_panic(p.as_ref()).message)))
+        }
+    }
+}
+
+impl Model {
+    /// Loads a model from `source`. `Embedded` without an embedded model is `ModelInvalid`;
+    /// an unreadable file is `Io`.
+    pub fn load(source: &ModelSource, options: &ModelOptions) -> Result<Model, Error> {
+        match source {
+            ModelSource::Embedded => match embedded_model() {
+                Some(b) => Self::from_bytes(b, options),
+                None => Err(Error::model_invalid(
+                    "this build has no embedded model (model/envlight.onnx was absent at build time); \
+                     pass a model file or use the classical method",
+                )),
+            },
+            ModelSource::File(p) => Self::from_file(p, options),
+            ModelSource::Bytes(b) => Self::from_bytes(b, options),
+        }
+    }
+
+    /// Loads an `.onnx` file.
+    pub fn from_file(path: &Path, options: &ModelOptions) -> Result<Model, Error> {
+        let bytes = std::fs::read(path)
+            .map_err(|e| Error::io(format!("cannot read model file {}: {e}", path.display())))?;
+        Self::from_bytes(&bytes, options)
+            .map_err(|e| Error::new(e.status, format!("{}: {}", path.display(), e.message)))
+    }
+
+    /// Loads a model from `.onnx` bytes (initialising ONNX Runtime on first use).
+    pub fn from_bytes(bytes: &[u8], options: &ModelOptions) -> Result<Model, Error> {
+        if options.intra_op_threads == 0 {
+            return Err(Error::invalid_argument("intra_op_threads must be at least 1"));
+        }
+        if bytes.is_empty() {
+            return Err(Error::model_invalid("model bytes are empty"));
+        }
+        let rt = crate::runtime::runtime(options.runtime_path.as_deref())?;
+        let session = guarded("creating the ONNX Runtime session", || {
+            let builder = Session::builder(rt.environment())
+                .map_err(|e| Error::model_invalid(format!("cannot create a session builder: {e}")))?;
+            let mut builder = builder
+                .with_intra_threads(options.intra_op_threads)
+                .and_then(|b| b.with_inter_threads(1))
+                .map_err(|e| Error::invalid_argument(format!("cannot set the session threads: {e}")))?;
+            builder
+                .commit_from_memory(bytes)
+                .map_err(|e| Error::model_invalid(format!("ONNX Runtime rejected the model: {e}")))
+        })?;
+        Self::validate(session)
+    }
+
+    fn validate(session: Session) -> Result<Model, Error> {
+        let inputs = session.inputs();
+        let outputs = session.outputs();
+        if inputs.len() != 1 || inputs[0].name() != "frame" {
+            let names: Vec<&str> = inputs.iter().map(|o| o.name()).collect();
+            return Err(Error::model_invalid(format!(
+                "the model must have exactly one input named `frame`; it has {names:?}"
+            )));
+        }
+        if outputs.len() != 1 || outputs[0].name() != "sh" {
+            let names: Vec<&str> = outputs.iter().map(|o| o.name()).collect();
+            return Err(Error::model_invalid(format!(
+                "the model must have exactly one output named `sh`; it has {names:?}"
+            )));
+        }
+        let (ity, ishape) = (inputs[0].dtype().tensor_type(), inputs[0].dtype().tensor_shape());
+        let ishape: Vec<i64> = ishape.map(|s| s.to_vec()).unwrap_or_default();
+        if ity != Some(TensorElementType::Float32)
+            || ishape.len() != 4
+            || !(ishape[0] == -1 || ishape[0] == 1)
+            || ishape[1] != 3
+            || ishape[2] <= 0
+            || ishape[3] <= 0
+            || ishape[2] > 8192
+            || ishape[3] > 8192
+        {
+            return Err(Error::model_invalid(format!(
+                "input `frame` must be float32 [N, 3, H, W] with fixed H, W; it is {ity:?} {ishape:?}"
+            )));
+        }
+        let (oty, oshape) = (outputs[0].dtype().tensor_type(), outputs[0].dtype().tensor_shape());
+        let oshape: Vec<i64> = oshape.map(|s| s.to_vec()).unwrap_or_default();
+        if oty != Some(TensorElementType::Float32)
+            || oshape.len() != 2
+            || !(oshape[0] == -1 || oshape[0] == 1)
+        {
+            return Err(Error::model_invalid(format!(
+                "output `sh` must be float32 [N, K]; it is {oty:?} {oshape:?}"
+            )));
+        }
+        let (encoding, sh_order) = {
+            let md = session
+                .metadata()
+                .map_err(|e| Error::model_invalid(format!("cannot read the model metadata: {e}")))?;
+            let encoding = match md.custom("envlight.encoding").as_deref().map(str::trim) {
+                None | Some("linear") => OutputEncoding::Linear,
+                Some("log_scale") => OutputEncoding::LogScale,
+                Some(other) => {
+                    return Err(Error::model_invalid(format!(
+                        "metadata envlight.encoding = {other:?}; expected \"linear\" or \"log_scale\""
+                    )))
+                }
+            };
+            let order = match md.custom("envlight.sh_order").as_deref().map(str::trim) {
+                None => 2,
+                Some(s) => match s.parse::<u32>() {
+                    Ok(o @ 1..=3) => o,
+                    _ => {
+                        return Err(Error::model_invalid(format!(
+                            "metadata envlight.sh_order = {s:?}; expected 1, 2 or 3"
+                        )))
+                    }
+                },
+            };
+            (encoding, order)
+        };
+        let output_len = expected_output_len(encoding, sh_order);
+        if oshape[1] != output_len as i64 {
+            return Err(Error::model_invalid(format!(
+                "output `sh` has K = {}, but encoding {encoding:?} with SH order {sh_order} needs K = {output_len}",
+                oshape[1]
+            )));
+        }
+        Ok(Model {
+            session: Mutex::new(session),
+            input_width: ishape[3] as u32,
+            input_height: ishape[2] as u32,
+            dynamic_batch: ishape[0] == -1 && oshape[0] == -1,
+            encoding,
+            sh_order,
+            output_len,
+        })
+    }
+
+    /// The model's input size `(width, height)`.
+    pub fn input_size(&self) -> (u32, u32) {
+        (self.input_width, self.input_height)
+    }
+    pub fn encoding(&self) -> OutputEncoding {
+        self.encoding
+    }
+    pub fn sh_order(&self) -> u32 {
+        self.sh_order
+    }
+    /// True when the model accepts batches of any size ([`Model::run_batch`] with n > 1).
+    pub fn dynamic_batch(&self) -> bool {
+        self.dynamic_batch
+    }
+
+    /// Preprocesses `frame` and runs the model: camera-space SH27.
+    pub fn estimate(&self, frame: &Frame<'_>) -> Result<ShCoefficients, Error> {
+        let input = frame.to_model_input(self.input_width, self.input_height);
+        self.run(&input)
+    }
+
+    /// Runs one preprocessed input (NCHW, N = 1, `3 × H × W` floats).
+    pub fn run(&self, input: &[f32]) -> Result<ShCoefficients, Error> {
+        Ok(self.run_batch(input, 1)?[0])
+    }
+
+    /// Runs `n` preprocessed inputs at once (`n × 3 × H × W` floats); `n > 1` needs a dynamic batch.
+    pub fn run_batch(&self, input: &[f32], n: usize) -> Result<Vec<ShCoefficients>, Error> {
+        let per = 3 * self.input_width as usize * self.input_height as usize;
+        if n == 0 || input.len() != n * per {
+            return Err(Error::invalid_argument(format!(
+                "model input has {} floats; {n} x 3 x {} x {} expected",
+                input.len(),
+                self.input_height,
+                self.input_width
+            )));
+        }
+        if n > 1 && !self.dynamic_batch {
+            return Err(Error::invalid_argument("this model has a fixed batch size of 1"));
+        }
+        let y: Vec<f32> = guarded("running the model", || {
+            let shape = [n as i64, 3, self.input_height as i64, self.input_width as i64];
+            let tensor = TensorRef::from_array_view((shape, input))
+                .map_err(|e| Error::inference(format!("cannot create the input tensor: {e}")))?;
+            let mut session = self.session.lock().unwrap_or_else(|e| e.into_inner());
+            let outputs = session
+                .run(ort::inputs![tensor])
+                .map_err(|e| Error::inference(format!("ONNX Runtime failed: {e}")))?;
+            let (oshape, data) = outputs[0]
+                .try_extract_tensor::<f32>()
+                .map_err(|e| Error::inference(format!("cannot read the output `sh`: {e}")))?;
+            if oshape.len() != 2 || oshape[0] != n as i64 || oshape[1] != self.output_len as i64 {
+                return Err(Error::inference(format!(
+                    "output `sh` has shape {:?}; [{n}, {}] expected",
+                    oshape.to_vec(),
+                    self.output_len
+                )));
+            }
+            Ok(data.to_vec())
+        })?;
+        y.chunks_exact(self.output_len).map(|row| decode_output(row, self.encoding, self.sh_order)).collect()
+    }
+}
+
+/// K for an encoding and SH order.
+pub fn expected_output_len(encoding: OutputEncoding, sh_order: u32) -> usize {
+    let n = ((sh_order + 1) * (sh_order + 1)) as usize;
+    match encoding {
+        OutputEncoding::Linear => 3 * n,
+        OutputEncoding::LogScale => 1 + 3 * n,
+    }
+}
+
+/// Decodes one output row into SH27 (order 1 zero-padded, order 3 truncated to bands 0-2).
+/// Non-finite values (in the output or after `exp`) are an `Inference` error.
+pub fn decode_output(y: &[f32], encoding: OutputEncoding, sh_order: u32) -> Result<ShCoefficients, Error> {
+    if y.len() != expected_output_len(encoding, sh_order) {
+        return Err(Error::inference(format!(
+            "model output has {} values; {} expected",
+            y.len(),
+            expected_output_len(encoding, sh_order)
+        )));
+    }
+    if let Some(i) = y.iter().position(|v| !v.is_finite()) {
+        return Err(Error::inference(format!(
+            "the model produced a non-finite value ({}) at output {i}",
+            y[i]
+        )));
+    }
+    let n = ((sh_order + 1) * (sh_order + 1)) as usize;
+    let (scale, body) = match encoding {
+        OutputEncoding::Linear => (1.0f32, y),
+        OutputEncoding::LogScale => (y[0].exp(), &y[1..]),
+    };
+    let mut sh = ShCoefficients::zero();
+    for c in 0..3 {
+        for i in 0..n.min(SH_COEFFS) {
+            sh.rgb[c][i] = scale * body[c * n + i];
+        }
+    }
+    if !sh.is_finite() {
+        return Err(Error::inference(format!("the decoded SH is not finite (log-scale {} overflows)", y[0])));
+    }
+    Ok(sh)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn decode_linear_orders() {
+        let y: Vec<f32> = (0..27).map(|i| i as f32).collect();
+        let sh = decode_output(&y, OutputEncoding::Linear, 2).unwrap();
+        assert_eq!(sh.to_packed().to_vec(), y);
+        let y4: Vec<f32> = (0..12).map(|i| 1.0 + i as f32).collect();
+        let sh = decode_output(&y4, OutputEncoding::Linear, 1).unwrap();
+        assert_eq!(sh.rgb[1][..4], [5.0, 6.0, 7.0, 8.0]);
+        assert_eq!(sh.rgb[1][4..], [0.0; 5]);
+        let y16: Vec<f32> = (0..48).map(|i| i as f32).collect();
+        let sh = decode_output(&y16, OutputEncoding::Linear, 3).unwrap();
+        assert_eq!(sh.rgb[2], [32.0, 33.0, 34.0, 35.0, 36.0, 37.0, 38.0, 39.0, 40.0]);
+    }
+
+    #[test]
+    fn decode_log_scale_and_errors() {
+        let mut y = vec![0.0f32; 28];
+        y[0] = 2.0f32.ln();
+        y[1] = 0.5;
+        y[27] = -0.25;
+        let sh = decode_output(&y, OutputEncoding::LogScale, 2).unwrap();
+        assert!((sh.rgb[0][0] - 1.0).abs() < 1e-6);
+        assert!((sh.rgb[2][8] + 0.5).abs() < 1e-6);
+        y[0] = 100.0;
+        assert_eq!(decode_output(&y, OutputEncoding::LogScale, 2).unwrap_err().status, Status::Inference);
+        let mut z = vec![0.0f32; 27];
+        z[3] = f32::NAN;
+        assert_eq!(decode_output(&z, OutputEncoding::Linear, 2).unwrap_err().status, Status::Inference);
+        assert_eq!(decode_output(&z[..26], OutputEncoding::Linear, 2).unwrap_err().status, Status::Inference);
+        assert_eq!(expected_output_len(OutputEncoding::LogScale, 3), 49);
+    }
+}
