@@ -1,0 +1,23 @@
+/* Prints the sizes and field offsets of the envlight C structs, as the C compiler lays them out
+ * from include/envlight.h. tests/unity/run.sh feeds this to NativeLayoutTests, which compares
+ * them with Marshal.SizeOf/OffsetOf of the C# mirrors (EnvLight.Core/Native/NativeTypes.cs). */
+#include <stddef.h>
+#include <stdio.h>
+#include "envlight.h"
+
+#define S(T) printf("%s %zu\n", #T, sizeof(T))
+#define F(T, f) printf("%s.%s %zu\n", #T, #f, offsetof(T, f))
+
+int main(void) {
+    S(envlight_config);
+    F(envlight_config, method); F(envlight_config, model_path); F(envlight_config, runtime_path);
+    F(envlight_config, intra_op_threads); F(envlight_config, hfov_deg); F(envlight_config, smoothing_half_life_s);
+    F(envlight_config, dering); F(envlight_config, fallback_to_classical);
+    S(envlight_frame);
+    F(envlight_frame, data); F(envlight_frame, data_len); F(envlight_frame, width); F(envlight_frame, height);
+    F(envlight_frame, stride_bytes); F(envlight_frame, format); F(envlight_frame, origin); F(envlight_frame, encoding);
+    S(envlight_result);
+    F(envlight_result, sh_camera); F(envlight_result, sh_world); F(envlight_result, light_direction);
+    F(envlight_result, light_color); F(envlight_result, ambient_world); F(envlight_result, used_fallback);
+    return 0;
+}

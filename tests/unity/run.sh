@@ -1,0 +1,135 @@
+#!/usr/bin/env bash
+# Tests of the Unity package that run without a Unity editor (CI calls this after
+# `cargo build --release`):
+#   1. ABI layout: compile abi_layout.c against include/envlight.h (sizes/offsets for the C# test)
+#   2. compile check: every UnityEngine-dependent source of unity-package/ against the
+#      compile-time API stand-ins in tests/unity/stubs/ (catches syntax/type errors, NOT Unity
+#      behaviour), with and without the optional AR Foundation / MRUK defines, plus iOS/Android/Editor defines
+#   3. NUnit (mono, NUnit 2.6): the UnityEngine-free sources (EnvLight.Core) + the shared tests in
+#      unity-package/Tests/Runtime, against the real libenvlight.so (LD_LIBRARY_PATH)
+#   4. .meta check (scripts/check_unity_metas.py)
+# Prints "N passed, N failed" (NUnit test cases) as its last line; exits non-zero on any failure.
+#
+# Needs Debian packages: mono-mcs libnunit-cil-dev nunit-console (and gcc, python3).
+# Environment: ENVLIGHT_LIB_DIR (default <repo>/target/release) holds libenvlight.so.
+set -uo pipefail
+
+HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+ROOT="$(cd "$HERE/../.." && pwd)"
+PKG="$ROOT/unity-package"
+OUT="${ENVLIGHT_UNITY_TEST_OUT:-$ROOT/target/unity-tests}"
+LIBDIR="${ENVLIGHT_LIB_DIR:-$ROOT/target/release}"
+NUNIT_DLL="${NUNIT_FRAMEWORK_DLL:-}"
+fail=0
+
+say() { printf '== %s\n' "$*"; }
+die() { printf 'ERROR: %s\n' "$*" >&2; echo "0 passed, 1 failed"; exit 1; }
+
+for tool in mcs mono nunit-console python3; do
+  command -v "$tool" >/dev/null 2>&1 || die "$tool not found (apt-get install -y mono-mcs libnunit-cil-dev nunit-console python3)"
+done
+if [ -z "$NUNIT_DLL" ]; then
+  for c in /usr/lib/cli/nunit.framework-2.6.3/nunit.framework.dll /usr/lib/mono/gac/nunit.framework/*/nunit.framework.dll; do
+    [ -f "$c" ] && NUNIT_DLL="$c" && break
+  done
+fi
+[ -f "$NUNIT_DLL" ] || die "nunit.framework.dll not found (libnunit-cil-dev)"
+[ -f "$LIBDIR/libenvlight.so" ] || die "$LIBDIR/libenvlight.so missing: run 'cargo build --release --lib' first"
+
+rm -rf "$OUT"; mkdir -p "$OUT/stubs" "$OUT/check" "$OUT/nunit"
+
+# mcs over a file list, quiet unless it fails. -warnaserror keeps the package free of warnings
+# (CS0649 "never assigned" is Unity's normal for [SerializeField] fields, so it is allowed).
+MCS_FLAGS=(-nologo -langversion:7.2 -warn:4 -warnaserror -nowarn:649 -debug-)
+compile() { # compile <label> <out.dll> <args...>
+  local label="$1" out="$2"; shift 2
+  if mcs "${MCS_FLAGS[@]}" -target:library -out:"$out" "$@" > "$OUT/mcs.log" 2>&1; then
+    say "compiled $label"
+  else
+    cat "$OUT/mcs.log"; printf 'FAILED: %s\n' "$label"; fail=1
+  fi
+}
+files() { find "$@" -name '*.cs' -print | LC_ALL=C sort; }
+
+# ---------------------------------------------------------------- 1. ABI layout from the C header
+LAYOUT="$OUT/abi_layout.txt"
+if [ -f "$ROOT/include/envlight.h" ] && command -v cc >/dev/null 2>&1; then
+  if cc -std=c11 -Wall -Werror -I"$ROOT/include" "$HERE/abi_layout.c" -o "$OUT/abi_layout" && "$OUT/abi_layout" > "$LAYOUT"; then
+    say "C struct layout from include/envlight.h: $(wc -l < "$LAYOUT") entries"
+    export ENVLIGHT_ABI_LAYOUT="$LAYOUT"
+  else
+    echo "FAILED: abi_layout.c does not compile against include/envlight.h"; fail=1
+  fi
+else
+  echo "FAILED: include/envlight.h or a C compiler is missing"; fail=1
+fi
+
+# ---------------------------------------------------------------- 2. compile check against the stubs
+S="$OUT/stubs"
+compile "stub UnityEngine"      "$S/UnityEngine.dll"            $(files "$HERE/stubs/UnityEngine")
+compile "stub UnityEditor"      "$S/UnityEditor.dll"            -r:"$S/UnityEngine.dll" $(files "$HERE/stubs/UnityEditor")
+compile "stub AR Foundation"    "$S/Unity.XR.ARFoundation.dll"  -r:"$S/UnityEngine.dll" $(files "$HERE/stubs/ARFoundation")
+compile "stub MRUK"             "$S/Meta.XR.MRUtilityKit.dll"   -r:"$S/UnityEngine.dll" $(files "$HERE/stubs/MRUK")
+
+C="$OUT/check"
+RT_FILES=$(files "$PKG/Runtime" | grep -v -e '/Runtime/Core/' -e '/Runtime/ARFoundation/' -e '/Runtime/MetaQuest/')
+compile "EnvLight.Core"                    "$C/EnvLight.Core.dll" -unsafe $(files "$PKG/Runtime/Core")
+compile "EnvLight.Core (UNITY_IOS)"        "$C/EnvLight.Core.ios.dll" -unsafe -define:UNITY_IOS $(files "$PKG/Runtime/Core")
+compile "EnvLight (runtime)"               "$C/EnvLight.dll" -r:"$S/UnityEngine.dll" -r:"$C/EnvLight.Core.dll" $RT_FILES
+compile "EnvLight (runtime, UNITY_EDITOR)" "$C/EnvLight.editor.dll" -define:UNITY_EDITOR -r:"$S/UnityEngine.dll" -r:"$C/EnvLight.Core.dll" $RT_FILES
+compile "EnvLight (runtime, UNITY_ANDROID)" "$C/EnvLight.android.dll" -define:UNITY_ANDROID -r:"$S/UnityEngine.dll" -r:"$C/EnvLight.Core.dll" $RT_FILES
+compile "EnvLight.ARFoundation (no package: empty)" "$C/EnvLight.ARFoundation.none.dll" -r:"$S/UnityEngine.dll" -r:"$C/EnvLight.dll" -r:"$C/EnvLight.Core.dll" $(files "$PKG/Runtime/ARFoundation")
+compile "EnvLight.ARFoundation (ENVLIGHT_ARFOUNDATION)" "$C/EnvLight.ARFoundation.dll" -define:ENVLIGHT_ARFOUNDATION -r:"$S/UnityEngine.dll" -r:"$S/Unity.XR.ARFoundation.dll" -r:"$C/EnvLight.dll" -r:"$C/EnvLight.Core.dll" $(files "$PKG/Runtime/ARFoundation")
+compile "EnvLight.MetaQuest (no package: empty)" "$C/EnvLight.MetaQuest.none.dll" -r:"$S/UnityEngine.dll" -r:"$C/EnvLight.dll" -r:"$C/EnvLight.Core.dll" $(files "$PKG/Runtime/MetaQuest")
+compile "EnvLight.MetaQuest (ENVLIGHT_MRUK, UNITY_ANDROID)" "$C/EnvLight.MetaQuest.dll" -define:ENVLIGHT_MRUK -define:UNITY_ANDROID -r:"$S/UnityEngine.dll" -r:"$S/Meta.XR.MRUtilityKit.dll" -r:"$C/EnvLight.dll" -r:"$C/EnvLight.Core.dll" $(files "$PKG/Runtime/MetaQuest")
+compile "EnvLight.MetaQuest (ENVLIGHT_MRUK, editor)" "$C/EnvLight.MetaQuest.ed.dll" -define:ENVLIGHT_MRUK -define:UNITY_EDITOR -r:"$S/UnityEngine.dll" -r:"$S/Meta.XR.MRUtilityKit.dll" -r:"$C/EnvLight.dll" -r:"$C/EnvLight.Core.dll" $(files "$PKG/Runtime/MetaQuest")
+compile "EnvLight.Editor"                  "$C/EnvLight.Editor.dll" -define:UNITY_EDITOR -r:"$S/UnityEngine.dll" -r:"$S/UnityEditor.dll" -r:"$C/EnvLight.dll" -r:"$C/EnvLight.Core.dll" $(files "$PKG/Editor")
+compile "EnvLight.Tests (Unity Test Framework, runtime)" "$C/EnvLight.Tests.dll" -unsafe -define:UNITY_INCLUDE_TESTS -r:"$S/UnityEngine.dll" -r:"$NUNIT_DLL" -r:"$C/EnvLight.dll" -r:"$C/EnvLight.Core.dll" $(files "$PKG/Tests/Runtime")
+compile "EnvLight.Editor.Tests"            "$C/EnvLight.Editor.Tests.dll" -define:UNITY_EDITOR -define:UNITY_INCLUDE_TESTS -r:"$S/UnityEngine.dll" -r:"$S/UnityEditor.dll" -r:"$NUNIT_DLL" -r:"$C/EnvLight.dll" -r:"$C/EnvLight.Core.dll" $(files "$PKG/Tests/Editor")
+compile "Samples~/Demo"                    "$C/EnvLight.Samples.dll" -r:"$S/UnityEngine.dll" -r:"$C/EnvLight.dll" -r:"$C/EnvLight.Core.dll" $(files "$PKG/Samples~")
+
+# ---------------------------------------------------------------- 3. NUnit under mono, real native library
+N="$OUT/nunit"
+MONO_TESTS=$(files "$PKG/Tests/Runtime" | grep -v '/UnityOnly/')
+compile "EnvLight.Core (mono)" "$N/EnvLight.Core.dll" -unsafe $(files "$PKG/Runtime/Core")
+compile "EnvLight.Tests (mono)" "$N/EnvLight.Tests.dll" -r:"$NUNIT_DLL" -r:"$N/EnvLight.Core.dll" $MONO_TESTS
+cp "$NUNIT_DLL" "$N/" 2>/dev/null || true
+
+passed=0; failed=0
+if [ -f "$N/EnvLight.Tests.dll" ]; then
+  say "NUnit: $N/EnvLight.Tests.dll with LD_LIBRARY_PATH=$LIBDIR"
+  ( cd "$N" && LD_LIBRARY_PATH="$LIBDIR${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}" \
+      nunit-console -nologo -labels -xml="$N/TestResult.xml" "$N/EnvLight.Tests.dll" ) > "$N/console.log" 2>&1
+  nunit_rc=$?
+  grep -v '^\*\*\*\*\*' "$N/console.log" | tail -n 60
+  if [ -f "$N/TestResult.xml" ]; then
+    read -r passed failed ignored < <(python3 - "$N/TestResult.xml" <<'PY'
+import sys, xml.etree.ElementTree as ET
+root = ET.parse(sys.argv[1]).getroot()
+p = f = i = 0
+for tc in root.iter("test-case"):
+    if tc.get("executed") == "True":
+        if tc.get("success") == "True": p += 1
+        else: f += 1
+    else:
+        i += 1
+print(p, f, i)
+PY
+)
+    [ "${ignored:-0}" != 0 ] && say "$ignored test(s) not run (ignored)"
+  else
+    echo "FAILED: no NUnit result XML (nunit-console exit $nunit_rc)"; failed=$((failed+1))
+  fi
+  [ "$nunit_rc" -ne 0 ] && [ "$failed" -eq 0 ] && { echo "FAILED: nunit-console exit $nunit_rc"; fail=1; }
+  [ "$passed" -eq 0 ] && { echo "FAILED: no test passed"; fail=1; }
+else
+  echo "FAILED: the mono test assembly did not compile"; fail=1
+fi
+
+# ---------------------------------------------------------------- 4. .meta files
+if python3 "$ROOT/scripts/check_unity_metas.py" "$PKG"; then say "meta check passed"; else echo "FAILED: meta check"; fail=1; fi
+
+[ "$failed" -ne 0 ] && fail=1
+[ "$fail" -ne 0 ] && echo "UNITY PACKAGE TESTS FAILED (see above)"
+echo "$passed passed, $failed failed"
+exit "$fail"
