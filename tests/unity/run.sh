@@ -57,6 +57,7 @@ if [ -f "$ROOT/include/envlight.h" ] && command -v cc >/dev/null 2>&1; then
   if cc -std=c11 -Wall -Werror -I"$ROOT/include" "$HERE/abi_layout.c" -o "$OUT/abi_layout" && "$OUT/abi_layout" > "$LAYOUT"; then
     say "C struct layout from include/envlight.h: $(wc -l < "$LAYOUT") entries"
     export ENVLIGHT_ABI_LAYOUT="$LAYOUT"
+    export ENVLIGHT_HEADER="$ROOT/include/envlight.h"
   else
     echo "FAILED: abi_layout.c does not compile against include/envlight.h"; fail=1
   fi
@@ -96,6 +97,7 @@ compile "EnvLight.Tests (mono)" "$N/EnvLight.Tests.dll" -r:"$NUNIT_DLL" -r:"$N/E
 cp "$NUNIT_DLL" "$N/" 2>/dev/null || true
 
 passed=0; failed=0
+[ -f "$ROOT/tests/fixtures/mean_color.onnx" ] && export ENVLIGHT_TEST_MODEL="$ROOT/tests/fixtures/mean_color.onnx"
 if [ -f "$N/EnvLight.Tests.dll" ]; then
   say "NUnit: $N/EnvLight.Tests.dll with LD_LIBRARY_PATH=$LIBDIR"
   ( cd "$N" && LD_LIBRARY_PATH="$LIBDIR${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}" \

@@ -34,3 +34,78 @@ namespace EnvLight.Tests
         }
     }
 }
+
+namespace EnvLight.Tests
+{
+    using System.Collections.Generic;
+    using System.Reflection;
+    using System.Text.RegularExpressions;
+
+    /// <summary>
+    /// The binding is 1:1 with include/envlight.h: same functions, same constants. run.sh points
+    /// ENVLIGHT_HEADER at the header; inside Unity the test is ignored.
+    /// </summary>
+    [TestFixture]
+    public class NativeHeaderTests
+    {
+        static string Header()
+        {
+            var path = Environment.GetEnvironmentVariable("ENVLIGHT_HEADER");
+            if (string.IsNullOrEmpty(path)) Assert.Ignore("ENVLIGHT_HEADER not set (run tests/unity/run.sh)");
+            return File.ReadAllText(path);
+        }
+
+        [Test]
+        public void EveryHeaderFunctionIsBoundAndNothingElse()
+        {
+            var header = Header();
+            var inHeader = new HashSet<string>();
+            foreach (Match m in Regex.Matches(header, @"^[a-z_ 0-9]+[ *]+(envlight_[a-z_0-9]+)\(", RegexOptions.Multiline))
+                inHeader.Add(m.Groups[1].Value);
+            var bound = new HashSet<string>();
+            foreach (var mi in typeof(Native).GetMethods(BindingFlags.Public | BindingFlags.Static))
+                if (mi.GetCustomAttributes(typeof(DllImportAttribute), false).Length > 0) bound.Add(mi.Name);
+            Assert.Greater(inHeader.Count, 10, "parsed the header's function declarations");
+            foreach (var f in inHeader) Assert.IsTrue(bound.Contains(f), "not bound in Native: " + f);
+            foreach (var f in bound) Assert.IsTrue(inHeader.Contains(f), "bound but not in the header: " + f);
+        }
+
+        [Test]
+        public void EnumValuesMatchTheHeaderDefines()
+        {
+            var header = Header();
+            var prefixes = new Dictionary<string, Type>
+            {
+                { "ENVLIGHT_ERR_", typeof(EnvLightStatus) }, { "ENVLIGHT_OK", typeof(EnvLightStatus) },
+                { "ENVLIGHT_METHOD_", typeof(EnvLightMethod) }, { "ENVLIGHT_FORMAT_", typeof(EnvLightPixelFormat) },
+                { "ENVLIGHT_ORIGIN_", typeof(EnvLightOrigin) }, { "ENVLIGHT_ENCODING_", typeof(EnvLightEncoding) },
+            };
+            var seen = new Dictionary<Type, int>();
+            foreach (Match m in Regex.Matches(header, @"^#define (ENVLIGHT_[A-Z0-9_]+) (-?\d+)\s*$", RegexOptions.Multiline))
+            {
+                string name = m.Groups[1].Value;
+                long value = long.Parse(m.Groups[2].Value);
+                if (name == "ENVLIGHT_SH_FLOATS") { Assert.AreEqual(Native.ShFloats, value); continue; }
+                Type t = null; string rest = null;
+                foreach (var kv in prefixes)
+                {
+                    if (!name.StartsWith(kv.Key)) continue;
+                    t = kv.Value;
+                    rest = kv.Key == "ENVLIGHT_OK" ? name.Substring("ENVLIGHT_".Length) : name.Substring(kv.Key.Length);
+                    break;
+                }
+                Assert.IsNotNull(t, "unmapped constant " + name);
+                string pascal = "";
+                foreach (var part in rest.Split('_')) pascal += part.Substring(0, 1) + part.Substring(1).ToLowerInvariant();
+                Assert.IsTrue(Enum.IsDefined(t, Enum.Parse(t, pascal, true)) && Enum.GetNames(t).Length > 0, name);
+                Assert.AreEqual(value, Convert.ToInt64(Enum.Parse(t, pascal, true)), name + " -> " + t.Name + "." + pascal);
+                int n; seen.TryGetValue(t, out n); seen[t] = n + 1;
+            }
+            foreach (var t in new[] { typeof(EnvLightStatus), typeof(EnvLightMethod), typeof(EnvLightPixelFormat), typeof(EnvLightOrigin), typeof(EnvLightEncoding) })
+            {
+                int n; seen.TryGetValue(t, out n);
+                Assert.AreEqual(Enum.GetValues(t).Length, n, "every " + t.Name + " value has a #define");
+            }
+        }
+    }
+}

@@ -222,3 +222,59 @@ namespace EnvLight.Tests
         }
     }
 }
+
+namespace EnvLight.Tests
+{
+    /// <summary>
+    /// The CNN path through ONNX Runtime, with the analytic fixture model (sh[c*9+0] = mean of the
+    /// frame's sRGB/255 values, docs/DESIGN.md). run.sh sets ENVLIGHT_TEST_MODEL to
+    /// tests/fixtures/mean_color.onnx; ONNX Runtime is found next to libenvlight.so, as in the
+    /// package's Plugins folder. Ignored when the variable is not set (e.g. inside Unity).
+    /// </summary>
+    [TestFixture]
+    public class NativeCnnTests
+    {
+        [Test]
+        public void FixtureModelRunsThroughOnnxRuntimeWithoutFallback()
+        {
+            var model = Environment.GetEnvironmentVariable("ENVLIGHT_TEST_MODEL");
+            if (string.IsNullOrEmpty(model)) Assert.Ignore("ENVLIGHT_TEST_MODEL not set");
+            using (var h = EstimatorHandle.Create(new EstimatorOptions { Method = EnvLightMethod.Cnn, ModelPath = model, FallbackToClassical = false }))
+            {
+                Assert.AreEqual(EnvLightStatus.Ok, h.CreationStatus);
+                Assert.IsFalse(h.UsesFallback);
+                var px = TestUtil.TwoToneFrame(64, 48, 48, new byte[] { 200, 100, 50 }, new byte[] { 0, 0, 0 });  // uniform colour
+                var e = NativeEstimator.Estimate(h, px, 64, 48, EnvLightOrigin.TopLeft, EnvLightEncoding.Srgb, null, double.NaN);
+                Assert.AreEqual(EnvLightStatus.Ok, e.Status);
+                Assert.IsFalse(e.UsedFallback);
+                Assert.AreEqual(200f / 255f, e.ShCamera[0], 2e-3f);
+                Assert.AreEqual(100f / 255f, e.ShCamera[9], 2e-3f);
+                Assert.AreEqual(50f / 255f, e.ShCamera[18], 2e-3f);
+            }
+        }
+
+        [Test]
+        public void MissingModelFileFailsWithAMessageWhenFallbackIsOff()
+        {
+            var ex = Assert.Throws<EnvLightException>(() => EstimatorHandle.Create(new EstimatorOptions
+            {
+                Method = EnvLightMethod.Cnn, ModelPath = "/nonexistent/dir/model-\u00e9.onnx", FallbackToClassical = false,
+            }));
+            Assert.IsTrue(ex.Status == EnvLightStatus.Io || ex.Status == EnvLightStatus.ModelInvalid || ex.Status == EnvLightStatus.RuntimeNotFound, ex.Status.ToString());
+            Assert.IsFalse(string.IsNullOrEmpty(ex.NativeMessage));
+        }
+
+        [Test]
+        public void MissingModelFileFallsBackToClassicalWhenAllowed()
+        {
+            using (var h = EstimatorHandle.Create(new EstimatorOptions { Method = EnvLightMethod.Cnn, ModelPath = "/nonexistent/model.onnx", FallbackToClassical = true }))
+            {
+                Assert.AreEqual(EnvLightStatus.OkFallback, h.CreationStatus);
+                Assert.IsTrue(h.UsesFallback);
+                var px = TestUtil.TwoToneFrame(64, 48, 24, new byte[] { 255, 255, 255 }, new byte[] { 10, 10, 10 });
+                var e = NativeEstimator.Estimate(h, px, 64, 48, EnvLightOrigin.TopLeft, EnvLightEncoding.Srgb, null, double.NaN);
+                Assert.IsTrue(e.Status == EnvLightStatus.OkFallback || e.UsedFallback);
+            }
+        }
+    }
+}
