@@ -11,6 +11,10 @@ path (frame layouts, resize, normalisation, ONNX Runtime, decoding) without a tr
 Graph: ReduceMean over H, W (keepdims=0) -> m [N,3]; MatMul with a constant 3x27 selection matrix
 (ones at [c, c*9]) -> sh [N,27]. Only the `onnx` package is needed (no torch). Deterministic:
 running it twice gives identical bytes.
+
+A second fixture, tests/fixtures/mean_color_log_scale.onnx, exercises the `log_scale` output
+encoding: sh [N,28] with sh[:,0] = ln 2 and sh[:,1+c*9] = mean(frame[c]) / 2, so the decoded
+SH (exp(y0) * y[1:]) equals the first fixture's output.
 """
 import os
 import sys
@@ -22,19 +26,33 @@ from onnx import TensorProto, helper, numpy_helper
 H, W = 48, 64
 
 
-def build() -> onnx.ModelProto:
+LN2 = np.float32(np.log(2.0))
+
+
+def build(log_scale: bool = False) -> onnx.ModelProto:
     frame = helper.make_tensor_value_info("frame", TensorProto.FLOAT, ["N", 3, H, W])
-    sh = helper.make_tensor_value_info("sh", TensorProto.FLOAT, ["N", 27])
-    select = np.zeros((3, 27), dtype=np.float32)
+    k = 28 if log_scale else 27
+    sh = helper.make_tensor_value_info("sh", TensorProto.FLOAT, ["N", k])
+    select = np.zeros((3, k), dtype=np.float32)
+    bias = np.zeros((k,), dtype=np.float32)
     for c in range(3):
-        select[c, c * 9] = 1.0
+        if log_scale:
+            select[c, 1 + c * 9] = 0.5
+        else:
+            select[c, c * 9] = 1.0
+    if log_scale:
+        bias[0] = LN2
     sel = numpy_helper.from_array(select, name="select")
     nodes = [
         # opset 17: ReduceMean takes its axes as an attribute (input form arrived in opset 18).
         helper.make_node("ReduceMean", ["frame"], ["mean"], axes=[2, 3], keepdims=0, name="mean_hw"),
-        helper.make_node("MatMul", ["mean", "select"], ["sh"], name="to_sh"),
+        helper.make_node("MatMul", ["mean", "select"], ["sh0" if log_scale else "sh"], name="to_sh"),
     ]
-    graph = helper.make_graph(nodes, "envlight_mean_color_fixture", [frame], [sh], initializer=[sel])
+    initializers = [sel]
+    if log_scale:
+        nodes.append(helper.make_node("Add", ["sh0", "bias"], ["sh"], name="log_scale"))
+        initializers.append(numpy_helper.from_array(bias, name="bias"))
+    graph = helper.make_graph(nodes, "envlight_mean_color_fixture", [frame], [sh], initializer=initializers)
     model = helper.make_model(
         graph,
         opset_imports=[helper.make_opsetid("", 17)],
@@ -42,33 +60,41 @@ def build() -> onnx.ModelProto:
         doc_string="Analytic envlight test fixture: sh[c*9+0] = mean of frame[c]; other coefficients 0.",
     )
     model.ir_version = 8
-    helper.set_model_props(model, {"envlight.encoding": "linear", "envlight.sh_order": "2"})
+    encoding = "log_scale" if log_scale else "linear"
+    helper.set_model_props(model, {"envlight.encoding": encoding, "envlight.sh_order": "2"})
     onnx.checker.check_model(model, full_check=True)
     return model
 
 
 def main() -> int:
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-    out = sys.argv[1] if len(sys.argv) > 1 else os.path.join(root, "tests", "fixtures", "mean_color.onnx")
-    os.makedirs(os.path.dirname(out), exist_ok=True)
-    model = build()
+    out_dir = sys.argv[1] if len(sys.argv) > 1 else os.path.join(root, "tests", "fixtures")
+    os.makedirs(out_dir, exist_ok=True)
+    for log_scale in (False, True):
+        name = "mean_color_log_scale.onnx" if log_scale else "mean_color.onnx"
+        check(build(log_scale), os.path.join(out_dir, name), log_scale)
+    return 0
+
+
+def check(model: onnx.ModelProto, out: str, log_scale: bool) -> None:
     onnx.save(model, out)
     # Self-check with onnxruntime when it is installed (it is not needed to build the file).
     try:
         import onnxruntime as ort
     except ImportError:
         print(f"wrote {out} (onnxruntime not installed; skipped the self-check)")
-        return 0
+        return
     sess = ort.InferenceSession(out, providers=["CPUExecutionProvider"])
     x = np.random.default_rng(0).random((2, 3, H, W), dtype=np.float32)
     y = sess.run(["sh"], {"frame": x})[0]
+    if log_scale:
+        y = np.exp(y[:, :1]) * y[:, 1:]
     want = np.zeros((2, 27), dtype=np.float32)
     for c in range(3):
         want[:, c * 9] = x[:, c].mean(axis=(1, 2))
     assert y.shape == (2, 27), y.shape
     assert np.allclose(y, want, atol=1e-6), np.abs(y - want).max()
     print(f"wrote {out} ({os.path.getsize(out)} bytes); onnxruntime {ort.__version__} self-check passed")
-    return 0
 
 
 if __name__ == "__main__":

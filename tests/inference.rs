@@ -1,0 +1,284 @@
+//! The whole inference path with the analytic fixture `tests/fixtures/mean_color.onnx`
+//! (sh[c*9+0] = mean of model-input channel c, all else 0): frame layouts, strides, flips,
+//! resize, normalisation, ONNX Runtime and decoding, asserted against numbers computed
+//! independently from the bytes.
+//!
+//! Needs ONNX Runtime (scripts/fetch_onnxruntime.sh); fails with instructions without it,
+//! unless ENVLIGHT_SKIP_ORT=1.
+
+mod common;
+
+use envlight::estimator::{Estimator, EstimatorConfig, Method, ModelSource};
+use envlight::frame::{linear_to_srgb, Encoding, Frame, Origin, PixelFormat};
+use envlight::model::{Model, ModelOptions, OutputEncoding};
+use envlight::{ShCoefficients, Status};
+
+const FORMATS: [PixelFormat; 3] = [PixelFormat::Rgba8, PixelFormat::Bgra8, PixelFormat::Rgb8];
+const ORIGINS: [Origin; 2] = [Origin::TopLeft, Origin::BottomLeft];
+
+fn cnn() -> Estimator {
+    let e = Estimator::new(EstimatorConfig {
+        method: Method::Cnn,
+        model: ModelSource::File(common::fixture()),
+        dering: false,
+        fallback_to_classical: false,
+        ..EstimatorConfig::default()
+    })
+    .expect("fixture loads");
+    assert!(!e.uses_fallback());
+    assert_eq!(e.model().unwrap().input_size(), (64, 48));
+    e
+}
+
+/// Lays out a top-row-first RGB image `rgb` (w×h) in any format / padding / origin.
+fn layout(rgb: &[[u8; 3]], w: usize, h: usize, format: PixelFormat, pad: usize, origin: Origin) -> (Vec<u8>, usize) {
+    let bpp = format.bytes_per_pixel();
+    let stride = w * bpp + pad;
+    let mut buf = vec![0x5Au8; stride * h];
+    for y in 0..h {
+        let by = if origin == Origin::BottomLeft { h - 1 - y } else { y };
+        for x in 0..w {
+            let [r, g, b] = rgb[y * w + x];
+            let px: &[u8] = match format {
+                PixelFormat::Rgba8 => &[r, g, b, 17],
+                PixelFormat::Bgra8 => &[b, g, r, 99],
+                PixelFormat::Rgb8 => &[r, g, b],
+            };
+            buf[by * stride + x * bpp..][..bpp].copy_from_slice(px);
+        }
+    }
+    (buf, stride)
+}
+
+/// Runs every layout of `rgb` through `est` and returns the (identical) SH.
+fn sh_in_every_layout(est: &Estimator, rgb: &[[u8; 3]], w: usize, h: usize, encoding: Encoding) -> ShCoefficients {
+    let mut first: Option<ShCoefficients> = None;
+    for format in FORMATS {
+        for pad in [0usize, 3, 64] {
+            for origin in ORIGINS {
+                let (buf, stride) = layout(rgb, w, h, format, pad, origin);
+                let frame = Frame::new(&buf, w as u32, h as u32, stride, format, origin, encoding).unwrap();
+                let e = est.estimate(&frame, None, None).unwrap();
+                assert!(!e.used_fallback);
+                match first {
+                    None => first = Some(e.sh_camera),
+                    Some(f) => assert_eq!(e.sh_camera, f, "{format:?} pad {pad} {origin:?} differs"),
+                }
+            }
+        }
+    }
+    first.unwrap()
+}
+
+fn assert_dc_only(sh: &ShCoefficients, want: [f64; 3], tol: f64) {
+    for c in 0..3 {
+        assert!((sh.rgb[c][0] as f64 - want[c]).abs() <= tol, "channel {c}: {} vs {}", sh.rgb[c][0], want[c]);
+        for i in 1..9 {
+            assert_eq!(sh.rgb[c][i], 0.0, "channel {c} coefficient {i}");
+        }
+    }
+}
+
+#[test]
+fn solid_colour_is_exact_at_any_size_and_layout() {
+    if !common::ort_available() {
+        return;
+    }
+    let est = cnn();
+    let colour = [200u8, 100, 3];
+    let want = colour.map(|v| v as f64 / 255.0);
+    // Same size as the model input, downscales (integer and not), an upscale-ish small frame.
+    for (w, h) in [(64, 48), (1920, 1080), (256, 192), (97, 33), (16, 16)] {
+        let rgb = vec![colour; w * h];
+        if w * h > 100_000 {
+            // The big frame once, tight RGBA (the 18 layouts are covered by the others).
+            let buf: Vec<u8> = rgb.iter().flat_map(|p| [p[0], p[1], p[2], 255]).collect();
+            let sh = est.estimate(&Frame::rgba_tight(&buf, w as u32, h as u32).unwrap(), None, None).unwrap().sh_camera;
+            assert_dc_only(&sh, want, 1e-6);
+        } else {
+            assert_dc_only(&sh_in_every_layout(&est, &rgb, w, h, Encoding::Srgb), want, 1e-6);
+        }
+    }
+}
+
+#[test]
+fn pixel_exact_mean_without_resize() {
+    if !common::ort_available() {
+        return;
+    }
+    let est = cnn();
+    // A 64x48 pseudo-random image: the model input is the bytes / 255 exactly, so the output is
+    // the byte mean / 255 (computed here in f64, independently of envlight).
+    let (w, h) = (64, 48);
+    let mut s = 1u32;
+    let rgb: Vec<[u8; 3]> = (0..w * h)
+        .map(|_| {
+            s = s.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            [(s >> 24) as u8, (s >> 16) as u8, (s >> 8) as u8]
+        })
+        .collect();
+    let want: [f64; 3] =
+        std::array::from_fn(|c| rgb.iter().map(|p| p[c] as f64).sum::<f64>() / (w * h) as f64 / 255.0);
+    assert_dc_only(&sh_in_every_layout(&est, &rgb, w, h, Encoding::Srgb), want, 1e-6);
+}
+
+#[test]
+fn half_black_half_white_and_quadrants_through_resize() {
+    if !common::ort_available() {
+        return;
+    }
+    let est = cnn();
+    // Left half black, right half white, 2x the model size: box downscale keeps the halves.
+    let (w, h) = (128, 96);
+    let rgb: Vec<[u8; 3]> = (0..w * h).map(|i| if i % w < w / 2 { [0; 3] } else { [255; 3] }).collect();
+    assert_dc_only(&sh_in_every_layout(&est, &rgb, w, h, Encoding::Srgb), [0.5; 3], 1e-6);
+    // Four coloured quadrants at 20x the model size (1280x960 -> 64x48): every output pixel lies
+    // inside one quadrant, so the mean is the quadrant average exactly.
+    let (w, h) = (1280usize, 960usize);
+    let q = [[255u8, 0, 0], [0, 255, 0], [0, 0, 255], [51, 102, 204]];
+    let rgb: Vec<[u8; 3]> = (0..w * h).map(|i| q[(i % w >= w / 2) as usize + 2 * ((i / w) >= h / 2) as usize]).collect();
+    let want: [f64; 3] = std::array::from_fn(|c| q.iter().map(|p| p[c] as f64).sum::<f64>() / 4.0 / 255.0);
+    for format in FORMATS {
+        for origin in ORIGINS {
+            let (buf, stride) = layout(&rgb, w, h, format, 4, origin);
+            let frame = Frame::new(&buf, w as u32, h as u32, stride, format, origin, Encoding::Srgb).unwrap();
+            assert_dc_only(&est.estimate(&frame, None, None).unwrap().sh_camera, want, 1e-6);
+        }
+    }
+}
+
+#[test]
+fn linear_frames_are_srgb_encoded_for_the_model() {
+    if !common::ort_available() {
+        return;
+    }
+    let est = cnn();
+    let colour = [128u8, 255, 0];
+    let rgb = vec![colour; 64 * 48];
+    let want = colour.map(|v| linear_to_srgb(v as f32 / 255.0) as f64);
+    assert_dc_only(&sh_in_every_layout(&est, &rgb, 64, 48, Encoding::Linear), want, 1e-6);
+    assert!((want[0] - 0.736_65).abs() < 1e-4);
+}
+
+#[test]
+fn model_sources_batches_and_log_scale_decoding() {
+    if !common::ort_available() {
+        return;
+    }
+    let bytes = std::fs::read(common::fixture()).unwrap();
+    let opts = ModelOptions::default();
+    let from_bytes = Model::load(&ModelSource::Bytes(bytes.clone()), &opts).unwrap();
+    assert_eq!(from_bytes.encoding(), OutputEncoding::Linear);
+    assert_eq!(from_bytes.sh_order(), 2);
+    assert!(from_bytes.dynamic_batch());
+    // A batch of three constant inputs 0.25, 0.5, 1.0.
+    let per = 3 * 64 * 48;
+    let input: Vec<f32> = [0.25f32, 0.5, 1.0].iter().flat_map(|&v| std::iter::repeat_n(v, per)).collect();
+    let out = from_bytes.run_batch(&input, 3).unwrap();
+    for (k, v) in [0.25f32, 0.5, 1.0].into_iter().enumerate() {
+        assert_dc_only(&out[k], [v as f64; 3], 1e-6);
+    }
+    assert_eq!(from_bytes.run(&input[..per - 1]).unwrap_err().status, Status::InvalidArgument);
+    // log_scale: y0 = ln 2, y[1+c*9] = mean/2 -> decoded DC = mean.
+    let log_path = common::fixture().with_file_name("mean_color_log_scale.onnx");
+    let log = Model::load(&ModelSource::File(log_path.clone()), &opts).unwrap();
+    assert_eq!(log.encoding(), OutputEncoding::LogScale);
+    assert_dc_only(&log.run(&input[per..2 * per]).unwrap(), [0.5; 3], 1e-6);
+    // Patch ln 2 into 100: exp overflows to infinity -> an Inference error, not a value.
+    let mut log_bytes = std::fs::read(&log_path).unwrap();
+    let ln2 = std::f32::consts::LN_2.to_le_bytes();
+    let at = log_bytes.windows(4).position(|w| w == ln2).expect("ln 2 constant in the fixture");
+    log_bytes[at..at + 4].copy_from_slice(&100.0f32.to_le_bytes());
+    let overflow = Model::load(&ModelSource::Bytes(log_bytes), &opts).unwrap();
+    assert_eq!(overflow.run(&input[..per]).unwrap_err().status, Status::Inference);
+}
+
+fn patched(from: &[u8], to: &[u8]) -> Vec<u8> {
+    let mut b = std::fs::read(common::fixture()).unwrap();
+    let mut n = 0;
+    let mut i = 0;
+    while i + from.len() <= b.len() {
+        if &b[i..i + from.len()] == from {
+            b[i..i + from.len()].copy_from_slice(to);
+            n += 1;
+            i += from.len();
+        } else {
+            i += 1;
+        }
+    }
+    assert!(n > 0, "pattern not in fixture");
+    b
+}
+
+#[test]
+fn invalid_models_are_rejected_with_model_invalid() {
+    if !common::ort_available() {
+        return;
+    }
+    let opts = ModelOptions::default();
+    let load = |b: Vec<u8>| Model::load(&ModelSource::Bytes(b), &opts).map(|_| ()).unwrap_err();
+    let e = load(b"not an onnx model".to_vec());
+    assert_eq!(e.status, Status::ModelInvalid, "{e}");
+    assert_eq!(load(Vec::new()).status, Status::ModelInvalid);
+    // Input renamed (graph still valid): wrong I/O name.
+    let e = load(patched(b"frame", b"image"));
+    assert_eq!(e.status, Status::ModelInvalid);
+    assert!(e.message.contains("frame"), "{e}");
+    // Unknown output encoding in the metadata.
+    let e = load(patched(b"linear", b"linxar"));
+    assert_eq!(e.status, Status::ModelInvalid);
+    assert!(e.message.contains("envlight.encoding"), "{e}");
+    // Missing model file: Io.
+    let e = Model::load(&ModelSource::File("/nonexistent/model.onnx".into()), &opts).unwrap_err();
+    assert_eq!(e.status, Status::Io);
+    // ... with fallback enabled the estimator uses the classical method and says so.
+    let est = Estimator::new(EstimatorConfig {
+        method: Method::Cnn,
+        model: ModelSource::File("/nonexistent/model.onnx".into()),
+        ..EstimatorConfig::default()
+    })
+    .unwrap();
+    assert!(est.uses_fallback());
+    assert_eq!(est.fallback_reason().unwrap().status, Status::Io);
+    let buf = vec![128u8; 64 * 48 * 4];
+    assert!(est.estimate(&Frame::rgba_tight(&buf, 64, 48).unwrap(), None, None).unwrap().used_fallback);
+}
+
+#[test]
+fn threads_share_one_estimator_with_identical_results() {
+    if !common::ort_available() {
+        return;
+    }
+    let est = std::sync::Arc::new(cnn());
+    let frames: Vec<Vec<u8>> = (0..8u8)
+        .map(|k| (0..96 * 72 * 4).map(|i| (i as u8).wrapping_mul(k + 1).wrapping_add(k)).collect())
+        .collect();
+    let single: Vec<ShCoefficients> = frames
+        .iter()
+        .map(|f| est.estimate(&Frame::rgba_tight(f, 96, 72).unwrap(), None, None).unwrap().sh_camera)
+        .collect();
+    std::thread::scope(|s| {
+        for (f, want) in frames.iter().zip(&single) {
+            let est = est.clone();
+            s.spawn(move || {
+                for _ in 0..20 {
+                    let got = est.estimate(&Frame::rgba_tight(f, 96, 72).unwrap(), None, None).unwrap();
+                    assert_eq!(got.sh_camera, *want);
+                }
+            });
+        }
+    });
+}
+
+#[test]
+fn explicit_runtime_path_after_init() {
+    if !common::ort_available() {
+        return;
+    }
+    // Once ONNX Runtime is up, a bad explicit path is still reported, not silently ignored.
+    let e = envlight::runtime::runtime(Some(std::path::Path::new("/nonexistent/libonnxruntime.so"))).unwrap_err();
+    assert_eq!(e.status, Status::RuntimeNotFound);
+    let rt = envlight::runtime::loaded().unwrap();
+    assert!(rt.version().starts_with("1."), "{}", rt.version());
+    assert!(envlight::runtime::runtime(Some(rt.path())).is_ok());
+}
