@@ -266,9 +266,8 @@ namespace EnvLight
             Quaternion cam = Quaternion.identity;
             if (info.cameraRotation.HasValue) cam = info.cameraRotation.Value;
             else if (captureCamera != null) cam = captureCamera.transform.rotation;
-            // Turning the image clockwise by a makes it upright, so its up axis is the camera's up turned clockwise by a
-            // (seen looking along +z), which in Unity's left-handed axes is a rotation of -a about +z.
-            return cam * Quaternion.AngleAxis(-info.clockwiseRotationDegrees, Vector3.forward);
+            var q = QuaternionMath.ImageToWorld(new[] { cam.x, cam.y, cam.z, cam.w }, info.clockwiseRotationDegrees);
+            return new Quaternion(q[0], q[1], q[2], q[3]);
         }
 
         // ---------------------------------------------------------------- per-renderer crops
@@ -376,8 +375,9 @@ namespace EnvLight
                 m_Smoother.Update(m_Vec, o.Timestamp);
                 var v = m_Smoother.Current;
 
-                Array.Copy(v, m_Applied, 27);
-                ScaleAndBlend(m_Applied);
+                var composed = LightingComposer.Compose(v, m_IntensityMultiplier,
+                    m_HaveAuthored ? UnityShConversion.ToArray(m_AuthoredProbe) : null, m_AuthoredBlend);
+                Array.Copy(composed.AmbientUnitySh, m_Applied, 27);
                 var probe = UnityShConversion.ToSphericalHarmonics(m_Applied);
                 if (m_ApplyAmbient)
                 {
@@ -391,23 +391,19 @@ namespace EnvLight
                     ambientSphericalHarmonics = probe,
                     timestamp = o.Timestamp,
                     usedClassicalFallback = o.UsedFallback,
+                    averageBrightness = composed.AverageBrightness,
                 };
-                float r = m_Applied[0], g = m_Applied[9], b = m_Applied[18];
-                float lum = 0.2126f * r + 0.7152f * g + 0.0722f * b;
-                estimate.averageBrightness = Mathf.Max(0f, lum);
-                if (lum > 1e-6f) estimate.colorCorrection = new Color(r / lum, g / lum, b / lum, 1f);
-
-                var toLight = new Vector3(v[30], v[31], v[32]);
-                var lightRgb = new Vector3(v[27], v[28], v[29]) * m_IntensityMultiplier / Mathf.PI;   // Unity light units: E / pi
-                float peak = Mathf.Max(lightRgb.x, Mathf.Max(lightRgb.y, lightRgb.z));
-                if (toLight.sqrMagnitude > 1e-8f && peak > 0f)
+                if (composed.HasColorCorrection)
+                    estimate.colorCorrection = new Color(composed.ColorCorrection[0], composed.ColorCorrection[1], composed.ColorCorrection[2], 1f);
+                if (composed.HasMainLight)
                 {
-                    var travel = -toLight.normalized;
-                    var color = new Color(lightRgb.x / peak, lightRgb.y / peak, lightRgb.z / peak, 1f);
+                    var d = composed.MainLightTravelDirection;
+                    var travel = new Vector3(d[0], d[1], d[2]);
+                    var color = new Color(composed.MainLightColor[0], composed.MainLightColor[1], composed.MainLightColor[2], 1f);
                     estimate.mainLightDirection = travel;
                     estimate.mainLightColor = color;
-                    estimate.mainLightIntensity = peak;
-                    if (m_MainLight != null) ApplyMainLight(travel, color, peak);
+                    estimate.mainLightIntensity = composed.MainLightIntensity;
+                    if (m_MainLight != null) ApplyMainLight(travel, color, composed.MainLightIntensity);
                 }
                 currentEstimate = estimate;
                 status = isUsingClassicalFallback ? "running (classical fallback)" : "running";

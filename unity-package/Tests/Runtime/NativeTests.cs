@@ -195,6 +195,30 @@ namespace EnvLight.Tests
         }
 
         [Test]
+        public void ImageRotationIsFoldedIntoTheCaptureOrientation()
+        {
+            // A frame that must be turned 90 degrees clockwise to be upright (portrait phone, landscape
+            // sensor) shows the ceiling on its LEFT. With ImageToWorld(identity, 90) the light must come
+            // from world +y; without the rotation it would come from -x.
+            var px = new byte[W * H * 4];
+            for (int y = 0; y < H; y++)
+                for (int x = 0; x < W; x++)
+                {
+                    byte v = (byte)(x < W / 2 ? 255 : 25);
+                    int o = (y * W + x) * 4; px[o] = v; px[o + 1] = v; px[o + 2] = v; px[o + 3] = 255;
+                }
+            var q = QuaternionMath.ImageToWorld(new float[] { 0, 0, 0, 1 }, 90);
+            using (var h = NewClassical())
+            {
+                var o = NativeEstimator.Process(h, new FrameJob { Pixels = px, Width = W, Height = H, Origin = FrameOrigin.TopLeft, Qx = q[0], Qy = q[1], Qz = q[2], Qw = q[3] });
+                Assert.Greater(o.LightDirectionWorld[1], 0.5f, "light from above after the rotation");
+                Assert.Greater(o.UnityShWorld[1], 0f, "positive y coefficient");
+                var raw = NativeEstimator.Estimate(h, px, W, H, EnvLightOrigin.TopLeft, EnvLightEncoding.Srgb, null, double.NaN);
+                Assert.Less(raw.LightDirection[0], -0.5f, "camera space: light from the image's left (-x)");
+            }
+        }
+
+        [Test]
         public void BadFramesReportStatusesNotCrashes()
         {
             using (var h = NewClassical())

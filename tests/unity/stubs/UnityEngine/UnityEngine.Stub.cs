@@ -242,6 +242,7 @@ namespace UnityEngine
     public struct Quaternion
     {
         public float x, y, z, w;
+        public Quaternion(float x, float y, float z, float w) { this.x = x; this.y = y; this.z = z; this.w = w; }
         public static Quaternion identity { get { throw Stub.NotUnity(); } }
         public static Quaternion AngleAxis(float angle, Vector3 axis) { throw Stub.NotUnity(); }
         public static Quaternion LookRotation(Vector3 forward) { throw Stub.NotUnity(); }

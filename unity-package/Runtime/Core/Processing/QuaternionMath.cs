@@ -32,6 +32,18 @@ namespace EnvLight
             };
         }
 
+        /// <summary>
+        /// Camera-to-world rotation of an image's own axes: the camera rotation composed with the image's
+        /// clockwise rotation <paramref name="clockwiseDegrees"/> (the rotation that would make the image
+        /// upright, e.g. WebCamTexture.videoRotationAngle). Turning the image clockwise by a makes it
+        /// upright, so the image's up axis is the camera's up turned clockwise by a as seen looking
+        /// along +z, which in Unity's left-handed axes is a rotation of -a about +z.
+        /// </summary>
+        public static float[] ImageToWorld(float[] cameraToWorld, int clockwiseDegrees)
+        {
+            return Multiply(cameraToWorld, AngleAxis(-clockwiseDegrees, 0f, 0f, 1f));
+        }
+
         /// <summary>Rotation by angleDegrees about a unit axis (same as UnityEngine.Quaternion.AngleAxis).</summary>
         public static float[] AngleAxis(float angleDegrees, float ax, float ay, float az)
         {
