@@ -153,16 +153,18 @@ namespace EnvLight
             {
                 if (m_Handle == null)
                 {
-                    m_Handle = EstimatorHandle.Create(m_Options);
+                    try { m_Handle = EstimatorHandle.Create(m_Options); }
+                    catch (EnvLightException e) { return FatalOutput("the estimator could not be created: " + e.Message); }
                 }
+                // Per-frame EnvLightExceptions (bad frame etc.) propagate to the worker, which reports them as a failed output.
+                var output = NativeEstimator.Process(m_Handle, job);
+                if (m_Handle.CreationStatus == EnvLightStatus.OkFallback) output.UsedFallback = true;
+                return output;
             }
+            // A missing or mismatched library is permanent: stop estimating instead of failing at 10 Hz.
             catch (DllNotFoundException e) { return FatalOutput("the envlight native library was not found (" + e.Message + "). Check Runtime/Plugins for this platform."); }
             catch (EntryPointNotFoundException e) { return FatalOutput("the envlight native library is too old or incomplete (" + e.Message + ")."); }
             catch (BadImageFormatException e) { return FatalOutput("the envlight native library is for another CPU architecture (" + e.Message + ")."); }
-            catch (EnvLightException e) { return FatalOutput("the estimator could not be created: " + e.Message); }
-            var output = NativeEstimator.Process(m_Handle, job);
-            if (m_Handle.CreationStatus == EnvLightStatus.OkFallback) output.UsedFallback = true;
-            return output;
         }
 
         static EstimationOutput FatalOutput(string message)
