@@ -7,7 +7,8 @@
  * cycles. SH results are checked against an independent implementation of the SH contract
  * written here in C (basis, rotation by evaluation, irradiance, Unity scale).
  *
- * Usage: harness [--fixture tests/fixtures/mean_color.onnx] [--no-uaf]
+ * Usage: harness [--fixture tests/fixtures/mean_color.onnx] [--nonfinite-model tests/c/nonfinite.onnx]
+ *                [--no-uaf]
  *   --no-uaf  skip the use-after-free probe (run.sh passes it under valgrind, which would rightly
  *             flag the deliberate read of freed memory).
  * Last line of output: "N passed, N failed"; exit status 0 only when nothing failed.
@@ -25,6 +26,7 @@
 
 static int g_passed = 0, g_failed = 0;
 static const char *g_fixture = "tests/fixtures/mean_color.onnx";
+static const char *g_nonfinite = "tests/c/nonfinite.onnx";
 static int g_uaf = 1;
 static int g_have_ort = 0;
 
@@ -771,6 +773,24 @@ static void test_ort_path(void) {
         envlight_estimator_free(e);
         remove(path);
     }
+    /* a model whose output is inf/NaN: ENVLIGHT_ERR_INFERENCE, result untouched */
+    cnn.model_path = g_nonfinite;
+    cnn.fallback_to_classical = 0;
+    e = NULL;
+    EXPECT(ENVLIGHT_OK, envlight_estimator_new(&cnn, &e));
+    if (e) {
+        uint8_t *g = make_uniform_rgba(64, 48, 1, 2, 3);
+        envlight_frame gf = frame_of(g, 64 * 48 * 4, 64, 48, 0, 0, 0, 0);
+        envlight_result rr, sent;
+        memset(&sent, 0xA5, sizeof sent);
+        memcpy(&rr, &sent, sizeof rr);
+        EXPECT(ENVLIGHT_ERR_INFERENCE, envlight_estimate(e, &gf, NULL, NAN, &rr));
+        CHECK(memcmp(&rr, &sent, sizeof rr) == 0, "result untouched after ENVLIGHT_ERR_INFERENCE");
+        memset(g, 0, 64 * 48 * 4); /* 0/0 = NaN */
+        EXPECT(ENVLIGHT_ERR_INFERENCE, envlight_estimate(e, &gf, NULL, NAN, &rr));
+        free(g);
+        EXPECT(ENVLIGHT_OK, envlight_estimator_free(e));
+    }
     /* an explicit bad runtime path is reported even with ORT already loaded */
     cnn.model_path = g_fixture;
     cnn.fallback_to_classical = 0;
@@ -1118,9 +1138,10 @@ static void test_create_free_cycles(void) {
 int main(int argc, char **argv) {
     for (int i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--fixture") == 0 && i + 1 < argc) g_fixture = argv[++i];
+        else if (strcmp(argv[i], "--nonfinite-model") == 0 && i + 1 < argc) g_nonfinite = argv[++i];
         else if (strcmp(argv[i], "--no-uaf") == 0) g_uaf = 0;
         else {
-            fprintf(stderr, "usage: %s [--fixture PATH] [--no-uaf]\n", argv[0]);
+            fprintf(stderr, "usage: %s [--fixture PATH] [--nonfinite-model PATH] [--no-uaf]\n", argv[0]);
             return 2;
         }
     }
