@@ -18,6 +18,7 @@ namespace EnvLight
     internal sealed class ProfilerWorkerInstrumentation : IWorkerInstrumentation
     {
         public void OnThreadStart() { Profiler.BeginThreadProfiling("EnvLight", "EnvLight Estimator"); }
+        public void OnThreadEnd() { Profiler.EndThreadProfiling(); }
         public void BeginProcess() { EnvLightProfiling.Estimate.Begin(); }
         public void EndProcess() { EnvLightProfiling.Estimate.End(); }
     }

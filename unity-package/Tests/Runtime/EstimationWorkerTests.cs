@@ -111,3 +111,36 @@ namespace EnvLight.Tests
         }
     }
 }
+
+namespace EnvLight.Tests
+{
+    using System.Threading;
+    using NUnit.Framework;
+
+    [TestFixture]
+    public class EstimationWorkerInstrumentationTests
+    {
+        sealed class Counting : IWorkerInstrumentation
+        {
+            public int start, end, begin, finish;
+            public void OnThreadStart() { Interlocked.Increment(ref start); }
+            public void OnThreadEnd() { Interlocked.Increment(ref end); }
+            public void BeginProcess() { Interlocked.Increment(ref begin); }
+            public void EndProcess() { Interlocked.Increment(ref finish); }
+        }
+
+        [Test]
+        public void HooksBracketTheThreadAndEachJob()
+        {
+            var c = new Counting();
+            var w = new EstimationWorker(job => { throw new System.InvalidOperationException("boom"); }, c);
+            w.Submit(new FrameJob { Pixels = new byte[4] });
+            Assert.IsTrue(w.WaitIdle(5000));
+            w.Dispose();
+            Assert.AreEqual(1, c.start);
+            Assert.AreEqual(1, c.end, "thread end hook runs on shutdown");
+            Assert.AreEqual(1, c.begin);
+            Assert.AreEqual(1, c.finish, "end hook runs even when the processor throws");
+        }
+    }
+}

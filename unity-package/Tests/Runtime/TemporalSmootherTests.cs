@@ -86,6 +86,17 @@ namespace EnvLight.Tests
         }
 
         [Test]
+        public void ABackwardsClockJumpRebasesInsteadOfFreezing()
+        {
+            // e.g. switching from a source with Unix timestamps to one with seconds since startup
+            var s = new TemporalSmoother(1, 1) { HalfLifeSeconds = 1f, EnterThreshold = 0f, ExitThreshold = 0f };
+            s.Update(new[] { 1f }, 1.7e9);
+            Assert.IsFalse(s.Update(new[] { 3f }, 10.0), "the jump itself moves nothing");
+            Assert.IsTrue(s.Update(new[] { 3f }, 11.0), "one second later the output moves again");
+            Assert.AreEqual(2f, s.Current[0], 1e-5f, "by one half-life");
+        }
+
+        [Test]
         public void ZeroHalfLifeSnaps()
         {
             var s = new TemporalSmoother(1, 1) { HalfLifeSeconds = 0f, EnterThreshold = 0f, ExitThreshold = 0f };

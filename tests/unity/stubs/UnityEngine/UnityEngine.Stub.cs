@@ -370,6 +370,7 @@ namespace UnityEngine.Profiling
     public sealed class Profiler
     {
         public static void BeginThreadProfiling(string threadGroupName, string threadName) { throw UnityEngine.Stub.NotUnity(); }
+        public static void EndThreadProfiling() { throw UnityEngine.Stub.NotUnity(); }
     }
 }
 

@@ -72,6 +72,7 @@ namespace EnvLight
     public interface IWorkerInstrumentation
     {
         void OnThreadStart();
+        void OnThreadEnd();
         void BeginProcess();
         void EndProcess();
     }
@@ -202,6 +203,12 @@ namespace EnvLight
         void Run()
         {
             if (_instrumentation != null) _instrumentation.OnThreadStart();
+            try { Loop(); }
+            finally { if (_instrumentation != null) _instrumentation.OnThreadEnd(); }
+        }
+
+        void Loop()
+        {
             while (true)
             {
                 FrameJob job;

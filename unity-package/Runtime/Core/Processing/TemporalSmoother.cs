@@ -68,7 +68,7 @@ namespace EnvLight
         /// <summary>
         /// Feeds a new target observed at <paramref name="timestampSeconds"/>. Returns true when the
         /// output changed. Non-finite targets are rejected (returns false, state untouched); a
-        /// non-finite, equal or backwards timestamp moves nothing but may still arm tracking.
+        /// non-finite, equal or backwards timestamp moves nothing (a backwards one re-bases the clock) but may still arm tracking.
         /// </summary>
         public bool Update(float[] target, double timestampSeconds)
         {
@@ -89,8 +89,10 @@ namespace EnvLight
             if (IsFinite(timestampSeconds))
             {
                 dt = timestampSeconds - _lastTimestamp;
-                if (!(dt > 0.0)) dt = 0.0;          // backwards or equal timestamps never move the output
-                else _lastTimestamp = timestampSeconds;
+                // Equal or backwards timestamps never move the output. A backwards jump (a source with
+                // another clock, a restarted camera) re-bases the clock so that later frames move again.
+                if (!(dt > 0.0)) dt = 0.0;
+                _lastTimestamp = timestampSeconds;
             }
 
             float d = RelativeChange(target);
