@@ -88,6 +88,7 @@ compile "EnvLight.Editor"                  "$C/EnvLight.Editor.dll" -define:UNIT
 compile "EnvLight.Tests (Unity Test Framework, runtime)" "$C/EnvLight.Tests.dll" -unsafe -define:UNITY_INCLUDE_TESTS -r:"$S/UnityEngine.dll" -r:"$NUNIT_DLL" -r:"$C/EnvLight.dll" -r:"$C/EnvLight.Core.dll" $(files "$PKG/Tests/Runtime")
 compile "EnvLight.Editor.Tests"            "$C/EnvLight.Editor.Tests.dll" -define:UNITY_EDITOR -define:UNITY_INCLUDE_TESTS -r:"$S/UnityEngine.dll" -r:"$S/UnityEditor.dll" -r:"$NUNIT_DLL" -r:"$C/EnvLight.dll" -r:"$C/EnvLight.Core.dll" $(files "$PKG/Tests/Editor")
 compile "Samples~/Demo"                    "$C/EnvLight.Samples.dll" -r:"$S/UnityEngine.dll" -r:"$C/EnvLight.dll" -r:"$C/EnvLight.Core.dll" $(files "$PKG/Samples~")
+compile "Samples~/Demo (ENABLE_LEGACY_INPUT_MANAGER)" "$C/EnvLight.Samples.input.dll" -define:ENABLE_LEGACY_INPUT_MANAGER -r:"$S/UnityEngine.dll" -r:"$C/EnvLight.dll" -r:"$C/EnvLight.Core.dll" $(files "$PKG/Samples~")
 
 # ---------------------------------------------------------------- 3. NUnit under mono, real native library
 N="$OUT/nunit"

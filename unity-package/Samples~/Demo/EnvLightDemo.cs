@@ -39,9 +39,12 @@ public class EnvLightDemo : MonoBehaviour
         foreach (var t in m_Turntable)
             if (t != null) t.Rotate(Vector3.up, m_DegreesPerSecond * Time.deltaTime, Space.World);
         if (m_Manager == null) return;
+#if ENABLE_LEGACY_INPUT_MANAGER
+        // Keys only with the legacy Input Manager (projects on the Input System package alone would throw here).
         if (Input.GetKeyDown(KeyCode.B)) m_Manager.authoredBlend = m_Manager.authoredBlend > 0.5f ? 0f : 1f;
         if (Input.GetKeyDown(KeyCode.Equals) || Input.GetKeyDown(KeyCode.KeypadPlus)) m_Manager.intensityMultiplier *= 1.25f;
         if (Input.GetKeyDown(KeyCode.Minus) || Input.GetKeyDown(KeyCode.KeypadMinus)) m_Manager.intensityMultiplier /= 1.25f;
+#endif
     }
 
     void OnGUI()
