@@ -22,6 +22,8 @@ namespace UnityEditor
 
     public class SerializedObject
     {
+        public SerializedObject(UnityEngine.Object obj) { throw Stub.NotUnity(); }
+        public bool ApplyModifiedProperties() { throw Stub.NotUnity(); }
         public void Update() { throw Stub.NotUnity(); }
         public SerializedProperty FindProperty(string propertyPath) { throw Stub.NotUnity(); }
     }
@@ -34,6 +36,13 @@ namespace UnityEditor
         public virtual void OnInspectorGUI() { throw Stub.NotUnity(); }
         public virtual bool RequiresConstantRepaint() { throw Stub.NotUnity(); }
     }
+
+    [AttributeUsage(AttributeTargets.Method, AllowMultiple = true)]
+    public sealed class MenuItem : Attribute { public MenuItem(string itemName, bool isValidateFunction, int priority) { } }
+
+    public class Undo { public static void RegisterCreatedObjectUndo(UnityEngine.Object objectToUndo, string name) { throw Stub.NotUnity(); } }
+
+    public class Selection { public static GameObject activeGameObject { get { throw Stub.NotUnity(); } set { } } }
 
     public sealed class EditorStyles { public static GUIStyle boldLabel { get { throw Stub.NotUnity(); } } }
 

@@ -37,7 +37,11 @@ namespace UnityEngine
     public class AsyncOperation : YieldInstruction { }
     public sealed class Coroutine : YieldInstruction { }
 
-    public class GameObject : Object { }
+    public sealed class GameObject : Object
+    {
+        public GameObject(string name) { throw Stub.NotUnity(); }
+        public T AddComponent<T>() where T : Component { throw Stub.NotUnity(); }
+    }
 
     public class Component : Object
     {
