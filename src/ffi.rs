@@ -173,7 +173,6 @@ pub struct envlight_frame {
     pub encoding: u32,
 }
 
-
 /// The result of `envlight_estimate`. All SH arrays follow the SH contract (`sh[c*9 + i]`,
 /// radiance, Unity axes). "World" means the frame given by the orientation; when no orientation
 /// is passed, world = camera.
@@ -355,7 +354,7 @@ unsafe fn handle<'a>(p: *const envlight_estimator) -> Result<&'a Handle, Error> 
     if p.is_null() {
         return Err(Error::invalid_handle("estimator handle is null"));
     }
-    if (p as usize) % std::mem::align_of::<Handle>() != 0 {
+    if !(p as usize).is_multiple_of(std::mem::align_of::<Handle>()) {
         return Err(Error::invalid_handle("not an envlight estimator (misaligned pointer)"));
     }
     match std::ptr::read_volatile(p as *const u64) {
@@ -386,7 +385,9 @@ unsafe fn config_from_c(c: &envlight_config) -> Result<EstimatorConfig, Error> {
     if c.intra_op_threads == 0 {
         return Err(Error::invalid_argument("config.intra_op_threads must be at least 1"));
     }
-    for (v, what) in [(c.hfov_deg, "config.hfov_deg"), (c.smoothing_half_life_s, "config.smoothing_half_life_s")] {
+    for (v, what) in
+        [(c.hfov_deg, "config.hfov_deg"), (c.smoothing_half_life_s, "config.smoothing_half_life_s")]
+    {
         if !v.is_finite() {
             return Err(Error::invalid_argument(format!("{what} is not finite")));
         }
@@ -404,7 +405,6 @@ unsafe fn config_from_c(c: &envlight_config) -> Result<EstimatorConfig, Error> {
         smoothing_half_life_s: c.smoothing_half_life_s,
         dering: bool_field(c.dering, "config.dering")?,
         fallback_to_classical: bool_field(c.fallback_to_classical, "config.fallback_to_classical")?,
-        ..EstimatorConfig::default()
     })
 }
 
@@ -417,17 +417,29 @@ unsafe fn frame_from_c(f: &envlight_frame) -> Result<Frame<'_>, Error> {
         ENVLIGHT_FORMAT_RGBA8 => PixelFormat::Rgba8,
         ENVLIGHT_FORMAT_BGRA8 => PixelFormat::Bgra8,
         ENVLIGHT_FORMAT_RGB8 => PixelFormat::Rgb8,
-        v => return Err(Error::invalid_argument(format!("frame->format is {v}; not an ENVLIGHT_FORMAT_* value"))),
+        v => {
+            return Err(Error::invalid_argument(format!(
+                "frame->format is {v}; not an ENVLIGHT_FORMAT_* value"
+            )))
+        }
     };
     let origin = match f.origin {
         ENVLIGHT_ORIGIN_TOP_LEFT => Origin::TopLeft,
         ENVLIGHT_ORIGIN_BOTTOM_LEFT => Origin::BottomLeft,
-        v => return Err(Error::invalid_argument(format!("frame->origin is {v}; not an ENVLIGHT_ORIGIN_* value"))),
+        v => {
+            return Err(Error::invalid_argument(format!(
+                "frame->origin is {v}; not an ENVLIGHT_ORIGIN_* value"
+            )))
+        }
     };
     let encoding = match f.encoding {
         ENVLIGHT_ENCODING_SRGB => Encoding::Srgb,
         ENVLIGHT_ENCODING_LINEAR => Encoding::Linear,
-        v => return Err(Error::invalid_argument(format!("frame->encoding is {v}; not an ENVLIGHT_ENCODING_* value"))),
+        v => {
+            return Err(Error::invalid_argument(format!(
+                "frame->encoding is {v}; not an ENVLIGHT_ENCODING_* value"
+            )))
+        }
     };
     // A slice may not exceed isize::MAX bytes; no real buffer does, so such a length is a bug.
     if f.data_len > isize::MAX as usize {
@@ -495,9 +507,8 @@ pub extern "C" fn envlight_last_error_message() -> *const c_char {
 pub extern "C" fn envlight_status_name(status: i32) -> *const c_char {
     static NAMES: OnceLock<Vec<CString>> = OnceLock::new();
     let lookup = || {
-        let names = NAMES.get_or_init(|| {
-            Status::ALL.iter().map(|s| CString::new(s.name()).unwrap_or_default()).collect()
-        });
+        let names = NAMES
+            .get_or_init(|| Status::ALL.iter().map(|s| CString::new(s.name()).unwrap_or_default()).collect());
         Status::ALL.iter().position(|s| *s as i32 == status).map(|i| names[i].as_ptr())
     };
     catch_unwind(lookup).ok().flatten().unwrap_or(c"ENVLIGHT_UNKNOWN_STATUS".as_ptr())
@@ -789,11 +800,7 @@ pub unsafe extern "C" fn envlight_estimator_free(estimator: *mut envlight_estima
 /// # Safety
 /// `in27`/`out27` point to 27 floats, `quat_xyzw` to 4.
 #[no_mangle]
-pub unsafe extern "C" fn envlight_sh_rotate(
-    in27: *const f32,
-    quat_xyzw: *const f32,
-    out27: *mut f32,
-) -> i32 {
+pub unsafe extern "C" fn envlight_sh_rotate(in27: *const f32, quat_xyzw: *const f32, out27: *mut f32) -> i32 {
     ffi_panic_boundary! {
         check_null!(in27, quat_xyzw, out27);
         let sh = read_sh(in27, "in27")?;

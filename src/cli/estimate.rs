@@ -208,7 +208,9 @@ fn write_preview(out: &Path, input: &image::RgbImage, sh: &ShCoefficients) -> Cl
             canvas.put_pixel(x1 + x, y, encode_rgb(diffuse(sh, eq_n(x, y)), white));
         }
     }
-    canvas.save_with_format(out, image::ImageFormat::Png).map_err(|e| format!("cannot write {}: {e}", out.display()))?;
+    canvas
+        .save_with_format(out, image::ImageFormat::Png)
+        .map_err(|e| format!("cannot write {}: {e}", out.display()))?;
     Ok(())
 }
 
