@@ -436,7 +436,8 @@ int32_t envlight_estimate(const struct envlight_estimator *estimator,
  * * Returns `ENVLIGHT_OK`; `ENVLIGHT_ERR_INVALID_HANDLE`; `ENVLIGHT_ERR_PANIC`.
  *
  * # Safety
- * As for `envlight_estimate`.
+ * `estimator` is NULL or a pointer obtained from `envlight_estimator_new` (a freed one is
+ * detected where cheap; see `envlight_estimator_free`).
  */
 int32_t envlight_estimator_reset(const struct envlight_estimator *estimator);
 
@@ -451,7 +452,8 @@ int32_t envlight_estimator_reset(const struct envlight_estimator *estimator);
  *   `ENVLIGHT_ERR_PANIC`.
  *
  * # Safety
- * As for `envlight_estimate`; `out` points to a writable `uint32_t`.
+ * `estimator` is NULL or a pointer obtained from `envlight_estimator_new` (a freed one is
+ * detected where cheap; see `envlight_estimator_free`); `out` points to a writable `uint32_t`.
  */
 int32_t envlight_estimator_uses_fallback(const struct envlight_estimator *estimator,
                                          uint32_t *out);
@@ -499,8 +501,10 @@ int32_t envlight_sh_rotate(const float *in27,
  * `out[c*9 + i] = in[c*9 + i] × K_i`, K = (0.282095, 0.325735 ×3, 0.273137, 0.273137, 0.078848,
  * 0.273137, 0.136569). Rotate to world space first (`envlight_sh_rotate`).
  *
- * * Ownership / aliasing / nullability / threading: as `envlight_sh_rotate` (no NULLs; in and
- *   out may alias; any thread).
+ * * Ownership: caller's arrays; `out27` is written only on success; `in27` and `out27` may be
+ *   the same buffer.
+ * * Nullability: no argument may be NULL.
+ * * Threading: any thread, concurrently.
  * * Returns `ENVLIGHT_OK`; `ENVLIGHT_ERR_NULL_POINTER`; `ENVLIGHT_ERR_NON_FINITE`;
  *   `ENVLIGHT_ERR_PANIC`.
  *
@@ -513,7 +517,10 @@ int32_t envlight_sh_to_unity(const float *in27,
 /**
  * The inverse of `envlight_sh_to_unity`: Unity `SphericalHarmonicsL2` storage to SH27.
  *
- * * Ownership / aliasing / nullability / threading: as `envlight_sh_rotate`.
+ * * Ownership: caller's arrays; `out27` is written only on success; `in27` and `out27` may be
+ *   the same buffer.
+ * * Nullability: no argument may be NULL.
+ * * Threading: any thread, concurrently.
  * * Returns `ENVLIGHT_OK`; `ENVLIGHT_ERR_NULL_POINTER`; `ENVLIGHT_ERR_NON_FINITE` (also when a
  *   huge input would overflow); `ENVLIGHT_ERR_PANIC`.
  *
@@ -546,7 +553,10 @@ int32_t envlight_sh_irradiance(const float *sh27,
  * Applies the smallest Filament-style deringing window that makes the irradiance non-negative
  * everywhere (the input is copied unchanged when it already is).
  *
- * * Ownership / aliasing / nullability / threading: as `envlight_sh_rotate`.
+ * * Ownership: caller's arrays; `out27` is written only on success; `in27` and `out27` may be
+ *   the same buffer.
+ * * Nullability: no argument may be NULL.
+ * * Threading: any thread, concurrently.
  * * Returns `ENVLIGHT_OK`; `ENVLIGHT_ERR_NULL_POINTER`; `ENVLIGHT_ERR_NON_FINITE`;
  *   `ENVLIGHT_ERR_PANIC`.
  *

@@ -720,7 +720,8 @@ pub unsafe extern "C" fn envlight_estimate(
 /// * Returns `ENVLIGHT_OK`; `ENVLIGHT_ERR_INVALID_HANDLE`; `ENVLIGHT_ERR_PANIC`.
 ///
 /// # Safety
-/// As for `envlight_estimate`.
+/// `estimator` is NULL or a pointer obtained from `envlight_estimator_new` (a freed one is
+/// detected where cheap; see `envlight_estimator_free`).
 #[no_mangle]
 pub unsafe extern "C" fn envlight_estimator_reset(estimator: *const envlight_estimator) -> i32 {
     ffi_panic_boundary! {
@@ -739,7 +740,8 @@ pub unsafe extern "C" fn envlight_estimator_reset(estimator: *const envlight_est
 ///   `ENVLIGHT_ERR_PANIC`.
 ///
 /// # Safety
-/// As for `envlight_estimate`; `out` points to a writable `uint32_t`.
+/// `estimator` is NULL or a pointer obtained from `envlight_estimator_new` (a freed one is
+/// detected where cheap; see `envlight_estimator_free`); `out` points to a writable `uint32_t`.
 #[no_mangle]
 pub unsafe extern "C" fn envlight_estimator_uses_fallback(
     estimator: *const envlight_estimator,
@@ -814,8 +816,10 @@ pub unsafe extern "C" fn envlight_sh_rotate(in27: *const f32, quat_xyzw: *const 
 /// `out[c*9 + i] = in[c*9 + i] × K_i`, K = (0.282095, 0.325735 ×3, 0.273137, 0.273137, 0.078848,
 /// 0.273137, 0.136569). Rotate to world space first (`envlight_sh_rotate`).
 ///
-/// * Ownership / aliasing / nullability / threading: as `envlight_sh_rotate` (no NULLs; in and
-///   out may alias; any thread).
+/// * Ownership: caller's arrays; `out27` is written only on success; `in27` and `out27` may be
+///   the same buffer.
+/// * Nullability: no argument may be NULL.
+/// * Threading: any thread, concurrently.
 /// * Returns `ENVLIGHT_OK`; `ENVLIGHT_ERR_NULL_POINTER`; `ENVLIGHT_ERR_NON_FINITE`;
 ///   `ENVLIGHT_ERR_PANIC`.
 ///
@@ -833,7 +837,10 @@ pub unsafe extern "C" fn envlight_sh_to_unity(in27: *const f32, out27: *mut f32)
 
 /// The inverse of `envlight_sh_to_unity`: Unity `SphericalHarmonicsL2` storage to SH27.
 ///
-/// * Ownership / aliasing / nullability / threading: as `envlight_sh_rotate`.
+/// * Ownership: caller's arrays; `out27` is written only on success; `in27` and `out27` may be
+///   the same buffer.
+/// * Nullability: no argument may be NULL.
+/// * Threading: any thread, concurrently.
 /// * Returns `ENVLIGHT_OK`; `ENVLIGHT_ERR_NULL_POINTER`; `ENVLIGHT_ERR_NON_FINITE` (also when a
 ///   huge input would overflow); `ENVLIGHT_ERR_PANIC`.
 ///
@@ -883,7 +890,10 @@ pub unsafe extern "C" fn envlight_sh_irradiance(
 /// Applies the smallest Filament-style deringing window that makes the irradiance non-negative
 /// everywhere (the input is copied unchanged when it already is).
 ///
-/// * Ownership / aliasing / nullability / threading: as `envlight_sh_rotate`.
+/// * Ownership: caller's arrays; `out27` is written only on success; `in27` and `out27` may be
+///   the same buffer.
+/// * Nullability: no argument may be NULL.
+/// * Threading: any thread, concurrently.
 /// * Returns `ENVLIGHT_OK`; `ENVLIGHT_ERR_NULL_POINTER`; `ENVLIGHT_ERR_NON_FINITE`;
 ///   `ENVLIGHT_ERR_PANIC`.
 ///
