@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# The test command (README, CI): every suite of the project, on this machine's CPU.
+#   1. Rust unit + integration tests (SH closed forms, frames, ONNX Runtime inference through the
+#      analytic fixture and the shipped model, dataset/eval, stability, header freshness)
+#   2. the C harness against the release cdylib, under valgrind memcheck
+#   3. the C stress test (16 threads) and a short run of it under memcheck
+#   4. the Unity package's mono/NUnit tests, stub compile checks and .meta checks
+#   5. the Python training pipeline's tests and its 2-process DDP (gloo) smoke run
+# Each suite prints its own "N passed, N failed" line; the script stops at the first failure.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh
+export ENVLIGHT_ORT_PATH="${ENVLIGHT_ORT_PATH:-$PWD/third_party/onnxruntime/lib/libonnxruntime.so}"
+
+echo "== 1/5 cargo test"
+cargo test --release
+cargo build --release --lib --bin envlight
+
+echo "== 2/5 C harness (valgrind memcheck)"
+bash tests/c/run.sh --profile release --valgrind --no-build
+
+echo "== 3/5 C stress"
+bash tests/stress/run.sh 16 2000
+bash tests/stress/run.sh --valgrind 4 100
+
+echo "== 4/5 Unity package"
+bash tests/unity/run.sh
+
+echo "== 5/5 training pipeline"
+python3 -m pytest -q -p no:cacheprovider training/tests
+bash training/smoke.sh
+echo "all suites passed"
