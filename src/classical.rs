@@ -125,10 +125,10 @@ impl ProjectionTable {
         }
         let n = self.weights.len() as f64;
         let mut out = ShCoefficients::zero();
-        for c in 0..3 {
-            let m = mean[c] / n;
-            for i in 0..9 {
-                out.rgb[c][i] = (acc[c][i] + m * self.unseen[i]) as f32;
+        for ((o, a), m) in out.rgb.iter_mut().zip(&acc).zip(mean) {
+            let m = m / n;
+            for ((o, a), u) in o.iter_mut().zip(a).zip(&self.unseen) {
+                *o = (a + m * u) as f32;
             }
         }
         out
@@ -223,10 +223,10 @@ mod tests {
         let v = [0.25f32, 0.5, 1.0];
         let rgb: Vec<f32> = (0..64 * 48).flat_map(|_| v).collect();
         let sh = t.project(&rgb);
-        for c in 0..3 {
-            assert!((sh.rgb[c][0] as f64 - v[c] as f64 * DC_SPHERE_INTEGRAL).abs() < 1e-5);
-            for i in 1..9 {
-                assert!(sh.rgb[c][i].abs() < 1e-6, "c{c} i{i} {}", sh.rgb[c][i]);
+        for (ch, v) in sh.rgb.iter().zip(v) {
+            assert!((ch[0] as f64 - v as f64 * DC_SPHERE_INTEGRAL).abs() < 1e-5);
+            for (i, x) in ch.iter().enumerate().skip(1) {
+                assert!(x.abs() < 1e-6, "i{i} {x}");
             }
         }
     }

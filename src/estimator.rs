@@ -290,7 +290,7 @@ pub fn normalized_orientation(q: Quat) -> Result<Quat, Error> {
         return Err(Error::non_finite("orientation"));
     }
     let len = q.length();
-    if !(len > 1e-6) || !len.is_finite() {
+    if len.is_nan() || len <= 1e-6 || !len.is_finite() {
         return Err(Error::invalid_argument(format!(
             "orientation quaternion has length {len}; must be non-zero"
         )));

@@ -138,10 +138,11 @@ impl Model {
         let session = guarded("creating the ONNX Runtime session", || {
             let builder = Session::builder(rt.environment())
                 .map_err(|e| Error::model_invalid(format!("cannot create a session builder: {e}")))?;
-            let mut builder = builder
-                .with_intra_threads(options.intra_op_threads)
-                .and_then(|b| b.with_inter_threads(1))
-                .map_err(|e| Error::invalid_argument(format!("cannot set the session threads: {e}")))?;
+            let threads_error = |e: ort::Error<_>| {
+                Error::invalid_argument(format!("cannot set the session threads: {}", e.message()))
+            };
+            let builder = builder.with_intra_threads(options.intra_op_threads).map_err(threads_error)?;
+            let mut builder = builder.with_inter_threads(1).map_err(threads_error)?;
             builder
                 .commit_from_memory(bytes)
                 .map_err(|e| Error::model_invalid(format!("ONNX Runtime rejected the model: {e}")))

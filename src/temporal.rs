@@ -32,7 +32,7 @@ pub struct TemporalFilter {
 
 /// `α = 1 − 2^(−dt / half_life)`, clamped to [0, 1]; 1 when the filter is off.
 pub fn smoothing_alpha(dt_s: f64, half_life_s: f64) -> f64 {
-    if !(half_life_s > 0.0) || !half_life_s.is_finite() {
+    if half_life_s.is_nan() || half_life_s <= 0.0 || !half_life_s.is_finite() {
         return 1.0;
     }
     if !dt_s.is_finite() || dt_s > SNAP_HALF_LIVES * half_life_s {

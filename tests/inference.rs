@@ -31,7 +31,14 @@ fn cnn() -> Estimator {
 }
 
 /// Lays out a top-row-first RGB image `rgb` (w×h) in any format / padding / origin.
-fn layout(rgb: &[[u8; 3]], w: usize, h: usize, format: PixelFormat, pad: usize, origin: Origin) -> (Vec<u8>, usize) {
+fn layout(
+    rgb: &[[u8; 3]],
+    w: usize,
+    h: usize,
+    format: PixelFormat,
+    pad: usize,
+    origin: Origin,
+) -> (Vec<u8>, usize) {
     let bpp = format.bytes_per_pixel();
     let stride = w * bpp + pad;
     let mut buf = vec![0x5Au8; stride * h];
@@ -51,7 +58,13 @@ fn layout(rgb: &[[u8; 3]], w: usize, h: usize, format: PixelFormat, pad: usize, 
 }
 
 /// Runs every layout of `rgb` through `est` and returns the (identical) SH.
-fn sh_in_every_layout(est: &Estimator, rgb: &[[u8; 3]], w: usize, h: usize, encoding: Encoding) -> ShCoefficients {
+fn sh_in_every_layout(
+    est: &Estimator,
+    rgb: &[[u8; 3]],
+    w: usize,
+    h: usize,
+    encoding: Encoding,
+) -> ShCoefficients {
     let mut first: Option<ShCoefficients> = None;
     for format in FORMATS {
         for pad in [0usize, 3, 64] {
@@ -71,10 +84,10 @@ fn sh_in_every_layout(est: &Estimator, rgb: &[[u8; 3]], w: usize, h: usize, enco
 }
 
 fn assert_dc_only(sh: &ShCoefficients, want: [f64; 3], tol: f64) {
-    for c in 0..3 {
-        assert!((sh.rgb[c][0] as f64 - want[c]).abs() <= tol, "channel {c}: {} vs {}", sh.rgb[c][0], want[c]);
-        for i in 1..9 {
-            assert_eq!(sh.rgb[c][i], 0.0, "channel {c} coefficient {i}");
+    for (c, (ch, want)) in sh.rgb.iter().zip(want).enumerate() {
+        assert!((ch[0] as f64 - want).abs() <= tol, "channel {c}: {} vs {want}", ch[0]);
+        for (i, x) in ch.iter().enumerate().skip(1) {
+            assert_eq!(*x, 0.0, "channel {c} coefficient {i}");
         }
     }
 }
@@ -93,7 +106,10 @@ fn solid_colour_is_exact_at_any_size_and_layout() {
         if w * h > 100_000 {
             // The big frame once, tight RGBA (the 18 layouts are covered by the others).
             let buf: Vec<u8> = rgb.iter().flat_map(|p| [p[0], p[1], p[2], 255]).collect();
-            let sh = est.estimate(&Frame::rgba_tight(&buf, w as u32, h as u32).unwrap(), None, None).unwrap().sh_camera;
+            let sh = est
+                .estimate(&Frame::rgba_tight(&buf, w as u32, h as u32).unwrap(), None, None)
+                .unwrap()
+                .sh_camera;
             assert_dc_only(&sh, want, 1e-6);
         } else {
             assert_dc_only(&sh_in_every_layout(&est, &rgb, w, h, Encoding::Srgb), want, 1e-6);
@@ -136,7 +152,8 @@ fn half_black_half_white_and_quadrants_through_resize() {
     // inside one quadrant, so the mean is the quadrant average exactly.
     let (w, h) = (1280usize, 960usize);
     let q = [[255u8, 0, 0], [0, 255, 0], [0, 0, 255], [51, 102, 204]];
-    let rgb: Vec<[u8; 3]> = (0..w * h).map(|i| q[(i % w >= w / 2) as usize + 2 * ((i / w) >= h / 2) as usize]).collect();
+    let rgb: Vec<[u8; 3]> =
+        (0..w * h).map(|i| q[(i % w >= w / 2) as usize + 2 * ((i / w) >= h / 2) as usize]).collect();
     let want: [f64; 3] = std::array::from_fn(|c| q.iter().map(|p| p[c] as f64).sum::<f64>() / 4.0 / 255.0);
     for format in FORMATS {
         for origin in ORIGINS {
@@ -276,7 +293,8 @@ fn explicit_runtime_path_after_init() {
         return;
     }
     // Once ONNX Runtime is up, a bad explicit path is still reported, not silently ignored.
-    let e = envlight::runtime::runtime(Some(std::path::Path::new("/nonexistent/libonnxruntime.so"))).unwrap_err();
+    let e =
+        envlight::runtime::runtime(Some(std::path::Path::new("/nonexistent/libonnxruntime.so"))).unwrap_err();
     assert_eq!(e.status, Status::RuntimeNotFound);
     let rt = envlight::runtime::loaded().unwrap();
     assert!(rt.version().starts_with("1."), "{}", rt.version());

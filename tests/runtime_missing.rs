@@ -44,7 +44,8 @@ fn fallback_uses_classical_and_flags_it() {
     assert!(est.uses_fallback());
     assert_eq!(est.method_in_use(), Method::Classical);
     assert_eq!(est.fallback_reason().unwrap().status, Status::RuntimeNotFound);
-    let classical = Estimator::new(EstimatorConfig { method: Method::Classical, ..EstimatorConfig::default() }).unwrap();
+    let classical =
+        Estimator::new(EstimatorConfig { method: Method::Classical, ..EstimatorConfig::default() }).unwrap();
     assert!(!classical.uses_fallback());
     let buf: Vec<u8> = (0..256 * 192 * 4).map(|i| (i % 251) as u8).collect();
     let frame = Frame::rgba_tight(&buf, 256, 192).unwrap();
