@@ -191,8 +191,9 @@ fn mirror_augmentation_equals_direct_recomputation() {
     assert_eq!(a.frame, b.frame);
     // And with translation (mirror applied to the warped world).
     params.translation = [0.1, 0.0, 0.2];
+    // The translation is recorded in the (mirrored) world the view sees: the same t.
     let mut pf = pose(33.0, -11.0, 4.0);
-    pf.translation = [-0.1, 0.0, 0.2];
+    pf.translation = params.translation;
     let (gt_t, _) = ground_truth(&prep, &params, &[]).unwrap();
     let (gt_f, _) = ground_truth(&flipped, &pf, &[]).unwrap();
     assert!(rel(&gt_t, &gt_f) < 1e-5, "{}", rel(&gt_t, &gt_f));
@@ -270,7 +271,8 @@ fn perspective_view_looks_where_the_pose_says() {
     let v = render_view(&prep, pose(90.0, 0.0, 0.0), &[], 2).unwrap();
     let centre = v.frame[(96 * 256 + 128) * 3];
     let corner = v.frame[(5 * 256 + 5) * 3];
-    assert!(centre > 200 && corner < 100, "{centre} {corner}");
+    // Auto-exposure puts the dim majority at the target median (≈ sRGB 118 for 0.18).
+    assert!(centre == 255 && corner < 140, "{centre} {corner}");
     // Positive pitch looks up: a world bright above 20° elevation fills the top rows first.
     let p = Panorama::from_fn(256, 128, |d| if d.y > 0.34 { [1.0; 3] } else { [0.01; 3] }).unwrap();
     let prep = PreparedPanorama::new("y", p).unwrap();
