@@ -11,7 +11,9 @@
 //! * NaN, −∞ and negative values become 0 (radiance cannot be negative; a NaN carries nothing);
 //! * +∞ becomes the largest finite value of the image (a saturated pixel is as bright as the
 //!   brightest real one, not infinitely bright); if the image has no finite positive value, +∞
-//!   becomes 0.
+//!   becomes 0;
+//! * values above [`MAX_RADIANCE`] (1e18) are clamped to it, so that nothing downstream can
+//!   overflow f32.
 //!
 //! The number of replaced values is kept in [`Panorama::sanitised`] so callers can report it.
 //! Sizes must be 2:1 and at least 8×4; anything else is an [`Error`] with
@@ -67,6 +69,17 @@ impl Panorama {
         }
         let sanitised = sanitise(&mut data);
         Ok(Panorama { width, height, data, sanitised })
+    }
+
+    /// Decodes `.hdr` (Radiance RGBE) or `.exr` bytes (format from the magic number) into a
+    /// validated, sanitised panorama. Undecodable bytes are `InvalidArgument`.
+    pub fn decode(bytes: &[u8]) -> Result<Self, Error> {
+        let img = image::load_from_memory(bytes)
+            .map_err(|e| Error::new(Status::InvalidArgument, format!("cannot decode panorama: {e}")))?;
+        let rgb = img.into_rgb32f();
+        let (w, h) = (rgb.width() as usize, rgb.height() as usize);
+        check_size(w, h)?;
+        Panorama::new(w, h, rgb.into_raw())
     }
 
     /// Loads a `.hdr` (Radiance RGBE) or `.exr` file into linear RGB (alpha dropped).
@@ -283,9 +296,16 @@ fn check_size(width: usize, height: usize) -> Result<(), Error> {
     Ok(())
 }
 
+/// The largest radiance a panorama may hold after sanitising. Real HDR captures stay below
+/// ~1e10 (a sun disc at full exposure); anything above is clamped so that projections, squared
+/// errors and irradiance sums stay finite in f32 (1e18² = 1e36 < f32::MAX ≈ 3.4e38).
+pub const MAX_RADIANCE: f32 = 1e18;
+
 /// Applies the sanitising rule of the module docs in place; returns how many values changed.
+/// NaN and negative values (incl. −inf) become 0; +inf becomes the largest finite value; then
+/// everything is clamped to [`MAX_RADIANCE`].
 pub fn sanitise(data: &mut [f32]) -> usize {
-    let max_finite = data.iter().copied().filter(|v| v.is_finite()).fold(0.0f32, f32::max);
+    let max_finite = data.iter().copied().filter(|v| v.is_finite()).fold(0.0f32, f32::max).min(MAX_RADIANCE);
     let mut changed = 0;
     for v in data.iter_mut() {
         if v.is_nan() || *v < 0.0 {
@@ -293,6 +313,9 @@ pub fn sanitise(data: &mut [f32]) -> usize {
             changed += 1;
         } else if *v == f32::INFINITY {
             *v = max_finite;
+            changed += 1;
+        } else if *v > MAX_RADIANCE {
+            *v = MAX_RADIANCE;
             changed += 1;
         }
     }
@@ -311,6 +334,35 @@ mod tests {
         let mut d = vec![f32::INFINITY, f32::NAN, -0.0];
         sanitise(&mut d);
         assert!(d.iter().all(|v| *v == 0.0));
+    }
+
+    #[test]
+    fn huge_values_are_clamped_so_projection_stays_finite() {
+        let mut data = vec![1.0f32; 8 * 4 * 3];
+        data[0] = f32::MAX;
+        data[5] = f32::INFINITY;
+        let p = Panorama::new(8, 4, data).unwrap();
+        assert_eq!(p.sanitised, 2);
+        assert!(p.data.iter().all(|v| *v <= MAX_RADIANCE));
+        assert!(crate::sh::project_equirect(&p.data, 8, 4).is_finite());
+    }
+
+    #[test]
+    fn decode_rejects_garbage_and_reads_rgbe() {
+        assert_eq!(Panorama::decode(b"not an image").unwrap_err().status, Status::InvalidArgument);
+        assert!(Panorama::decode(&[]).is_err());
+        // A tiny valid Radiance file: 8x4, flat (uncompressed) RGBE pixels of value 1.0.
+        let mut bytes = b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 4 +X 8\n".to_vec();
+        for _ in 0..32 {
+            bytes.extend_from_slice(&[128, 128, 128, 129]);
+        }
+        let p = Panorama::decode(&bytes).unwrap();
+        assert_eq!((p.width, p.height), (8, 4));
+        assert!(p.data.iter().all(|v| (*v - 1.0).abs() < 1e-6), "{:?}", &p.data[..3]);
+        // Right format, wrong shape: a clear size error.
+        let mut bad = b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 3 +X 8\n".to_vec();
+        bad.extend(std::iter::repeat_n([128u8, 128, 128, 129], 24).flatten());
+        assert_eq!(Panorama::decode(&bad).unwrap_err().status, Status::InvalidSize);
     }
 
     #[test]
