@@ -36,6 +36,45 @@ def resize_frames(frames_u8: np.ndarray, h: int, w: int, chunk: int = 512) -> to
     return out
 
 
+_LUT = shmod.srgb_to_linear(torch.arange(256, dtype=torch.float64) / 255.0)
+
+
+def frame_mean_linear(frames_u8: np.ndarray, chunk: int = 256) -> torch.Tensor:
+    """Mean linear (sRGB-decoded) colour of each full-size frame, [N, 3], via per-frame histograms."""
+    n = frames_u8.shape[0]
+    out = torch.empty((n, 3), dtype=torch.float32)
+    for s in range(0, n, chunk):
+        f = torch.from_numpy(np.array(frames_u8[s:s + chunk]))  # [b, H, W, 3] u8
+        b = f.shape[0]
+        v = f.reshape(b, -1, 3).permute(0, 2, 1).long()  # [b, 3, P]
+        keys = (torch.arange(b * 3).view(b, 3, 1) * 256 + v).flatten()
+        counts = torch.bincount(keys, minlength=b * 3 * 256).view(b, 3, 256).double()
+        out[s:s + b] = ((counts @ _LUT) / v.shape[-1]).float()
+    return out
+
+
+def load_frames_cached(root, split, n, input_hw):
+    """Resized frames + gray-world statistic, cached as ROOT/cache/SPLIT_HxW_N.pt (atomic write)."""
+    h, w = input_hw
+    cdir = os.path.join(root, "cache")
+    path = os.path.join(cdir, f"{split}_{h}x{w}_{n}.pt")
+    src = os.path.join(root, f"{split}_frames.npy")
+    if os.path.exists(path) and os.path.getmtime(path) >= os.path.getmtime(src):
+        d = torch.load(path)
+        return d["x"], d["mean_lin"]
+    frames = np.load(src, mmap_mode="r")[:n]
+    x = resize_frames(frames, h, w)
+    m = frame_mean_linear(frames)
+    try:
+        os.makedirs(cdir, exist_ok=True)
+        tmp = f"{path}.{os.getpid()}.tmp"
+        torch.save({"x": x, "mean_lin": m}, tmp)
+        os.replace(tmp, path)
+    except OSError:
+        pass
+    return x, m
+
+
 class Split:
     """One split held in memory at the model's input size."""
 
@@ -52,13 +91,7 @@ class Split:
         self.sh = torch.from_numpy(np.array(sh[:n], dtype=np.float32))
         self.irr = torch.from_numpy(np.array(np.load(p("irr"), mmap_mode="r")[:n], dtype=np.float32))
         self.meta = torch.from_numpy(np.array(np.load(p("meta"), mmap_mode="r")[:n], dtype=np.float32))
-        frames = np.load(p("frames"), mmap_mode="r")[:n]
-        self.x = resize_frames(frames, *input_hw)
-        # gray-world input for the Python baseline: mean linear colour of the full-size frame
-        self.frame_mean_lin = torch.empty((n, 3))
-        for s in range(0, n, 512):
-            f = torch.from_numpy(np.array(frames[s:s + 512])).float() / 255.0
-            self.frame_mean_lin[s:s + 512] = shmod.srgb_to_linear(f).mean(dim=(1, 2))
+        self.x, self.frame_mean_lin = load_frames_cached(root, split, n, input_hw)
         self.luv = None
         if want_luv:
             # LUV normalised to ~unit range: L/100, u/100, v/100

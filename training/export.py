@@ -31,7 +31,7 @@ def load_run(run_dir, which="best.pt"):
     encoder = encmod.build(cfg["encoding"], n)
     encoder.load_state_dict(ck["encoder"])
     model = models.build(cfg["arch"], encoder.out_dim(), width=cfg["width"], dropout=cfg["dropout"], luv=False,
-                         prior=bool(cfg.get("gray_prior", 0)), skip_scale=cfg["encoding"] == "log_scale")
+                         prior=int(cfg.get("gray_prior", 0)), skip_scale=cfg["encoding"] == "log_scale")
     state = {k: v for k, v in ck["model"].items() if not k.startswith("luv.")}
     model.load_state_dict(state)
     model.eval()
@@ -54,6 +54,12 @@ def export_run(run_dir, out_path, which="best.pt"):
                       dynamic_axes={"frame": {0: "N"}, "sh": {0: "N"}}, opset_version=OPSET,
                       do_constant_folding=True, dynamo=False)
     m = onnx.load(tmp)
+    # Pin the output shape to [N, K]: reshapes in the graph can hide the static K from the
+    # exporter, and the Rust loader checks K against the encoding (verified against torch below).
+    out_shape = m.graph.output[0].type.tensor_type.shape
+    del out_shape.dim[:]
+    out_shape.dim.add().dim_param = "N"
+    out_shape.dim.add().dim_value = encoder.out_dim()
     meta = {
         "envlight.encoding": encoder.onnx_name,
         "envlight.sh_order": str(cfg["sh_order"]),
@@ -106,8 +112,91 @@ def main(argv=None):
     p.add_argument("--run", required=True)
     p.add_argument("--out", default=None, help="default RUN/model.onnx")
     p.add_argument("--checkpoint", default="best.pt")
+    p.add_argument("--ensemble", nargs="*", default=None, help="more runs to average with --run in SH space (one graph)")
+    p.add_argument("--cnn-weight", type=float, default=1.0, help="w in sh = w*cnn + (1-w)*gray_world (1 = no blend)")
     a = p.parse_args(argv)
-    export_run(a.run, a.out or os.path.join(a.run, "model.onnx"), a.checkpoint)
+    if a.ensemble is not None or a.cnn_weight < 1.0:
+        export_combined([a.run] + list(a.ensemble or []), a.cnn_weight, a.out or os.path.join(a.run, "combined.onnx"))
+    else:
+        export_run(a.run, a.out or os.path.join(a.run, "model.onnx"), a.checkpoint)
+
+
+
+class Combined(torch.nn.Module):
+    """Several trained runs (same input size) averaged in SH space, optionally blended with the
+    gray-world estimate: sh = w * mean_k(sh_k) + (1 - w) * sh_gray_world, where sh_gray_world is the
+    frame's mean linear colour as constant radiance (L0 only). Exported with encoding `linear`."""
+
+    def __init__(self, members, gw_weight):
+        super().__init__()
+        self.members = torch.nn.ModuleList(members)
+        self.w = float(gw_weight)
+
+    def forward(self, frame):
+        acc = None
+        for m in self.members:
+            s = m.encoder.decode(m(frame))  # [B, 3, n]
+            if s.shape[-1] < 9:
+                s = torch.nn.functional.pad(s, (0, 9 - s.shape[-1]))
+            acc = s if acc is None else acc + s
+        sh = acc / len(self.members)
+        if self.w < 1.0:
+            g = models.srgb_to_linear(frame).mean(dim=(2, 3))  # [B, 3]
+            gw = torch.nn.functional.pad((g * (4.0 * np.pi * shmod.C0)).unsqueeze(-1), (0, 8))
+            sh = self.w * sh + (1.0 - self.w) * gw
+        return sh.flatten(1)
+
+
+def export_combined(runs, gw_weight, out_path):
+    import onnxruntime as ort
+
+    members, sizes, names = [], set(), []
+    for r in runs:
+        model, encoder, info, epoch = load_run(r)
+        members.append(models.Exported(model, encoder).eval())
+        sizes.add(info["config"]["input_size"])
+        names.append(f"{os.path.basename(os.path.normpath(r))}@{epoch}")
+    assert len(sizes) == 1, f"members need one input size, got {sizes}"
+    w, h = (int(v) for v in sizes.pop().lower().split("x"))
+    net = Combined(members, gw_weight).eval()
+    gen = torch.Generator().manual_seed(0)
+    tmp = out_path + ".tmp"
+    warnings.filterwarnings("ignore", message="Converting a tensor to a Python integer")
+    torch.onnx.export(net, (torch.rand(2, 3, h, w, generator=gen),), tmp, input_names=["frame"], output_names=["sh"],
+                      dynamic_axes={"frame": {0: "N"}, "sh": {0: "N"}}, opset_version=OPSET, do_constant_folding=True, dynamo=False)
+    m = onnx.load(tmp)
+    out_shape = m.graph.output[0].type.tensor_type.shape
+    del out_shape.dim[:]
+    out_shape.dim.add().dim_param = "N"
+    out_shape.dim.add().dim_value = 27
+    meta = {"envlight.encoding": "linear", "envlight.sh_order": "2", "envlight.arch": "combined",
+            "envlight.members": ",".join(names), "envlight.gray_world_blend": str(1.0 - gw_weight),
+            "envlight.input_size": f"{w}x{h}"}
+    del m.metadata_props[:]
+    for k, v in meta.items():
+        p = m.metadata_props.add()
+        p.key, p.value = k, v
+    m.producer_name = "envlight-training"
+    onnx.checker.check_model(m)
+    onnx.save_model(m, out_path, save_as_external_data=False)
+    os.remove(tmp)
+    sess = ort.InferenceSession(out_path, providers=["CPUExecutionProvider"])
+    max_diff = 0.0
+    with torch.no_grad():
+        for x in [torch.rand(5, 3, h, w, generator=gen), torch.zeros(1, 3, h, w), torch.ones(1, 3, h, w)]:
+            ref = net(x).numpy()
+            got = sess.run(["sh"], {"frame": x.numpy()})[0]
+            assert got.shape == ref.shape and np.all(np.isfinite(got))
+            max_diff = max(max_diff, float(np.max(np.abs(got - ref))))
+    ok = max_diff <= TOL
+    report = {"onnx": out_path, "bytes": os.path.getsize(out_path), "opset": OPSET, "max_abs_diff_vs_torch": max_diff,
+              "tolerance": TOL, "ok": ok, "metadata": meta, "input": [None, 3, h, w], "output_dim": 27, "members": runs}
+    with open(out_path + ".json", "w") as f:
+        json.dump(report, f, indent=2)
+    print(f"[export] combined {out_path}: {report['bytes']} bytes, max |onnx - torch| = {max_diff:.2e} ({'ok' if ok else 'FAIL'})", flush=True)
+    if not ok:
+        raise SystemExit(f"export mismatch {max_diff} > {TOL}")
+    return report
 
 
 if __name__ == "__main__":

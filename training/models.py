@@ -26,24 +26,48 @@ def srgb_to_linear(x):
 
 
 class GrayPrior(nn.Module):
-    """The gray-world statistic as an in-graph feature: log of the frame's mean linear colour.
+    """Frame statistics in linear light, computed in the graph and given to the head.
 
-    Appended to the head's input, and (log_scale encoding) added to y[0] as a skip, so the net
-    predicts the lighting's intensity *relative to* what the auto-exposed frame shows, which is
-    what generalises across scenes with only ~80 training panoramas."""
+    mode 1: log of the frame's mean linear colour g (the gray-world statistic) is appended to
+            the head's input, and (log_scale) log mean(g) is added to y[0]: the net predicts the
+            intensity *relative to* what the auto-exposed frame shows.
+    mode 2: mode 1 + a 6x8 linear-light thumbnail (divided by mean(g), log) appended to the
+            head's input - where the bright regions are, in linear units, which sRGB conv features
+            with clipped activations see poorly - and (log_scale) each channel's shape multiplied
+            by the gray-world chroma g_c / mean(g), so the net learns corrections to gray-world
+            colour instead of colour from scratch.
+    """
 
-    def __init__(self, skip_scale):
+    def __init__(self, skip_scale, mode=2):
         super().__init__()
         self.skip_scale = skip_scale
+        self.mode = mode
+        self.thumb = AdaptiveAvgPool((6, 8))
+
+    def extra_dim(self):
+        return 3 + (144 if self.mode >= 2 else 0)
 
     def forward(self, x):
-        g = srgb_to_linear(x).mean(dim=(2, 3))
-        return torch.log(g + 1e-3), torch.log(g.mean(dim=1, keepdim=True) + 1e-3)
+        lin = srgb_to_linear(x)
+        g = lin.mean(dim=(2, 3))
+        gm = g.mean(dim=1, keepdim=True)
+        feats = [torch.log(g + 1e-3)]
+        if self.mode >= 2:
+            t = self.thumb(lin) / (gm.view(-1, 1, 1, 1) + 1e-3)
+            feats.append(torch.log(t + 1e-2).flatten(1))
+        return torch.cat(feats, 1), (g, gm)
 
-    def apply(self, y, logmean):
+    def apply(self, y, stats):
         if not self.skip_scale:
             return y
-        return torch.cat([y[:, :1] + logmean, y[:, 1:]], dim=1)
+        g, gm = stats
+        y0 = y[:, :1] + torch.log(gm + 1e-3)
+        shape = y[:, 1:]
+        if self.mode >= 2:
+            n = shape.shape[1] // 3
+            chroma = (g + 1e-3) / (gm + 1e-3)  # [B, 3]
+            shape = (shape.view(-1, 3, n) * chroma.unsqueeze(-1)).flatten(1)
+        return torch.cat([y0, shape], dim=1)
 
 
 class AdaptiveAvgPool(nn.Module):
@@ -122,7 +146,7 @@ class PaperReplica(nn.Module):
         self.pool = AdaptiveAvgPool((2, 2))
         self.prior = prior
         self.head = nn.Sequential(
-            nn.Linear(2048 + (3 if prior else 0), 2048), nn.ReLU(inplace=True), nn.Dropout(dropout),
+            nn.Linear(2048 + (prior.extra_dim() if prior else 0), 2048), nn.ReLU(inplace=True), nn.Dropout(dropout),
             nn.Linear(2048, 1024), nn.ReLU(inplace=True), nn.Dropout(dropout), nn.Linear(1024, out_dim))
         self.luv = LuvDecoder(512) if luv else None
 
@@ -130,8 +154,8 @@ class PaperReplica(nn.Module):
         f = self.features(self.norm(x))
         z = torch.flatten(self.pool(f), 1)
         if self.prior is not None:
-            lg, lm = self.prior(x)
-            y = self.prior.apply(self.head(torch.cat([z, lg], 1)), lm)
+            feats, stats = self.prior(x)
+            y = self.prior.apply(self.head(torch.cat([z, feats], 1)), stats)
         else:
             y = self.head(z)
         if with_luv and self.luv is not None:
@@ -186,15 +210,15 @@ class CompactNet(nn.Module):
         self.features = nn.Sequential(*layers)
         self.pool = AdaptiveAvgPool((3, 4))
         self.prior = prior
-        self.head = nn.Sequential(nn.Linear(cin * 12 + (3 if prior else 0), head), nn.ReLU(inplace=True), nn.Dropout(dropout), nn.Linear(head, out_dim))
+        self.head = nn.Sequential(nn.Linear(cin * 12 + (prior.extra_dim() if prior else 0), head), nn.ReLU(inplace=True), nn.Dropout(dropout), nn.Linear(head, out_dim))
         self.luv = LuvDecoder(cin, 32) if luv else None
 
     def forward(self, x, with_luv=False):
         f = self.features(self.norm(x))
         z = torch.flatten(self.pool(f), 1)
         if self.prior is not None:
-            lg, lm = self.prior(x)
-            y = self.prior.apply(self.head(torch.cat([z, lg], 1)), lm)
+            feats, stats = self.prior(x)
+            y = self.prior.apply(self.head(torch.cat([z, feats], 1)), stats)
         else:
             y = self.head(z)
         if with_luv and self.luv is not None:
@@ -202,8 +226,8 @@ class CompactNet(nn.Module):
         return y
 
 
-def build(arch, out_dim, width=1.0, dropout=None, luv=False, prior=False, skip_scale=False):
-    pr = GrayPrior(skip_scale) if prior else None
+def build(arch, out_dim, width=1.0, dropout=None, luv=False, prior=0, skip_scale=False):
+    pr = GrayPrior(skip_scale, int(prior)) if prior else None
     if arch == "replica":
         return PaperReplica(out_dim, dropout=0.5 if dropout is None else dropout, luv=luv, prior=pr)
     if arch == "compact":

@@ -48,7 +48,7 @@ def parse_args(argv=None):
     a("--threads", type=int, default=0, help="torch intra-op threads (0 = torch default)")
     a("--channels-last", type=int, default=1)
     a("--mirror-prob", type=float, default=0.5, help="train-time horizontal mirror (exact SH transform)")
-    a("--gray-prior", type=int, default=1, help="feed log mean linear frame colour to the head (+ log-scale skip)")
+    a("--gray-prior", type=int, default=2, choices=[0, 1, 2], help="in-graph frame statistics for the head, see models.GrayPrior (0 = off)")
     a("--luv-weight", type=float, default=0.0, help="1 - alpha of L = alpha*L_SH + (1-alpha)*L_LUV; > 0 adds the LUV decoder")
     a("--w-irr", type=float, default=1.0, help="irradiance nrmse at the dataset normals")
     a("--w-si", type=float, default=0.5, help="scale-invariant irradiance nrmse")
@@ -173,7 +173,7 @@ def main(argv=None):
 
     encoder = encmod.build(cfg.encoding, n).to(device)
     model = models.build(cfg.arch, encoder.out_dim(), width=cfg.width, dropout=cfg.dropout, luv=want_luv,
-                         prior=bool(cfg.gray_prior), skip_scale=cfg.encoding == "log_scale").to(device)
+                         prior=cfg.gray_prior, skip_scale=cfg.encoding == "log_scale").to(device)
     mf = torch.channels_last if cfg.channels_last else torch.contiguous_format
     model = model.to(memory_format=mf)
     # log_scale: start at the mean log intensity of the training targets and a mean shape so
@@ -185,7 +185,11 @@ def main(argv=None):
             s = g[:, :, 0].mean(1).clamp_min(1e-4)
             gm = train.frame_mean_lin.mean(1)
             last.bias[0] = (s.log() - ((gm + 1e-3).log() if cfg.gray_prior else 0.0)).mean()
-            last.bias[1:] = (g / s.view(-1, 1, 1)).mean(0).flatten()
+            shape = g / s.view(-1, 1, 1)
+            if cfg.gray_prior >= 2:
+                fm = train.frame_mean_lin
+                shape = shape / ((fm + 1e-3) / (fm.mean(1, keepdim=True) + 1e-3)).unsqueeze(-1)
+            last.bias[1:] = shape.mean(0).flatten()
         elif cfg.encoding == "linear":
             last.bias[:] = g.mean(0).flatten()
     full = TrainNet(model, encoder)
@@ -250,6 +254,10 @@ def main(argv=None):
                 sums[k] = sums.get(k, 0.0) + float(v.detach())
             sums["loss"] = sums.get("loss", 0.0) + float(loss.detach())
             if cfg.max_steps and step >= cfg.max_steps:
+                stop = True
+                break
+            if world == 1 and cfg.max_minutes and (time.time() - t0) / 60 > cfg.max_minutes:
+                print(f"[train] --max-minutes {cfg.max_minutes} reached at step {step} (epoch {epoch}, batch {b + 1}/{steps_per_epoch})", flush=True)
                 stop = True
                 break
         train_s = time.time() - te

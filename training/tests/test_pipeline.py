@@ -54,6 +54,7 @@ def test_train_export_report(synth_dir, tmp_path):
     assert [i.name for i in m.graph.input] == ["frame"] and [o.name for o in m.graph.output] == ["sh"]
     assert m.graph.input[0].type.tensor_type.shape.dim[0].dim_param  # dynamic batch
     assert m.opset_import[0].version >= 17
+    assert m.graph.output[0].type.tensor_type.shape.dim[1].dim_value == 28  # static K (Rust checks it)
     assert not any(i.name.startswith("model.luv") for i in m.graph.initializer)  # no LUV decoder
     # the ONNX holds exactly the inference parameters (no training-only branch)
     info = json.load(open(os.path.join(out, "config.json")))
