@@ -765,11 +765,14 @@ pub struct DominantLight {
 /// Rec. 709 luminance weights, used to pick one direction for all three channels.
 pub const LUMA: [f32; 3] = [0.2126, 0.7152, 0.0722];
 
-/// Extracts a dominant directional light (Sloan, "Stupid SH Tricks", §"Extracting a
-/// directional light"): the direction is that of the luminance-weighted band-1 vector; the
-/// colour is the least-squares fit of `color·Y_i(d)` to bands 1–2 (Σ_{i≥1} Y_i(d)² = 8/(4π)),
-/// clamped to be non-negative and to leave a non-negative DC term in the ambient remainder.
-/// Returns the light and `sh − light`. With no band-1 energy the light is black and points up.
+/// Extracts a dominant directional light (after Sloan, "Stupid SH Tricks", §"Extracting a
+/// directional light"): the direction is that of the luminance-weighted band-1 vector; each
+/// channel's colour is the least-squares fit of `color·Y_i(d)` to band 1 (Σ_{i∈band 1} Y_i(d)² =
+/// 3/(4π)), clamped to be non-negative and to leave a non-negative DC term in the ambient
+/// remainder. Band 1 alone is used because band 2 of real environments (a bright horizon ring,
+/// a sky above a dark floor) often points against the light and would cancel it; for a pure
+/// directional light both fits agree exactly. Returns the light and `sh − light`. With no
+/// band-1 energy the light is black and points up.
 pub fn dominant_light(sh: &ShCoefficients) -> (DominantLight, ShCoefficients) {
     let lum = |i: usize| (0..3).map(|c| LUMA[c] * sh.rgb[c][i]).sum::<f32>();
     let v = Vec3::new(lum(3), lum(1), lum(2));
@@ -780,9 +783,9 @@ pub fn dominant_light(sh: &ShCoefficients) -> (DominantLight, ShCoefficients) {
     }
     let d = v / len;
     let y = eval_basis(d);
-    let inv_norm = 4.0 * std::f32::consts::PI / 8.0;
+    let inv_norm = 4.0 * std::f32::consts::PI / 3.0;
     let color: [f32; 3] = std::array::from_fn(|c| {
-        let fit = (1..9).map(|i| sh.rgb[c][i] * y[i]).sum::<f32>() * inv_norm;
+        let fit = (1..4).map(|i| sh.rgb[c][i] * y[i]).sum::<f32>() * inv_norm;
         let max_by_dc = (sh.rgb[c][0] / y[0]).max(0.0);
         fit.clamp(0.0, max_by_dc)
     });
