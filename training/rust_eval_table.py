@@ -5,6 +5,7 @@ path incl. deringing) as the judged ratios against gray-world and classical.
 """
 import argparse
 import json
+import os
 
 
 def main(argv=None):
@@ -16,7 +17,7 @@ def main(argv=None):
     for path in a.reports:
         d = json.load(open(path))
         for m in d["methods"]:
-            name = m["method"] if m["method"] != "cnn" else f"cnn ({d.get('subject', path)})"
+            name = m["method"] if m["method"] != "cnn" else f"cnn ({os.path.basename(path)})"
             if m["method"] in ("gray_world", "classical", "mean_prior", "oracle_l2") and any(r[0] == m["method"] for r in rows):
                 continue
             rows.append((name, m))
