@@ -59,10 +59,14 @@ def main(argv=None):
     if a.rust_eval and os.path.exists(a.rust_eval):
         L.append("## Rust evaluator (`envlight eval`, the library's own inference path incl. deringing)\n")
         L.append(open(a.rust_eval).read())
-    L.append("## Model\n")
+    L.append("## Model (the main member, `" + os.path.basename(os.path.normpath(a.run)) + "`)\n")
     L.append(f"- Architecture: `{c['arch']}` (width {c['width']}), see `training/models.py`"
              + (" - stem conv 3x3/2, 7 depthwise-separable blocks (MobileNet v1 style, BN + ReLU6, residual where shapes match, total stride 32), 3x4 average pool, FC 256 + dropout, FC out" if c["arch"] == "compact" else ""))
-    L.append(f"- Gray-world prior in the graph: {'yes - log mean linear frame colour fed to the head, and log mean luminance added to the log-scale output' if c.get('gray_prior') else 'no'}")
+    gp = c.get("gray_prior", 0)
+    L.append("- Frame statistics in the graph (`models.GrayPrior`, gray-prior " + str(gp) + "): " + {
+        0: "none",
+        1: "log mean linear frame colour fed to the head; log mean luminance added to the log-scale output",
+        2: "log mean linear frame colour and a 6x8 linear-light thumbnail fed to the head; log mean luminance added to the log-scale output; each channel's shape multiplied by the gray-world chroma"}[int(gp)])
     L.append(f"- Parameters (inference graph): {info['params']:,}; multiply-accumulates per frame: {info['macs']/1e6:.1f} M")
     L.append(f"- Input: `frame` float32 [N, 3, {c['input_size'].split('x')[1]}, {c['input_size'].split('x')[0]}] (W x H = {c['input_size']}), sRGB-encoded / 255, RGB, row 0 = top; box (area) downscaled from the 256x192 views in training; normalisation inside the graph")
     L.append(f"- Output: `sh` float32 [N, {exp['output_dim']}], `envlight.encoding = {exp['metadata']['envlight.encoding']}`, `envlight.sh_order = {exp['metadata']['envlight.sh_order']}`"
@@ -72,7 +76,7 @@ def main(argv=None):
     L.append(f"- Command: `{a.command or 'python -m training.train ' + ' '.join(f'--{k.replace(chr(95), chr(45))} {v}' for k, v in c.items() if v not in (None, False))}`")
     L.append(f"- Hardware: this 2-core CPU machine (shared with other jobs), {info['threads']} torch thread(s), device `{info['device']}`, world size {info['world_size']}")
     L.append(f"- Wall time: {summ['train_minutes']:.1f} min for {summ['epochs_run']} epochs ({summ['steps']} steps of batch {c['batch_size']}); best epoch {summ['best_epoch']} (selection: lowest validation mean nrmse)")
-    L.append(f"- Data: `envlight dataset` shards in `{a.data}` (seed {man.get('seed')}, generator {man.get('generator_version')}): {info['n_train']} training views, {info['n_val']} validation views; train-time horizontal mirror with p = {c['mirror_prob']} (SH basis 3, 4, 7 negated: exact)")
+    L.append(f"- Data: `envlight dataset` shards in `{a.data}` (seed {man.get('seed')}, generator {man.get('generator', man.get('generator_version'))}): {info['n_train']} training views, {info['n_val']} validation views; train-time horizontal mirror with p = {c['mirror_prob']} (SH basis 3, 4, 7 negated: exact)")
     L.append(f"- Loss: {c['w_irr']} x irradiance nrmse (512 normals, vs the directly integrated irradiance) + {c['w_si']} x scale-invariant nrmse + {c['w_sh']} x SH MSE ({c['sh_loss']}) + {c['w_log']} x squared log ratio of mean irradiance + {c['w_neg']} x negative-irradiance penalty" + (f"; LUV decoder weight {c['luv_weight']}" if c['luv_weight'] else "") )
     L.append(f"- Optimiser: AdamW lr {c['lr']} (warm-up {c['warmup_epochs']} epoch, cosine), weight decay {c['weight_decay']}, seed {c['seed']}\n")
     L.append("## Validation metrics (best epoch, PyTorch, validation split)\n")

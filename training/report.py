@@ -79,6 +79,7 @@ def main(argv=None):
     p.add_argument("--split", default="val")
     p.add_argument("--out", required=True, help="Markdown path; JSON goes next to it")
     p.add_argument("--timing-runs", type=int, default=200)
+    p.add_argument("--onnx", nargs="*", default=[], help="NAME=PATH of extra ONNX files (e.g. the shipped ensemble)")
     a = p.parse_args(argv)
 
     split = datamod.Split(a.data, a.split, (48, 64))
@@ -103,6 +104,14 @@ def main(argv=None):
                      "encoding": c["encoding"], "sh_order": c["sh_order"], "params": info["params"], "macs": info["macs"],
                      "ort_ms_1thread": ms, "train_min": summ.get("train_minutes"), "epochs": summ.get("epochs_run"),
                      "best_epoch": summ.get("best_epoch"), **M.summarize(evaluate_sh(sh27, split))})
+    for spec in a.onnx:
+        name, path = spec.split("=", 1)
+        sh27, meta, ms, size = run_onnx(path, a.data, a.split, cache, a.timing_runs)
+        m = onnx.load(path)
+        n_params = sum(int(np.prod(i.dims)) for i in m.graph.initializer)
+        rows.append({"name": name, "arch": meta.get("envlight.arch", ""), "input": size, "encoding": meta.get("envlight.encoding", ""),
+                     "sh_order": meta.get("envlight.sh_order", ""), "params": n_params, "ort_ms_1thread": ms,
+                     **M.summarize(evaluate_sh(sh27, split))})
     ref = {r["name"]: r for r in rows}
     gw = ref["baseline: gray-world"]
     lines = [f"Split `{a.split}` of `{a.data}`: {len(split)} views, {len(set(split.panorama))} panoramas. "

@@ -63,6 +63,23 @@ def test_train_export_report(synth_dir, tmp_path):
     md = str(tmp_path / "report.md")
     report.main(["--data", synth_dir, "--runs", out, "--out", md, "--timing-runs", "5"])
     assert "gray-world" in open(md).read()
+    # the shipped form: members averaged in SH space + gray-world blend, one linear-encoded graph
+    comb = str(tmp_path / "comb.onnx")
+    rep = export.export_combined([out, out], 0.6, comb)
+    assert rep["ok"] and rep["output_dim"] == 27
+    mc = onnx.load(comb)
+    meta = {p.key: p.value for p in mc.metadata_props}
+    assert meta["envlight.encoding"] == "linear" and mc.graph.output[0].type.tensor_type.shape.dim[1].dim_value == 27
+    import onnxruntime as ort
+    sess = ort.InferenceSession(comb, providers=["CPUExecutionProvider"])
+    single = ort.InferenceSession(os.path.join(out, "model.onnx"), providers=["CPUExecutionProvider"])
+    x = np.random.default_rng(0).random((3, 3, 48, 64), dtype=np.float32)
+    y = sess.run(["sh"], {"frame": x})[0]
+    s1 = report.decode_np(single.run(["sh"], {"frame": x})[0], meta | {"envlight.encoding": "log_scale"})
+    lin = np.where(x <= 0.04045, x / 12.92, ((x + 0.055) / 1.055) ** 2.4).mean(axis=(2, 3))
+    gw = np.zeros((3, 27), np.float32)
+    gw[:, [0, 9, 18]] = lin * (4 * np.pi * sh.C0)
+    assert np.allclose(y, 0.6 * s1 + 0.4 * gw, rtol=1e-4, atol=1e-5)
 
 
 def test_sh_order_1_and_linear(synth_dir, tmp_path):
