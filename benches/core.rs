@@ -115,6 +115,19 @@ fn end_to_end(c: &mut Criterion) {
             });
         }
     }
+    if envlight::model::embedded_model().is_some() {
+        match Estimator::new(EstimatorConfig { fallback_to_classical: false, ..EstimatorConfig::default() }) {
+            Ok(shipped) => {
+                for (w, h, buf) in &frames {
+                    let frame = Frame::rgba_tight(buf, *w as u32, *h as u32).unwrap();
+                    g.bench_function(format!("cnn embedded model {w}x{h} (full pipeline)"), |b| {
+                        b.iter(|| black_box(shipped.estimate(black_box(&frame), Some(q), None).unwrap()))
+                    });
+                }
+            }
+            Err(e) => eprintln!("SKIPPING the embedded-model benchmarks: {e}"),
+        }
+    }
     let ce = ClassicalEstimator::new(75.0).unwrap();
     let lin = vec![0.5f32; 64 * 48 * 3];
     g.bench_function("classical projection only 64x48", |b| {

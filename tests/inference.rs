@@ -300,3 +300,27 @@ fn explicit_runtime_path_after_init() {
     assert!(rt.version().starts_with("1."), "{}", rt.version());
     assert!(envlight::runtime::runtime(Some(rt.path())).is_ok());
 }
+
+#[test]
+fn embedded_model_loads_and_estimates_when_present() {
+    if !common::ort_available() {
+        return;
+    }
+    let Some(bytes) = envlight::model::embedded_model() else {
+        eprintln!("no embedded model in this build; nothing to check");
+        return;
+    };
+    assert!(!bytes.is_empty());
+    let model =
+        Model::load(&ModelSource::Embedded, &ModelOptions::default()).expect("embedded model is valid");
+    let est = Estimator::new(EstimatorConfig::default()).unwrap();
+    assert_eq!(est.method_in_use(), Method::Cnn);
+    assert!(!est.uses_fallback());
+    let buf: Vec<u8> = (0..256 * 192 * 4).map(|i| (i % 253) as u8).collect();
+    let frame = Frame::rgba_tight(&buf, 256, 192).unwrap();
+    let a = est.estimate(&frame, None, None).unwrap();
+    assert!(a.sh_camera.is_finite() && !a.used_fallback);
+    // The estimator's raw CNN output is the model's on the same preprocessed input.
+    let (w, h) = model.input_size();
+    assert_eq!(est.estimate_raw(&frame).unwrap(), model.run(&frame.to_model_input(w, h)).unwrap());
+}
