@@ -48,6 +48,8 @@ def parse_args(argv=None):
     a("--threads", type=int, default=0, help="torch intra-op threads (0 = torch default)")
     a("--channels-last", type=int, default=1)
     a("--mirror-prob", type=float, default=0.5, help="train-time horizontal mirror (exact SH transform)")
+    a("--input-jitter", type=float, default=0.0, help="train-time global brightness offset, uniform +-LEVELS/255 per frame")
+    a("--pixel-noise", type=float, default=0.0, help="train-time per-pixel Gaussian noise, sigma in 8-bit levels")
     a("--gray-prior", type=int, default=2, choices=[0, 1, 2], help="in-graph frame statistics for the head, see models.GrayPrior (0 = off)")
     a("--luv-weight", type=float, default=0.0, help="1 - alpha of L = alpha*L_SH + (1-alpha)*L_LUV; > 0 adds the LUV decoder")
     a("--w-irr", type=float, default=1.0, help="irradiance nrmse at the dataset normals")
@@ -238,6 +240,11 @@ def main(argv=None):
         for b in range(steps_per_epoch):
             idx = mine[b * bs:(b + 1) * bs]
             x, sh, irr, luv = train.batch(idx, mirror_all[idx])
+            if cfg.input_jitter > 0 or cfg.pixel_noise > 0:
+                # robustness to small global/pixel changes (stability under a one-level change)
+                off = (torch.rand(x.shape[0], 1, 1, 1, generator=gen) * 2 - 1) * (cfg.input_jitter / 255.0)
+                noise = torch.randn(x.shape, generator=gen) * (cfg.pixel_noise / 255.0)
+                x = (x + off + noise).clamp_(0.0, 1.0)
             x = x.to(device, non_blocking=True).contiguous(memory_format=mf)
             for gparam in opt.param_groups:
                 gparam["lr"] = lr_at(step)

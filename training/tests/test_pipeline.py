@@ -85,7 +85,7 @@ def test_train_export_report(synth_dir, tmp_path):
 def test_sh_order_1_and_linear(synth_dir, tmp_path):
     out = str(tmp_path / "l1")
     train.main(["--data", synth_dir, "--out", out, "--epochs", "1", "--batch-size", "16", "--input-size", "64x48",
-                "--threads", "1", "--sh-order", "1", "--encoding", "linear", "--width", "0.5"])
+                "--threads", "1", "--sh-order", "1", "--encoding", "linear", "--width", "0.5", "--input-jitter", "3", "--pixel-noise", "1.5"])
     m = onnx.load(os.path.join(out, "model.onnx"))
     assert m.graph.output[0].type.tensor_type.shape.dim[1].dim_value == 12
 
