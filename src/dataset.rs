@@ -57,7 +57,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Status};
-use crate::panorama::{luminance, Panorama};
+use crate::panorama::{fast_atan2, luminance, Panorama};
 use crate::sh::{self, ShCoefficients};
 
 /// Frame size of every view (4:3, the model's native input).
@@ -421,16 +421,36 @@ impl IrradianceSource {
         s
     }
 
-    /// `E(n) = Σ L(ω_j) max(0, n·ω_j) ΔΩ_j`.
+    /// `E(n) = Σ L(ω_j) max(0, n·ω_j) ΔΩ_j`, summed in 8 independent lanes (so the compiler
+    /// vectorises it) and combined in f64.
     pub fn irradiance(&self, n: Vec3) -> [f32; 3] {
-        let (mut r, mut g, mut b) = (0.0f32, 0.0f32, 0.0f32);
-        for j in 0..self.dx.len() {
-            let c = (n.x * self.dx[j] + n.y * self.dy[j] + n.z * self.dz[j]).max(0.0);
-            r += c * self.wr[j];
-            g += c * self.wg[j];
-            b += c * self.wb[j];
+        const L: usize = 8;
+        let (mut r, mut g, mut b) = ([0.0f32; L], [0.0f32; L], [0.0f32; L]);
+        let chunks = self.dx.len() / L;
+        for k in 0..chunks {
+            let o = k * L;
+            let (dx, dy, dz) = (&self.dx[o..o + L], &self.dy[o..o + L], &self.dz[o..o + L]);
+            let (wr, wg, wb) = (&self.wr[o..o + L], &self.wg[o..o + L], &self.wb[o..o + L]);
+            for l in 0..L {
+                let c = (n.x * dx[l] + n.y * dy[l] + n.z * dz[l]).max(0.0);
+                r[l] += c * wr[l];
+                g[l] += c * wg[l];
+                b[l] += c * wb[l];
+            }
         }
-        [r, g, b]
+        let mut out = [0.0f64; 3];
+        for l in 0..L {
+            out[0] += r[l] as f64;
+            out[1] += g[l] as f64;
+            out[2] += b[l] as f64;
+        }
+        for j in chunks * L..self.dx.len() {
+            let c = (n.x * self.dx[j] + n.y * self.dy[j] + n.z * self.dz[j]).max(0.0) as f64;
+            out[0] += c * self.wr[j] as f64;
+            out[1] += c * self.wg[j] as f64;
+            out[2] += c * self.wb[j] as f64;
+        }
+        out.map(|v| v as f32)
     }
 }
 
@@ -503,19 +523,25 @@ impl World<'_> {
         if self.mirror {
             p.x = -p.x;
         }
-        let c = self.pano.sample_dir(p);
+        let c = self.pano.sample_dir_fast(p);
         [c[0] * self.gains[0], c[1] * self.gains[1], c[2] * self.gains[2]]
     }
 
     /// The world rendered as an equirect image of `width`×`width/2` (pixel centres, one tap).
     pub fn to_equirect(&self, width: usize) -> Result<Panorama, Error> {
         let height = width / 2;
+        let cols: Vec<(f32, f32)> = (0..width)
+            .map(|x| {
+                let (s, c) = (((x as f64 + 0.5) / width as f64 - 0.5) * std::f64::consts::TAU).sin_cos();
+                (s as f32, c as f32)
+            })
+            .collect();
         let mut data = Vec::with_capacity(width * height * 3);
         for y in 0..height {
-            let v = (y as f64 + 0.5) / height as f64;
-            for x in 0..width {
-                let u = (x as f64 + 0.5) / width as f64;
-                data.extend_from_slice(&self.sample(sh::equirect_direction(u, v).as_vec3()));
+            let theta = (0.5 - (y as f64 + 0.5) / height as f64) * std::f64::consts::PI;
+            let (st, ct) = (theta.sin() as f32, theta.cos() as f32);
+            for &(sp, cp) in &cols {
+                data.extend_from_slice(&self.sample(Vec3::new(ct * sp, st, ct * cp)));
             }
         }
         Panorama::new(width, height, data)
@@ -555,24 +581,62 @@ pub fn render_linear_sized(
     let mut out = vec![0.0f32; w * h * 3];
     let step_x = 2.0 * tx / w as f32;
     let step_y = 2.0 * ty / h as f32;
+    // One sub-row of samples at a time, in structure-of-arrays form, so that the direction,
+    // warp and atan2 maths vectorise; the bilinear fetches follow as a gather.
+    let n = w * ss;
+    let xs: Vec<f32> = (0..n).map(|k| -tx + (k as f32 + 0.5) / ss as f32 * step_x).collect();
+    let (mut dx, mut dy, mut dz) = (vec![0.0f32; n], vec![0.0f32; n], vec![0.0f32; n]);
+    let (mut u, mut v) = (vec![0.0f32; n], vec![0.0f32; n]);
+    let t = world.translation;
+    let t2 = t.length_squared();
+    let g = world.gains;
     for j in 0..h {
-        for i in 0..w {
-            let mut acc = [0.0f32; 3];
-            for b in 0..ss {
-                let y = ty - (j as f32 + (b as f32 + 0.5) / ss as f32) * step_y;
+        let row = &mut out[j * w * 3..(j + 1) * w * 3];
+        for b in 0..ss {
+            let y = ty - (j as f32 + (b as f32 + 0.5) / ss as f32) * step_y;
+            let base = cy * y + cz;
+            for k in 0..n {
+                dx[k] = base.x + cx.x * xs[k];
+                dy[k] = base.y + cx.y * xs[k];
+                dz[k] = base.z + cx.z * xs[k];
+            }
+            if t != Vec3::ZERO {
+                for k in 0..n {
+                    let il = 1.0 / (dx[k] * dx[k] + dy[k] * dy[k] + dz[k] * dz[k]).sqrt();
+                    let (ex, ey, ez) = (dx[k] * il, dy[k] * il, dz[k] * il);
+                    let bb = t.x * ex + t.y * ey + t.z * ez;
+                    let s = -bb + (bb * bb - t2 + 1.0).max(0.0).sqrt();
+                    dx[k] = t.x + s * ex;
+                    dy[k] = t.y + s * ey;
+                    dz[k] = t.z + s * ez;
+                }
+            }
+            if world.mirror {
+                dx.iter_mut().for_each(|x| *x = -*x);
+            }
+            for k in 0..n {
+                let horiz = (dx[k] * dx[k] + dz[k] * dz[k]).sqrt();
+                u[k] = 0.5 + fast_atan2(dx[k], dz[k]) * (0.5 / std::f32::consts::PI);
+                v[k] = fast_atan2(horiz, dy[k]) * (1.0 / std::f32::consts::PI);
+            }
+            for i in 0..w {
+                let mut acc = [0.0f32; 3];
                 for a in 0..ss {
-                    let x = -tx + (i as f32 + (a as f32 + 0.5) / ss as f32) * step_x;
-                    let d = cx * x + cy * y + cz;
-                    let c = world.sample(d);
+                    let k = i * ss + a;
+                    let c = world.pano.sample_uv(u[k], v[k]);
                     acc[0] += c[0];
                     acc[1] += c[1];
                     acc[2] += c[2];
                 }
+                row[i * 3] += acc[0];
+                row[i * 3 + 1] += acc[1];
+                row[i * 3 + 2] += acc[2];
             }
-            let o = (j * w + i) * 3;
-            out[o] = acc[0] * inv;
-            out[o + 1] = acc[1] * inv;
-            out[o + 2] = acc[2] * inv;
+        }
+        for px in row.chunks_exact_mut(3) {
+            px[0] *= inv * g[0];
+            px[1] *= inv * g[1];
+            px[2] *= inv * g[2];
         }
     }
     out
@@ -603,7 +667,11 @@ pub fn linear_to_srgb(x: f32) -> f32 {
 /// than evaluating the curve per value.
 pub struct Quantiser {
     thresholds: [f32; 255],
+    /// `start[i]` = the code of `i / LUT_SIZE`, the first candidate for values in that bin.
+    start: Vec<u8>,
 }
+
+const LUT_SIZE: usize = 4096;
 
 impl Quantiser {
     pub fn srgb() -> &'static Quantiser {
@@ -621,13 +689,26 @@ impl Quantiser {
         for (k, t) in thresholds.iter_mut().enumerate() {
             *t = inv((k as f64 + 0.5) / 255.0) as f32;
         }
-        Quantiser { thresholds }
+        let start = (0..=LUT_SIZE)
+            .map(|i| thresholds.partition_point(|t| *t <= i as f32 / LUT_SIZE as f32) as u8)
+            .collect();
+        Quantiser { thresholds, start }
     }
 
+    /// The code of `x`: a table lookup, then a short walk over the thresholds in its bin.
     #[inline]
     pub fn code(&self, x: f32) -> u8 {
-        // NaN compares false everywhere and lands on 0.
-        self.thresholds.partition_point(|t| *t <= x) as u8
+        if !(x > 0.0) {
+            return 0; // also NaN; every threshold is > 0
+        }
+        if x >= 1.0 {
+            return 255;
+        }
+        let mut c = self.start[(x * LUT_SIZE as f32) as usize] as usize;
+        while c < 255 && self.thresholds[c] <= x {
+            c += 1;
+        }
+        c as u8
     }
 }
 
@@ -1310,6 +1391,11 @@ mod tests {
             assert!((c as i32 - direct as i32).abs() <= 1, "{x}: {c} vs {direct}");
         }
         assert_eq!(q.code(f32::NAN), 0);
+        for i in 0..200_000 {
+            let x = i as f32 / 150_000.0 - 0.01;
+            let exact = q.thresholds.partition_point(|t| *t <= x) as u8;
+            assert_eq!(q.code(x), exact, "{x}");
+        }
         assert_eq!(q.code(2.0), 255);
         assert_eq!(q.code(0.0), 0);
         let g = Quantiser::gamma(2.0);

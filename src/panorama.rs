@@ -133,15 +133,20 @@ impl Panorama {
     pub fn sample_uv(&self, u: f32, v: f32) -> [f32; 3] {
         let w = self.width;
         let h = self.height;
-        let fx = u * w as f32 - 0.5;
-        let fy = (v * h as f32 - 0.5).clamp(0.0, (h - 1) as f32);
+        let u = if u.is_finite() { u - u.floor() } else { 0.0 }; // [0, 1]
+        let fx = u * w as f32 - 0.5; // [-0.5, w - 0.5]
+        let fy = (v * h as f32 - 0.5).clamp(0.0, (h - 1) as f32); // NaN -> 0 via `as`
         let x0f = fx.floor();
         let tx = fx - x0f;
-        let y0 = fy as usize; // fy >= 0
+        let mut x0 = x0f as isize;
+        if x0 < 0 {
+            x0 += w as isize;
+        }
+        let x0 = (x0 as usize).min(w - 1);
+        let x1 = if x0 + 1 >= w { 0 } else { x0 + 1 };
+        let y0 = (fy as usize).min(h - 1);
         let ty = fy - y0 as f32;
         let y1 = (y0 + 1).min(h - 1);
-        let x0 = (x0f as i64).rem_euclid(w as i64) as usize;
-        let x1 = if x0 + 1 == w { 0 } else { x0 + 1 };
         let d = &self.data;
         let r0 = y0 * w;
         let r1 = y1 * w;
@@ -155,6 +160,16 @@ impl Panorama {
             *o = w00 * d[i00 + c] + w01 * d[i01 + c] + w10 * d[i10 + c] + w11 * d[i11 + c];
         }
         out
+    }
+
+    /// [`Panorama::sample_dir`] with a polynomial atan2 (|error| < 2e-5 rad, under 0.004 pixel
+    /// at 1024×512) for the renderer's hot loop.
+    #[inline]
+    pub fn sample_dir_fast(&self, d: Vec3) -> [f32; 3] {
+        use std::f32::consts::PI;
+        let u = 0.5 + fast_atan2(d.x, d.z) * (0.5 / PI);
+        let v = fast_atan2((d.x * d.x + d.z * d.z).sqrt(), d.y) * (1.0 / PI);
+        self.sample_uv(u, v)
     }
 
     /// Bilinear sample in direction `d` (need not be normalised, must be non-zero).
@@ -265,6 +280,30 @@ impl Panorama {
 /// (2π / width) · (cos θ₀ − cos θ₁) with θ the polar angle of the row's edges.
 pub fn row_solid_angle(width: usize, height: usize, y: usize) -> f64 {
     sh::equirect_pixel_solid_angle(y, width, height)
+}
+
+/// atan2 by a degree-11 odd minimax polynomial on [0, 1] plus octant folding; max error
+/// about 1e-5 rad. `fast_atan2(0, 0) = 0`.
+#[inline]
+pub fn fast_atan2(y: f32, x: f32) -> f32 {
+    use std::f32::consts::{FRAC_PI_2, PI};
+    // Branch-free (selects only) so that loops over it vectorise.
+    let (ax, ay) = (x.abs(), y.abs());
+    let mn = ax.min(ay);
+    let mx = ax.max(ay);
+    let a = mn / mx.max(f32::MIN_POSITIVE);
+    let s = a * a;
+    let mut r = a
+        * (0.999_977_26
+            + s * (-0.332_623_47
+                + s * (0.193_543_46 + s * (-0.116_432_87 + s * (0.052_653_32 + s * -0.011_721_20)))));
+    r = if ay > ax { FRAC_PI_2 - r } else { r };
+    r = if x < 0.0 { PI - r } else { r };
+    if y < 0.0 {
+        -r
+    } else {
+        r
+    }
 }
 
 /// Direction → equirect `(u, v)` in f32, matching [`sh::direction_to_equirect`]
@@ -399,12 +438,35 @@ mod tests {
     }
 
     #[test]
+    fn fast_atan2_is_accurate() {
+        let mut worst = 0.0f32;
+        for i in 0..2000 {
+            for j in 0..50 {
+                let a = i as f32 * 0.00314 - 3.14;
+                let r = 0.01 + j as f32 * 0.3;
+                let (y, x) = (r * a.sin(), r * a.cos());
+                worst = worst.max((fast_atan2(y, x) - y.atan2(x)).abs());
+            }
+        }
+        assert!(worst < 2e-5, "{worst}");
+        assert_eq!(fast_atan2(0.0, 0.0), 0.0);
+        let p = Panorama::from_fn(64, 32, |d| [d.x as f32 + 2.0, d.y as f32 + 2.0, d.z as f32 + 2.0]).unwrap();
+        for d in sh::fibonacci_sphere(100) {
+            let (a, b) = (p.sample_dir(d), p.sample_dir_fast(d * 3.0));
+            for c in 0..3 {
+                assert!((a[c] - b[c]).abs() < 1e-3, "{d:?}");
+            }
+        }
+    }
+
+    #[test]
     fn direction_sampling_matches_contract() {
         // Centre column is +z, u grows toward +x, top row +y.
-        let p = Panorama::from_fn(64, 32, |d| [d.x as f32, d.y as f32, d.z as f32]).unwrap();
+        // Values d + 2 (the sanitising rule would zero negative values).
+        let p = Panorama::from_fn(64, 32, |d| [d.x as f32 + 2.0, d.y as f32 + 2.0, d.z as f32 + 2.0]).unwrap();
         for d in [Vec3::Z, Vec3::X, -Vec3::X, Vec3::new(0.3, 0.5, -0.8).normalize()] {
-            let s = p.sample_dir(d);
-            assert!((Vec3::from(s) - d).length() < 0.03, "{d:?} -> {s:?}");
+            let s = Vec3::from(p.sample_dir(d)) - Vec3::splat(2.0);
+            assert!((s - d).length() < 0.03, "{d:?} -> {s:?}");
         }
         let (u, v) = dir_to_uv_f32(Vec3::new(0.2, -0.4, 0.7));
         let (u2, v2) = sh::direction_to_equirect(DVec3::new(0.2, -0.4, 0.7));

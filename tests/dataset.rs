@@ -100,7 +100,9 @@ fn pose(yaw: f32, pitch: f32, roll: f32) -> ViewParams {
 
 #[test]
 fn rotated_sh_equals_direct_projection_in_camera_frame() {
-    let p = synthetic(256);
+    // At 1024×512 the pixel-centre quadrature of the direct route agrees with the exact
+    // pixel-integral projection of `sh::project_equirect` to ~1e-5 (at 256×128 only ~1e-4).
+    let p = synthetic(1024);
     let prep = PreparedPanorama::new("s", p.clone()).unwrap();
     let normals = sh::fibonacci_sphere(16);
     let mut worst = 0.0f64;
@@ -110,7 +112,24 @@ fn rotated_sh_equals_direct_projection_in_camera_frame() {
         worst = worst.max(rel(&gt, &direct));
     }
     eprintln!("rotated vs direct SH, worst relative L2 difference: {worst:.3e}");
-    assert!(worst < 1e-4, "{worst}");
+    assert!(worst < 3e-5, "{worst}");
+}
+
+#[test]
+fn rotated_sh_on_a_real_panorama() {
+    // The same check on a real HDR file of the shared pool (skipped when it is absent).
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/hdri/aircraft_workshop_01.hdr");
+    if !path.exists() {
+        eprintln!("skipped: {} not found", path.display());
+        return;
+    }
+    let p = Panorama::load(&path).unwrap();
+    let prep = PreparedPanorama::new("real", p.clone()).unwrap();
+    let (yaw, pitch, roll) = (-121.0, 14.0, -3.5);
+    let (gt, _) = ground_truth(&prep, &pose(yaw, pitch, roll), &[]).unwrap();
+    let r = rel(&gt, &direct_camera_sh(&p, yaw, pitch, roll));
+    eprintln!("real panorama: rotated vs direct SH {r:.3e}");
+    assert!(r < 1e-4, "{r}");
 }
 
 #[test]
@@ -188,7 +207,11 @@ fn mirror_augmentation_equals_direct_recomputation() {
     // The rendered frame is the frame of the flipped panorama.
     let a = render_view(&prep, params.clone(), &normals, 2).unwrap();
     let b = render_view(&flipped, pose(33.0, -11.0, 4.0), &normals, 2).unwrap();
-    assert_eq!(a.frame, b.frame);
+    // Equal up to float rounding of the texture coordinates (u vs 1 − u): at most one code
+    // on a few pixels.
+    let diff: Vec<i32> = a.frame.iter().zip(&b.frame).map(|(x, y)| (*x as i32 - *y as i32).abs()).collect();
+    assert!(diff.iter().all(|d| *d <= 1));
+    assert!(diff.iter().filter(|d| **d > 0).count() < a.frame.len() / 100);
     // And with translation (mirror applied to the warped world).
     params.translation = [0.1, 0.0, 0.2];
     // The translation is recorded in the (mirrored) world the view sees: the same t.
