@@ -28,6 +28,11 @@ static envlight_config config;
 static long per_thread = 10000;
 static int failures;
 static pthread_mutex_t fail_lock = PTHREAD_MUTEX_INITIALIZER;
+/* Phases: every worker has created its own estimator and warmed up (RSS baseline), every worker
+ * has finished its estimates (RSS end, all estimators still alive), then workers free and exit.
+ * Comparing the two samples isolates growth proportional to the number of estimates from the
+ * per-thread estimators' own memory. */
+static pthread_barrier_t warm_barrier, done_barrier, exit_barrier;
 
 static void fail(const char *what, int32_t st) {
     pthread_mutex_lock(&fail_lock);
@@ -71,6 +76,8 @@ static void *worker(void *arg) {
         return NULL;
     }
     float out[27];
+    for (int i = 0; i < 100; i++) estimate_handle(own, i % NFRAMES, out);
+    pthread_barrier_wait(&warm_barrier);
     for (long i = 0; i < per_thread; i++) {
         int k = (int)((i + id) % NFRAMES);
         switch (i % 3) {
@@ -88,6 +95,8 @@ static void *worker(void *arg) {
                 fail("envlight_estimate_sh", st);
         }
     }
+    pthread_barrier_wait(&done_barrier);
+    pthread_barrier_wait(&exit_barrier);
     envlight_estimator_free(own);
     return NULL;
 }
@@ -129,28 +138,33 @@ int main(int argc, char **argv) {
         if (estimate_handle(shared, k, reference[k]) < 0) fail("reference", -1);
         if (envlight_estimate_sh(frames[k], W, H, reference_global[k]) < 0) fail("reference global", -1);
     }
-    /* Warm-up, then the RSS baseline. */
     float out[27];
     for (int i = 0; i < 200; i++) estimate_handle(shared, i % NFRAMES, out);
-    long rss_warm = rss_kib();
-
+    pthread_barrier_init(&warm_barrier, NULL, (unsigned)threads + 1);
+    pthread_barrier_init(&done_barrier, NULL, (unsigned)threads + 1);
+    pthread_barrier_init(&exit_barrier, NULL, (unsigned)threads + 1);
     pthread_t tid[256];
     for (long t = 0; t < threads; t++) pthread_create(&tid[t], NULL, worker, (void *)t);
-    for (int t = 0; t < threads; t++) pthread_join(tid[t], NULL);
+    pthread_barrier_wait(&warm_barrier);
+    long rss_warm = rss_kib();
+    pthread_barrier_wait(&done_barrier);
     long rss_end = rss_kib();
+    pthread_barrier_wait(&exit_barrier);
+    for (int t = 0; t < threads; t++) pthread_join(tid[t], NULL);
     struct rusage ru;
     getrusage(RUSAGE_SELF, &ru);
     envlight_estimator_free(shared);
 
     long total = (long)threads * per_thread;
     printf("REPORT stress method=%s fallback=%u threads=%d estimates=%ld failures=%d rss_after_warmup_kib=%ld "
-           "rss_end_kib=%ld peak_rss_kib=%ld\n",
-           classical ? "classical" : "default", fb, threads, total, failures, rss_warm, rss_end, ru.ru_maxrss);
-    /* Each thread owns one extra estimator while it runs; allow for those plus allocator slack,
-     * but not for growth proportional to the number of estimates. */
+           "rss_end_kib=%ld rss_growth_kib=%ld peak_rss_kib=%ld\n",
+           classical ? "classical" : "default", fb, threads, total, failures, rss_warm, rss_end, rss_end - rss_warm,
+           ru.ru_maxrss);
+    /* Both samples see the same live estimators; allow allocator slack (8 MiB), not growth
+     * proportional to the number of estimates. */
     int passed = 0, failed = 0;
     if (failures == 0) passed++; else failed++;
-    long allowance = 4096 + threads * 2048L;
+    long allowance = 8192;
     if (getenv("ENVLIGHT_STRESS_UNDER_VALGRIND")) {
         /* Valgrind's own shadow memory dominates RSS there; leaks are its job instead. */
     } else if (rss_end - rss_warm <= allowance) passed++;
