@@ -42,8 +42,8 @@ use serde::Serialize;
 
 use crate::classical::ClassicalEstimator;
 use crate::dataset::{
-    self, assign_splits, list_panoramas, read_indoor_flags, render_view, sample_view,
-    IrradianceSource, PreparedPanorama, View, ViewConfig, ViewParams, FRAME_H, FRAME_W, N_NORMALS,
+    self, assign_splits, list_panoramas, read_indoor_flags, render_view, sample_view, IrradianceSource,
+    PreparedPanorama, View, ViewConfig, ViewParams, FRAME_H, FRAME_W, N_NORMALS,
 };
 use crate::error::{Error, Status};
 use crate::estimator::{Estimator, EstimatorConfig, Method};
@@ -459,7 +459,8 @@ fn mean_prior(opts: &EvalOptions, normals: &[Vec3]) -> Result<(ShCoefficients, S
     }
     let dir = opts.prior_panoramas.as_ref().unwrap_or(&opts.panoramas);
     let paths = list_panoramas(dir)?;
-    let names: Vec<String> = paths.iter().map(|p| p.file_name().unwrap_or_default().to_string_lossy().into_owned()).collect();
+    let names: Vec<String> =
+        paths.iter().map(|p| p.file_name().unwrap_or_default().to_string_lossy().into_owned()).collect();
     let assignment = assign_splits(&names, read_indoor_flags(dir).as_ref(), opts.seed, opts.fractions);
     let train = selected(&names, &assignment, "train");
     if train.is_empty() {
@@ -495,8 +496,10 @@ pub fn evaluate(opts: &EvalOptions) -> Result<EvalReport, Error> {
     }
     let normals = sh::fibonacci_sphere(N_NORMALS);
     let paths = list_panoramas(&opts.panoramas)?;
-    let names: Vec<String> = paths.iter().map(|p| p.file_name().unwrap_or_default().to_string_lossy().into_owned()).collect();
-    let assignment = assign_splits(&names, read_indoor_flags(&opts.panoramas).as_ref(), opts.seed, opts.fractions);
+    let names: Vec<String> =
+        paths.iter().map(|p| p.file_name().unwrap_or_default().to_string_lossy().into_owned()).collect();
+    let assignment =
+        assign_splits(&names, read_indoor_flags(&opts.panoramas).as_ref(), opts.seed, opts.fractions);
     let eval_names = selected(&names, &assignment, &opts.split);
     if eval_names.is_empty() {
         return Err(invalid(format!("the {} split of {} is empty", opts.split, opts.panoramas.display())));
@@ -523,7 +526,11 @@ pub fn evaluate(opts: &EvalOptions) -> Result<EvalReport, Error> {
     };
 
     let total = eval_names.len() * opts.views;
-    let bar = if opts.progress { indicatif::ProgressBar::new(total as u64) } else { indicatif::ProgressBar::hidden() };
+    let bar = if opts.progress {
+        indicatif::ProgressBar::new(total as u64)
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
     let views = render_all(&opts.panoramas, &eval_names, opts, &normals, &bar)?;
     bar.finish_and_clear();
 
@@ -541,7 +548,8 @@ pub fn evaluate(opts: &EvalOptions) -> Result<EvalReport, Error> {
             if let Some(est) = &cnn {
                 preds.insert("cnn".into(), est.estimate(&frame, None, None)?.sh_camera);
             }
-            let metrics = preds.iter().map(|(k, p)| (k.clone(), view_metrics(p, &v.sh, &v.irr, &normals))).collect();
+            let metrics =
+                preds.iter().map(|(k, p)| (k.clone(), view_metrics(p, &v.sh, &v.irr, &normals))).collect();
             Ok(ViewRecord {
                 params: v.params.clone(),
                 gt_sh: v.sh.to_packed(),
@@ -640,9 +648,7 @@ fn tonemap(e: f32) -> u8 {
 
 /// Tiles: frame | GT sphere | predicted sphere | error (|ΔY| / mean Y_gt, black→red→yellow,
 /// saturating at 0.5), one row per view.
-pub fn contact_sheet(
-    rows: &[(&View, &ShCoefficients, &PreparedPanorama)],
-) -> image::RgbImage {
+pub fn contact_sheet(rows: &[(&View, &ShCoefficients, &PreparedPanorama)]) -> image::RgbImage {
     let w = FRAME_W + 3 * SPHERE_SIZE;
     let h = FRAME_H * rows.len().max(1);
     let mut img = image::RgbImage::new(w as u32, h as u32);
@@ -651,7 +657,11 @@ pub fn contact_sheet(
         for y in 0..FRAME_H {
             for x in 0..FRAME_W {
                 let i = (y * FRAME_W + x) * 3;
-                img.put_pixel(x as u32, (oy + y) as u32, image::Rgb([view.frame[i], view.frame[i + 1], view.frame[i + 2]]));
+                img.put_pixel(
+                    x as u32,
+                    (oy + y) as u32,
+                    image::Rgb([view.frame[i], view.frame[i + 1], view.frame[i + 2]]),
+                );
             }
         }
         // GT: exact irradiance of the (warped, exposed) world at every sphere normal.
@@ -735,7 +745,8 @@ pub fn write_sheet(r: &EvalReport, opts: &EvalOptions, out: &Path) -> Result<Vec
         let pred = ShCoefficients::from_packed(&rec.predictions[&r.subject]);
         rendered.push((v, pred, prep));
     }
-    let rows: Vec<(&View, &ShCoefficients, &PreparedPanorama)> = rendered.iter().map(|(v, p, q)| (v, p, q)).collect();
+    let rows: Vec<(&View, &ShCoefficients, &PreparedPanorama)> =
+        rendered.iter().map(|(v, p, q)| (v, p, q)).collect();
     let img = contact_sheet(&rows);
     img.save(out).map_err(|e| Error::new(Status::Io, format!("cannot write {}: {e}", out.display())))?;
     Ok(picks)

@@ -450,7 +450,8 @@ mod tests {
         }
         assert!(worst < 2e-5, "{worst}");
         assert_eq!(fast_atan2(0.0, 0.0), 0.0);
-        let p = Panorama::from_fn(64, 32, |d| [d.x as f32 + 2.0, d.y as f32 + 2.0, d.z as f32 + 2.0]).unwrap();
+        let p =
+            Panorama::from_fn(64, 32, |d| [d.x as f32 + 2.0, d.y as f32 + 2.0, d.z as f32 + 2.0]).unwrap();
         for d in sh::fibonacci_sphere(100) {
             let (a, b) = (p.sample_dir(d), p.sample_dir_fast(d * 3.0));
             for c in 0..3 {
@@ -463,7 +464,8 @@ mod tests {
     fn direction_sampling_matches_contract() {
         // Centre column is +z, u grows toward +x, top row +y.
         // Values d + 2 (the sanitising rule would zero negative values).
-        let p = Panorama::from_fn(64, 32, |d| [d.x as f32 + 2.0, d.y as f32 + 2.0, d.z as f32 + 2.0]).unwrap();
+        let p =
+            Panorama::from_fn(64, 32, |d| [d.x as f32 + 2.0, d.y as f32 + 2.0, d.z as f32 + 2.0]).unwrap();
         for d in [Vec3::Z, Vec3::X, -Vec3::X, Vec3::new(0.3, 0.5, -0.8).normalize()] {
             let s = Vec3::from(p.sample_dir(d)) - Vec3::splat(2.0);
             assert!((s - d).length() < 0.03, "{d:?} -> {s:?}");

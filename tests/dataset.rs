@@ -35,7 +35,8 @@ fn rel(a: &ShCoefficients, b: &ShCoefficients) -> f64 {
 }
 
 fn rel_irr(a: &[[f32; 3]], b: &[[f32; 3]]) -> f64 {
-    let num: f64 = a.iter().zip(b).flat_map(|(x, y)| (0..3).map(move |c| ((x[c] - y[c]) as f64).powi(2))).sum();
+    let num: f64 =
+        a.iter().zip(b).flat_map(|(x, y)| (0..3).map(move |c| ((x[c] - y[c]) as f64).powi(2))).sum();
     let den: f64 = b.iter().flat_map(|y| y.iter().map(|v| (*v as f64).powi(2))).sum();
     (num / den).sqrt()
 }
@@ -48,7 +49,8 @@ fn direct_camera_sh(p: &Panorama, yaw: f32, pitch: f32, roll: f32) -> ShCoeffici
     for y in 0..p.height {
         let dw = sh::equirect_pixel_solid_angle(y, p.width, p.height);
         for x in 0..p.width {
-            let d = sh::equirect_direction((x as f64 + 0.5) / p.width as f64, (y as f64 + 0.5) / p.height as f64);
+            let d =
+                sh::equirect_direction((x as f64 + 0.5) / p.width as f64, (y as f64 + 0.5) / p.height as f64);
             let b = sh::eval_basis_f64(r_inv * d);
             let c = p.pixel(x, y);
             for ch in 0..3 {
@@ -73,7 +75,8 @@ fn direct_irradiance(p: &Panorama, q_c2w: glam::Quat, normals: &[Vec3]) -> Vec<[
     for y in 0..p.height {
         let dw = sh::equirect_pixel_solid_angle(y, p.width, p.height);
         for x in 0..p.width {
-            let d = sh::equirect_direction((x as f64 + 0.5) / p.width as f64, (y as f64 + 0.5) / p.height as f64);
+            let d =
+                sh::equirect_direction((x as f64 + 0.5) / p.width as f64, (y as f64 + 0.5) / p.height as f64);
             let c = p.pixel(x, y);
             dirs.push((d, [c[0] as f64 * dw, c[1] as f64 * dw, c[2] as f64 * dw]));
         }
@@ -118,7 +121,8 @@ fn rotated_sh_equals_direct_projection_in_camera_frame() {
 #[test]
 fn rotated_sh_on_a_real_panorama() {
     // The same check on a real HDR file of the shared pool (skipped when it is absent).
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/hdri/aircraft_workshop_01.hdr");
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/hdri/aircraft_workshop_01.hdr");
     if !path.exists() {
         eprintln!("skipped: {} not found", path.display());
         return;
@@ -176,7 +180,8 @@ fn translated_ground_truth_matches_high_resolution_warp() {
     params.translation = [0.2, 0.03, -0.15];
     let (gt, irr) = ground_truth(&prep, &params, &normals).unwrap();
     // Reference: the warped world at full resolution, 1 tap from the full panorama.
-    let world = World { pano: &p, mirror: false, gains: [1.0; 3], translation: Vec3::from_array(params.translation) };
+    let world =
+        World { pano: &p, mirror: false, gains: [1.0; 3], translation: Vec3::from_array(params.translation) };
     let warped = world.to_equirect(1024).unwrap();
     let q = params.rotation();
     let refsh = sh::rotate(&sh::project_equirect(&warped.data, warped.width, warped.height), q.inverse());
@@ -384,7 +389,8 @@ fn shards_are_deterministic_disjoint_and_well_formed() {
         assert!(x == y, "{f} differs between 1 and 3 threads");
     }
     // Manifest: splits disjoint and covering, every view recorded with its parameters.
-    let m: serde_json::Value = serde_json::from_slice(&std::fs::read(a.join("manifest.json")).unwrap()).unwrap();
+    let m: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(a.join("manifest.json")).unwrap()).unwrap();
     let mut seen = std::collections::HashSet::new();
     for s in ["train", "val", "test"] {
         for n in m["splits"][s].as_array().unwrap() {
@@ -398,7 +404,18 @@ fn shards_are_deterministic_disjoint_and_well_formed() {
         let split = v["split"].as_str().unwrap();
         let pano = v["panorama"].as_str().unwrap();
         assert!(m["splits"][split].as_array().unwrap().iter().any(|n| n == pano));
-        for key in ["yaw_deg", "pitch_deg", "roll_deg", "hfov_deg", "translation", "exposure", "target_median", "mirror", "color_cast", "gamma"] {
+        for key in [
+            "yaw_deg",
+            "pitch_deg",
+            "roll_deg",
+            "hfov_deg",
+            "translation",
+            "exposure",
+            "target_median",
+            "mirror",
+            "color_cast",
+            "gamma",
+        ] {
             assert!(!v[key].is_null(), "{key}");
         }
     }
@@ -450,7 +467,9 @@ fn bad_inputs_are_errors() {
     assert!(dataset::generate(&o).is_err());
     // A 3:1 image is rejected with a size error.
     let img = image::Rgb32FImage::from_raw(24, 8, vec![1.0; 24 * 8 * 3]).unwrap();
-    image::DynamicImage::ImageRgb32F(img).save_with_format(d.join("wide.hdr"), image::ImageFormat::Hdr).unwrap();
+    image::DynamicImage::ImageRgb32F(img)
+        .save_with_format(d.join("wide.hdr"), image::ImageFormat::Hdr)
+        .unwrap();
     let e = Panorama::load(&d.join("wide.hdr")).unwrap_err();
     assert_eq!(e.status, envlight::Status::InvalidSize);
     // A black panorama has no exposure.

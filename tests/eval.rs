@@ -93,7 +93,8 @@ fn negative_irradiance_flag() {
 
 #[test]
 fn gray_world_is_uniform_radiance_of_the_mean_linear_colour() {
-    let frame: Vec<u8> = (0..256 * 192).flat_map(|i| if i % 2 == 0 { [255u8, 0, 128] } else { [0u8, 0, 128] }).collect();
+    let frame: Vec<u8> =
+        (0..256 * 192).flat_map(|i| if i % 2 == 0 { [255u8, 0, 128] } else { [0u8, 0, 128] }).collect();
     let s = eval::gray_world(&frame);
     let b = envlight::dataset::srgb_to_linear(128.0 / 255.0);
     let m = [0.5, 0.0, b];
@@ -134,7 +135,9 @@ fn world_dir(name: &str, panos: &[Panorama]) -> PathBuf {
     std::fs::create_dir_all(&d).unwrap();
     for (i, p) in panos.iter().enumerate() {
         let img = image::Rgb32FImage::from_raw(p.width as u32, p.height as u32, p.data.clone()).unwrap();
-        image::DynamicImage::ImageRgb32F(img).save_with_format(d.join(format!("p{i}.hdr")), image::ImageFormat::Hdr).unwrap();
+        image::DynamicImage::ImageRgb32F(img)
+            .save_with_format(d.join(format!("p{i}.hdr")), image::ImageFormat::Hdr)
+            .unwrap();
     }
     d
 }
@@ -158,7 +161,8 @@ fn opts(dir: &std::path::Path, view: ViewConfig) -> EvalOptions {
 fn uniform_world_is_solved_exactly_by_gray_world_and_classical() {
     // Uniform grey radiance: the frame is uniform, k·L = target exactly, and both gray-world and
     // classical recover the SH up to 8-bit quantisation.
-    let panos: Vec<Panorama> = (0..4).map(|i| Panorama::constant(64, 32, [0.3 + 0.1 * i as f32; 3]).unwrap()).collect();
+    let panos: Vec<Panorama> =
+        (0..4).map(|i| Panorama::constant(64, 32, [0.3 + 0.1 * i as f32; 3]).unwrap()).collect();
     let d = world_dir("uniform", &panos);
     let r = eval::evaluate(&opts(&d, ViewConfig::plain())).unwrap();
     assert_eq!(r.views.len(), 12);

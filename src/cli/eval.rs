@@ -64,7 +64,9 @@ pub struct Args {
 
 pub fn run(a: Args) -> CliResult {
     let subject = match (a.method.as_str(), &a.model) {
-        (_, Some(m)) => Subject::Cnn { model: Some(m.clone()), runtime: a.runtime.clone(), dering: !a.no_dering },
+        (_, Some(m)) => {
+            Subject::Cnn { model: Some(m.clone()), runtime: a.runtime.clone(), dering: !a.no_dering }
+        }
         ("cnn", None) => Subject::Cnn { model: None, runtime: a.runtime.clone(), dering: !a.no_dering },
         ("classical", None) => Subject::Classical,
         (m, _) => return Err(format!("unknown --method '{m}' (classical, cnn)").into()),
@@ -104,7 +106,10 @@ pub fn run(a: Args) -> CliResult {
             .iter()
             .map(|i| {
                 let v = &report.views[*i];
-                format!("{}#{} (nrmse {:.3})", v.params.panorama, v.params.view, v.metrics[&report.subject].nrmse)
+                format!(
+                    "{}#{} (nrmse {:.3})",
+                    v.params.panorama, v.params.view, v.metrics[&report.subject].nrmse
+                )
             })
             .collect();
         eprintln!(
