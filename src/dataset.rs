@@ -471,7 +471,7 @@ pub struct PreparedPanorama {
 /// Largest integer factor ≤ `width / target` dividing both sides (so any 2:1 size works).
 fn box_factor(p: &Panorama, target_w: usize) -> usize {
     let mut f = (p.width / target_w).max(1);
-    while f > 1 && (p.width % f != 0 || p.height % f != 0 || p.width / f < 8) {
+    while f > 1 && (!p.width.is_multiple_of(f) || !p.height.is_multiple_of(f) || p.width / f < 8) {
         f -= 1;
     }
     f
@@ -480,7 +480,7 @@ fn box_factor(p: &Panorama, target_w: usize) -> usize {
 impl PreparedPanorama {
     pub fn new(name: &str, pano: Panorama) -> Result<Self, Error> {
         let mean_luminance = pano.mean_luminance();
-        if !(mean_luminance > 0.0) || !mean_luminance.is_finite() {
+        if mean_luminance.is_nan() || mean_luminance <= 0.0 || !mean_luminance.is_finite() {
             return Err(invalid(format!("panorama {name} has no light (mean luminance {mean_luminance})")));
         }
         let sh_world = sh::project_equirect(&pano.data, pano.width, pano.height);
@@ -698,7 +698,7 @@ impl Quantiser {
     /// The code of `x`: a table lookup, then a short walk over the thresholds in its bin.
     #[inline]
     pub fn code(&self, x: f32) -> u8 {
-        if !(x > 0.0) {
+        if x.is_nan() || x <= 0.0 {
             return 0; // also NaN; every threshold is > 0
         }
         if x >= 1.0 {

@@ -116,6 +116,7 @@ pub fn si_nrmse(e_pred: &[[f32; 3]], e_gt: &[[f32; 3]]) -> f64 {
     scaled_nrmse(e_pred, e_gt, best_scale(e_pred, e_gt))
 }
 
+#[allow(clippy::needless_range_loop)]
 fn mean_rgb(e: &[[f32; 3]]) -> [f64; 3] {
     let n = e.len().max(1) as f64;
     let mut m = [0.0f64; 3];
@@ -284,8 +285,8 @@ pub fn frame_mean_linear(frame: &[u8]) -> [f32; 3] {
 pub fn gray_world(frame: &[u8]) -> ShCoefficients {
     let m = frame_mean_linear(frame);
     let mut sh = ShCoefficients::zero();
-    for c in 0..3 {
-        sh.rgb[c][0] = m[c] * DC_SPHERE_INTEGRAL;
+    for (ch, mc) in sh.rgb.iter_mut().zip(m) {
+        ch[0] = mc * DC_SPHERE_INTEGRAL;
     }
     sh
 }

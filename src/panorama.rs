@@ -181,8 +181,9 @@ impl Panorama {
 
     /// Box-downsamples by an integer factor (both axes). The result keeps the 2:1 ratio, so it
     /// must stay at least 8×4.
+    #[allow(clippy::needless_range_loop)]
     pub fn downsample(&self, factor: usize) -> Result<Panorama, Error> {
-        if factor == 0 || self.width % factor != 0 || self.height % factor != 0 {
+        if factor == 0 || !self.width.is_multiple_of(factor) || !self.height.is_multiple_of(factor) {
             return Err(size_error(format!(
                 "cannot box-downsample {}x{} by {factor}",
                 self.width, self.height
@@ -222,7 +223,7 @@ impl Panorama {
         if self.width <= target_w {
             return Ok(self.clone());
         }
-        if self.width % target_w == 0 && self.height % (self.width / target_w) == 0 {
+        if self.width.is_multiple_of(target_w) && self.height.is_multiple_of(self.width / target_w) {
             return self.downsample(self.width / target_w);
         }
         Err(size_error(format!(
@@ -285,6 +286,7 @@ pub fn row_solid_angle(width: usize, height: usize, y: usize) -> f64 {
 /// atan2 by a degree-11 odd minimax polynomial on [0, 1] plus octant folding; max error
 /// about 1e-5 rad. `fast_atan2(0, 0) = 0`.
 #[inline]
+#[allow(clippy::excessive_precision)]
 pub fn fast_atan2(y: f32, x: f32) -> f32 {
     use std::f32::consts::{FRAC_PI_2, PI};
     // Branch-free (selects only) so that loops over it vectorise.
@@ -442,7 +444,7 @@ mod tests {
         let mut worst = 0.0f32;
         for i in 0..2000 {
             for j in 0..50 {
-                let a = i as f32 * 0.00314 - 3.14;
+                let a = i as f32 * 0.00314 - std::f32::consts::PI;
                 let r = 0.01 + j as f32 * 0.3;
                 let (y, x) = (r * a.sin(), r * a.cos());
                 worst = worst.max((fast_atan2(y, x) - y.atan2(x)).abs());

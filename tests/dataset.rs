@@ -1,5 +1,6 @@
 //! Ground truth of `envlight dataset` against independent direct computations, augmentations,
 //! determinism, splits and the shard format.
+#![allow(clippy::needless_range_loop)]
 use std::path::{Path, PathBuf};
 
 use envlight::dataset::{

@@ -1,4 +1,5 @@
 //! The evaluation metrics and baselines against closed forms, and an end-to-end run.
+#![allow(clippy::needless_range_loop, clippy::useless_vec)]
 use std::path::PathBuf;
 
 use envlight::dataset::ViewConfig;
