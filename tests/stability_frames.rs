@@ -187,21 +187,20 @@ fn temporal_filter_survives_hard_clocks() {
         t += 1.0 / 60.0;
     }
     let start = t;
-    let (mut at_half, mut at_five) = (None, None);
-    loop {
+    let mut at_half = None;
+    let h5 = loop {
         let s = est.estimate(&fw, None, Some(t)).unwrap().sh_camera.rgb[0][0] / white_dc;
         let elapsed = t - start;
         if at_half.is_none() && elapsed >= half_life as f64 - 1e-9 {
             at_half = Some(s);
         }
         if elapsed >= 5.0 * half_life as f64 - 1e-9 {
-            at_five = Some(s);
-            break;
+            break s;
         }
         t += 1.0 / 60.0;
-    }
-    let (h1, h5) = (at_half.unwrap(), at_five.unwrap());
+    };
+    let h1 = at_half.unwrap();
     println!("REPORT temporal half_life_s={half_life} fraction_after_1_half_life={h1:.4} after_5={h5:.4} alternating_frames=600 bad_timestamps=7");
-    assert!(h1 >= 0.5 && h1 < 0.6, "after one half-life: {h1}");
+    assert!((0.5..0.6).contains(&h1), "after one half-life: {h1}");
     assert!(h5 > 0.95, "after five half-lives: {h5}");
 }
