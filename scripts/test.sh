@@ -21,7 +21,7 @@ bash tests/c/run.sh --profile release --valgrind --no-build
 
 echo "== 3/5 C stress"
 bash tests/stress/run.sh 16 2000
-bash tests/stress/run.sh --valgrind 4 100
+bash tests/stress/run.sh --valgrind 4 100 classical
 
 echo "== 4/5 Unity package"
 bash tests/unity/run.sh
