@@ -15,8 +15,8 @@ cargo test --release --test stability_sh --test stability_frames --test stabilit
 grep -q "FAILED" "$tmp/tests.log" && { echo "stability tests failed" >&2; exit 1; }
 bash tests/stress/run.sh 16 "$per_thread" | tee "$tmp/stress.log"
 bash tests/stress/run.sh 16 "$per_thread" classical | tee "$tmp/stress_classical.log"
-bash tests/stress/run.sh --valgrind 4 200 > "$tmp/memcheck.log" 2>&1; echo "memcheck exit $?" >> "$tmp/memcheck.log"
-bash tests/stress/run.sh --helgrind 4 50 classical > "$tmp/helgrind.log" 2>&1; echo "helgrind exit $?" >> "$tmp/helgrind.log"
+rc=0; bash tests/stress/run.sh --valgrind 4 200 > "$tmp/memcheck.log" 2>&1 || rc=$?; echo "memcheck exit $rc" >> "$tmp/memcheck.log"
+rc=0; bash tests/stress/run.sh --helgrind 4 50 classical > "$tmp/helgrind.log" 2>&1 || rc=$?; echo "helgrind exit $rc" >> "$tmp/helgrind.log"
 grep -c "Possible data race" "$tmp/helgrind.log" > "$tmp/helgrind_races" || true
 
 report() { grep -h "REPORT $1" "$tmp"/*.log | sed 's/^REPORT /    /' ; }

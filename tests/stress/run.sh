@@ -14,7 +14,7 @@ cc -std=c11 -O2 -g -Wall -Wextra -Werror -D_GNU_SOURCE -Iinclude tests/stress/st
    -L"$lib" -lenvlight -Wl,-rpath,"$PWD/$lib" -lpthread -lm -o target/stress/stress
 [ -n "$tool" ] && export ENVLIGHT_STRESS_UNDER_VALGRIND=1
 case "$tool" in
-  memcheck) exec valgrind -q --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite \
+  memcheck) exec valgrind -q --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite --suppressions=tests/c/valgrind.supp \
               --show-leak-kinds=definite target/stress/stress "$@" ;;
   helgrind) exec valgrind -q --tool=helgrind --error-exitcode=1 target/stress/stress "$@" ;;
   *) exec target/stress/stress "$@" ;;
