@@ -15,7 +15,7 @@ if [ ${#need_apt[@]} -gt 0 ]; then
   apt-get install -y -qq "${need_apt[@]}" >/dev/null
 fi
 
-if ! python3 -c 'import torch, onnx, onnxruntime, numpy' 2>/dev/null || [ -n "${ENVLIGHT_FORCE_PIP:-}" ]; then
+if ! python3 -c 'import torch, onnx, onnxruntime, numpy, pytest' 2>/dev/null || [ -n "${ENVLIGHT_FORCE_PIP:-}" ]; then
   python3 -m pip install -q -r training/requirements.txt
 fi
 
