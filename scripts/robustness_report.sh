@@ -119,10 +119,15 @@ echo
 sed 's/^/    /' "$tmp/helgrind.log" | tail -2
 cat <<'MD'
 
-ThreadSanitizer was not used: instrumenting Rust needs a nightly `-Zbuild-std` with the `rust-src`
-component, which this machine's single toolchain lacks and cannot fetch. Helgrind does not
-understand Rust's futex-based `Mutex`, so a clean helgrind run is weaker evidence than a TSan run;
-the bitwise-identical results across threads are the stronger check.
+The helgrind reports are not triaged line by line. The ones inspected (2026-12-14, `tests/stress/run.sh
+--helgrind 4 20 classical`) are writes inside ONNX Runtime's own thread pool (every frame in
+`libonnxruntime.so`, thread started by `std::thread`), which synchronises with atomics helgrind
+cannot model; the process-wide `envlight_estimate_sh` estimator runs the CNN, so ORT is loaded even
+in the classical run. No inspected report had an envlight frame. ThreadSanitizer was not used:
+instrumenting Rust needs a nightly `-Zbuild-std` with the `rust-src` component, which this
+machine's single toolchain lacks and cannot fetch. Helgrind also does not understand Rust's
+futex-based `Mutex`, so it is weaker evidence than a TSan run; the bitwise-identical results
+across 16 threads are the stronger check.
 
 ## Fuzzing (`fuzz/`, cargo-fuzz / libFuzzer)
 
