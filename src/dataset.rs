@@ -642,25 +642,8 @@ pub fn render_linear_sized(
     out
 }
 
-/// sRGB decoding (IEC 61966-2-1).
-#[inline]
-pub fn srgb_to_linear(v: f32) -> f32 {
-    if v <= 0.04045 {
-        v / 12.92
-    } else {
-        ((v + 0.055) / 1.055).powf(2.4)
-    }
-}
-
-/// sRGB encoding (IEC 61966-2-1).
-#[inline]
-pub fn linear_to_srgb(x: f32) -> f32 {
-    if x <= 0.0031308 {
-        12.92 * x
-    } else {
-        1.055 * x.powf(1.0 / 2.4) - 0.055
-    }
-}
+// The sRGB transfer functions are the frame module's: one definition for the plugin and the data.
+pub use crate::frame::{linear_to_srgb, srgb_to_linear};
 
 /// 8-bit quantiser of a response curve: code(x) = round(255·f(clip(x))) computed as the number
 /// of decision thresholds `f⁻¹((v − ½)/255)`, v = 1..=255, that x reaches. Exact and ~10× faster
