@@ -15,6 +15,7 @@ pub mod model;
 pub mod panorama;
 pub mod runtime;
 pub mod sh;
+pub mod synth;
 pub mod temporal;
 
 pub use error::{Error, Status};

@@ -22,6 +22,8 @@ enum Command {
     ProjectSh(cli::project_sh::Args),
     /// Time every model against the paper replica and join with evaluation metrics.
     BenchModels(cli::bench_models::Args),
+    /// Render procedural HDR panoramas (indoor rooms with radiosity, outdoor skies) for training.
+    Synth(cli::synth::Args),
 }
 
 fn main() {
@@ -32,6 +34,7 @@ fn main() {
         Command::Eval(a) => cli::eval::run(a),
         Command::ProjectSh(a) => cli::project_sh::run(a),
         Command::BenchModels(a) => cli::bench_models::run(a),
+        Command::Synth(a) => cli::synth::run(a),
     };
     if let Err(e) = result {
         eprintln!("envlight: error: {e}");

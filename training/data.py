@@ -126,3 +126,29 @@ class Split:
                 luv = luv.clone()
                 luv[m] = luv[m].flip(-1)
         return x, sh, irr, luv
+
+
+class ConcatSplit:
+    """Several train splits (e.g. real and synthetic views) as one; same interface as Split.
+
+    All parts must share the normal set (every `envlight dataset` run uses the same 512
+    Fibonacci normals), so irradiance targets are comparable.
+    """
+
+    def __init__(self, parts):
+        for p in parts[1:]:
+            if not torch.equal(p.normals, parts[0].normals):
+                raise ValueError("datasets were written with different normal sets")
+        self.parts = parts
+        self.normals = parts[0].normals
+        self.irr_matrix = parts[0].irr_matrix
+        cat = lambda name: torch.cat([getattr(p, name) for p in parts])
+        self.sh, self.irr, self.meta, self.x = cat("sh"), cat("irr"), cat("meta"), cat("x")
+        self.frame_mean_lin, self.residual = cat("frame_mean_lin"), cat("residual")
+        self.luv = cat("luv") if all(p.luv is not None for p in parts) else None
+        self.panorama = [n for p in parts for n in p.panorama]
+        self.mirror_perm = parts[0].mirror_perm
+        self.index = np.arange(self.x.shape[0])
+
+    __len__ = Split.__len__
+    batch = Split.batch

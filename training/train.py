@@ -30,7 +30,12 @@ from . import sh as shmod
 def parse_args(argv=None):
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     a = p.add_argument
-    a("--data", required=True, help="envlight dataset output folder (manifest.json + *_frames.npy ...)")
+    a("--data", required=True, nargs="+",
+      help="envlight dataset output folder(s) (manifest.json + *_frames.npy ...); the train splits of all "
+           "of them are concatenated (e.g. real + synthetic), validation comes from --val-data or the first")
+    a("--val-data", default=None, help="dataset folder whose val split is used for early stopping (default: first --data)")
+    a("--epoch-steps", type=int, default=0,
+      help="optimizer steps per epoch (0 = one pass over the training views); fixes the budget across data mixes")
     a("--out", required=True, help="run directory")
     a("--arch", default="compact", choices=["compact", "replica"])
     a("--width", type=float, default=1.0, help="channel width multiplier (compact)")
@@ -169,8 +174,9 @@ def main(argv=None):
 
     t_load = time.time()
     want_luv = cfg.luv_weight > 0
-    train = datamod.Split(cfg.data, "train", hw, want_luv=want_luv, limit=cfg.limit_train)
-    val = datamod.Split(cfg.data, "val", hw, limit=cfg.limit_val) if is_main else None
+    parts = [datamod.Split(d, "train", hw, want_luv=want_luv, limit=cfg.limit_train) for d in cfg.data]
+    train = parts[0] if len(parts) == 1 else datamod.ConcatSplit(parts)
+    val = datamod.Split(cfg.val_data or cfg.data[0], "val", hw, limit=cfg.limit_val) if is_main else None
     t_load = time.time() - t_load
 
     encoder = encmod.build(cfg.encoding, n).to(device)
@@ -204,6 +210,8 @@ def main(argv=None):
     per_rank = len(train) // world
     steps_per_epoch = max(1, per_rank // cfg.batch_size)
     bs = min(cfg.batch_size, per_rank)
+    if cfg.epoch_steps > 0:
+        steps_per_epoch = cfg.epoch_steps
     total_steps = steps_per_epoch * cfg.epochs
     warm = max(1, int(cfg.warmup_epochs * steps_per_epoch))
 
@@ -232,7 +240,9 @@ def main(argv=None):
     for epoch in range(cfg.epochs):
         te = time.time()
         gen = torch.Generator().manual_seed(cfg.seed * 1000 + epoch)
-        perm = torch.randperm(len(train), generator=gen)[: per_rank * world]
+        need = steps_per_epoch * bs * world
+        perm = torch.cat([torch.randperm(len(train), generator=gen) for _ in range(max(1, -(-need // len(train))))])
+        perm = perm[: max(need, per_rank * world) if cfg.epoch_steps > 0 else per_rank * world]
         mine = perm[rank::world]
         mirror_all = torch.rand(len(train), generator=gen) < cfg.mirror_prob
         sums, count = {}, 0

@@ -4,6 +4,7 @@ pub mod dataset;
 pub mod estimate;
 pub mod eval;
 pub mod project_sh;
+pub mod synth;
 
 /// Errors are printed as one line by `main`, which exits non-zero.
 pub type CliResult = Result<(), Box<dyn std::error::Error>>;
