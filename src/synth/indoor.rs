@@ -130,11 +130,11 @@ impl Material {
                 let col = ((u + off) / len).floor();
                 let plank = hash_unit(row as i32, col as i32, self.seed ^ 0x5a5a);
                 let grain = fbm2(u / (2.0 * s), v / (0.08 * s), self.seed, 3);
-                let seam = if (v / s).fract() < 0.03 { 0.6 } else { 1.0 };
+                let seam = if frac(v / s) < 0.03 { 0.6 } else { 1.0 };
                 seam * (1.0 + self.strength * (1.2 * (plank - 0.5) + 0.6 * (grain - 0.5)))
             }
             Texture::Tiles => {
-                let (fu, fv) = ((u / s).fract(), (v / s).fract());
+                let (fu, fv) = (frac(u / s), frac(v / s));
                 let grout = if fu < 0.04 || fv < 0.04 { 0.55 } else { 1.0 };
                 let tile = hash_unit((u / s).floor() as i32, (v / s).floor() as i32, self.seed);
                 grout * (1.0 + self.strength * (tile - 0.5))
@@ -142,6 +142,12 @@ impl Material {
         };
         self.albedo.map(|a| (a * f).clamp(0.0, 0.97))
     }
+}
+
+/// Fractional part in [0, 1) also for negative values (`f32::fract` keeps the sign).
+#[inline]
+fn frac(x: f32) -> f32 {
+    x - x.floor()
 }
 
 /// An axis-aligned rectangle in a face's `(a1, a2)` coordinates (metres, absolute).
@@ -461,7 +467,7 @@ impl IndoorScene {
             daylight: None,
             camera: (room.min + room.max) * 0.5,
             patch_size: 0.25,
-            gather_rays: 64,
+            gather_rays: 144,
             patches: Vec::new(),
         };
         let [wx0, wx1, wz0, wz1] = walls;
@@ -927,7 +933,7 @@ mod tests {
     /// flux lands on the walls, a fraction ρ is re-emitted and lands again, so after n bounces
     /// the area-weighted mean irradiance is `Φ/A · Σ_{j≤n} ρʲ`, converging to `Φ/(A(1 − ρ))`.
     /// This holds for any closed geometry; the tolerance covers the Monte Carlo form factors
-    /// (64 rays per patch) and the midpoint quadrature of the direct term.
+    /// (144 rays per patch) and the midpoint quadrature of the direct term.
     #[test]
     fn closed_white_room_follows_the_interreflection_series() {
         for rho in [0.5f32, 0.8] {
