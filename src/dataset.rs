@@ -4,15 +4,18 @@
 //! This follows Marques et al. 2021, §4.1 (random yaw/pitch, perspective projection, a warp
 //! for camera translation, gamma; ground truth = SH of the rotated, warped HDR panorama) and
 //! goes beyond it: roll, random field of view, auto-exposure, exact-GT augmentations (mirror,
-//! colour cast, exposure), optional camera-response / noise / blur / JPEG robustness, exact
-//! irradiance at 512 normals, and a CIELUV target for the auxiliary decoder.
+//! colour cast, exposure, exposure error, light-source editing), optional camera-response /
+//! noise / blur / JPEG robustness, exact irradiance at 512 normals, and a CIELUV target for the
+//! auxiliary decoder.
 //!
 //! # The pipeline for one view
 //! 1. **Parameters** ([`sample_view`]) from a ChaCha8 generator seeded by
 //!    `(seed, panorama file name, view number)` only, so the output does not depend on the
 //!    thread count or on which other panoramas are present.
-//! 2. **Source world** (per view): the panorama `P`, optionally mirrored (`P'(ω) = P(ω with
-//!    x → −x)`) and multiplied by per-channel colour-cast gains.
+//! 2. **Source world** (per view): the panorama `P`, optionally light-edited (each detected
+//!    emitter's pixels multiplied by an RGB gain `g_k`, see [Light-source editing](#light-source-editing)),
+//!    optionally mirrored (`P'(ω) = P(ω with x → −x)`) and multiplied by per-channel colour-cast
+//!    gains.
 //! 3. **Camera**: camera-to-world rotation `R = R_y(yaw) · R_x(−pitch) · R_z(roll)` ([`camera_rotation`]):
 //!    yaw about +y (positive turns toward +x), then pitch about the camera's +x (positive looks
 //!    up, hence the minus: a rotation about +x by +θ tilts +z toward −y), then roll about the
@@ -23,17 +26,54 @@
 //!    The warped world `W(d) = P'(p(d))` replaces `P'` for everything below.
 //! 5. **Frame**: each pixel averages `S×S` (default 2×2) bilinear taps of the source world.
 //!    Auto-exposure `k = target / median(luminance)` (median over the view's pixels, element of
-//!    rank ⌊N/2⌋; `target ~ U[0.1, 0.3]`). Frame = `round(255 · sRGB(clip(k·L, 0, 1)))`.
+//!    rank ⌊N/2⌋; `target ~ U[0.1, 0.3]`). With `--exposure-ev e` the camera's auto-exposure
+//!    misses: `k ← k · 2^u`, `u ~ U[−e, e]` (recorded as `exposure_ev`; `exposure` is the final
+//!    k). Frame = `round(255 · sRGB(clip(k·L, 0, 1)))`.
 //!    With `--robustness`: optional blur and sensor noise on `k·L` (linear, before clipping), a
 //!    pure gamma response (1.8–2.6) instead of sRGB, JPEG compression (quality 40–95).
 //! 6. **Ground truth** (all of `k·W`, i.e. the scene the frame shows, in camera space):
 //!    * SH27 — without translation, the panorama's SH is projected once (f64) and rotated:
-//!      `sh_cam = k · rotate(gains ∘ mirror(sh_world), R⁻¹)`; with translation the warped world
-//!      is rendered at 256×128 (from a 256×128 box-downsampled copy of the panorama) and
-//!      projected. Both are checked against direct projections in the tests.
+//!      `sh_cam = k · rotate(gains ∘ mirror(sh_world + Σ_k (g_k − 1) ∘ sh_k), R⁻¹)` with `sh_k`
+//!      the projection of emitter k's pixels alone; with translation the warped world is
+//!      rendered at 256×128 (from a 256×128 box-downsampled copy of the — edited — panorama)
+//!      and projected. Both are checked against direct projections in the tests.
 //!    * irradiance at the 512 Fibonacci normals (camera space), `E(n) = ∫ k W(ω) max(0, n·ω) dω`,
-//!      summed directly over a 64×32 box-downsampled copy of the (warped) world — no SH.
+//!      summed directly over a 64×32 box-downsampled copy of the (edited, warped) world — no SH.
 //!    * CIELUV (D65) of the final 8-bit frame decoded as sRGB, box-averaged to 64×48, float16.
+//!
+//! # Light-source editing
+//! Once per panorama ([`PreparedPanorama::new`], deterministic) the **emitters** are found
+//! ([`detect_emitters`]): pixels whose luminance exceeds [`EMITTER_REL_THRESHOLD`] × the
+//! panorama's solid-angle-weighted mean luminance, grouped into 8-connected components (wrapping
+//! in longitude: column 0 touches column W−1); components under [`EMITTER_MIN_PIXELS`] pixels
+//! are dropped and at most [`MAX_EMITTERS`] are kept, by solid-angle-weighted luminance power
+//! (brightest first). For each emitter the panorama keeps, so that an edit costs no
+//! re-projection and the ground truth stays exact by linearity:
+//! * its full-resolution pixel indices,
+//! * `sh_k`, the f64 projection of the panorama masked to the region ([`sh::project_equirect_pixels`]),
+//! * its share of every pixel of the 64×32 irradiance copy (a box average mixes region and
+//!   non-region pixels; the share is the region pixels' part), so that the edited copy is
+//!   `base + Σ_k (g_k − 1) · share_k` — the same sum as downsampling the edited panorama,
+//! * the 256×128 warp-source pixels its region touches, which a translated view recomputes
+//!   from the edited panorama (bit-identical to downsampling the whole edited panorama).
+//!
+//! Per view, independently for each emitter with probability `light_edit_prob`, the gain is
+//! `g_k = a · t / lum(t)` with `a` log-uniform in `[1/s, s]` (`light_edit_scale` s) and
+//! `t_c ~ U[1 − τ, 1 + τ]` (`light_edit_tint` τ), so `lum(g_k) = a`. Only edited views build
+//! the edited full-resolution panorama (a copy with the region pixels multiplied; the copies
+//! are pooled per panorama and restored region by region, so a view pays O(region pixels), not
+//! a fresh full-resolution allocation); the frame is rendered from it. Gains are recorded in `light_gains` (one per emitter of the panorama, in
+//! emitter order; empty when nothing is edited).
+//!
+//! **Where this breaks physics.** Only the emitter's own pixels change: the walls, floor and
+//! objects it lit keep their radiance, so an edited scene's indirect light (and its shading,
+//! shadows and specular highlights) is inconsistent with its light sources — a lamp made 2×
+//! brighter does not make the room brighter, and a tinted lamp does not tint the shadows or
+//! the surfaces it illuminates. The ground truth is exact for the *edited panorama*, which is
+//! what the frame shows; it is not the lighting of a physically re-lit scene. The detection is
+//! a luminance threshold, so bright non-emitters (a sunlit white wall, a specular reflection of
+//! the sun) can count as emitters, and an emitter partly below the threshold is edited only
+//! above it (its dimmer rim keeps its radiance).
 //!
 //! # Splits
 //! By panorama, deterministically: each file name gets `h = splitmix64(seed ⊕ fnv1a64(name))`,
@@ -49,6 +89,7 @@ use std::collections::{BTreeMap, HashMap};
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 
 use glam::{Mat3, Quat, Vec3};
 use rand_chacha::rand_core::{RngCore, SeedableRng};
@@ -77,6 +118,23 @@ pub const META_COLUMNS: [&str; 8] =
     ["yaw_deg", "pitch_deg", "roll_deg", "hfov_deg", "exposure", "target_median", "mirror", "gamma"];
 /// Bumped whenever the same seed would produce different bytes.
 pub const GENERATOR_VERSION: &str = "envlight-dataset/1";
+
+/// A pixel is part of an emitter when its luminance exceeds this multiple of the panorama's
+/// solid-angle-weighted mean luminance. Why 8, measured on the 118 panoramas of the shared
+/// pool (mean over panoramas of the solid angle / share of the light above the threshold):
+/// 2× 5.6% / 65%, 4× 2.2% / 55%, **8× 0.93% / 48%**, 16× 0.38% / 42%. Above ~8× the mask is
+/// concentrated light (suns, lamps, windows, softboxes: half the light in 1% of the sphere);
+/// going down to 4× more than doubles the area for 7 points of light, the extra being bright
+/// sky, clouds and lit walls, which are not light sources to edit; going up to 16× starts
+/// cutting emitters into core and rim. A relative threshold adapts to the exposure of the file,
+/// and bounds what an edit can touch: pixels above 8× the mean carry more than 8× their share
+/// of the light, so together they always cover less than 1/8 of the sphere. (On the pool this
+/// finds 5.8 emitters per panorama on average; 72 of 118 reach the cap of [`MAX_EMITTERS`].)
+pub const EMITTER_REL_THRESHOLD: f64 = 8.0;
+/// Components with fewer pixels are ignored (single hot pixels, sensor sparkle).
+pub const EMITTER_MIN_PIXELS: usize = 2;
+/// At most this many emitters per panorama, the most powerful ones.
+pub const MAX_EMITTERS: usize = 8;
 
 fn invalid(msg: impl Into<String>) -> Error {
     Error::new(Status::InvalidArgument, msg)
@@ -112,6 +170,26 @@ pub struct ViewConfig {
     pub robustness: bool,
     /// S×S supersampling per pixel.
     pub supersample: usize,
+    /// Exposure error e in EV: after auto-exposure, k ← k·2^u with u ~ U[−e, e] (0 = off).
+    #[serde(default)]
+    pub exposure_ev: f32,
+    /// Probability that each detected emitter of a view gets a light-edit gain (0 = off).
+    #[serde(default)]
+    pub light_edit_prob: f32,
+    /// Light-edit strength s ≥ 1: an edited emitter's luminance gain is log-uniform in [1/s, s].
+    #[serde(default = "default_light_edit_scale")]
+    pub light_edit_scale: f32,
+    /// Light-edit tint τ: per-channel factors U[1−τ, 1+τ], normalised to unit luminance.
+    #[serde(default = "default_light_edit_tint")]
+    pub light_edit_tint: f32,
+}
+
+fn default_light_edit_scale() -> f32 {
+    2.0
+}
+
+fn default_light_edit_tint() -> f32 {
+    0.15
 }
 
 impl Default for ViewConfig {
@@ -129,6 +207,10 @@ impl Default for ViewConfig {
             target_max: 0.3,
             robustness: false,
             supersample: 2,
+            exposure_ev: 0.0,
+            light_edit_prob: 0.0,
+            light_edit_scale: default_light_edit_scale(),
+            light_edit_tint: default_light_edit_tint(),
         }
     }
 }
@@ -157,6 +239,10 @@ impl ViewConfig {
             self.color_cast,
             self.target_min,
             self.target_max,
+            self.exposure_ev,
+            self.light_edit_prob,
+            self.light_edit_scale,
+            self.light_edit_tint,
         ];
         if finite.iter().any(|v| !v.is_finite()) {
             return Err(invalid("view configuration has a non-finite value"));
@@ -185,6 +271,18 @@ impl ViewConfig {
         }
         if !(1..=8).contains(&self.supersample) {
             return Err(invalid("supersample must be in 1..=8"));
+        }
+        if !(0.0..=8.0).contains(&self.exposure_ev) {
+            return Err(invalid("exposure error must be in [0, 8] EV"));
+        }
+        if !(0.0..=1.0).contains(&self.light_edit_prob) {
+            return Err(invalid("light-edit probability must be in [0, 1]"));
+        }
+        if !(1.0..=100.0).contains(&self.light_edit_scale) {
+            return Err(invalid("light-edit scale must be in [1, 100] (gains in [1/s, s])"));
+        }
+        if !(0.0..=0.9).contains(&self.light_edit_tint) {
+            return Err(invalid("light-edit tint must be in [0, 0.9]"));
         }
         Ok(())
     }
@@ -220,6 +318,14 @@ pub struct ViewParams {
     pub blur_sigma: f32,
     /// JPEG quality (0 = not compressed).
     pub jpeg_quality: u8,
+    /// Exposure error in EV applied after auto-exposure: `exposure = 2^exposure_ev · target /
+    /// median` (0 = none).
+    #[serde(default)]
+    pub exposure_ev: f32,
+    /// RGB gain of each emitter of the panorama (in [`PreparedPanorama::emitters`] order;
+    /// `[1, 1, 1]` = unedited). Empty when no emitter is edited.
+    #[serde(default)]
+    pub light_gains: Vec<[f32; 3]>,
 }
 
 impl ViewParams {
@@ -257,6 +363,8 @@ impl ViewParams {
             noise: [0.0; 2],
             blur_sigma: 0.0,
             jpeg_quality: 0,
+            exposure_ev: 0.0,
+            light_gains: Vec::new(),
         }
     }
 
@@ -330,7 +438,9 @@ impl Rng {
 
 /// Draws the parameters of view number `view` of `panorama` (exposure is set at render time).
 /// Geometry and augmentation draws use stream 0, robustness draws stream 1, so toggling
-/// `robustness` does not change the poses.
+/// `robustness` does not change the poses. `light_gains` has [`MAX_EMITTERS`] slots when any is
+/// edited (the panorama's emitters are not known here); [`render_view`] keeps those of the
+/// panorama's emitters.
 pub fn sample_view(cfg: &ViewConfig, seed: u64, panorama: &str, view: usize) -> ViewParams {
     let s = view_seed(seed, panorama, view);
     let mut r = Rng::new(s, 0);
@@ -358,6 +468,30 @@ pub fn sample_view(cfg: &ViewConfig, seed: u64, panorama: &str, view: usize) -> 
     let lum = luminance(g);
     p.color_cast = g.map(|v| v / lum);
     p.target_median = r.uniform(cfg.target_min, cfg.target_max);
+    // Draws added later come after all of the above (and are made whether or not their
+    // feature is on), so the existing parameters keep their values for the same seed.
+    let ev = r.uniform(-cfg.exposure_ev, cfg.exposure_ev);
+    if cfg.exposure_ev > 0.0 {
+        p.exposure_ev = ev;
+    }
+    // One slot per possible emitter; `render_view` trims them to the panorama's emitters.
+    let ln_s = cfg.light_edit_scale.max(1.0).ln();
+    let mut gains = [[1.0f32; 3]; MAX_EMITTERS];
+    for g in gains.iter_mut() {
+        let edit = r.chance(cfg.light_edit_prob);
+        let a = r.uniform(-ln_s, ln_s).exp();
+        let mut t = [0.0f32; 3];
+        for tc in t.iter_mut() {
+            *tc = r.uniform(1.0 - cfg.light_edit_tint, 1.0 + cfg.light_edit_tint);
+        }
+        let lum = luminance(t);
+        if edit {
+            *g = t.map(|v| a * v / lum);
+        }
+    }
+    if gains.iter().any(|g| *g != [1.0; 3]) {
+        p.light_gains = gains.to_vec();
+    }
 
     let mut q = Rng::new(s, 1);
     let use_gamma = q.chance(0.5);
@@ -454,6 +588,22 @@ impl IrradianceSource {
     }
 }
 
+/// One detected light source of a panorama (see the module docs, "Light-source editing").
+#[derive(Clone, Debug)]
+pub struct Emitter {
+    /// Full-resolution pixel indices `y · width + x`, ascending.
+    pub pixels: Vec<u32>,
+    /// Σ luminance · ΔΩ over the region (what the emitters are ranked by).
+    pub power: f64,
+    /// World-space SH27 of the panorama masked to the region (f64 projection).
+    pub sh: ShCoefficients,
+    /// The region's part of the [`IrradianceSource`] weights: `(index, radiance share · ΔΩ)` for
+    /// every 64×32 pixel whose box contains region pixels.
+    pub irr_share: Vec<(u32, [f32; 3])>,
+    /// Indices of the [`PreparedPanorama::warp_src`] pixels whose box contains region pixels.
+    pub warp_pixels: Vec<u32>,
+}
+
 /// A loaded panorama with what every view of it shares.
 pub struct PreparedPanorama {
     pub name: String,
@@ -466,6 +616,167 @@ pub struct PreparedPanorama {
     pub warp_src: Panorama,
     /// Solid-angle-weighted mean luminance (exposure fallback for black views).
     pub mean_luminance: f64,
+    /// Detected light sources, most powerful first (at most [`MAX_EMITTERS`]).
+    pub emitters: Vec<Emitter>,
+    /// Box factor from `pano` to `warp_src`.
+    pub warp_factor: usize,
+    /// Clean copies of `pano.data` that [`PreparedPanorama::edited_panorama`] reuses (at most
+    /// one per concurrent edited view), so that an edited view only scales and restores its
+    /// regions instead of copying and faulting in a fresh full-resolution buffer (~2.4 ms at
+    /// 1024×512).
+    scratch: Mutex<Vec<Vec<f32>>>,
+}
+
+/// A light-edited copy of a [`PreparedPanorama`]'s full-resolution panorama (derefs to
+/// [`Panorama`]). When dropped it restores the edited pixels and gives its buffer back to the
+/// panorama's pool of clean copies.
+pub struct EditedPanorama<'a> {
+    prep: &'a PreparedPanorama,
+    edits: Vec<(usize, [f32; 3])>,
+    pano: Panorama,
+}
+
+impl std::ops::Deref for EditedPanorama<'_> {
+    type Target = Panorama;
+    fn deref(&self) -> &Panorama {
+        &self.pano
+    }
+}
+
+impl Drop for EditedPanorama<'_> {
+    fn drop(&mut self) {
+        let mut data = std::mem::take(&mut self.pano.data);
+        let orig = &self.prep.pano.data;
+        for &(k, _) in &self.edits {
+            for &i in &self.prep.emitters[k].pixels {
+                let o = i as usize * 3;
+                data[o..o + 3].copy_from_slice(&orig[o..o + 3]);
+            }
+        }
+        if let Ok(mut pool) = self.prep.scratch.lock() {
+            pool.push(data);
+        }
+    }
+}
+
+/// The emitters of `p` (module docs): connected components (8-connectivity, wrapping in
+/// longitude) of the pixels whose luminance exceeds `EMITTER_REL_THRESHOLD · mean_luminance`,
+/// at least [`EMITTER_MIN_PIXELS`] pixels each, the [`MAX_EMITTERS`] most powerful (Σ luminance
+/// · ΔΩ; ties by first pixel). Returns `(pixels ascending, power)`, most powerful first.
+/// O(pixels): one labelling pass, a flood fill that visits each bright pixel once, one
+/// gathering pass.
+pub fn detect_emitters(p: &Panorama, mean_luminance: f64) -> Vec<(Vec<u32>, f64)> {
+    const NONE: u32 = 0;
+    const BRIGHT: u32 = u32::MAX;
+    let (w, h) = (p.width, p.height);
+    let thr = EMITTER_REL_THRESHOLD * mean_luminance;
+    let row_dw: Vec<f64> = (0..h).map(|y| sh::equirect_pixel_solid_angle(y, w, h)).collect();
+    let mut label: Vec<u32> = p
+        .data
+        .chunks_exact(3)
+        .map(|c| if luminance([c[0], c[1], c[2]]) as f64 > thr { BRIGHT } else { NONE })
+        .collect();
+    // (pixel count, power, first pixel) per component; component c has label c + 1.
+    let mut comps: Vec<(usize, f64, usize)> = Vec::new();
+    let mut stack: Vec<usize> = Vec::new();
+    for start in 0..w * h {
+        if label[start] != BRIGHT {
+            continue;
+        }
+        let id = comps.len() as u32 + 1;
+        let (mut count, mut power) = (0usize, 0.0f64);
+        label[start] = id;
+        stack.push(start);
+        while let Some(i) = stack.pop() {
+            let (x, y) = (i % w, i / w);
+            let c = p.pixel(x, y);
+            count += 1;
+            power += luminance(c) as f64 * row_dw[y];
+            for ny in y.saturating_sub(1)..=(y + 1).min(h - 1) {
+                for nx in [if x == 0 { w - 1 } else { x - 1 }, x, if x + 1 == w { 0 } else { x + 1 }] {
+                    let j = ny * w + nx;
+                    if label[j] == BRIGHT {
+                        label[j] = id;
+                        stack.push(j);
+                    }
+                }
+            }
+        }
+        comps.push((count, power, start));
+    }
+    let mut order: Vec<usize> = (0..comps.len()).filter(|&c| comps[c].0 >= EMITTER_MIN_PIXELS).collect();
+    order.sort_by(|&a, &b| comps[b].1.total_cmp(&comps[a].1).then(comps[a].2.cmp(&comps[b].2)));
+    order.truncate(MAX_EMITTERS);
+    // Label → output slot, then gather every kept region in ascending pixel order.
+    let mut slot = vec![usize::MAX; comps.len() + 1];
+    let mut out: Vec<(Vec<u32>, f64)> = Vec::with_capacity(order.len());
+    for (k, &c) in order.iter().enumerate() {
+        slot[c + 1] = k;
+        out.push((Vec::with_capacity(comps[c].0), comps[c].1));
+    }
+    if !out.is_empty() {
+        for (i, &l) in label.iter().enumerate() {
+            if l != NONE && slot[l as usize] != usize::MAX {
+                out[slot[l as usize]].0.push(i as u32);
+            }
+        }
+    }
+    out
+}
+
+/// The per-emitter data of `regions` of `pano` (see [`Emitter`]): SH of the masked panorama,
+/// shares of the `irr_factor`-downsampled copy's pixels, touched `warp_factor` blocks.
+fn build_emitters(
+    pano: &Panorama,
+    regions: Vec<(Vec<u32>, f64)>,
+    irr_factor: usize,
+    warp_factor: usize,
+) -> Vec<Emitter> {
+    let w = pano.width;
+    let (iw, ih) = (w / irr_factor, pano.height / irr_factor);
+    let ww = w / warp_factor;
+    let mut irr_acc = vec![[0.0f64; 3]; iw * ih];
+    let mut irr_seen = vec![false; iw * ih];
+    let mut warp_seen = vec![false; ww * (pano.height / warp_factor)];
+    let norm = 1.0 / (irr_factor * irr_factor) as f64;
+    regions
+        .into_iter()
+        .map(|(pixels, power)| {
+            let sh = sh::project_equirect_pixels(&pano.data, w, pano.height, &pixels);
+            let mut irr_touched: Vec<u32> = Vec::new();
+            let mut warp_pixels: Vec<u32> = Vec::new();
+            for &i in &pixels {
+                let (x, y) = (i as usize % w, i as usize / w);
+                let c = pano.pixel(x, y);
+                let s = (y / irr_factor) * iw + x / irr_factor;
+                if !irr_seen[s] {
+                    irr_seen[s] = true;
+                    irr_touched.push(s as u32);
+                }
+                for ch in 0..3 {
+                    irr_acc[s][ch] += c[ch] as f64;
+                }
+                let b = (y / warp_factor) * ww + x / warp_factor;
+                if !warp_seen[b] {
+                    warp_seen[b] = true;
+                    warp_pixels.push(b as u32);
+                }
+            }
+            let irr_share = irr_touched
+                .iter()
+                .map(|&s| {
+                    let dw = sh::equirect_pixel_solid_angle(s as usize / iw, iw, ih);
+                    irr_seen[s as usize] = false;
+                    let a = std::mem::replace(&mut irr_acc[s as usize], [0.0; 3]);
+                    (s, a.map(|v| (v * norm * dw) as f32))
+                })
+                .collect();
+            for &b in &warp_pixels {
+                warp_seen[b as usize] = false;
+            }
+            Emitter { pixels, power, sh, irr_share, warp_pixels }
+        })
+        .collect()
 }
 
 /// Largest integer factor ≤ `width / target` dividing both sides (so any 2:1 size works).
@@ -484,10 +795,106 @@ impl PreparedPanorama {
             return Err(invalid(format!("panorama {name} has no light (mean luminance {mean_luminance})")));
         }
         let sh_world = sh::project_equirect(&pano.data, pano.width, pano.height);
-        let small = pano.downsample(box_factor(&pano, IRR_SRC_W))?;
+        let irr_factor = box_factor(&pano, IRR_SRC_W);
+        let small = pano.downsample(irr_factor)?;
         let irr = IrradianceSource::new(&small);
-        let warp_src = pano.downsample(box_factor(&pano, WARP_W))?;
-        Ok(PreparedPanorama { name: name.to_string(), pano, sh_world, irr, warp_src, mean_luminance })
+        let warp_factor = box_factor(&pano, WARP_W);
+        let warp_src = pano.downsample(warp_factor)?;
+        let regions = detect_emitters(&pano, mean_luminance);
+        let emitters = build_emitters(&pano, regions, irr_factor, warp_factor);
+        Ok(PreparedPanorama {
+            name: name.to_string(),
+            pano,
+            sh_world,
+            irr,
+            warp_src,
+            mean_luminance,
+            emitters,
+            warp_factor,
+            scratch: Mutex::new(Vec::new()),
+        })
+    }
+
+    /// `(emitter index, gain)` of the gains of `params` that change something: those of this
+    /// panorama's emitters that are not `[1, 1, 1]`.
+    pub fn active_edits(&self, params: &ViewParams) -> Vec<(usize, [f32; 3])> {
+        params
+            .light_gains
+            .iter()
+            .take(self.emitters.len())
+            .enumerate()
+            .filter(|(_, g)| **g != [1.0; 3])
+            .map(|(k, g)| (k, *g))
+            .collect()
+    }
+
+    /// The full-resolution panorama with the emitters of `edits` (indices into `emitters`, as
+    /// from [`Self::active_edits`]) multiplied by their gains: a copy of `pano` (from the pool
+    /// of clean copies when one is free) with the region pixels scaled.
+    pub fn edited_panorama(&self, edits: &[(usize, [f32; 3])]) -> EditedPanorama<'_> {
+        let pooled = self.scratch.lock().ok().and_then(|mut pool| pool.pop());
+        let mut data = pooled.unwrap_or_else(|| self.pano.data.clone());
+        for &(k, g) in edits {
+            for &i in &self.emitters[k].pixels {
+                let px = &mut data[i as usize * 3..][..3];
+                for c in 0..3 {
+                    px[c] *= g[c];
+                }
+            }
+        }
+        let pano = Panorama {
+            width: self.pano.width,
+            height: self.pano.height,
+            data,
+            sanitised: self.pano.sanitised,
+        };
+        EditedPanorama { prep: self, edits: edits.to_vec(), pano }
+    }
+
+    /// `warp_src` of the edited panorama `edited` (from [`Self::edited_panorama`] with the same
+    /// `edits`): only the blocks the edited regions touch are recomputed, bit-identical to
+    /// downsampling all of `edited`.
+    pub fn edited_warp_src(&self, edited: &Panorama, edits: &[(usize, [f32; 3])]) -> Panorama {
+        let mut src = self.warp_src.clone();
+        let ww = src.width;
+        for &(k, _) in edits {
+            for &b in &self.emitters[k].warp_pixels {
+                let (x, y) = (b as usize % ww, b as usize / ww);
+                let v = edited.box_average(self.warp_factor, x, y);
+                src.data[b as usize * 3..][..3].copy_from_slice(&v);
+            }
+        }
+        src
+    }
+
+    /// The irradiance source of the edited panorama: `base + Σ (g − 1) · share` per pixel.
+    pub fn edited_irradiance_source(&self, edits: &[(usize, [f32; 3])]) -> IrradianceSource {
+        let mut src = self.irr.clone();
+        for &(k, g) in edits {
+            for &(s, share) in &self.emitters[k].irr_share {
+                let s = s as usize;
+                src.wr[s] += (g[0] - 1.0) * share[0];
+                src.wg[s] += (g[1] - 1.0) * share[1];
+                src.wb[s] += (g[2] - 1.0) * share[2];
+            }
+        }
+        src
+    }
+
+    /// World-space SH of the edited panorama, `sh_world + Σ (g − 1) ∘ sh_k` (summed in f64).
+    pub fn edited_sh_world(&self, edits: &[(usize, [f32; 3])]) -> ShCoefficients {
+        if edits.is_empty() {
+            return self.sh_world;
+        }
+        let mut acc = self.sh_world.rgb.map(|ch| ch.map(|v| v as f64));
+        for &(k, g) in edits {
+            for ((acc_c, e_c), g_c) in acc.iter_mut().zip(&self.emitters[k].sh.rgb).zip(g) {
+                for (a, e) in acc_c.iter_mut().zip(e_c) {
+                    *a += (g_c as f64 - 1.0) * *e as f64;
+                }
+            }
+        }
+        ShCoefficients { rgb: acc.map(|ch| ch.map(|v| v as f32)) }
     }
 
     pub fn load(path: &Path) -> Result<Self, Error> {
@@ -884,20 +1291,40 @@ pub struct View {
 }
 
 /// The ground truth of `params` without exposure (k = 1): camera-space SH and irradiance at
-/// `normals` (camera space).
+/// `normals` (camera space), light edits included.
 pub fn ground_truth(
     prep: &PreparedPanorama,
     params: &ViewParams,
     normals: &[Vec3],
 ) -> Result<(ShCoefficients, Vec<[f32; 3]>), Error> {
+    ground_truth_edited(prep, params, normals, &prep.active_edits(params), None)
+}
+
+/// [`ground_truth`] for the light edits `edits` (from [`PreparedPanorama::active_edits`]);
+/// `edited` is the edited full-resolution panorama when the caller has it already (built here
+/// when a translated view needs it).
+fn ground_truth_edited(
+    prep: &PreparedPanorama,
+    params: &ViewParams,
+    normals: &[Vec3],
+    edits: &[(usize, [f32; 3])],
+    edited: Option<&Panorama>,
+) -> Result<(ShCoefficients, Vec<[f32; 3]>), Error> {
     let q = params.rotation();
     let g = params.color_cast;
     if !params.translated() {
-        let mut sw = prep.sh_world;
+        let mut sw = prep.edited_sh_world(edits);
         if params.mirror {
             sw = sh::mirror_x(&sw);
         }
         let sh_cam = sh::rotate(&sw.scale_rgb(g), q.inverse());
+        let edited_irr;
+        let irr_src = if edits.is_empty() {
+            &prep.irr
+        } else {
+            edited_irr = prep.edited_irradiance_source(edits);
+            &edited_irr
+        };
         let irr = normals
             .iter()
             .map(|n| {
@@ -905,19 +1332,33 @@ pub fn ground_truth(
                 if params.mirror {
                     nw.x = -nw.x;
                 }
-                let e = prep.irr.irradiance(nw);
+                let e = irr_src.irradiance(nw);
                 [e[0] * g[0], e[1] * g[1], e[2] * g[2]]
             })
             .collect();
         return Ok((sh_cam, irr));
     }
+    let (edited_full, edited_warp);
+    let warp_src = if edits.is_empty() {
+        &prep.warp_src
+    } else {
+        let full = match edited {
+            Some(e) => e,
+            None => {
+                edited_full = prep.edited_panorama(edits);
+                &*edited_full
+            }
+        };
+        edited_warp = prep.edited_warp_src(full, edits);
+        &edited_warp
+    };
     let world = World {
-        pano: &prep.warp_src,
+        pano: warp_src,
         mirror: params.mirror,
         gains: g,
         translation: Vec3::from_array(params.translation),
     };
-    let warped = world.to_equirect(prep.warp_src.width)?;
+    let warped = world.to_equirect(warp_src.width)?;
     let sh_world = sh::project_equirect(&warped.data, warped.width, warped.height);
     let sh_cam = sh::rotate(&sh_world, q.inverse());
     let small = warped.downsample(box_factor(&warped, IRR_SRC_W))?;
@@ -926,7 +1367,8 @@ pub fn ground_truth(
     Ok((sh_cam, irr))
 }
 
-/// Renders one view: frame, auto-exposure, robustness, ground truth (sets `params.exposure`).
+/// Renders one view: frame, auto-exposure, robustness, ground truth (sets `params.exposure`
+/// and trims `params.light_gains` to the panorama's emitters).
 pub fn render_view(
     prep: &PreparedPanorama,
     mut params: ViewParams,
@@ -934,14 +1376,23 @@ pub fn render_view(
     ss: usize,
 ) -> Result<View, Error> {
     let q = params.rotation();
+    // Keep the gains of this panorama's emitters (none when none of them is edited).
+    params.light_gains.truncate(prep.emitters.len());
+    if params.light_gains.iter().all(|g| *g == [1.0; 3]) {
+        params.light_gains.clear();
+    }
+    let edits = prep.active_edits(&params);
+    let edited = (!edits.is_empty()).then(|| prep.edited_panorama(&edits));
     let world = World {
-        pano: &prep.pano,
+        pano: edited.as_deref().unwrap_or(&prep.pano),
         mirror: params.mirror,
         gains: params.color_cast,
         translation: Vec3::from_array(params.translation),
     };
     let mut lin = render_linear(&world, q, params.hfov_deg, ss);
-    let (k, median) = auto_exposure(&lin, params.target_median, prep.mean_luminance);
+    let (k_auto, median) = auto_exposure(&lin, params.target_median, prep.mean_luminance);
+    // The exposure error: the camera's auto-exposure misses by `exposure_ev` stops.
+    let k = k_auto * params.exposure_ev.exp2();
     params.exposure = k;
     params.median_luminance = median;
     lin.iter_mut().for_each(|v| *v *= k);
@@ -968,7 +1419,7 @@ pub fn render_view(
         frame = jpeg_roundtrip(&frame, FRAME_W, FRAME_H, params.jpeg_quality)?;
     }
     let luv = frame_luv(&frame);
-    let (sh_cam, irr) = ground_truth(prep, &params, normals)?;
+    let (sh_cam, irr) = ground_truth_edited(prep, &params, normals, &edits, edited.as_deref())?;
     let sh_cam = sh_cam.scale(k);
     let irr = irr.into_iter().map(|e| e.map(|v| v * k)).collect();
     Ok(View { params, frame, sh: sh_cam, irr, luv })
@@ -1191,6 +1642,8 @@ struct Manifest<'a> {
     meta_columns: [&'a str; 8],
     splits: BTreeMap<&'a str, Vec<String>>,
     counts: BTreeMap<&'a str, usize>,
+    /// Number of detected emitters per rendered panorama (light-source editing).
+    emitters: &'a BTreeMap<String, usize>,
     normals: Vec<[f32; 3]>,
     views: Vec<ViewParams>,
 }
@@ -1201,6 +1654,18 @@ pub struct DatasetSummary {
     pub views: usize,
     pub counts: BTreeMap<String, usize>,
     pub seconds: f64,
+    /// Detected emitters per rendered panorama (file name → count).
+    pub emitters: BTreeMap<String, usize>,
+}
+
+impl DatasetSummary {
+    /// Mean number of detected emitters per rendered panorama (0 when none was rendered).
+    pub fn mean_emitters(&self) -> f64 {
+        if self.emitters.is_empty() {
+            return 0.0;
+        }
+        self.emitters.values().sum::<usize>() as f64 / self.emitters.len() as f64
+    }
 }
 
 /// Generates the shards of `opts` (see the module docs).
@@ -1247,6 +1712,7 @@ pub fn generate(opts: &DatasetOptions) -> Result<DatasetSummary, Error> {
 
     let mut all_params = Vec::new();
     let mut counts = BTreeMap::new();
+    let mut emitters: BTreeMap<String, usize> = BTreeMap::new();
     for split in SPLITS {
         if !opts.splits.iter().any(|s| s == split) {
             continue;
@@ -1265,11 +1731,11 @@ pub fn generate(opts: &DatasetOptions) -> Result<DatasetSummary, Error> {
         let chunk = rayon::current_num_threads().max(1) * 2;
         let mut index = 0;
         for group in members.chunks(chunk) {
-            let rendered: Vec<Result<Vec<View>, Error>> = group
+            let rendered: Vec<Result<(usize, Vec<View>), Error>> = group
                 .par_iter()
                 .map(|name| {
                     let prep = PreparedPanorama::load(&opts.panoramas.join(name))?;
-                    (0..opts.views_per_panorama)
+                    let views: Result<Vec<View>, Error> = (0..opts.views_per_panorama)
                         .into_par_iter()
                         .map(|j| {
                             let p = sample_view(&opts.view, opts.seed, name, j);
@@ -1277,11 +1743,14 @@ pub fn generate(opts: &DatasetOptions) -> Result<DatasetSummary, Error> {
                             bar.inc(1);
                             v
                         })
-                        .collect()
+                        .collect();
+                    Ok((prep.emitters.len(), views?))
                 })
                 .collect();
-            for views in rendered {
-                for mut v in views? {
+            for (name, result) in group.iter().zip(rendered) {
+                let (n_emitters, views) = result?;
+                emitters.insert(name.clone(), n_emitters);
+                for mut v in views {
                     v.params.index = index;
                     v.params.split = split.to_string();
                     index += 1;
@@ -1310,13 +1779,15 @@ pub fn generate(opts: &DatasetOptions) -> Result<DatasetSummary, Error> {
             .iter()
             .map(|(k, v)| (SPLITS.iter().find(|s| *s == k).copied().unwrap_or("?"), *v))
             .collect(),
+        emitters: &emitters,
         normals: normals.iter().map(|n| n.to_array()).collect(),
         views: all_params,
     };
     let path = opts.out.join("manifest.json");
     let text = serde_json::to_string_pretty(&manifest).map_err(|e| invalid(format!("manifest: {e}")))?;
     std::fs::write(&path, text + "\n").map_err(|e| io_err("cannot write", &path, e))?;
-    Ok(DatasetSummary { views: manifest.views.len(), counts, seconds: start.elapsed().as_secs_f64() })
+    let views = manifest.views.len();
+    Ok(DatasetSummary { views, counts, seconds: start.elapsed().as_secs_f64(), emitters })
 }
 
 #[cfg(test)]
@@ -1458,5 +1929,192 @@ mod tests {
             assert_eq!(plain.yaw_deg, p.yaw_deg, "robustness does not move poses");
         }
         assert_ne!(sample_view(&cfg, 3, "x.hdr", 0).yaw_deg, sample_view(&cfg, 4, "x.hdr", 0).yaw_deg);
+    }
+
+    /// `sample_view(robustness on, seed 1, "aircraft_workshop_01.hdr", 0..3)` as written to a
+    /// manifest by the generator before exposure error and light editing existed.
+    #[allow(clippy::type_complexity)]
+    const BEFORE: [(f32, f32, f32, f32, [f32; 3], bool, [f32; 3], f32, u8); 3] = [
+        (
+            -77.42974,
+            -3.8489325,
+            0.2519637,
+            90.321594,
+            [0.04509114, -0.008659367, -0.030809963],
+            false,
+            [1.0993575, 0.9914183, 0.7924419],
+            0.23933212,
+            72,
+        ),
+        (
+            113.12265,
+            8.590192,
+            -0.08660082,
+            88.280945,
+            [-0.26865104, 0.039273378, -0.098144636],
+            true,
+            [0.9579937, 0.99768245, 1.1466485],
+            0.1132465,
+            0,
+        ),
+        (
+            69.350204,
+            8.580809,
+            -1.1330703,
+            61.232582,
+            [0.13941295, -0.0115802875, -0.039141238],
+            false,
+            [1.0531396, 0.98368233, 1.0051662],
+            0.15914533,
+            0,
+        ),
+    ];
+
+    #[test]
+    fn new_draws_leave_existing_parameters_unchanged() {
+        let off = ViewConfig { robustness: true, ..ViewConfig::default() };
+        let on = ViewConfig { exposure_ev: 1.0, light_edit_prob: 0.7, light_edit_scale: 3.0, ..off.clone() };
+        let name = "aircraft_workshop_01.hdr";
+        for (j, b) in BEFORE.iter().enumerate() {
+            let p = sample_view(&off, 1, name, j);
+            let got = (
+                p.yaw_deg,
+                p.pitch_deg,
+                p.roll_deg,
+                p.hfov_deg,
+                p.translation,
+                p.mirror,
+                p.color_cast,
+                p.target_median,
+                p.jpeg_quality,
+            );
+            assert_eq!(got, *b, "view {j} changed");
+            assert_eq!(p.exposure_ev, 0.0);
+            assert!(p.light_gains.is_empty());
+        }
+        for j in 0..300 {
+            let (a, mut b) = (sample_view(&off, 5, name, j), sample_view(&on, 5, name, j));
+            assert_eq!(b, sample_view(&on, 5, name, j), "same seed, same parameters");
+            assert!(b.exposure_ev.abs() <= 1.0);
+            assert!(b.light_gains.is_empty() || b.light_gains.len() == MAX_EMITTERS);
+            for g in &b.light_gains {
+                let lum = luminance(*g);
+                assert!((1.0 / 3.0 - 1e-5..=3.0 + 1e-5).contains(&lum), "{g:?}");
+                for c in g {
+                    // t_c / lum(t) with t_c in [0.85, 1.15].
+                    assert!(*c >= lum * 0.85 / 1.15 - 1e-5 && *c <= lum * 1.15 / 0.85 + 1e-5, "{g:?}");
+                }
+            }
+            b.exposure_ev = 0.0;
+            b.light_gains.clear();
+            assert_eq!(a, b, "turning the features on changes only their own fields");
+        }
+        let edited = (0..300).filter(|j| !sample_view(&on, 5, name, *j).light_gains.is_empty()).count();
+        assert!(edited > 250, "{edited}"); // 1 − 0.3⁸ of the views have an edited slot
+    }
+
+    #[test]
+    fn old_manifests_parse() {
+        let mut v = serde_json::to_value(ViewParams::pose(1.0, 2.0, 3.0, 70.0)).unwrap();
+        let o = v.as_object_mut().unwrap();
+        o.remove("exposure_ev");
+        o.remove("light_gains");
+        let p: ViewParams = serde_json::from_value(v).unwrap();
+        assert_eq!(p, ViewParams::pose(1.0, 2.0, 3.0, 70.0));
+        let mut c = serde_json::to_value(ViewConfig::default()).unwrap();
+        for k in ["exposure_ev", "light_edit_prob", "light_edit_scale", "light_edit_tint"] {
+            c.as_object_mut().unwrap().remove(k);
+        }
+        assert_eq!(serde_json::from_value::<ViewConfig>(c).unwrap(), ViewConfig::default());
+    }
+
+    #[test]
+    fn validate_rejects_bad_exposure_error_and_light_edits() {
+        assert!(ViewConfig::default().validate().is_ok());
+        assert!(ViewConfig::plain().validate().is_ok());
+        let (d, p) = (ViewConfig::default(), ViewConfig::plain());
+        assert_eq!((d.exposure_ev, d.light_edit_prob), (0.0, 0.0), "off by default");
+        assert_eq!((p.exposure_ev, p.light_edit_prob), (0.0, 0.0), "off in plain()");
+        let ok = ViewConfig {
+            exposure_ev: 1.5,
+            light_edit_prob: 1.0,
+            light_edit_scale: 1.0,
+            ..ViewConfig::default()
+        };
+        assert!(ok.validate().is_ok());
+        let bad = [
+            ViewConfig { exposure_ev: -0.1, ..ViewConfig::default() },
+            ViewConfig { exposure_ev: f32::NAN, ..ViewConfig::default() },
+            ViewConfig { exposure_ev: f32::INFINITY, ..ViewConfig::default() },
+            ViewConfig { light_edit_prob: -0.01, ..ViewConfig::default() },
+            ViewConfig { light_edit_prob: 1.01, ..ViewConfig::default() },
+            ViewConfig { light_edit_prob: f32::NAN, ..ViewConfig::default() },
+            ViewConfig { light_edit_scale: 0.99, ..ViewConfig::default() },
+            ViewConfig { light_edit_scale: f32::INFINITY, ..ViewConfig::default() },
+            ViewConfig { light_edit_tint: -0.1, ..ViewConfig::default() },
+            ViewConfig { light_edit_tint: 0.91, ..ViewConfig::default() },
+            ViewConfig { light_edit_tint: f32::NAN, ..ViewConfig::default() },
+        ];
+        for c in bad {
+            assert!(c.validate().is_err(), "{c:?}");
+        }
+    }
+
+    /// A dim room with two lamps, one of them on the longitude seam (−z).
+    fn two_lamps(width: usize) -> Panorama {
+        let a = glam::DVec3::new(1.0, 0.3, 0.2).normalize();
+        let b = glam::DVec3::new(0.0, -0.1, -1.0).normalize();
+        Panorama::from_fn(width, width / 2, |d| {
+            if d.dot(a) > 0.99 {
+                [300.0, 250.0, 200.0]
+            } else if d.dot(b) > 0.99 {
+                [80.0, 90.0, 120.0]
+            } else {
+                [0.3, 0.3 + 0.1 * d.y as f32, 0.25]
+            }
+        })
+        .unwrap()
+    }
+
+    #[test]
+    fn edited_panoramas_come_back_clean_to_the_pool() {
+        let prep = PreparedPanorama::new("l", two_lamps(512)).unwrap();
+        assert_eq!(prep.warp_factor, 2);
+        assert_eq!(prep.emitters.len(), 2);
+        let by_hand = |edits: &[(usize, [f32; 3])]| {
+            let mut p = prep.pano.clone();
+            for &(k, g) in edits {
+                for &i in &prep.emitters[k].pixels {
+                    for (v, g) in p.data[i as usize * 3..][..3].iter_mut().zip(g) {
+                        *v *= g;
+                    }
+                }
+            }
+            p
+        };
+        let e1 = [(0, [2.0, 1.5, 0.5])];
+        let e2 = [(1, [0.3, 0.4, 0.5])];
+        let a = prep.edited_panorama(&e1);
+        assert_eq!(*a, by_hand(&e1));
+        let b = prep.edited_panorama(&e2); // a second copy while the first is in use
+        assert_eq!(*b, by_hand(&e2));
+        drop(a);
+        drop(b);
+        assert_eq!(prep.scratch.lock().unwrap().len(), 2);
+        assert!(prep.scratch.lock().unwrap().iter().all(|d| *d == prep.pano.data));
+        let both = [e1[0], e2[0]];
+        assert_eq!(*prep.edited_panorama(&both), by_hand(&both));
+        assert_eq!(prep.scratch.lock().unwrap().len(), 2);
+        // The warp source refreshed block by block is the downsampled edited panorama.
+        let full = prep.edited_panorama(&both);
+        assert_eq!(prep.edited_warp_src(&full, &both), full.downsample(prep.warp_factor).unwrap());
+        // Shares: the edited irradiance copy is that of the downsampled edited panorama.
+        let direct = IrradianceSource::new(&full.downsample(8).unwrap());
+        let edited = prep.edited_irradiance_source(&both);
+        for (x, y) in [(&edited.wr, &direct.wr), (&edited.wg, &direct.wg), (&edited.wb, &direct.wb)] {
+            for (u, v) in x.iter().zip(y) {
+                assert!((u - v).abs() <= 1e-6 * v.abs().max(1e-3), "{u} {v}");
+            }
+        }
     }
 }

@@ -181,7 +181,6 @@ impl Panorama {
 
     /// Box-downsamples by an integer factor (both axes). The result keeps the 2:1 ratio, so it
     /// must stay at least 8×4.
-    #[allow(clippy::needless_range_loop)]
     pub fn downsample(&self, factor: usize) -> Result<Panorama, Error> {
         if factor == 0 || !self.width.is_multiple_of(factor) || !self.height.is_multiple_of(factor) {
             return Err(size_error(format!(
@@ -195,26 +194,33 @@ impl Panorama {
         let (w, h) = (self.width / factor, self.height / factor);
         check_size(w, h)?;
         let mut data = vec![0.0f32; w * h * 3];
-        let norm = 1.0 / (factor * factor) as f64;
         for y in 0..h {
             for x in 0..w {
-                let mut acc = [0.0f64; 3];
-                for sy in 0..factor {
-                    let row = (y * factor + sy) * self.width;
-                    for sx in 0..factor {
-                        let i = (row + x * factor + sx) * 3;
-                        for c in 0..3 {
-                            acc[c] += self.data[i + c] as f64;
-                        }
-                    }
-                }
                 let o = (y * w + x) * 3;
-                for c in 0..3 {
-                    data[o + c] = (acc[c] * norm) as f32;
-                }
+                data[o..o + 3].copy_from_slice(&self.box_average(factor, x, y));
             }
         }
         Panorama::new(w, h, data)
+    }
+
+    /// Pixel `(x, y)` of [`Panorama::downsample`]`(factor)`, bit for bit: the f64 mean of the
+    /// `factor`×`factor` block whose top-left pixel is `(x·factor, y·factor)`. Lets a caller
+    /// refresh a few pixels of a downsampled copy after editing the full-resolution image.
+    #[inline]
+    #[allow(clippy::needless_range_loop)]
+    pub fn box_average(&self, factor: usize, x: usize, y: usize) -> [f32; 3] {
+        let norm = 1.0 / (factor * factor) as f64;
+        let mut acc = [0.0f64; 3];
+        for sy in 0..factor {
+            let row = (y * factor + sy) * self.width;
+            for sx in 0..factor {
+                let i = (row + x * factor + sx) * 3;
+                for c in 0..3 {
+                    acc[c] += self.data[i + c] as f64;
+                }
+            }
+        }
+        acc.map(|v| (v * norm) as f32)
     }
 
     /// Downsamples by the largest power-of-two-free integer factor giving `width <= target_w`

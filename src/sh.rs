@@ -279,6 +279,36 @@ pub fn project_equirect(rgb: &[f32], width: usize, height: usize) -> ShCoefficie
     out
 }
 
+/// [`project_equirect`] restricted to the listed pixels (indices `row * width + col`): the
+/// projection of the image masked to those pixels (zero elsewhere), with the same closed-form
+/// pixel integrals and f64 accumulation. By linearity, the projections of a partition of the
+/// pixels sum to the projection of the whole image. Used for the dataset's light-source edits.
+///
+/// Panics if the buffer size is wrong or an index is out of range.
+pub fn project_equirect_pixels(rgb: &[f32], width: usize, height: usize, pixels: &[u32]) -> ShCoefficients {
+    assert_eq!(rgb.len(), width * height * 3, "equirect buffer size");
+    let grid = PixelBasisIntegrals::new(width, height);
+    let mut acc = [[0.0f64; 9]; 3];
+    for &p in pixels {
+        let p = p as usize;
+        let y = grid.weights(p / width, p % width);
+        let px = &rgb[p * 3..][..3];
+        for c in 0..3 {
+            let l = px[c] as f64;
+            for i in 0..9 {
+                acc[c][i] += l * y[i];
+            }
+        }
+    }
+    let mut out = ShCoefficients::zero();
+    for c in 0..3 {
+        for i in 0..9 {
+            out.rgb[c][i] = acc[c][i] as f32;
+        }
+    }
+    out
+}
+
 /// The same projection accumulated in f32 throughout. Only for the stability report, which
 /// shows why [`project_equirect`] accumulates in f64.
 pub fn project_equirect_f32(rgb: &[f32], width: usize, height: usize) -> ShCoefficients {
@@ -955,6 +985,17 @@ mod tests {
             let e = irradiance(&sh, Vec3::new(0.3, -0.5, 0.8).normalize());
             assert!((e[c] - std::f32::consts::PI * l).abs() < 1e-4);
         }
+    }
+
+    #[test]
+    fn projections_of_a_pixel_partition_sum_to_the_full_projection() {
+        let (w, h) = (64usize, 32usize);
+        let mut r = Rng(0x9e37_79b9);
+        let rgb: Vec<f32> = (0..w * h * 3).map(|_| r.next() * 4.0).collect();
+        let (a, b): (Vec<u32>, Vec<u32>) = (0..(w * h) as u32).partition(|i| (i * 7 + i / 13) % 3 == 0);
+        let sum = project_equirect_pixels(&rgb, w, h, &a).add(&project_equirect_pixels(&rgb, w, h, &b));
+        assert!(rel_err(&sum, &project_equirect(&rgb, w, h)) < 1e-6);
+        assert_eq!(project_equirect_pixels(&rgb, w, h, &[]), ShCoefficients::zero());
     }
 
     #[test]

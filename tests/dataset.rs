@@ -4,8 +4,8 @@
 use std::path::{Path, PathBuf};
 
 use envlight::dataset::{
-    self, camera_rotation, ground_truth, render_view, DatasetOptions, PreparedPanorama, ViewConfig,
-    ViewParams, World,
+    self, camera_rotation, detect_emitters, ground_truth, render_view, DatasetOptions, PreparedPanorama,
+    ViewConfig, ViewParams, World,
 };
 use envlight::panorama::{luminance, Panorama};
 use envlight::sh::{self, ShCoefficients};
@@ -311,6 +311,183 @@ fn perspective_view_looks_where_the_pose_says() {
     assert!(top > bottom + 50, "{top} {bottom}");
 }
 
+/// A room with three emitters: a sun, a window band at +x and a lamp on the longitude seam (−z).
+fn lamp_room(width: usize) -> Panorama {
+    let sun = DVec3::new(0.5, 0.6, 0.62).normalize();
+    let lamp = DVec3::new(0.0, 0.5, -1.0).normalize();
+    Panorama::from_fn(width, width / 2, |d| {
+        if d.dot(sun) > 0.997 {
+            [300.0, 270.0, 210.0]
+        } else if d.dot(lamp) > 0.995 {
+            [40.0, 50.0, 70.0]
+        } else if d.x > 0.9 && d.y.abs() < 0.15 {
+            [14.0, 14.0, 16.0]
+        } else {
+            let sky = 0.2 + 0.3 * d.y.max(0.0);
+            let wall = if d.x < -0.5 && d.y < 0.2 { [0.6, 0.2, 0.1] } else { [0.0; 3] };
+            [(sky + wall[0]) as f32, (sky * 0.9 + wall[1]) as f32, (sky * 1.1 + wall[2]) as f32]
+        }
+    })
+    .unwrap()
+}
+
+/// `p` with emitter k of `prep` multiplied by `gains[k]`, built pixel by pixel.
+fn edit_by_hand(prep: &PreparedPanorama, p: &Panorama, gains: &[[f32; 3]]) -> Panorama {
+    let mut e = p.clone();
+    for (em, g) in prep.emitters.iter().zip(gains) {
+        for &i in &em.pixels {
+            for c in 0..3 {
+                e.data[i as usize * 3 + c] *= g[c];
+            }
+        }
+    }
+    e
+}
+
+#[test]
+fn light_edit_ground_truth_equals_direct_recomputation() {
+    let p = lamp_room(512);
+    let prep = PreparedPanorama::new("room", p.clone()).unwrap();
+    assert_eq!(prep.emitters.len(), 3, "sun, window, lamp");
+    let normals = sh::fibonacci_sphere(64);
+    let gains = vec![[2.5, 2.0, 1.6], [0.5, 0.6, 0.8], [1.4, 1.0, 0.7]];
+    let e = edit_by_hand(&prep, &p, &gains);
+    let (yaw, pitch, roll) = (-40.0, 12.0, 2.0);
+    let mut params = pose(yaw, pitch, roll);
+    params.light_gains = gains.clone();
+    params.color_cast = [1.1, 0.95, 0.9];
+    params.mirror = true;
+    params.exposure_ev = 0.7;
+    params.target_median = 0.2;
+    let q = params.rotation();
+    for translation in [[0.0; 3], [0.15, 0.02, -0.1]] {
+        params.translation = translation;
+        let v = render_view(&prep, params.clone(), &normals, 2).unwrap();
+        assert_eq!(v.params.light_gains, gains);
+        // Exposure: 2^ev times the auto-exposure of the edited view.
+        let world = World {
+            pano: &e,
+            mirror: true,
+            gains: params.color_cast,
+            translation: Vec3::from_array(translation),
+        };
+        let m = dataset::median_luminance(&dataset::render_linear(&world, q, 75.0, 2));
+        let k = v.params.exposure;
+        let expect_k = 0.7f32.exp2() * 0.2 / m;
+        assert!((k / expect_k - 1.0).abs() < 1e-6, "{k} vs {expect_k}");
+        let (sh_ref, irr_ref) = if translation == [0.0; 3] {
+            // The edited, mirrored, cast, exposed panorama projected directly and rotated.
+            let m = e.mirror_x().scale_rgb(params.color_cast.map(|g| g * k));
+            let sh_ref = sh::rotate(&sh::project_equirect(&m.data, m.width, m.height), q.inverse());
+            (sh_ref, direct_irradiance(&m.downsample(8).unwrap(), q, &normals))
+        } else {
+            // The translated ground truth's definition, from the hand-edited panorama: the warped
+            // world at 256×128 from its 256×128 box-downsampled copy.
+            let small = e.downsample(2).unwrap();
+            let world = World { pano: &small, ..world };
+            let warped = world.to_equirect(256).unwrap().scale_rgb([k; 3]);
+            let sh_ref = sh::rotate(&sh::project_equirect(&warped.data, 256, 128), q.inverse());
+            (sh_ref, direct_irradiance(&warped.downsample(4).unwrap(), q, &normals))
+        };
+        let (rs, ri) = (rel(&v.sh, &sh_ref), rel_irr(&v.irr, &irr_ref));
+        eprintln!("light edit, translation {translation:?}: SH {rs:.2e}, irradiance {ri:.2e}");
+        assert!(rs < 1e-4, "{rs}");
+        assert!(ri < 1e-4, "{ri}");
+        // The frame is the frame of the edited panorama; and the edit matters.
+        let prep_e = PreparedPanorama::new("edited", e.clone()).unwrap();
+        let mut plain = params.clone();
+        plain.light_gains.clear();
+        let ve = render_view(&prep_e, plain.clone(), &normals, 2).unwrap();
+        assert!(ve.frame == v.frame);
+        assert_eq!(ve.params.exposure, k);
+        assert!(rel(&ve.sh, &v.sh) < 1e-5);
+        let unedited = render_view(&prep, plain, &normals, 2).unwrap();
+        assert!(rel(&unedited.sh.scale(k / unedited.params.exposure), &v.sh) > 0.05);
+    }
+    // Unit gains and gains beyond the panorama's emitters are dropped from the record.
+    let mut p1 = pose(0.0, 0.0, 0.0);
+    p1.light_gains = vec![[1.0; 3]; 8];
+    assert!(render_view(&prep, p1.clone(), &[], 1).unwrap().params.light_gains.is_empty());
+    p1.light_gains[1] = [2.0; 3];
+    assert_eq!(render_view(&prep, p1, &[], 1).unwrap().params.light_gains.len(), 3);
+}
+
+#[test]
+fn light_edit_on_a_real_panorama() {
+    // The shared pool's file has 8 fragmented emitters (skipped when it is absent).
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/hdri/aircraft_workshop_01.hdr");
+    if !path.exists() {
+        eprintln!("skipped: {} not found", path.display());
+        return;
+    }
+    let p = Panorama::load(&path).unwrap();
+    let prep = PreparedPanorama::new("real", p.clone()).unwrap();
+    assert!(!prep.emitters.is_empty());
+    let gains: Vec<[f32; 3]> =
+        (0..prep.emitters.len()).map(|k| [0.3 + 0.4 * k as f32, 0.5 + 0.2 * k as f32, 1.7]).collect();
+    let mut params = pose(-121.0, 14.0, -3.5);
+    params.light_gains = gains.clone();
+    let (gt, _) = ground_truth(&prep, &params, &[]).unwrap();
+    let e = edit_by_hand(&prep, &p, &gains);
+    let direct = sh::rotate(&sh::project_equirect(&e.data, e.width, e.height), params.rotation().inverse());
+    let r = rel(&gt, &direct);
+    eprintln!("real panorama, {} emitters edited: SH {r:.2e}", prep.emitters.len());
+    assert!(r < 1e-4, "{r}");
+}
+
+#[test]
+fn emitters_are_bright_8_connected_regions_across_the_seam() {
+    let (w, h) = (256usize, 128usize);
+    let a = DVec3::new(1.0, 0.0, 0.0);
+    let b = DVec3::new(0.0, 0.2, -1.0).normalize(); // centred on the seam (u = 0 = 1)
+    let in_a = |d: DVec3| d.dot(a) > 0.995;
+    let in_b = |d: DVec3| d.dot(b) > 0.995;
+    let mut p = Panorama::from_fn(w, h, |d| {
+        if in_a(d) {
+            [100.0; 3]
+        } else if in_b(d) {
+            [50.0, 40.0, 60.0]
+        } else {
+            [0.5, 0.5, 0.5]
+        }
+    })
+    .unwrap();
+    // A single hot pixel is not an emitter.
+    p.data[(40 * w + 100) * 3..][..3].copy_from_slice(&[500.0; 3]);
+    let dir = |i: usize| {
+        sh::equirect_direction(((i % w) as f64 + 0.5) / w as f64, ((i / w) as f64 + 0.5) / h as f64)
+    };
+    let set =
+        |f: &dyn Fn(DVec3) -> bool| (0..w * h).filter(|&i| f(dir(i))).map(|i| i as u32).collect::<Vec<_>>();
+    let regions = detect_emitters(&p, p.mean_luminance());
+    assert_eq!(regions.len(), 2, "{:?}", regions.iter().map(|r| r.0.len()).collect::<Vec<_>>());
+    assert_eq!(regions[0].0, set(&in_a), "the brighter disc first");
+    let seam = &regions[1].0;
+    assert_eq!(*seam, set(&in_b), "the seam disc is one region");
+    assert!(
+        seam.iter().any(|i| (*i as usize).is_multiple_of(w)) && seam.iter().any(|i| *i as usize % w == w - 1)
+    );
+    // The prepared panorama keeps both, with the SH of the masked panorama.
+    let prep = PreparedPanorama::new("discs", p.clone()).unwrap();
+    assert_eq!(prep.emitters.len(), 2);
+    let mut masked = Panorama::constant(w, h, [0.0; 3]).unwrap();
+    for &i in seam {
+        let o = i as usize * 3;
+        masked.data[o..o + 3].copy_from_slice(&p.data[o..o + 3]);
+    }
+    assert!(rel(&prep.emitters[1].sh, &sh::project_equirect(&masked.data, w, h)) < 1e-6);
+    // 8-connectivity: two diagonal neighbours form one region; nothing bright, no region.
+    let mut q = Panorama::constant(w, h, [1.0; 3]).unwrap();
+    for (x, y) in [(60, 20), (61, 21), (200, 90), (201, 90)] {
+        q.data[(y * w + x) * 3..][..3].copy_from_slice(&[1e3; 3]);
+    }
+    let r = detect_emitters(&q, q.mean_luminance());
+    assert_eq!(r.iter().map(|r| r.0.len()).collect::<Vec<_>>(), vec![2, 2]);
+    assert!(r.iter().any(|r| r.0 == vec![(20 * w + 60) as u32, (21 * w + 61) as u32]));
+    assert!(detect_emitters(&Panorama::constant(w, h, [1.0; 3]).unwrap(), 1.0).is_empty());
+}
+
 fn write_hdr(path: &Path, p: &Panorama) {
     let img = image::Rgb32FImage::from_raw(p.width as u32, p.height as u32, p.data.clone()).unwrap();
     image::DynamicImage::ImageRgb32F(img).save_with_format(path, image::ImageFormat::Hdr).unwrap();
@@ -341,7 +518,12 @@ fn options(panos: &Path, out: &Path) -> DatasetOptions {
         seed: 11,
         splits: vec!["train".into(), "val".into(), "test".into()],
         fractions: (0.6, 0.2),
-        view: ViewConfig { robustness: true, ..ViewConfig::default() },
+        view: ViewConfig {
+            robustness: true,
+            exposure_ev: 0.5,
+            light_edit_prob: 0.5,
+            ..ViewConfig::default()
+        },
         limit: 0,
         progress: false,
     }
@@ -421,6 +603,11 @@ fn shards_are_deterministic_disjoint_and_well_formed() {
         }
     }
     assert_eq!(m["normals"].as_array().unwrap().len(), 512);
+    // Light edits and exposure errors happened and were recorded (1 emitter, the sun, each).
+    assert!(m["emitters"].as_object().unwrap().values().all(|n| n == 1));
+    assert!(views.iter().any(|v| v["light_gains"].as_array().unwrap().len() == 1));
+    assert!(views.iter().any(|v| v["light_gains"].as_array().unwrap().is_empty()));
+    assert!(views.iter().all(|v| v["exposure_ev"].as_f64().unwrap().abs() <= 0.5));
     // Shapes and dtypes.
     let n_train = m["counts"]["train"].as_u64().unwrap() as usize;
     let expect = [

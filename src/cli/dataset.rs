@@ -56,6 +56,24 @@ pub struct Args {
     /// Supersampling factor per axis.
     #[arg(long, default_value_t = 2)]
     pub supersample: usize,
+    /// Exposure error ±EV: after auto-exposure the exposure is multiplied by 2^u, u ~ U[-EV, EV]
+    /// (the camera's auto-exposure missing). The ground truth follows the final exposure
+    /// (0 = off).
+    #[arg(long, default_value_t = 0.0)]
+    pub exposure_ev: f32,
+    /// Light-source editing: probability that each detected emitter (lamp, window, sun: pixels
+    /// above 8x the panorama's mean luminance) of a view gets a random RGB gain. Only the
+    /// emitter's own pixels change, so indirect light is not updated; the ground truth is exact
+    /// for the edited panorama (0 = off).
+    #[arg(long, default_value_t = 0.0)]
+    pub light_edit_prob: f32,
+    /// Light-edit strength S >= 1: an edited emitter's brightness gain is log-uniform in [1/S, S].
+    #[arg(long, default_value_t = 2.0)]
+    pub light_edit_scale: f32,
+    /// Light-edit tint T in [0, 0.9]: per-channel factors U[1-T, 1+T], normalised to unit
+    /// luminance (0 = brightness only).
+    #[arg(long, default_value_t = 0.15)]
+    pub light_edit_tint: f32,
     /// Use only the first N panoramas by name (0 = all).
     #[arg(long, default_value_t = 0)]
     pub limit: usize,
@@ -94,6 +112,10 @@ pub fn run(a: Args) -> CliResult {
         target_max,
         robustness: a.robustness,
         supersample: a.supersample,
+        exposure_ev: a.exposure_ev,
+        light_edit_prob: a.light_edit_prob,
+        light_edit_scale: a.light_edit_scale,
+        light_edit_tint: a.light_edit_tint,
     };
     let opts = DatasetOptions {
         panoramas: a.panoramas,
@@ -120,6 +142,12 @@ pub fn run(a: Args) -> CliResult {
         opts.out.display(),
         summary.seconds,
         summary.views as f64 / summary.seconds.max(1e-9)
+    );
+    eprintln!(
+        "emitters: mean {:.2} per panorama ({} panoramas, {} in all)",
+        summary.mean_emitters(),
+        summary.emitters.len(),
+        summary.emitters.values().sum::<usize>()
     );
     Ok(())
 }
