@@ -61,8 +61,10 @@ fn output_is_byte_identical_across_runs_and_thread_counts() {
         let b = std::fs::read(d2.join(&name)).unwrap();
         assert!(a == b, "{name} differs between runs");
         // Sidecars differ only in the timing field.
-        let ja: serde_json::Value = serde_json::from_slice(&std::fs::read(d1.join(name.replace(".hdr", ".json"))).unwrap()).unwrap();
-        let mut jb: serde_json::Value = serde_json::from_slice(&std::fs::read(d2.join(name.replace(".hdr", ".json"))).unwrap()).unwrap();
+        let ja: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(d1.join(name.replace(".hdr", ".json"))).unwrap()).unwrap();
+        let mut jb: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(d2.join(name.replace(".hdr", ".json"))).unwrap()).unwrap();
         jb["seconds"] = ja["seconds"].clone();
         assert_eq!(ja, jb);
         let p = Panorama::load(&d1.join(&name)).unwrap();
@@ -76,7 +78,8 @@ fn output_is_byte_identical_across_runs_and_thread_counts() {
 fn dataset_takes_synthetic_panoramas_unchanged() {
     let d = tmp("ds_src");
     synth::generate(&opts(d.clone(), 5, 4)).unwrap();
-    let man: serde_json::Value = serde_json::from_slice(&std::fs::read(d.join("manifest.json")).unwrap()).unwrap();
+    let man: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d.join("manifest.json")).unwrap()).unwrap();
     let files = man["files"].as_array().unwrap();
     assert_eq!(files.len(), 4);
     for f in files {

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The decisive data experiment of model/MODEL_CARD.md ("Does more light help?"): the shipped
 # architecture (compact w1.0, 64x48, log_scale head, irradiance loss) trained with the same
-# budget (5 epochs x 200 steps x 64 views, best-validation checkpoint) and validated on the same
-# real panoramas, on four kinds of training data, two seeds each:
+# budget (10 epochs x 200 steps x 64 views, best-validation checkpoint) and validated on the same
+# real panoramas, on four kinds of training data, three seeds each:
 #   real   real panoramas only: rotations + auto-exposure, no augmentation
 #   aug    real + exact augmentations: translation warp, mirror, white balance, exposure error,
 #          light-source editing (dataset) + train-time mirror
@@ -17,8 +17,8 @@ E=${ENVLIGHT_BIN:-target/release/envlight}
 RT=third_party/onnxruntime/lib/libonnxruntime.so
 SPLIT="--seed 1 --split-fractions 0.85,0.15"
 PLAIN="--translation 0 --mirror-prob 0 --color-cast 0"
-SEEDS=${SEEDS:-"0 1"}
-BUDGET="--epochs 5 --epoch-steps 200 --patience 100 --threads 1"
+SEEDS=${SEEDS:-"0 1 2"}
+BUDGET="--epochs 10 --epoch-steps 200 --patience 100 --threads 1"
 ARCH="--arch compact --width 1.0 --input-size 64x48"
 
 data() {
@@ -45,7 +45,7 @@ train() {
   # Two runs at a time (one torch thread each) on the 2-core machine.
   local jobs=()
   for s in $SEEDS; do
-    for arm in real aug synth all; do
+    for arm in ${ARMS:-real aug synth all}; do
       jobs+=("$arm $s")
     done
   done

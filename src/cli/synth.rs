@@ -65,7 +65,9 @@ pub fn run(a: Args) -> CliResult {
             };
             let files = synth::outdoor_pool_files(dir, &a.pool_split, a.pool_seed, fractions)?;
             if files.is_empty() {
-                return Err(format!("no outdoor panoramas of split '{}' in {}", a.pool_split, dir.display()).into());
+                return Err(
+                    format!("no outdoor panoramas of split '{}' in {}", a.pool_split, dir.display()).into()
+                );
             }
             (Some(dir.clone()), files)
         }

@@ -284,7 +284,12 @@ impl Daylight {
     /// directional light along its energy-weighted mean direction) and scales everything so the
     /// horizontal illuminance of the upper hemisphere is `horizontal_lux` (None: keep the
     /// panorama's own scale, for synthetic skies that are already in lux).
-    pub fn new(pano: &Panorama, yaw: f32, horizontal_lux: Option<f32>, source: &str) -> Result<Daylight, Error> {
+    pub fn new(
+        pano: &Panorama,
+        yaw: f32,
+        horizontal_lux: Option<f32>,
+        source: &str,
+    ) -> Result<Daylight, Error> {
         let (w, h) = (pano.width, pano.height);
         let mut e_h = 0.0f64;
         let mut upper = (0.0f64, 0.0f64);
@@ -306,7 +311,7 @@ impl Daylight {
                 }
             }
         }
-        if !(e_h > 0.0) {
+        if e_h.is_nan() || e_h <= 0.0 {
             return Err(crate::error::Error::new(
                 crate::error::Status::InvalidArgument,
                 format!("outdoor panorama {source} has no light in its upper hemisphere"),
@@ -455,7 +460,13 @@ enum Hit {
 impl IndoorScene {
     /// A room `room` whose six inner faces use materials `floor`, `ceiling`, `walls` (x−, x+,
     /// z−, z+ in that order).
-    pub fn new(shape: RoomShape, room: Aabb, floor: Material, ceiling: Material, walls: [Material; 4]) -> Self {
+    pub fn new(
+        shape: RoomShape,
+        room: Aabb,
+        floor: Material,
+        ceiling: Material,
+        walls: [Material; 4],
+    ) -> Self {
         let mut s = IndoorScene {
             shape,
             room,
@@ -510,7 +521,8 @@ impl IndoorScene {
 
     /// Whether `p` is inside a solid (or outside the room).
     pub fn blocked(&self, p: Vec3, margin: f32) -> bool {
-        !self.room.expanded(-margin).contains(p) || self.solids.iter().any(|s| s.aabb.expanded(margin).contains(p))
+        !self.room.expanded(-margin).contains(p)
+            || self.solids.iter().any(|s| s.aabb.expanded(margin).contains(p))
     }
 
     pub fn add_window(&mut self, face: usize, rect: Rect, door: bool) -> usize {
@@ -548,7 +560,8 @@ impl IndoorScene {
             let n = f.normal();
             for j in 0..nv {
                 for i in 0..nu {
-                    let p = f.point(f.rect.lo[0] + (i as f32 + 0.5) * du, f.rect.lo[1] + (j as f32 + 0.5) * dv);
+                    let p =
+                        f.point(f.rect.lo[0] + (i as f32 + 0.5) * du, f.rect.lo[1] + (j as f32 + 0.5) * dv);
                     let q = p + n * EPS;
                     let hidden = self.solids.iter().any(|s| s.aabb.contains(q)) || !self.room.contains(q);
                     self.patches.push(Patch { pos: p, normal: n, area: du * dv, face: fi as u32, hidden });
@@ -659,7 +672,7 @@ impl IndoorScene {
                 e[k] += c[k] * w;
             }
         };
-        let jitter = |s: u32, axis: u32| hash_unit(pi as i32, (s * 2 + axis) as i32, 0x0d1e_c7) * 0.999;
+        let jitter = |s: u32, axis: u32| hash_unit(pi as i32, (s * 2 + axis) as i32, 0x000d_1ec7) * 0.999;
         for (ei, em) in self.emitters.iter().enumerate() {
             match &em.shape {
                 Shape::Sphere { centre, radius } => {
@@ -752,7 +765,8 @@ impl IndoorScene {
                 let u2 = (j as f32 + jv) / side.max(k.div_ceil(side)) as f32;
                 let r = u1.sqrt();
                 let phi = std::f32::consts::TAU * u2;
-                let d = (t * (r * phi.cos()) + b * (r * phi.sin()) + n * (1.0 - u1).max(0.0).sqrt()).normalize();
+                let d =
+                    (t * (r * phi.cos()) + b * (r * phi.sin()) + n * (1.0 - u1).max(0.0).sqrt()).normalize();
                 match self.trace(p, d) {
                     Hit::Face { face, p } => {
                         let f = &self.faces[face];
@@ -771,15 +785,19 @@ impl IndoorScene {
         self.build_patches();
         let emitter_radiance: Vec<[f32; 3]> = self.emitters.iter().map(|e| e.radiance()).collect();
         let n = self.patches.len();
-        let direct: Vec<[f32; 3]> = (0..n).into_par_iter().map(|i| self.direct(i, &emitter_radiance)).collect();
+        let direct: Vec<[f32; 3]> =
+            (0..n).into_par_iter().map(|i| self.direct(i, &emitter_radiance)).collect();
         let k = self.gather_rays.max(1);
         let hits: Vec<u32> = if bounces > 0 {
             (0..n).into_par_iter().flat_map_iter(|i| self.gather_row(i)).collect()
         } else {
             Vec::new()
         };
-        let albedo: Vec<[f32; 3]> =
-            self.patches.iter().map(|p| self.materials[self.faces[p.face as usize].material].albedo).collect();
+        let albedo: Vec<[f32; 3]> = self
+            .patches
+            .iter()
+            .map(|p| self.materials[self.faces[p.face as usize].material].albedo)
+            .collect();
         let mut total = direct.clone();
         let mut run = 0;
         for _ in 0..bounces {
@@ -946,7 +964,7 @@ mod tests {
                 flux_lm: 1000.0,
             });
             s.patch_size = 0.2;
-            let area = 2.0 * (4.0 * 2.8 + 3.0 * 2.8 + 4.0 * 3.0) as f64;
+            let area: f64 = 2.0 * (4.0 * 2.8 + 3.0 * 2.8 + 4.0 * 3.0);
             let phi = 1000.0f64;
             let direct = s.solve(0);
             assert!((s.visible_area() - area).abs() < 1e-3);

@@ -37,8 +37,8 @@ use crate::panorama::Panorama;
 use crate::sh;
 use colour::{blackbody_rgb, normalise_luminance};
 use indoor::{
-    face_axes, Aabb, Daylight, Emitter, EmitterKind, IndoorScene, Material, Rect, RoomShape, Shape, SolidRole,
-    Texture,
+    face_axes, Aabb, Daylight, Emitter, EmitterKind, IndoorScene, Material, Rect, RoomShape, Shape,
+    SolidRole, Texture,
 };
 use outdoor::{Building, OutdoorScene};
 use sky::{Sky, Weather};
@@ -51,7 +51,11 @@ fn invalid(msg: impl Into<String>) -> Error {
 
 /// Renders `f(direction)` into a `width`×`width/2` equirect panorama with `ss`×`ss` stratified
 /// samples per pixel (rows in parallel).
-pub fn render_equirect(width: usize, ss: usize, f: impl Fn(Vec3) -> [f32; 3] + Sync) -> Result<Panorama, Error> {
+pub fn render_equirect(
+    width: usize,
+    ss: usize,
+    f: impl Fn(Vec3) -> [f32; 3] + Sync,
+) -> Result<Panorama, Error> {
     if width < 8 || !width.is_multiple_of(2) {
         return Err(invalid(format!("panorama width must be even and at least 8, got {width}")));
     }
@@ -132,7 +136,13 @@ fn tinted(r: &mut Rng, lum: (f32, f32), tint: f32) -> [f32; 3] {
 }
 
 /// A material with feature size and contrast drawn from the given ranges.
-fn material(r: &mut Rng, albedo: [f32; 3], texture: Texture, scale: (f32, f32), strength: (f32, f32)) -> Material {
+fn material(
+    r: &mut Rng,
+    albedo: [f32; 3],
+    texture: Texture,
+    scale: (f32, f32),
+    strength: (f32, f32),
+) -> Material {
     let scale = r.range(scale.0, scale.1);
     let strength = r.range(strength.0, strength.1);
     Material { albedo, texture, scale, strength, seed: r.seed32() }
@@ -276,9 +286,12 @@ fn random_sky(r: &mut Rng) -> (Sky, &'static str) {
 
 fn random_outdoor(r: &mut Rng) -> OutdoorScene {
     let (sky, _) = random_sky(r);
-    let kind = *r.pick(&[("grass", 0.35), ("asphalt", 0.2), ("concrete", 0.2), ("sand", 0.15), ("snow", 0.1)]);
+    let kind =
+        *r.pick(&[("grass", 0.35), ("asphalt", 0.2), ("concrete", 0.2), ("sand", 0.15), ("snow", 0.1)]);
     let (albedo, tex, scale) = match kind {
-        "grass" => (normalise_luminance([0.55, 1.0, 0.3]).map(|v| v * r.range(0.07, 0.2)), Texture::Noise, 1.0),
+        "grass" => {
+            (normalise_luminance([0.55, 1.0, 0.3]).map(|v| v * r.range(0.07, 0.2)), Texture::Noise, 1.0)
+        }
         "asphalt" => (tinted(r, (0.05, 0.12), 0.05), Texture::Noise, 0.5),
         "concrete" => (tinted(r, (0.2, 0.35), 0.05), Texture::Tiles, 2.0),
         "sand" => (normalise_luminance([1.2, 1.0, 0.7]).map(|v| v * r.range(0.25, 0.4)), Texture::Noise, 2.0),
@@ -330,9 +343,18 @@ fn random_daylight(r: &mut Rng, pool: Option<&OutdoorPool>, width: usize) -> Res
 /// A free rectangle centred at `c` on `face`: at least 10 cm inside the face's edges (except the
 /// low edge of coordinate `floor_axis`, which may touch: doors), not covered by a solid, not
 /// overlapping a window or emitter already there.
-fn rect_on(scene: &IndoorScene, face: usize, c: [f32; 2], size: [f32; 2], floor_axis: Option<usize>) -> Option<Rect> {
+fn rect_on(
+    scene: &IndoorScene,
+    face: usize,
+    c: [f32; 2],
+    size: [f32; 2],
+    floor_axis: Option<usize>,
+) -> Option<Rect> {
     let f = &scene.faces[face];
-    let r = Rect { lo: [c[0] - size[0] * 0.5, c[1] - size[1] * 0.5], hi: [c[0] + size[0] * 0.5, c[1] + size[1] * 0.5] };
+    let r = Rect {
+        lo: [c[0] - size[0] * 0.5, c[1] - size[1] * 0.5],
+        hi: [c[0] + size[0] * 0.5, c[1] + size[1] * 0.5],
+    };
     let margin = |k: usize| if floor_axis == Some(k) { -1e-4 } else { 0.1 };
     let inside = r.lo[0] >= f.rect.lo[0] + margin(0)
         && r.lo[1] >= f.rect.lo[1] + margin(1)
@@ -354,15 +376,27 @@ fn rect_on(scene: &IndoorScene, face: usize, c: [f32; 2], size: [f32; 2], floor_
         let p = scene.face_point(face, *u, *v) + n * 0.05 + Vec3::Y * 0.02;
         !scene.solids.iter().any(|s| s.aabb.expanded(0.02).contains(p))
     });
-    let overlaps = |a: &Rect| !(r.hi[0] < a.lo[0] || a.hi[0] < r.lo[0] || r.hi[1] < a.lo[1] || a.hi[1] < r.lo[1]);
+    let overlaps =
+        |a: &Rect| !(r.hi[0] < a.lo[0] || a.hi[0] < r.lo[0] || r.hi[1] < a.lo[1] || a.hi[1] < r.lo[1]);
     let taken = f.windows.iter().any(|&w| overlaps(&scene.windows[w].rect))
-        || f.emitters.iter().any(|&e| matches!(&scene.emitters[e].shape, Shape::Rect { rect, .. } if overlaps(rect)));
+        || f.emitters
+            .iter()
+            .any(|&e| matches!(&scene.emitters[e].shape, Shape::Rect { rect, .. } if overlaps(rect)));
     (clear && !taken).then_some(r)
 }
 
 /// Draws a random indoor scene (geometry, materials, lights, windows, camera).
-fn random_indoor(r: &mut Rng, pool: Option<&OutdoorPool>, width: usize) -> Result<(IndoorScene, String), Error> {
-    let shape = *r.pick(&[(RoomShape::Box, 0.4), (RoomShape::LShape, 0.2), (RoomShape::Corridor, 0.15), (RoomShape::Hall, 0.25)]);
+fn random_indoor(
+    r: &mut Rng,
+    pool: Option<&OutdoorPool>,
+    width: usize,
+) -> Result<(IndoorScene, String), Error> {
+    let shape = *r.pick(&[
+        (RoomShape::Box, 0.4),
+        (RoomShape::LShape, 0.2),
+        (RoomShape::Corridor, 0.15),
+        (RoomShape::Hall, 0.25),
+    ]);
     let (mut w, mut d, h) = match shape {
         RoomShape::Box => (r.range(3.0, 7.0), r.range(3.0, 8.0), r.range(2.4, 3.2)),
         RoomShape::LShape => (r.range(5.0, 9.0), r.range(5.0, 9.0), r.range(2.4, 3.2)),
@@ -410,9 +444,7 @@ fn random_indoor(r: &mut Rng, pool: Option<&OutdoorPool>, width: usize) -> Resul
                 && b.min.z >= room.min.z - 1e-4
                 && b.max.z <= room.max.z + 1e-4;
             let hits_wall = s.solids.iter().any(|o| {
-                o.role == SolidRole::Wall
-                    && b.min.cmplt(o.aabb.max).all()
-                    && b.max.cmpgt(o.aabb.min).all()
+                o.role == SolidRole::Wall && b.min.cmplt(o.aabb.max).all() && b.max.cmpgt(o.aabb.min).all()
             });
             if in_room && !hits_wall {
                 let a = tinted(r, (0.05, 0.7), 0.4);
@@ -441,7 +473,11 @@ fn random_indoor(r: &mut Rng, pool: Option<&OutdoorPool>, width: usize) -> Resul
                     (r.range(0.8, 1.6), wh, 0.0)
                 } else {
                     let wh = r.range(0.8, 1.8).min(h - 1.0);
-                    (r.range(0.6, if shape == RoomShape::Hall { 4.0 } else { 2.5 }), wh, r.range(0.6, (h - wh - 0.2).max(0.61)))
+                    (
+                        r.range(0.6, if shape == RoomShape::Hall { 4.0 } else { 2.5 }),
+                        wh,
+                        r.range(0.6, (h - wh - 0.2).max(0.61)),
+                    )
                 };
                 if ww > len - 0.4 || wh < 0.5 {
                     continue;
@@ -488,7 +524,12 @@ fn random_indoor(r: &mut Rng, pool: Option<&OutdoorPool>, width: usize) -> Resul
                     let f = &s.faces[3];
                     let c = [r.range(f.rect.lo[0], f.rect.hi[0]), r.range(f.rect.lo[1], f.rect.hi[1])];
                     if let Some(rect) = rect_on(&s, 3, c, size, None) {
-                        let e = lamp(r, EmitterKind::CeilingPanel, Shape::Rect { face: 3, rect }, (1500.0, 4500.0));
+                        let e = lamp(
+                            r,
+                            EmitterKind::CeilingPanel,
+                            Shape::Rect { face: 3, rect },
+                            (1500.0, 4500.0),
+                        );
                         s.add_emitter(e);
                         placed += 1;
                     }
@@ -504,7 +545,12 @@ fn random_indoor(r: &mut Rng, pool: Option<&OutdoorPool>, width: usize) -> Resul
                     let mut v = f.lo[1] + spacing * 0.5;
                     while v < f.hi[1] - 0.3 {
                         if let Some(rect) = rect_on(&s, 3, [u, v], [side, side], None) {
-                            let e = lamp(r, EmitterKind::Downlight, Shape::Rect { face: 3, rect }, (300.0, 900.0));
+                            let e = lamp(
+                                r,
+                                EmitterKind::Downlight,
+                                Shape::Rect { face: 3, rect },
+                                (300.0, 900.0),
+                            );
                             s.add_emitter(e);
                             placed += 1;
                         }
@@ -517,9 +563,15 @@ fn random_indoor(r: &mut Rng, pool: Option<&OutdoorPool>, width: usize) -> Resul
                 for _ in 0..r.int(1, 3) {
                     let radius = r.range(0.1, 0.25);
                     let drop = r.range(0.4, (h - 2.1).clamp(0.5, 3.0));
-                    let c = Vec3::new(r.range(room.min.x, room.max.x), h - drop, r.range(room.min.z, room.max.z));
+                    let c =
+                        Vec3::new(r.range(room.min.x, room.max.x), h - drop, r.range(room.min.z, room.max.z));
                     if !s.blocked(c, radius + 0.1) {
-                        let e = lamp(r, EmitterKind::Pendant, Shape::Sphere { centre: c.to_array(), radius }, (400.0, 1600.0));
+                        let e = lamp(
+                            r,
+                            EmitterKind::Pendant,
+                            Shape::Sphere { centre: c.to_array(), radius },
+                            (400.0, 1600.0),
+                        );
                         s.add_emitter(e);
                         placed += 1;
                     }
@@ -527,14 +579,23 @@ fn random_indoor(r: &mut Rng, pool: Option<&OutdoorPool>, width: usize) -> Resul
             }
             if r.chance(0.35) {
                 let radius = r.range(0.18, 0.25);
-                let mut c = Vec3::new(r.range(room.min.x, room.max.x), r.range(1.4, 1.7).min(h - 0.4), r.range(room.min.z, room.max.z));
+                let mut c = Vec3::new(
+                    r.range(room.min.x, room.max.x),
+                    r.range(1.4, 1.7).min(h - 0.4),
+                    r.range(room.min.z, room.max.z),
+                );
                 if r.chance(0.5) {
                     c.x = if r.chance(0.5) { room.min.x + radius + 0.15 } else { room.max.x - radius - 0.15 };
                 } else {
                     c.z = if r.chance(0.5) { room.min.z + radius + 0.15 } else { room.max.z - radius - 0.15 };
                 }
                 if !s.blocked(c, radius + 0.05) {
-                    let e = lamp(r, EmitterKind::FloorLamp, Shape::Sphere { centre: c.to_array(), radius }, (800.0, 2500.0));
+                    let e = lamp(
+                        r,
+                        EmitterKind::FloorLamp,
+                        Shape::Sphere { centre: c.to_array(), radius },
+                        (800.0, 2500.0),
+                    );
                     s.add_emitter(e);
                     placed += 1;
                 }
@@ -549,9 +610,18 @@ fn random_indoor(r: &mut Rng, pool: Option<&OutdoorPool>, width: usize) -> Resul
                 if !tables.is_empty() {
                     let t = tables[r.int(0, tables.len() - 1)];
                     let radius = r.range(0.1, 0.16);
-                    let c = Vec3::new(0.5 * (t.min.x + t.max.x), t.max.y + 0.2 + radius, 0.5 * (t.min.z + t.max.z));
+                    let c = Vec3::new(
+                        0.5 * (t.min.x + t.max.x),
+                        t.max.y + 0.2 + radius,
+                        0.5 * (t.min.z + t.max.z),
+                    );
                     if !s.blocked(c, radius + 0.02) {
-                        let e = lamp(r, EmitterKind::TableLamp, Shape::Sphere { centre: c.to_array(), radius }, (250.0, 800.0));
+                        let e = lamp(
+                            r,
+                            EmitterKind::TableLamp,
+                            Shape::Sphere { centre: c.to_array(), radius },
+                            (250.0, 800.0),
+                        );
                         s.add_emitter(e);
                         placed += 1;
                     }
@@ -592,7 +662,8 @@ fn random_indoor(r: &mut Rng, pool: Option<&OutdoorPool>, width: usize) -> Resul
         // Always some light: a bulb in the middle of the ceiling.
         let c = Vec3::new(0.5 * (room.min.x + room.max.x), h - 0.5, 0.5 * (room.min.z + room.max.z));
         let radius = 0.08;
-        let e = lamp(r, EmitterKind::Pendant, Shape::Sphere { centre: c.to_array(), radius }, (500.0, 1500.0));
+        let e =
+            lamp(r, EmitterKind::Pendant, Shape::Sphere { centre: c.to_array(), radius }, (500.0, 1500.0));
         if !s.blocked(c, radius + 0.05) {
             s.add_emitter(e);
         } else {
@@ -602,7 +673,11 @@ fn random_indoor(r: &mut Rng, pool: Option<&OutdoorPool>, width: usize) -> Resul
     // Camera: standing or sitting eye height, clear of furniture and lamps.
     let mut camera = None;
     for _ in 0..200 {
-        let c = Vec3::new(r.range(room.min.x, room.max.x), r.range(1.1, 1.8).min(h - 0.3), r.range(room.min.z, room.max.z));
+        let c = Vec3::new(
+            r.range(room.min.x, room.max.x),
+            r.range(1.1, 1.8).min(h - 0.3),
+            r.range(room.min.z, room.max.z),
+        );
         let near_lamp = s.emitters.iter().any(|e| match e.shape {
             Shape::Sphere { centre, radius } => (Vec3::from_array(centre) - c).length() < radius + 0.4,
             _ => false,
@@ -627,7 +702,8 @@ fn indoor_info(s: &IndoorScene, floor: String, bounces_run: usize) -> SceneInfo 
                 Shape::Sphere { centre, radius } => (*centre, [*radius, 0.0], [0.0; 3]),
                 Shape::Rect { face, rect } => {
                     let f = &s.faces[*face];
-                    let c = s.face_point(*face, 0.5 * (rect.lo[0] + rect.hi[0]), 0.5 * (rect.lo[1] + rect.hi[1]));
+                    let c =
+                        s.face_point(*face, 0.5 * (rect.lo[0] + rect.hi[0]), 0.5 * (rect.lo[1] + rect.hi[1]));
                     (c.to_array(), [rect.hi[0] - rect.lo[0], rect.hi[1] - rect.lo[1]], f.normal().to_array())
                 }
             };
@@ -648,7 +724,11 @@ fn indoor_info(s: &IndoorScene, floor: String, bounces_run: usize) -> SceneInfo 
         .iter()
         .map(|w| {
             let f = &s.faces[w.face];
-            let c = s.face_point(w.face, 0.5 * (w.rect.lo[0] + w.rect.hi[0]), 0.5 * (w.rect.lo[1] + w.rect.hi[1]));
+            let c = s.face_point(
+                w.face,
+                0.5 * (w.rect.lo[0] + w.rect.hi[0]),
+                0.5 * (w.rect.lo[1] + w.rect.hi[1]),
+            );
             WindowInfo {
                 door: w.door,
                 centre: c.to_array(),
@@ -803,11 +883,16 @@ pub const THUMB_W: usize = 256;
 /// A 256×128 sRGB preview: exposure puts the median luminance at 0.18, then clip and encode.
 pub fn thumbnail(p: &Panorama) -> Result<Vec<u8>, Error> {
     let small = if p.width.is_multiple_of(THUMB_W) { p.downsample_to(THUMB_W)? } else { p.clone() };
-    let mut lum: Vec<f32> = small.data.chunks_exact(3).map(|c| crate::panorama::luminance([c[0], c[1], c[2]])).collect();
+    let mut lum: Vec<f32> =
+        small.data.chunks_exact(3).map(|c| crate::panorama::luminance([c[0], c[1], c[2]])).collect();
     let mid = lum.len() / 2;
     let median = *lum.select_nth_unstable_by(mid, |a, b| a.total_cmp(b)).1;
     let k = if median > 0.0 { 0.18 / median } else { 1.0 };
-    Ok(small.data.iter().map(|v| (crate::frame::linear_to_srgb((v * k).clamp(0.0, 1.0)) * 255.0).round() as u8).collect())
+    Ok(small
+        .data
+        .iter()
+        .map(|v| (crate::frame::linear_to_srgb((v * k).clamp(0.0, 1.0)) * 255.0).round() as u8)
+        .collect())
 }
 
 /// Writes thumbnails as a PNG contact sheet, `cols` per row.
@@ -901,13 +986,19 @@ pub fn generate(opts: &SynthOptions) -> Result<SynthSummary, Error> {
     let mut v = serde_json::to_value(&manifest).map_err(|e| invalid(e.to_string()))?;
     v["files"] = serde_json::Value::Array(by_name.into_values().collect());
     let text = serde_json::to_string_pretty(&v).map_err(|e| invalid(e.to_string()))?;
-    std::fs::write(&path, text + "\n").map_err(|e| Error::new(Status::Io, format!("cannot write manifest: {e}")))?;
+    std::fs::write(&path, text + "\n")
+        .map_err(|e| Error::new(Status::Io, format!("cannot write manifest: {e}")))?;
     Ok(SynthSummary { count: files.len(), indoor, seconds: start.elapsed().as_secs_f64(), thumbnails })
 }
 
 /// The outdoor panoramas of `dir` that `envlight dataset` would put in `split` with this seed
 /// and these fractions (so windows never show a validation panorama).
-pub fn outdoor_pool_files(dir: &Path, split: &str, seed: u64, fractions: (f64, f64)) -> Result<Vec<String>, Error> {
+pub fn outdoor_pool_files(
+    dir: &Path,
+    split: &str,
+    seed: u64,
+    fractions: (f64, f64),
+) -> Result<Vec<String>, Error> {
     let paths = crate::dataset::list_panoramas(dir)?;
     let names: Vec<String> =
         paths.iter().filter_map(|p| p.file_name().map(|s| s.to_string_lossy().into_owned())).collect();
@@ -916,4 +1007,3 @@ pub fn outdoor_pool_files(dir: &Path, split: &str, seed: u64, fractions: (f64, f
     let splits = crate::dataset::assign_splits(&names, Some(&indoor), seed, fractions);
     Ok(names.into_iter().filter(|n| splits.get(n) == Some(&split) && indoor.get(n) == Some(&false)).collect())
 }
-

@@ -106,7 +106,8 @@ impl OutdoorScene {
         let ground = self.sky.irradiance(Vec3::Y, 32);
         let rho_g = self.ground.albedo;
         // Mean ground radiance (unshadowed), seen by vertical faces through half their hemisphere.
-        let lg: Vec<f32> = (0..3).map(|k| rho_g[k] * (ground[k] + sun[k] * s.y.max(0.0)) / std::f32::consts::PI).collect();
+        let lg: Vec<f32> =
+            (0..3).map(|k| rho_g[k] * (ground[k] + sun[k] * s.y.max(0.0)) / std::f32::consts::PI).collect();
         let mut faces = [[0.0f32; 3]; 6];
         for (i, n) in [Vec3::X, -Vec3::X, Vec3::Y, -Vec3::Y, Vec3::Z, -Vec3::Z].into_iter().enumerate() {
             let e = self.sky.irradiance(n, 24);
@@ -184,13 +185,15 @@ pub fn splat(p: &mut Panorama, d: Vec3, e: [f32; 3]) {
     let fy = (v * h as f64 - 0.5).clamp(0.0, (h - 1) as f64);
     let (x0, y0) = (fx.floor(), fy.floor());
     let (tx, ty) = (fx - x0, fy - y0);
-    for (dx, dy, wgt) in [(0, 0, (1.0 - tx) * (1.0 - ty)), (1, 0, tx * (1.0 - ty)), (0, 1, (1.0 - tx) * ty), (1, 1, tx * ty)] {
+    for (dx, dy, wgt) in
+        [(0, 0, (1.0 - tx) * (1.0 - ty)), (1, 0, tx * (1.0 - ty)), (0, 1, (1.0 - tx) * ty), (1, 1, tx * ty)]
+    {
         let x = (x0 as i64 + dx).rem_euclid(w as i64) as usize;
         let y = ((y0 as i64 + dy) as usize).min(h - 1);
         let omega = sh::equirect_pixel_solid_angle(y, w, h);
         let i = (y * w + x) * 3;
-        for k in 0..3 {
-            p.data[i + k] += (wgt * e[k] as f64 / omega) as f32;
+        for (v, ek) in p.data[i..i + 3].iter_mut().zip(e) {
+            *v += (wgt * ek as f64 / omega) as f32;
         }
     }
 }
@@ -230,6 +233,7 @@ mod tests {
             for (c, e) in [90_000.0f64, 80_000.0, 60_000.0].into_iter().enumerate() {
                 let l = e / (2.0 * PI * (1.0 - ca)); // radiance giving ∫L dω = e
                 let dc = l * z[0] * (4.0 * PI).sqrt() * y[0];
+                #[allow(clippy::needless_range_loop)]
                 for i in 0..9 {
                     let band = sh::BAND_OF[i];
                     let want = l * z[band] * (4.0 * PI / (2 * band + 1) as f64).sqrt() * y[i];

@@ -2,8 +2,8 @@
 //! sun as a disc of physically derived illuminance.
 //!
 //! * **Clear sky**: A. J. Preetham, P. Shirley, B. Smits, "A Practical Analytic Model for
-//!   Daylight" (SIGGRAPH 1999): the Perez distribution `F(θ, γ) = (1 + A e^{B/cos θ})(1 + C e^{Dγ}
-//!   + E cos² γ)` for luminance Y and chromaticity x, y with turbidity-dependent coefficients
+//!   Daylight" (SIGGRAPH 1999): the Perez distribution
+//!   `F(θ, γ) = (1 + A e^{B/cos θ})(1 + C e^{Dγ} + E cos² γ)` for luminance Y and chromaticity x, y with turbidity-dependent coefficients
 //!   (their appendix A.2), zenith luminance `Y_z = (4.0453 T − 4.9710) tan χ − 0.2155 T + 2.4192`
 //!   kcd/m², `χ = (4/9 − T/120)(π − 2θ_s)`, and the zenith-chromaticity polynomials. Values are
 //!   converted xyY → XYZ → linear sRGB and are in cd/m² (1.0 = 1 nit in the luminance channel).
@@ -79,9 +79,27 @@ impl Perez {
         let t = turbidity;
         let theta_s = (sun_dir.y.clamp(-1.0, 1.0) as f64).acos();
         let coeffs = [
-            [0.1787 * t - 1.4630, -0.3554 * t + 0.4275, -0.0227 * t + 5.3251, 0.1206 * t - 2.5771, -0.0670 * t + 0.3703],
-            [-0.0193 * t - 0.2592, -0.0665 * t + 0.0008, -0.0004 * t + 0.2125, -0.0641 * t - 0.8989, -0.0033 * t + 0.0452],
-            [-0.0167 * t - 0.2608, -0.0950 * t + 0.0092, -0.0079 * t + 0.2102, -0.0441 * t - 1.6537, -0.0109 * t + 0.0529],
+            [
+                0.1787 * t - 1.4630,
+                -0.3554 * t + 0.4275,
+                -0.0227 * t + 5.3251,
+                0.1206 * t - 2.5771,
+                -0.0670 * t + 0.3703,
+            ],
+            [
+                -0.0193 * t - 0.2592,
+                -0.0665 * t + 0.0008,
+                -0.0004 * t + 0.2125,
+                -0.0641 * t - 0.8989,
+                -0.0033 * t + 0.0452,
+            ],
+            [
+                -0.0167 * t - 0.2608,
+                -0.0950 * t + 0.0092,
+                -0.0079 * t + 0.2102,
+                -0.0441 * t - 1.6537,
+                -0.0109 * t + 0.0529,
+            ],
         ];
         let chi = (4.0 / 9.0 - t / 120.0) * (std::f64::consts::PI - 2.0 * theta_s);
         let yz = ((4.0453 * t - 4.9710) * chi.tan() - 0.2155 * t + 2.4192).max(0.0) * 1000.0;
