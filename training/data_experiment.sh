@@ -8,6 +8,7 @@
 #          light-source editing (dataset) + train-time mirror
 #   synth  real + synthetic (envlight synth), mixed in one pool (about 1:1 in views)
 #   all    aug + synth
+#   synth3 real + three times as much synthetic data (ds_synth + ds_synth2: 1,800 panoramas)
 # Then every run is evaluated by the Rust evaluator on fresh views of the 18 validation
 # panoramas and summarised by training/data_experiment_table.py.
 # Usage: training/data_experiment.sh data | train | eval | table | all
@@ -30,6 +31,10 @@ data() {
       --light-edit-prob 0.5 --light-edit-scale 2 --light-edit-tint 0.15 --quiet
   $E dataset --panoramas data/synth_pano --out data/ds_synth --views-per-panorama 20 --seed 1 --split-fractions 1,0 \
       --splits train $PLAIN --quiet
+  $E synth --out data/synth_pano2 --count 1200 --seed 2 --width 512 --outdoor-pool ../shared/hdri \
+      --pool-split train --pool-seed 1 --pool-split-fractions 0.85,0.15 --quiet
+  $E dataset --panoramas data/synth_pano2 --out data/ds_synth2 --views-per-panorama 10 --seed 2 --split-fractions 1,0 \
+      --splits train $PLAIN --quiet
 }
 
 arm_args() {
@@ -37,6 +42,7 @@ arm_args() {
     real)  echo "--data data/ds_real --mirror-prob 0" ;;
     aug)   echo "--data data/ds_aug --mirror-prob 0.5" ;;
     synth) echo "--data data/ds_real data/ds_synth --mirror-prob 0" ;;
+    synth3) echo "--data data/ds_real data/ds_synth data/ds_synth2 --mirror-prob 0" ;;
     all)   echo "--data data/ds_aug data/ds_synth --mirror-prob 0.5" ;;
   esac
 }

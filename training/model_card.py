@@ -42,13 +42,15 @@ def main(argv=None):
     if a.combined:
         comb = json.load(open(a.combined))
         L.append("## What ships\n")
-        L.append(f"`model/envlight.onnx` = the average, in SH space, of {len(comb['members'])} trained networks "
-                 f"({', '.join(comb['metadata']['envlight.members'].split(','))}), blended with the gray-world estimate: "
+        n_members = len(comb['members'])
+        who = (f"one trained network ({comb['metadata']['envlight.members']})" if n_members == 1 else
+               f"the average, in SH space, of {n_members} trained networks ({', '.join(comb['metadata']['envlight.members'].split(','))})")
+        L.append(f"`model/envlight.onnx` = {who}, blended with the gray-world estimate: "
                  f"sh = {1 - float(comb['metadata']['envlight.gray_world_blend']):.2f} x mean(sh_k) + {float(comb['metadata']['envlight.gray_world_blend']):.2f} x sh_gray_world "
                  f"(the frame's mean linear colour as constant radiance, computed in the graph). One self-contained ONNX "
                  f"({comb['bytes']:,} bytes, opset {comb['opset']}, dynamic batch), encoding `linear`, SH order 2, "
                  f"input {comb['metadata']['envlight.input_size']}; max |ORT - PyTorch| = {comb['max_abs_diff_vs_torch']:.2e}. "
-                 "The members and the blend weight were chosen on the validation split (`training.blend_select`).\n")
+                 "The members and the blend weight were chosen on the validation split (`training.blend_select` / the Rust evaluator).\n")
         for r in a.extra_runs:
             sj = json.load(open(os.path.join(r, "summary.json")))
             cj = json.load(open(os.path.join(r, "config.json")))
@@ -76,7 +78,8 @@ def main(argv=None):
     L.append(f"- Command: `{a.command or 'python -m training.train ' + ' '.join(f'--{k.replace(chr(95), chr(45))} {v}' for k, v in c.items() if v not in (None, False))}`")
     L.append(f"- Hardware: this 2-core CPU machine (shared with other jobs), {info['threads']} torch thread(s), device `{info['device']}`, world size {info['world_size']}")
     L.append(f"- Wall time: {summ['train_minutes']:.1f} min for {summ['epochs_run']} epochs ({summ['steps']} steps of batch {c['batch_size']}); best epoch {summ['best_epoch']} (selection: lowest validation mean nrmse)")
-    L.append(f"- Data: `envlight dataset` shards in `{a.data}` (seed {man.get('seed')}, generator {man.get('generator', man.get('generator_version'))}): {info['n_train']} training views, {info['n_val']} validation views; train-time horizontal mirror with p = {c['mirror_prob']} (SH basis 3, 4, 7 negated: exact)")
+    data_dirs = c["data"] if isinstance(c["data"], list) else [c["data"]]
+    L.append(f"- Data: `envlight dataset` shards in {', '.join(f'`{d}`' for d in data_dirs)} (training splits concatenated; validation from `{c.get('val_data') or data_dirs[0]}`; seed {man.get('seed')}, generator {man.get('generator', man.get('generator_version'))}): {info['n_train']} training views, {info['n_val']} validation views; train-time horizontal mirror with p = {c['mirror_prob']} (SH basis 3, 4, 7 negated: exact)")
     L.append(f"- Loss: {c['w_irr']} x irradiance nrmse (512 normals, vs the directly integrated irradiance) + {c['w_si']} x scale-invariant nrmse + {c['w_sh']} x SH MSE ({c['sh_loss']}) + {c['w_log']} x squared log ratio of mean irradiance + {c['w_neg']} x negative-irradiance penalty" + (f"; LUV decoder weight {c['luv_weight']}" if c['luv_weight'] else "") )
     L.append(f"- Optimiser: AdamW lr {c['lr']} (warm-up {c['warmup_epochs']} epoch, cosine), weight decay {c['weight_decay']}, seed {c['seed']}\n")
     L.append("## Validation metrics (best epoch, PyTorch, validation split)\n")
