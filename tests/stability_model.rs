@@ -122,8 +122,9 @@ fn one_level_of_noise_moves_nrmse_by_less_than_0_01() {
 }
 
 /// The documented bound: in frames whose median is under 5/255, the estimated mean irradiance is
-/// within this factor of the truth (either way). Measured on these 24 views: 0.36×–5.0×, median
-/// 1.02× (docs/robustness.md); 8-bit frames that dark keep little but the brightest sources.
+/// within this factor of the truth (either way). Measured on these 24 views with the shipped model:
+/// 0.43×–5.98×, median 1.06× (docs/robustness.md); 8-bit frames that dark keep little but the
+/// brightest sources.
 const LOW_LIGHT_FACTOR: f64 = 6.0;
 
 #[test]
