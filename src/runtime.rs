@@ -35,8 +35,14 @@ use crate::error::{Error, Status};
 /// Environment variable naming the ONNX Runtime library (or a directory that holds it).
 pub const ORT_PATH_ENV: &str = "ENVLIGHT_ORT_PATH";
 
-/// File name of the library (Linux).
+/// File name of the library: `libonnxruntime.so` on Linux and Android, `libonnxruntime.dylib` on
+/// macOS and iOS (both use `dlopen`/`dladdr`). Windows (`onnxruntime.dll`, `LoadLibraryW`) is not
+/// supported by this module yet.
+#[cfg(not(target_vendor = "apple"))]
 pub const LIBRARY_NAME: &str = "libonnxruntime.so";
+/// File name of the library on Apple platforms.
+#[cfg(target_vendor = "apple")]
+pub const LIBRARY_NAME: &str = "libonnxruntime.dylib";
 
 /// The ONNX Runtime C API version `ort` is compiled against (the minimum the library must offer).
 pub fn required_api_version() -> u32 {
