@@ -119,16 +119,20 @@ fn rotated_sh_equals_direct_projection_in_camera_frame() {
     assert!(worst < 3e-5, "{worst}");
 }
 
+/// A panorama of the shared pool (`../shared/hdri`), or None (with a note) when it is absent.
+fn shared_panorama(name: &str) -> Option<Panorama> {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/hdri").join(name);
+    if !path.exists() {
+        eprintln!("skipped: {} not found", path.display());
+        return None;
+    }
+    Some(Panorama::load(&path).unwrap())
+}
+
 #[test]
 fn rotated_sh_on_a_real_panorama() {
     // The same check on a real HDR file of the shared pool (skipped when it is absent).
-    let path =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/hdri/aircraft_workshop_01.hdr");
-    if !path.exists() {
-        eprintln!("skipped: {} not found", path.display());
-        return;
-    }
-    let p = Panorama::load(&path).unwrap();
+    let Some(p) = shared_panorama("aircraft_workshop_01.hdr") else { return };
     let prep = PreparedPanorama::new("real", p.clone()).unwrap();
     let (yaw, pitch, roll) = (-121.0, 14.0, -3.5);
     let (gt, _) = ground_truth(&prep, &pose(yaw, pitch, roll), &[]).unwrap();
@@ -415,13 +419,7 @@ fn light_edit_ground_truth_equals_direct_recomputation() {
 #[test]
 fn light_edit_on_a_real_panorama() {
     // The shared pool's file has 8 fragmented emitters (skipped when it is absent).
-    let path =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/hdri/aircraft_workshop_01.hdr");
-    if !path.exists() {
-        eprintln!("skipped: {} not found", path.display());
-        return;
-    }
-    let p = Panorama::load(&path).unwrap();
+    let Some(p) = shared_panorama("aircraft_workshop_01.hdr") else { return };
     let prep = PreparedPanorama::new("real", p.clone()).unwrap();
     assert!(!prep.emitters.is_empty());
     let gains: Vec<[f32; 3]> =

@@ -63,9 +63,9 @@ impl Aabb {
         Aabb { min: self.min - Vec3::splat(m), max: self.max + Vec3::splat(m) }
     }
 
-    /// Entry distance of a ray from outside (`> EPS`), with the entry axis.
+    /// Entry distance of a ray from outside (`> EPS`), with the entry axis; `inv` = 1 / direction.
     #[inline]
-    fn entry(&self, o: Vec3, inv: Vec3) -> Option<(f32, usize)> {
+    pub(crate) fn entry(&self, o: Vec3, inv: Vec3) -> Option<(f32, usize)> {
         let t0 = (self.min - o) * inv;
         let t1 = (self.max - o) * inv;
         let tmin = t0.min(t1);

@@ -74,23 +74,12 @@ impl OutdoorScene {
         let inv = d.recip();
         let mut best: Option<(f32, usize, Vec3)> = None;
         for (i, b) in self.boxes().enumerate() {
-            let t0 = (b.min - o) * inv;
-            let t1 = (b.max - o) * inv;
-            let (tmin, tmax) = (t0.min(t1), t0.max(t1));
-            let (mut tn, mut axis) = (tmin.x, 0);
-            if tmin.y > tn {
-                tn = tmin.y;
-                axis = 1;
-            }
-            if tmin.z > tn {
-                tn = tmin.z;
-                axis = 2;
-            }
-            let tf = tmax.x.min(tmax.y).min(tmax.z);
-            if tn > EPS && tn <= tf && best.is_none_or(|(bt, _, _)| tn < bt) {
-                let mut n = Vec3::ZERO;
-                n[axis] = if d[axis] > 0.0 { -1.0 } else { 1.0 };
-                best = Some((tn, i, n));
+            if let Some((tn, axis)) = b.entry(o, inv) {
+                if best.is_none_or(|(bt, _, _)| tn < bt) {
+                    let mut n = Vec3::ZERO;
+                    n[axis] = if d[axis] > 0.0 { -1.0 } else { 1.0 };
+                    best = Some((tn, i, n));
+                }
             }
         }
         best
