@@ -98,13 +98,15 @@ typedef struct envlight_config {
   uint32_t method;
   /**
    * Path of an `.onnx` model file (NUL-terminated, borrowed only during
-   * `envlight_estimator_new`), or NULL for the model embedded in the library. Default NULL.
+   * `envlight_estimator_new`; UTF-8 on Windows), or NULL for the model embedded in the library.
+   * Default NULL.
    */
   const char *model_path;
   /**
-   * Path of `libonnxruntime.so` (NUL-terminated, borrowed only during
-   * `envlight_estimator_new`), tried first; NULL = lookup order `ENVLIGHT_ORT_PATH`, next to
-   * the envlight library, system. Default NULL.
+   * Path of ONNX Runtime (`libonnxruntime.so`, `.dylib` on Apple, `onnxruntime.dll` on Windows;
+   * NUL-terminated, borrowed only during `envlight_estimator_new`; UTF-8 on Windows), tried
+   * first; NULL = lookup order `ENVLIGHT_ORT_PATH`, next to the envlight library, system.
+   * Default NULL.
    */
   const char *runtime_path;
   /**

@@ -18,7 +18,6 @@
 
 use std::cell::RefCell;
 use std::ffi::{c_char, CStr, CString};
-use std::os::unix::ffi::OsStrExt;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
 use std::sync::OnceLock;
@@ -130,11 +129,13 @@ pub struct envlight_config {
     /// model, else classical.
     pub method: u32,
     /// Path of an `.onnx` model file (NUL-terminated, borrowed only during
-    /// `envlight_estimator_new`), or NULL for the model embedded in the library. Default NULL.
+    /// `envlight_estimator_new`; UTF-8 on Windows), or NULL for the model embedded in the library.
+    /// Default NULL.
     pub model_path: *const c_char,
-    /// Path of `libonnxruntime.so` (NUL-terminated, borrowed only during
-    /// `envlight_estimator_new`), tried first; NULL = lookup order `ENVLIGHT_ORT_PATH`, next to
-    /// the envlight library, system. Default NULL.
+    /// Path of ONNX Runtime (`libonnxruntime.so`, `.dylib` on Apple, `onnxruntime.dll` on Windows;
+    /// NUL-terminated, borrowed only during `envlight_estimator_new`; UTF-8 on Windows), tried
+    /// first; NULL = lookup order `ENVLIGHT_ORT_PATH`, next to the envlight library, system.
+    /// Default NULL.
     pub runtime_path: *const c_char,
     /// ONNX Runtime intra-op threads, ≥ 1. Default 1.
     pub intra_op_threads: u32,
@@ -343,7 +344,24 @@ unsafe fn optional_path(p: *const c_char, what: &str) -> Result<Option<PathBuf>,
     if bytes.is_empty() {
         return Err(Error::invalid_argument(format!("{what} is an empty string (use NULL)")));
     }
-    Ok(Some(PathBuf::from(std::ffi::OsStr::from_bytes(bytes))))
+    path_from_c(bytes, what).map(Some)
+}
+
+/// A C path string as a `PathBuf`: the bytes as they are on Unix (paths are byte strings there);
+/// UTF-8 on Windows, whose native paths are UTF-16 (invalid UTF-8 is an error, not a lossy guess).
+fn path_from_c(bytes: &[u8], what: &str) -> Result<PathBuf, Error> {
+    #[cfg(unix)]
+    {
+        use std::os::unix::ffi::OsStrExt;
+        let _ = what;
+        Ok(PathBuf::from(std::ffi::OsStr::from_bytes(bytes)))
+    }
+    #[cfg(not(unix))]
+    {
+        std::str::from_utf8(bytes)
+            .map(PathBuf::from)
+            .map_err(|_| Error::invalid_argument(format!("{what} is not valid UTF-8")))
+    }
 }
 
 /// Checks an estimator handle's magic before trusting it.

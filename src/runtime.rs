@@ -3,8 +3,9 @@
 //! ONNX Runtime is a shared library (`libonnxruntime.so`, from the pinned PyPI wheel fetched by
 //! `scripts/fetch_onnxruntime.sh`) loaded at run time. `ort`'s own lazy loader panics when the
 //! library is missing, so envlight never lets it run: [`runtime`] finds a library, probes it with
-//! `dlopen` itself (the `OrtGetApiBase` symbol must exist and the API version ort needs must be
-//! supported), and only then hands the path to `ort::init_from`. Every failure is an
+//! the platform loader itself (`dlopen`, or `LoadLibraryExW` on Windows, through `libloading`:
+//! the `OrtGetApiBase` symbol must exist and the API version ort needs must be supported), and
+//! only then hands the path to `ort::init_from`. Every failure is an
 //! [`Error`] with `RuntimeNotFound` or `RuntimeIncompatible`, never a panic (ort calls are also
 //! wrapped in `catch_unwind`).
 //!
@@ -12,12 +13,13 @@
 //! 1. an explicit path (`EstimatorConfig::runtime_path`) — authoritative: if it does not load,
 //!    that is the error (no silent fall-through to some other library);
 //! 2. the `ENVLIGHT_ORT_PATH` environment variable (a file, or a directory holding
-//!    `libonnxruntime.so`) — also authoritative when set and non-empty;
-//! 3. next to the envlight library itself (found with `dladdr` on one of our functions: the
-//!    `.so` for C hosts, the executable when envlight is linked statically); when that directory
+//!    [`LIBRARY_NAME`]) — also authoritative when set and non-empty;
+//! 3. next to the envlight library itself (found with `dladdr`, or `GetModuleHandleExW` on
+//!    Windows, on one of our functions: the `.so`/`.dll` for C and Unity hosts, the executable when
+//!    envlight is linked statically); when that directory
 //!    is cargo's `deps/`, its parent too (so `cargo test` binaries find `target/debug/`);
 //!    and next to the current executable;
-//! 4. the system: `libonnxruntime.so` through the dynamic loader's search path.
+//! 4. the system: [`LIBRARY_NAME`] through the dynamic loader's search path.
 //!
 //! ONNX Runtime can be initialised only once per process (one `ort` environment). The first
 //! successful load wins and is kept for the life of the process; later requests for a
@@ -25,8 +27,7 @@
 //! successfully (a bad explicit path is reported even then). Failures are not cached, so a
 //! caller can retry with a corrected path.
 
-use std::ffi::{c_char, c_void, CStr, CString};
-use std::os::unix::ffi::OsStrExt;
+use std::ffi::{c_char, c_void, CStr};
 use std::path::{Path, PathBuf};
 use std::sync::{Mutex, OnceLock};
 
@@ -36,13 +37,15 @@ use crate::error::{Error, Status};
 pub const ORT_PATH_ENV: &str = "ENVLIGHT_ORT_PATH";
 
 /// File name of the library: `libonnxruntime.so` on Linux and Android, `libonnxruntime.dylib` on
-/// macOS and iOS (both use `dlopen`/`dladdr`). Windows (`onnxruntime.dll`, `LoadLibraryW`) is not
-/// supported by this module yet.
-#[cfg(not(target_vendor = "apple"))]
+/// macOS and iOS, `onnxruntime.dll` on Windows (the names of the official ONNX Runtime builds).
+#[cfg(all(unix, not(target_vendor = "apple")))]
 pub const LIBRARY_NAME: &str = "libonnxruntime.so";
 /// File name of the library on Apple platforms.
 #[cfg(target_vendor = "apple")]
 pub const LIBRARY_NAME: &str = "libonnxruntime.dylib";
+/// File name of the library on Windows.
+#[cfg(windows)]
+pub const LIBRARY_NAME: &str = "onnxruntime.dll";
 
 /// The ONNX Runtime C API version `ort` is compiled against (the minimum the library must offer).
 pub fn required_api_version() -> u32 {
@@ -169,7 +172,9 @@ pub fn candidates(explicit: Option<&Path>) -> Vec<Candidate> {
 }
 
 /// Directory of the binary image (shared library or executable) that contains envlight's code.
+#[cfg(unix)]
 fn own_image_dir() -> Option<PathBuf> {
+    use std::os::unix::ffi::OsStrExt;
     // SAFETY: dladdr only reads the loader's tables; `info` is a plain C struct it fills in.
     unsafe {
         let mut info: libc::Dl_info = std::mem::zeroed();
@@ -180,6 +185,38 @@ fn own_image_dir() -> Option<PathBuf> {
         let name = CStr::from_ptr(info.dli_fname);
         let p = PathBuf::from(std::ffi::OsStr::from_bytes(name.to_bytes()));
         let p = if p.is_absolute() { p } else { std::env::current_dir().ok()?.join(p) };
+        p.parent().map(Path::to_path_buf)
+    }
+}
+
+/// Directory of the binary image (DLL or executable) that contains envlight's code.
+#[cfg(windows)]
+fn own_image_dir() -> Option<PathBuf> {
+    use std::os::windows::ffi::OsStringExt;
+    use windows_sys::Win32::System::LibraryLoader::{
+        GetModuleFileNameW, GetModuleHandleExW, GET_MODULE_HANDLE_EX_FLAG_FROM_ADDRESS,
+        GET_MODULE_HANDLE_EX_FLAG_UNCHANGED_REFCOUNT,
+    };
+    // SAFETY: GetModuleHandleExW with FROM_ADDRESS | UNCHANGED_REFCOUNT only looks the module up
+    // (no reference is taken, so nothing to release); GetModuleFileNameW writes at most `buf.len()`
+    // UTF-16 units and returns how many it wrote (`buf.len()` when the path was truncated).
+    unsafe {
+        let mut module = std::ptr::null_mut();
+        let addr = own_image_dir as *const () as *const u16;
+        if GetModuleHandleExW(
+            GET_MODULE_HANDLE_EX_FLAG_FROM_ADDRESS | GET_MODULE_HANDLE_EX_FLAG_UNCHANGED_REFCOUNT,
+            addr,
+            &mut module,
+        ) == 0
+        {
+            return None;
+        }
+        let mut buf = vec![0u16; 32768];
+        let n = GetModuleFileNameW(module, buf.as_mut_ptr(), buf.len() as u32) as usize;
+        if n == 0 || n >= buf.len() {
+            return None;
+        }
+        let p = PathBuf::from(std::ffi::OsString::from_wide(&buf[..n]));
         p.parent().map(Path::to_path_buf)
     }
 }
@@ -198,40 +235,34 @@ pub struct Probe {
     pub version: String,
 }
 
-/// Checks that `path` is an ONNX Runtime this build can use, without involving `ort`:
-/// `dlopen` succeeds (`RuntimeNotFound` otherwise), `OrtGetApiBase` exists and the library
+/// Checks that `path` is an ONNX Runtime this build can use, without involving `ort`: the
+/// platform loader opens it (`RuntimeNotFound` otherwise), `OrtGetApiBase` exists and the library
 /// offers API version [`required_api_version`] (`RuntimeIncompatible` otherwise).
 /// A compatible library stays loaded (ort will use it next); an incompatible one is closed.
 pub fn probe(path: &Path) -> Result<Probe, Error> {
-    let c_path = CString::new(path.as_os_str().as_bytes()).map_err(|_| {
-        Error::runtime_not_found(format!("runtime path {} contains a NUL byte", path.display()))
-    })?;
-    // SAFETY: plain libdl calls; the handle is only used in this function. Running the library's
-    // initialisers is inherent to loading it.
+    // SAFETY: loading a library runs its initialisers, which is inherent to using it; the symbol is
+    // called with the signature onnxruntime_c_api.h declares.
     unsafe {
-        let handle = libc::dlopen(c_path.as_ptr(), libc::RTLD_NOW | libc::RTLD_LOCAL);
-        if handle.is_null() {
-            let why = dl_error();
-            return Err(Error::runtime_not_found(format!(
-                "ONNX Runtime could not be loaded from {}: {why}",
-                path.display()
-            )));
-        }
-        let close_with = |e: Error| {
-            libc::dlclose(handle);
-            Err(e)
+        let lib = open_library(path).map_err(|why| {
+            Error::runtime_not_found(format!(
+                "ONNX Runtime could not be loaded from {}: {}",
+                path.display(),
+                with_sources(&why)
+            ))
+        })?;
+        // An incompatible library is closed when `lib` drops on an error return.
+        let get_base = match lib.get::<unsafe extern "C" fn() -> *const OrtApiBase>(b"OrtGetApiBase\0") {
+            Ok(f) => *f,
+            Err(_) => {
+                return Err(Error::runtime_incompatible(format!(
+                    "{} is not ONNX Runtime (no OrtGetApiBase symbol)",
+                    path.display()
+                )))
+            }
         };
-        let sym = libc::dlsym(handle, c"OrtGetApiBase".as_ptr());
-        if sym.is_null() {
-            return close_with(Error::runtime_incompatible(format!(
-                "{} is not ONNX Runtime (no OrtGetApiBase symbol)",
-                path.display()
-            )));
-        }
-        let get_base: unsafe extern "C" fn() -> *const OrtApiBase = std::mem::transmute(sym);
         let base = get_base();
         if base.is_null() {
-            return close_with(Error::runtime_incompatible(format!(
+            return Err(Error::runtime_incompatible(format!(
                 "{}: OrtGetApiBase returned null",
                 path.display()
             )));
@@ -242,24 +273,44 @@ pub fn probe(path: &Path) -> Result<Probe, Error> {
         let minor = version.split('.').nth(1).and_then(|m| m.parse::<u32>().ok()).unwrap_or(0);
         let need = required_api_version();
         if minor < need || ((*base).get_api)(need).is_null() {
-            return close_with(Error::runtime_incompatible(format!(
+            return Err(Error::runtime_incompatible(format!(
                 "ONNX Runtime at {} is version '{version}'; envlight needs API version {need} (ONNX Runtime >= 1.{need})",
                 path.display()
             )));
         }
+        // Keep it loaded for the process: ort opens the same file next and the OS shares the image.
+        std::mem::forget(lib);
         Ok(Probe { path: path.to_path_buf(), version })
     }
 }
 
-fn dl_error() -> String {
-    // SAFETY: dlerror returns a thread-local, NUL-terminated string or null.
-    unsafe {
-        let e = libc::dlerror();
-        if e.is_null() {
-            "unknown dlopen error".to_string()
-        } else {
-            CStr::from_ptr(e).to_string_lossy().into_owned()
-        }
+/// An error and its `source()` chain in one line (libloading keeps the loader's own message, e.g.
+/// dlerror's "cannot open shared object file", in the source).
+fn with_sources(e: &dyn std::error::Error) -> String {
+    let mut s = e.to_string();
+    let mut cur = e.source();
+    while let Some(c) = cur {
+        s.push_str(": ");
+        s.push_str(&c.to_string());
+        cur = c.source();
+    }
+    s
+}
+
+/// Opens a library the way the probe needs: on Unix with `RTLD_NOW` (unresolved symbols fail here,
+/// with the loader's message, rather than later inside ort) and `RTLD_LOCAL` (ONNX Runtime's
+/// symbols stay out of the global namespace); on Windows with `LoadLibraryExW` defaults.
+///
+/// Safety: loading a library runs its initialisers.
+unsafe fn open_library(path: &Path) -> Result<libloading::Library, libloading::Error> {
+    #[cfg(unix)]
+    {
+        use libloading::os::unix::{Library, RTLD_LOCAL, RTLD_NOW};
+        Library::open(Some(path), RTLD_NOW | RTLD_LOCAL).map(Into::into)
+    }
+    #[cfg(windows)]
+    {
+        libloading::Library::new(path)
     }
 }
 
@@ -326,9 +377,15 @@ mod tests {
         let e = probe(Path::new("/nonexistent/libonnxruntime.so")).unwrap_err();
         assert_eq!(e.status, Status::RuntimeNotFound);
         assert!(e.message.contains("/nonexistent/libonnxruntime.so"), "{}", e.message);
+        // The loader's own reason is kept, not just "dlopen failed".
+        #[cfg(target_os = "linux")]
+        assert!(e.message.contains("No such file"), "{}", e.message);
         // A real shared library that is not ONNX Runtime.
-        let e = probe(Path::new("libc.so.6")).unwrap_err();
-        assert_eq!(e.status, Status::RuntimeIncompatible, "{}", e.message);
+        #[cfg(target_os = "linux")]
+        {
+            let e = probe(Path::new("libc.so.6")).unwrap_err();
+            assert_eq!(e.status, Status::RuntimeIncompatible, "{}", e.message);
+        }
         // Not a library at all.
         let e = probe(Path::new(env!("CARGO_MANIFEST_DIR")).join("Cargo.toml").as_path()).unwrap_err();
         assert_eq!(e.status, Status::RuntimeNotFound, "{}", e.message);

@@ -38,6 +38,15 @@ def chroma_deg(ep, eg):
     return torch.rad2deg(torch.acos(cos.clamp(-1.0, 1.0)))
 
 
+def chroma_rad(ep, eg):
+    """chroma_deg in radians as a training loss: atan2(|a x b|, a.b) keeps a finite gradient near
+    0 (acos of a clamped cosine does not), and the small eps inside the norm keeps it at exactly 0."""
+    a = ep.mean(1)
+    b = eg.mean(1)
+    cross = torch.linalg.cross(a, b, dim=1)
+    return torch.atan2((cross * cross).sum(1).add(EPS).sqrt(), (a * b).sum(1))
+
+
 def all_metrics(ep, eg, shp=None, shg=None):
     out = {
         "nrmse": nrmse(ep, eg),

@@ -63,6 +63,8 @@ def parse_args(argv=None):
     a("--sh-loss", default="normalised", choices=["normalised", "raw"])
     a("--w-log", type=float, default=0.1, help="squared log ratio of mean irradiance")
     a("--w-neg", type=float, default=1.0, help="penalty on negative predicted irradiance")
+    a("--w-chroma", type=float, default=0.0,
+      help="angle (radians) between the mean RGB irradiance of prediction and truth, the judged chroma_deg")
     a("--max-minutes", type=float, default=0.0, help="stop after this wall time (0 = off)")
     a("--limit-train", type=int, default=None)
     a("--limit-val", type=int, default=None)
@@ -102,6 +104,9 @@ class Loss:
         terms["log"] = ((mp.log() - mg.log()) ** 2).mean()
         terms["neg"] = (F.relu(-ep).mean((1, 2)) / mg).mean()
         loss = c.w_irr * terms["irr"] + c.w_si * terms["si"] + c.w_sh * terms["sh"] + c.w_log * terms["log"] + c.w_neg * terms["neg"]
+        if c.w_chroma > 0:
+            terms["chroma"] = M.chroma_rad(ep, eg).mean()
+            loss = loss + c.w_chroma * terms["chroma"]
         if luv_pred is not None and c.luv_weight > 0:
             terms["luv"] = F.mse_loss(luv_pred, luv_gt)
             loss = (1 - c.luv_weight) * loss + c.luv_weight * terms["luv"]

@@ -156,3 +156,19 @@ def _project_equirect(img):
     dw = (np.cos(t0) - np.cos(t1)) * (2 * np.pi / w)
     wts = np.repeat(dw[:, None], w, 1).reshape(-1)
     return np.einsum("nc,nk,n->ck", img.reshape(-1, 3), basis, wts)
+
+
+def test_chroma_loss_matches_metric_and_has_gradient():
+    """The chroma training loss is the judged chroma_deg in radians, with finite gradients even
+    when prediction and truth agree exactly (where d/dx acos is infinite)."""
+    from training import metrics as M
+
+    g = torch.Generator().manual_seed(0)
+    eg = torch.rand(8, 512, 3, generator=g) * 5
+    ep = (eg * torch.tensor([1.1, 1.0, 0.8])).requires_grad_()
+    assert torch.allclose(torch.rad2deg(M.chroma_rad(ep, eg)), M.chroma_deg(ep, eg), atol=1e-3)
+    # a pure intensity change has no chroma error
+    same = (eg * 3.0).requires_grad_()
+    assert M.chroma_rad(same, eg).max().item() < 1e-4
+    M.chroma_rad(same, eg).sum().backward()
+    assert torch.isfinite(same.grad).all()
