@@ -172,3 +172,23 @@ def test_chroma_loss_matches_metric_and_has_gradient():
     assert M.chroma_rad(same, eg).max().item() < 1e-4
     M.chroma_rad(same, eg).sum().backward()
     assert torch.isfinite(same.grad).all()
+
+
+def test_error_decomposition_separates_scale_and_shape():
+    """A prediction twice as bright as the truth is all scale error (shape error 0, log2 +1); a
+    correctly-scaled constant (gray-world-like) prediction of a directional light is all shape."""
+    from training.error_decomposition import decompose
+
+    rng = np.random.default_rng(0)
+    gt = rng.normal(size=(4, 27)) * 0.1
+    gt.reshape(4, 3, 9)[:, :, 0] = 1.0  # positive DC
+    normals = sh.fibonacci_sphere(512).astype(np.float64)
+    d = decompose(2.0 * gt, gt, normals)
+    assert np.allclose(d["plain"], 1.0) and np.allclose(d["gt_shape"], 1.0)
+    assert np.allclose(d["gt_scale"], 0.0, atol=1e-9) and np.allclose(d["si"], 0.0, atol=1e-9)
+    assert np.allclose(d["log2_scale"], 1.0)
+    flat = np.zeros_like(gt)
+    flat.reshape(4, 3, 9)[:, :, 0] = 1.0
+    d = decompose(flat, gt, normals)
+    assert np.allclose(d["log2_scale"], 0.0) and np.allclose(d["gt_shape"], 0.0, atol=1e-9)
+    assert (d["gt_scale"] > 0.05).all()
