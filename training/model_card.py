@@ -81,7 +81,7 @@ def main(argv=None):
     data_dirs = c["data"] if isinstance(c["data"], list) else [c["data"]]
     L.append(f"- Data: `envlight dataset` shards in {', '.join(f'`{d}`' for d in data_dirs)} (training splits concatenated; validation from `{c.get('val_data') or data_dirs[0]}`; seed {man.get('seed')}, generator {man.get('generator', man.get('generator_version'))}): {info['n_train']} training views, {info['n_val']} validation views; train-time horizontal mirror with p = {c['mirror_prob']} (SH basis 3, 4, 7 negated: exact)")
     L.append(f"- Loss: {c['w_irr']} x irradiance nrmse (512 normals, vs the directly integrated irradiance) + {c['w_si']} x scale-invariant nrmse + {c['w_sh']} x SH MSE ({c['sh_loss']}) + {c['w_log']} x squared log ratio of mean irradiance + {c['w_neg']} x negative-irradiance penalty" + (f" + {c['w_chroma']} x chroma angle (rad)" if c.get('w_chroma') else "") + (f"; LUV decoder weight {c['luv_weight']}" if c['luv_weight'] else "") )
-    L.append(f"- Optimiser: AdamW lr {c['lr']} (warm-up {c['warmup_epochs']} epoch, cosine), weight decay {c['weight_decay']}, seed {c['seed']}\n")
+    L.append(f"- Optimiser: AdamW lr {c['lr']} (warm-up {c['warmup_epochs']} epoch, cosine), weight decay {c['weight_decay']}, seed {c['seed']}" + (f"; exponential moving average of the weights (decay {c['ema']} per step) is what is validated, checkpointed and shipped" if c.get('ema') else "") + "\n")
     L.append("## Validation metrics (best epoch, PyTorch, validation split)\n")
     L.append("| metric | value |\n|---|---|")
     for k in ["val_nrmse_mean", "val_nrmse_median", "val_si_nrmse_median", "val_chroma_deg_median", "val_sh_mse_mean", "val_neg_mean"]:

@@ -9,6 +9,7 @@ exported ONNX goes to OUT/model.onnx (unless --no-export). Seeds make runs repea
 thread count (the optional --max-minutes cut-off is the only wall-clock dependent setting).
 """
 import argparse
+import copy
 import json
 import math
 import os
@@ -65,6 +66,9 @@ def parse_args(argv=None):
     a("--w-neg", type=float, default=1.0, help="penalty on negative predicted irradiance")
     a("--w-chroma", type=float, default=0.0,
       help="angle (radians) between the mean RGB irradiance of prediction and truth, the judged chroma_deg")
+    a("--ema", type=float, default=0.0,
+      help="exponential moving average of the weights with this decay per step (e.g. 0.999; 0 = off); "
+           "validation, checkpoint and export use the averaged weights")
     a("--max-minutes", type=float, default=0.0, help="stop after this wall time (0 = off)")
     a("--limit-train", type=int, default=None)
     a("--limit-val", type=int, default=None)
@@ -127,6 +131,19 @@ class TrainNet(torch.nn.Module):
         else:
             y, luv = self.model(x), None
         return self.encoder.graph_output(y), luv
+
+
+@torch.no_grad()
+def update_ema(ema, net, decay):
+    """ema <- decay * ema + (1 - decay) * net for parameters and floating-point buffers (BatchNorm
+    statistics, so they match the averaged weights); integer buffers (batch counters) are copied."""
+    for pe, p in zip(ema.parameters(), net.parameters()):
+        pe.mul_(decay).add_(p.detach(), alpha=1.0 - decay)
+    for be, b in zip(ema.buffers(), net.buffers()):
+        if be.is_floating_point():
+            be.mul_(decay).add_(b, alpha=1.0 - decay)
+        else:
+            be.copy_(b)
 
 
 def evaluate(model, encoder, split, n, cfg, device, mf):
@@ -210,6 +227,11 @@ def main(argv=None):
     if world > 1:
         ddp_model = torch.nn.parallel.DistributedDataParallel(full, device_ids=[local_rank] if use_cuda else None)
     opt = torch.optim.AdamW(full.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
+    # Weight averaging: validation nrmse swings by +-0.03 between neighbouring epochs (a few views
+    # with large scale errors); the average of the recent weights is a smoother, better model.
+    ema = copy.deepcopy(full).eval() if cfg.ema > 0 else None
+    for p_ in ema.parameters() if ema is not None else []:
+        p_.requires_grad_(False)
     loss_fn = Loss(cfg, train.normals.to(device), n)
 
     per_rank = len(train) // world
@@ -271,6 +293,8 @@ def main(argv=None):
             torch.nn.utils.clip_grad_norm_(full.parameters(), 5.0)
             opt.step()
             step += 1
+            if ema is not None:
+                update_ema(ema, full, min(cfg.ema, (1 + step) / (10 + step)))
             count += 1
             for k, v in terms.items():
                 sums[k] = sums.get(k, 0.0) + float(v.detach())
@@ -288,7 +312,8 @@ def main(argv=None):
         rec.update({f"train_{k}": v / max(1, count) for k, v in sums.items()})
         flag = torch.zeros(1)
         if is_main:
-            per = evaluate(model, encoder, val, n, cfg, device, mf)
+            net = ema if ema is not None else full
+            per = evaluate(net.model, net.encoder, val, n, cfg, device, mf)
             rec.update({f"val_{k}": v for k, v in M.summarize(per).items()})
             rec["elapsed_s"] = time.time() - t0
             score = rec["val_nrmse_mean"]
@@ -296,7 +321,7 @@ def main(argv=None):
                 score = float("inf")
             if score < best:
                 best, best_epoch = score, epoch
-                torch.save({"model": model.state_dict(), "encoder": encoder.state_dict(), "info": info, "epoch": epoch}, os.path.join(cfg.out, "best.pt"))
+                torch.save({"model": net.model.state_dict(), "encoder": net.encoder.state_dict(), "info": info, "epoch": epoch}, os.path.join(cfg.out, "best.pt"))
             rec["best_epoch"] = best_epoch
             history.append(rec)
             with open(os.path.join(cfg.out, "metrics.json"), "w") as f:

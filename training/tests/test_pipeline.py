@@ -102,3 +102,21 @@ def test_ddp_two_processes_gloo(synth_dir, tmp_path):
     cfg = json.load(open(os.path.join(out, "config.json")))
     assert cfg["world_size"] == 2
     assert os.path.exists(os.path.join(out, "model.onnx"))
+
+
+def test_ema_update_and_training(synth_dir, tmp_path):
+    """update_ema is the exponential average (parameters and BatchNorm statistics), and a run with
+    --ema checkpoints and exports the averaged weights."""
+    a = torch.nn.Sequential(torch.nn.Linear(3, 2), torch.nn.BatchNorm1d(2))
+    b = torch.nn.Sequential(torch.nn.Linear(3, 2), torch.nn.BatchNorm1d(2))
+    b[1].running_mean.fill_(2.0)
+    b[1].num_batches_tracked.fill_(7)
+    want = [0.25 * pa + 0.75 * pb for pa, pb in zip(a.parameters(), b.parameters())]
+    train.update_ema(a, b, 0.25)
+    assert all(torch.allclose(p, w) for p, w in zip(a.parameters(), want))
+    assert torch.allclose(a[1].running_mean, torch.full((2,), 1.5)) and int(a[1].num_batches_tracked) == 7
+    out = str(tmp_path / "ema")
+    train.main(["--data", synth_dir, "--out", out, "--epochs", "1", "--batch-size", "16", "--input-size", "64x48",
+                "--threads", "1", "--width", "0.5", "--ema", "0.9"])
+    rep = json.load(open(os.path.join(out, "model.onnx.json")))
+    assert rep["ok"] and json.load(open(os.path.join(out, "config.json")))["config"]["ema"] == 0.9
