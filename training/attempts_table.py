@@ -11,6 +11,8 @@ import os
 
 import numpy as np
 
+from training.data_experiment_table import mean_std_range
+
 GROUPS = [
     ("baseline rerun (`all`, 10 epochs)", ["base"]),
     ("+ chroma-angle loss, weight 1", ["chr1"]),
@@ -32,8 +34,9 @@ def load(runs, name):
 
 
 def summary(r):
-    m = lambda k: np.array([v["metrics"]["cnn"][k] for v in r["views"]])
-    return [np.median(m("nrmse")), np.mean(m("nrmse")), np.median(m("si_nrmse")), np.median(m("chroma_deg"))]
+    """The report's own summary of the CNN: nrmse median and mean, si_nrmse and chroma medians."""
+    c = next(x for x in r["methods"] if x["method"] == "cnn")
+    return [c["nrmse"]["median"], c["nrmse"]["mean"], c["si_nrmse"]["median"], c["chroma_deg"]["median"]]
 
 
 def per_panorama(r, key="nrmse"):
@@ -53,11 +56,14 @@ def main(argv=None):
         rows = [summary(r) for r in (load(a.runs, n) for n in names) if r is not None]
         if not rows:
             continue
-        x = np.array(rows)
-        mu = x.mean(0)
-        cell = (lambda i: f"{mu[i]:.3f} ± {x[:, i].std(ddof=1):.3f}") if len(x) > 1 else (lambda i: f"{mu[i]:.3f}")
-        print(f"| {label} | {len(x)} | {cell(0)} | {cell(1)} | {cell(2)} | {mu[3]:.2f} | "
-              + ", ".join(f"{v:.3f}" for v in x[:, 1]) + " |")
+        cols = list(zip(*rows))
+
+        def cell(i):
+            mu, sd, _ = mean_std_range(cols[i])
+            return f"{mu:.3f} ± {sd:.3f}" if len(rows) > 1 else f"{mu:.3f}"
+
+        print(f"| {label} | {len(rows)} | {cell(0)} | {cell(1)} | {cell(2)} | {mean_std_range(cols[3])[0]:.2f} | "
+              + ", ".join(f"{v:.3f}" for v in cols[1]) + " |")
     print("\nPaired per panorama (candidate - reference, mean nrmse over each panorama's views):")
     for ref, cand in PAIRS:
         ra, rb = load(a.runs, ref), load(a.runs, cand)

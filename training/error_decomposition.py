@@ -23,34 +23,27 @@ import json
 import numpy as np
 import torch
 
+from training import metrics as M
 from training import sh as shmod
 
-LUMA = np.array([0.2126, 0.7152, 0.0722])
-
-
-def irradiance(sh27, m):
-    """sh27 [V, 27] -> [V, N, 3]."""
-    return np.einsum("vck,nk->vnc", sh27.reshape(-1, 3, 9), m)
-
-
-def nrmse(ep, eg):
-    return np.linalg.norm((ep - eg).reshape(len(ep), -1), axis=1) / np.linalg.norm(eg.reshape(len(eg), -1), axis=1)
+LUMA = torch.tensor([0.2126, 0.7152, 0.0722], dtype=torch.float64)
 
 
 def decompose(pred, gt, normals):
-    """pred, gt [V, 27] -> dict of per-view [V] arrays (see the module docs)."""
-    m = shmod.irradiance_matrix(torch.from_numpy(normals).double(), 2).numpy()
-    ep, eg = irradiance(pred, m), irradiance(gt, m)
-    dc = lambda s: s.reshape(-1, 3, 9)[:, :, 0] @ LUMA
-    k = (dc(gt) / np.where(np.abs(dc(pred)) > 1e-30, dc(pred), 1e-30))[:, None, None]
-    s = np.maximum(0.0, (ep * eg).sum((1, 2)) / np.maximum((ep * ep).sum((1, 2)), 1e-30))[:, None, None]
-    return {
-        "plain": nrmse(ep, eg),
-        "gt_scale": nrmse(ep * k, eg),
-        "gt_shape": nrmse(eg / np.where(k == 0, 1e-30, k), eg),
-        "si": nrmse(ep * s, eg),
-        "log2_scale": -np.log2(np.abs(k[:, 0, 0])),
+    """pred, gt [V, 27], normals [N, 3] -> dict of per-view [V] numpy arrays (see the module docs)."""
+    sp, sg = (torch.as_tensor(x, dtype=torch.float64).view(-1, 3, 9) for x in (pred, gt))
+    n = torch.as_tensor(normals, dtype=torch.float64)
+    ep, eg = shmod.irradiance(sp, n), shmod.irradiance(sg, n)
+    dc_p, dc_g = sp[:, :, 0] @ LUMA, sg[:, :, 0] @ LUMA
+    k = (dc_g / torch.where(dc_p.abs() > 1e-30, dc_p, torch.full_like(dc_p, 1e-30))).view(-1, 1, 1)
+    out = {
+        "plain": M.nrmse(ep, eg),
+        "gt_scale": M.nrmse(ep * k, eg),
+        "gt_shape": M.nrmse(eg / torch.where(k == 0, torch.full_like(k, 1e-30), k), eg),
+        "si": M.si_nrmse(ep, eg),
+        "log2_scale": -torch.log2(k.abs().view(-1)),
     }
+    return {key: v.numpy() for key, v in out.items()}
 
 
 def main(argv=None):
