@@ -6,6 +6,6 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
-cargo build --release --lib --bin envlight
+cargo build --release --workspace   # libenvlight (root crate) + the envlight CLI (lab/)
 ./target/release/envlight estimate examples/frame.png --preview target/preview.png
 echo "preview written to target/preview.png"

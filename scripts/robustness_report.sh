@@ -9,9 +9,11 @@ per_thread=10000
 [ "${1:-}" = "--quick" ] && per_thread=1000
 export ENVLIGHT_ORT_PATH="${ENVLIGHT_ORT_PATH:-$PWD/third_party/onnxruntime/lib/libonnxruntime.so}"
 tmp=$(mktemp -d)
-cargo build --release --lib
-cargo test --release --test stability_sh --test stability_frames --test stability_model --test proptest_paths \
-  -- --nocapture --test-threads 1 2>&1 | tee "$tmp/tests.log" | grep -E "^test result|REPORT" || true
+cargo build --release -p envlight --lib
+{ cargo test --release -p envlight --test stability_sh --test stability_frames --test proptest_paths \
+    -- --nocapture --test-threads 1 2>&1
+  cargo test --release -p envlight-lab --test stability_model --test panorama_decoder \
+    -- --nocapture --test-threads 1 2>&1; } | tee "$tmp/tests.log" | grep -E "^test result|REPORT" || true
 grep -q "FAILED" "$tmp/tests.log" && { echo "stability tests failed" >&2; exit 1; }
 bash tests/stress/run.sh 16 "$per_thread" | tee "$tmp/stress.log"
 bash tests/stress/run.sh 16 "$per_thread" classical | tee "$tmp/stress_classical.log"
@@ -60,9 +62,9 @@ report rotation_drift
 report gimbal
 cat <<'MD'
 
-## Degenerate panoramas (`src/panorama.rs` tests, `tests/proptest_paths.rs`, fuzzing)
+## Degenerate panoramas (`lab/src/panorama.rs` tests, `lab/tests/panorama_decoder.rs`, fuzzing)
 
-Rule (module docs of `src/panorama.rs`): NaN, −∞ and negative values become 0; +∞ becomes the
+Rule (module docs of `lab/src/panorama.rs`): NaN, −∞ and negative values become 0; +∞ becomes the
 largest finite value; everything is clamped to `MAX_RADIANCE` = 1e18 so that no projection or
 squared error can overflow f32; sizes must be 2:1 and at least 8×4 (single-pixel, 2×1 below the
 minimum and non-2:1 inputs are `ENVLIGHT_ERR_INVALID_SIZE`); undecodable bytes are

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The test command (README, CI): every suite of the project, on this machine's CPU.
-#   1. Rust unit + integration tests (SH closed forms, frames, ONNX Runtime inference through the
-#      analytic fixture and the shipped model, dataset/eval, stability, header freshness)
+#   1. Rust unit + integration tests of both crates: the library (SH closed forms, frames, ONNX
+#      Runtime inference through the analytic fixture and the shipped model, stability, header
+#      freshness) and the lab (dataset, synth, eval, model stability on real panoramas)
 #   2. the C harness against the release cdylib, under valgrind memcheck
 #   3. the C stress test (16 threads) and a short run of it under memcheck
 #   4. the Unity package's mono/NUnit tests, stub compile checks and .meta checks
@@ -13,8 +14,8 @@ bash scripts/setup.sh
 export ENVLIGHT_ORT_PATH="${ENVLIGHT_ORT_PATH:-$PWD/third_party/onnxruntime/lib/libonnxruntime.so}"
 
 echo "== 1/5 cargo test"
-cargo test --release
-cargo build --release --lib --bin envlight
+cargo test --release --workspace
+cargo build --release --workspace
 
 echo "== 2/5 C harness (valgrind memcheck)"
 bash tests/c/run.sh --profile release --valgrind --no-build

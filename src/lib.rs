@@ -5,17 +5,13 @@
 //! interfaces between modules are described in `docs/DESIGN.md`.
 
 pub mod classical;
-pub mod dataset;
 pub mod error;
 pub mod estimator;
-pub mod eval;
 pub mod ffi;
 pub mod frame;
 pub mod model;
-pub mod panorama;
 pub mod runtime;
 pub mod sh;
-pub mod synth;
 pub mod temporal;
 
 pub use error::{Error, Status};

@@ -1,11 +1,11 @@
 //! Short property-based runs of the paths the fuzzers cover (issue 6), so ordinary CI sees them:
 //! random frame descriptors through the C ABI (exact status for each kind of bad geometry,
 //! outputs untouched on error, finite output on success), mutated ONNX bytes through the model
-//! loader, and arbitrary bytes through the panorama decoder.
+//! loader. The panorama decoder's
+//! property test lives with the decoder, in `lab/tests/panorama_decoder.rs`.
 use envlight::ffi::*;
 use envlight::frame::{Frame, PixelFormat};
 use envlight::model::{Model, ModelOptions};
-use envlight::panorama::Panorama;
 use proptest::prelude::*;
 use std::ptr;
 use std::sync::OnceLock;
@@ -104,22 +104,6 @@ proptest! {
                 }
             }
             Err(e) => prop_assert!(e.code() < 0 && !e.message.is_empty()),
-        }
-    }
-
-    #[test]
-    fn arbitrary_bytes_through_the_panorama_decoder(mut bytes in prop::collection::vec(any::<u8>(), 0..512), header in any::<bool>()) {
-        if header {
-            let mut h = b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 4 +X 8\n".to_vec();
-            h.append(&mut bytes);
-            bytes = h;
-        }
-        match Panorama::decode(&bytes) {
-            Ok(p) => {
-                prop_assert!(p.data.iter().all(|v| v.is_finite() && *v >= 0.0));
-                prop_assert!(envlight::sh::project_equirect(&p.data, p.width, p.height).is_finite());
-            }
-            Err(e) => prop_assert!(e.code() < 0),
         }
     }
 }

@@ -1,7 +1,7 @@
 //! Arbitrary bytes through the panorama decoder (.hdr / .exr) and, when they decode, through
 //! the SH projection: a clear error or a sanitised, finite result.
 #![no_main]
-use envlight::panorama::Panorama;
+use envlight_lab::panorama::Panorama;
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {

@@ -33,7 +33,7 @@ case "${PROFILE}" in debug|release) ;; *) echo "bad --profile" >&2; exit 2 ;; es
 TARGET_DIR="${CARGO_TARGET_DIR:-${ROOT}/target}"
 LIB_DIR="${TARGET_DIR}/${PROFILE}"
 if [[ "${BUILD}" == 1 ]]; then
-    if [[ "${PROFILE}" == release ]]; then cargo build --lib --release; else cargo build --lib; fi
+    if [[ "${PROFILE}" == release ]]; then cargo build -p envlight --lib --release; else cargo build -p envlight --lib; fi
 fi
 [[ -f "${LIB_DIR}/libenvlight.so" ]] || { echo "error: ${LIB_DIR}/libenvlight.so not found" >&2; exit 1; }
 

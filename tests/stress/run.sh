@@ -8,7 +8,7 @@ cd "$(dirname "$0")/../.."
 tool=""
 case "${1:-}" in --valgrind) tool=memcheck; shift ;; --helgrind) tool=helgrind; shift ;; esac
 lib=target/release
-[ -f "$lib/libenvlight.so" ] || cargo build --release --lib
+[ -f "$lib/libenvlight.so" ] || cargo build --release -p envlight --lib
 mkdir -p target/stress
 cc -std=c11 -O2 -g -Wall -Wextra -Werror -D_GNU_SOURCE -Iinclude tests/stress/stress.c \
    -L"$lib" -lenvlight -Wl,-rpath,"$PWD/$lib" -lpthread -lm -o target/stress/stress

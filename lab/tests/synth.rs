@@ -4,9 +4,9 @@
 //! in `src/synth/`.
 use std::path::PathBuf;
 
-use envlight::dataset::{self, DatasetOptions, ViewConfig};
-use envlight::panorama::Panorama;
-use envlight::synth::{self, SynthOptions};
+use envlight_lab::dataset::{self, DatasetOptions, ViewConfig};
+use envlight_lab::panorama::Panorama;
+use envlight_lab::synth::{self, SynthOptions};
 
 fn opts(out: PathBuf, seed: u64, count: usize) -> SynthOptions {
     SynthOptions {

@@ -3,11 +3,11 @@
 #![allow(clippy::needless_range_loop)]
 use std::path::{Path, PathBuf};
 
-use envlight::dataset::{
+use envlight_lab::dataset::{
     self, camera_rotation, detect_emitters, ground_truth, render_view, DatasetOptions, PreparedPanorama,
     ViewConfig, ViewParams, World,
 };
-use envlight::panorama::{luminance, Panorama};
+use envlight_lab::panorama::{luminance, Panorama};
 use envlight::sh::{self, ShCoefficients};
 use glam::{DVec3, Vec3};
 
@@ -121,7 +121,7 @@ fn rotated_sh_equals_direct_projection_in_camera_frame() {
 
 /// A panorama of the shared pool (`../shared/hdri`), or None (with a note) when it is absent.
 fn shared_panorama(name: &str) -> Option<Panorama> {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/hdri").join(name);
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/hdri").join(name);
     if !path.exists() {
         eprintln!("skipped: {} not found", path.display());
         return None;

@@ -97,9 +97,9 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Status};
+use envlight::error::{Error, Status};
 use crate::panorama::{fast_atan2, luminance, Panorama};
-use crate::sh::{self, ShCoefficients};
+use envlight::sh::{self, ShCoefficients};
 
 /// Frame size of every view (4:3, the model's native input).
 pub const FRAME_W: usize = 256;
@@ -1050,7 +1050,7 @@ pub fn render_linear_sized(
 }
 
 // The sRGB transfer functions are the frame module's: one definition for the plugin and the data.
-pub use crate::frame::{linear_to_srgb, srgb_to_linear};
+pub use envlight::frame::{linear_to_srgb, srgb_to_linear};
 
 /// 8-bit quantiser of a response curve: code(x) = round(255·f(clip(x))) computed as the number
 /// of decision thresholds `f⁻¹((v − ½)/255)`, v = 1..=255, that x reaches. Exact and ~10× faster

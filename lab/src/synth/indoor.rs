@@ -29,9 +29,9 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use super::noise::{fbm2, hash32, hash_unit};
-use crate::error::Error;
+use envlight::error::Error;
 use crate::panorama::Panorama;
-use crate::sh;
+use envlight::sh;
 
 /// Offset along the normal for rays leaving a surface.
 const EPS: f32 = 1e-3;
@@ -312,8 +312,8 @@ impl Daylight {
             }
         }
         if e_h.is_nan() || e_h <= 0.0 {
-            return Err(crate::error::Error::new(
-                crate::error::Status::InvalidArgument,
+            return Err(envlight::error::Error::new(
+                envlight::error::Status::InvalidArgument,
                 format!("outdoor panorama {source} has no light in its upper hemisphere"),
             ));
         }

@@ -2,7 +2,7 @@
 //!
 //! The real pool has 118 panoramas; the paper had 2,142. This module renders equirectangular
 //! HDR panoramas of procedurally built scenes, in the layout and conventions of
-//! `../shared/hdri` (RGBE `.hdr`, 2:1, centre column +z, top row +y; see [`crate::sh`]), so that
+//! `../shared/hdri` (RGBE `.hdr`, 2:1, centre column +z, top row +y; see [`envlight::sh`]), so that
 //! `envlight dataset` takes them unchanged. Each panorama comes with a JSON sidecar listing the
 //! scene's parameters and its emitters' positions, colours and power, and the output folder
 //! gets a `manifest.json` (`files[].{file, indoor}`) like the real pool's.
@@ -32,9 +32,9 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::error::{Error, Status};
+use envlight::error::{Error, Status};
 use crate::panorama::Panorama;
-use crate::sh;
+use envlight::sh;
 use colour::{blackbody_rgb, normalise_luminance};
 use indoor::{
     face_axes, Aabb, Daylight, Emitter, EmitterKind, IndoorScene, Material, Rect, RoomShape, Shape,
@@ -891,7 +891,7 @@ pub fn thumbnail(p: &Panorama) -> Result<Vec<u8>, Error> {
     Ok(small
         .data
         .iter()
-        .map(|v| (crate::frame::linear_to_srgb((v * k).clamp(0.0, 1.0)) * 255.0).round() as u8)
+        .map(|v| (envlight::frame::linear_to_srgb((v * k).clamp(0.0, 1.0)) * 255.0).round() as u8)
         .collect())
 }
 

@@ -2,9 +2,9 @@
 #![allow(clippy::needless_range_loop, clippy::useless_vec)]
 use std::path::PathBuf;
 
-use envlight::dataset::ViewConfig;
-use envlight::eval::{self, EvalOptions, Subject};
-use envlight::panorama::Panorama;
+use envlight_lab::dataset::ViewConfig;
+use envlight_lab::eval::{self, EvalOptions, Subject};
+use envlight_lab::panorama::Panorama;
 use envlight::sh::{self, ShCoefficients};
 use glam::Vec3;
 
@@ -97,7 +97,7 @@ fn gray_world_is_uniform_radiance_of_the_mean_linear_colour() {
     let frame: Vec<u8> =
         (0..256 * 192).flat_map(|i| if i % 2 == 0 { [255u8, 0, 128] } else { [0u8, 0, 128] }).collect();
     let s = eval::gray_world(&frame);
-    let b = envlight::dataset::srgb_to_linear(128.0 / 255.0);
+    let b = envlight_lab::dataset::srgb_to_linear(128.0 / 255.0);
     let m = [0.5, 0.0, b];
     for c in 0..3 {
         assert!((s.rgb[c][0] - m[c] * 2.0 * PI.sqrt()).abs() < 1e-5);
@@ -113,7 +113,7 @@ fn npy_prior_reader_round_trips() {
     let dir = std::env::temp_dir().join(format!("envlight-prior-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("sh.npy");
-    let mut w = envlight::dataset::NpyWriter::create(&path, "<f4", 4, &[2, 27]).unwrap();
+    let mut w = envlight_lab::dataset::NpyWriter::create(&path, "<f4", 4, &[2, 27]).unwrap();
     let a: Vec<f32> = (0..27).map(|i| i as f32).collect();
     let b: Vec<f32> = (0..27).map(|i| -(i as f32) * 3.0).collect();
     w.write_f32(&a).unwrap();

@@ -1,7 +1,7 @@
 //! Equirectangular HDR panoramas: loading, sanitising, sampling, resampling.
 //!
 //! A [`Panorama`] holds linear RGB radiance as `f32`, row-major, row 0 = the top (+y), in the
-//! equirectangular layout of the SH contract (see [`crate::sh`]): the centre column faces +z
+//! equirectangular layout of the SH contract (see [`envlight::sh`]): the centre column faces +z
 //! and longitude grows toward +x. Pixel `(x, y)` has its centre at
 //! `u = (x + 0.5) / width`, `v = (y + 0.5) / height`, and [`sh::equirect_direction`] maps
 //! `(u, v)` to a direction.
@@ -22,8 +22,8 @@ use std::path::Path;
 
 use glam::{DVec3, Vec3};
 
-use crate::error::{Error, Status};
-use crate::sh;
+use envlight::error::{Error, Status};
+use envlight::sh;
 
 /// Smallest accepted panorama: 8×4 (anything smaller has no meaningful band-2 content).
 pub const MIN_WIDTH: usize = 8;
@@ -391,7 +391,7 @@ mod tests {
         let p = Panorama::new(8, 4, data).unwrap();
         assert_eq!(p.sanitised, 2);
         assert!(p.data.iter().all(|v| *v <= MAX_RADIANCE));
-        assert!(crate::sh::project_equirect(&p.data, 8, 4).is_finite());
+        assert!(envlight::sh::project_equirect(&p.data, 8, 4).is_finite());
     }
 
     #[test]

@@ -16,11 +16,11 @@
 //!   prediction and truth; 90° when either mean is the zero vector ([`chroma_deg`]).
 //! * `dir_deg` — the angle between the dominant light directions, the directions of the
 //!   luminance-weighted band-1 vectors `(ℓ₃, ℓ₁, ℓ₂)`, `ℓ_i = 0.2126 c_R,i + 0.7152 c_G,i +
-//!   0.0722 c_B,i` (as [`crate::sh::dominant_light`]). Reported only for views whose ground
+//!   0.0722 c_B,i` (as [`envlight::sh::dominant_light`]). Reported only for views whose ground
 //!   truth's band 1 holds at least 20% of the luminance SH's energy, `(ℓ₁² + ℓ₂² + ℓ₃²) / Σ_{i=0..8} ℓ_i²
 //!   ≥ 0.2`; a prediction with no band-1 energy scores 90° ([`dir_deg`]).
 //! * `neg` — the fraction of predictions whose irradiance is negative somewhere on the sphere
-//!   (exact minimum, [`crate::sh::min_irradiance`], any channel below −1e-6 × that channel's
+//!   (exact minimum, [`envlight::sh::min_irradiance`], any channel below −1e-6 × that channel's
 //!   mean irradiance) ([`goes_negative`]).
 //!
 //! Baselines, in the same run:
@@ -30,7 +30,7 @@
 //! * `gray_world` — uniform radiance equal to the frame's mean linear colour `m` (8-bit values
 //!   sRGB-decoded, plain mean over pixels): `c₀ = m · ∫Y₀ dω = m · 0.282095 · 4π = m · 2√π`,
 //!   all other coefficients 0.
-//! * `classical` — [`crate::classical::ClassicalEstimator`] (visible-frame projection, unseen
+//! * `classical` — [`envlight::classical::ClassicalEstimator`] (visible-frame projection, unseen
 //!   sphere filled with the frame mean), given each view's true horizontal FOV, raw (no
 //!   deringing).
 use std::collections::BTreeMap;
@@ -40,17 +40,17 @@ use glam::Vec3;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::classical::ClassicalEstimator;
+use envlight::classical::ClassicalEstimator;
 use crate::dataset::{
     self, assign_splits, list_panoramas, read_indoor_flags, render_view, sample_view, IrradianceSource,
     PreparedPanorama, View, ViewConfig, ViewParams, FRAME_H, FRAME_W, N_NORMALS,
 };
-use crate::error::{Error, Status};
-use crate::estimator::{Estimator, EstimatorConfig, Method};
-use crate::frame::Frame;
-use crate::model::ModelSource;
+use envlight::error::{Error, Status};
+use envlight::estimator::{Estimator, EstimatorConfig, Method};
+use envlight::frame::Frame;
+use envlight::model::ModelSource;
 use crate::panorama::LUMINANCE;
-use crate::sh::{self, ShCoefficients};
+use envlight::sh::{self, ShCoefficients};
 
 fn invalid(msg: impl Into<String>) -> Error {
     Error::new(Status::InvalidArgument, msg)

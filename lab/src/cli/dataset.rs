@@ -1,7 +1,7 @@
 //! `envlight dataset`: render mixed-reality views + ground truth into `.npy` shards.
 use std::path::PathBuf;
 
-use envlight::dataset::{self, DatasetOptions, ViewConfig};
+use envlight_lab::dataset::{self, DatasetOptions, ViewConfig};
 
 use super::CliResult;
 

@@ -1,13 +1,13 @@
 //! `envlight project-sh`: the SH27 of k·L of a panorama in a given camera frame.
 //!
 //! The camera-to-world rotation is yaw about +y, then pitch about the camera's +x (positive
-//! looks up), then roll about the camera's +z ([`envlight::dataset::camera_rotation`]). The
+//! looks up), then roll about the camera's +z ([`envlight_lab::dataset::camera_rotation`]). The
 //! panorama's SH is projected in world space (f64, exact per-row solid angles) and rotated
 //! exactly into the camera frame: `sh_cam = k · rotate(sh_world, R⁻¹)`.
 use std::path::PathBuf;
 
-use envlight::dataset::camera_rotation;
-use envlight::panorama::Panorama;
+use envlight_lab::dataset::camera_rotation;
+use envlight_lab::panorama::Panorama;
 use envlight::sh;
 
 use super::CliResult;

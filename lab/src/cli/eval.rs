@@ -1,8 +1,8 @@
 //! `envlight eval`: score an estimator and the baselines on views of held-out panoramas.
 use std::path::PathBuf;
 
-use envlight::dataset::ViewConfig;
-use envlight::eval::{self, EvalOptions, Subject};
+use envlight_lab::dataset::ViewConfig;
+use envlight_lab::eval::{self, EvalOptions, Subject};
 
 use super::CliResult;
 

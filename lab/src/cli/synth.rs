@@ -1,7 +1,7 @@
 //! `envlight synth`: procedural HDR panoramas (indoor rooms, outdoor skies) for training.
 use std::path::PathBuf;
 
-use envlight::synth::{self, SynthOptions};
+use envlight_lab::synth::{self, SynthOptions};
 
 use super::CliResult;
 

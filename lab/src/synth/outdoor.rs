@@ -17,9 +17,9 @@ use serde::Serialize;
 
 use super::indoor::{Aabb, Material};
 use super::sky::Sky;
-use crate::error::Error;
+use envlight::error::Error;
 use crate::panorama::Panorama;
-use crate::sh;
+use envlight::sh;
 
 const EPS: f32 = 1e-3;
 

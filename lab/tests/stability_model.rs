@@ -3,9 +3,9 @@
 //! whose ambient level stays within a documented factor of the truth. Views are rendered by the
 //! dataset generator from validation panoramas of the shipped model (see model/MODEL_CARD.md)
 //! in `../shared/hdri`. `REPORT` lines feed docs/robustness.md.
-use envlight::dataset::{self, PreparedPanorama, ViewParams};
+use envlight_lab::dataset::{self, PreparedPanorama, ViewParams};
 use envlight::estimator::{Estimator, EstimatorConfig, Method};
-use envlight::eval;
+use envlight_lab::eval;
 use envlight::frame::Frame;
 use envlight::sh;
 use std::path::PathBuf;
@@ -23,7 +23,7 @@ const POSES: [(f32, f32, f32); 4] =
     [(0.0, 0.0, 75.0), (90.0, 15.0, 60.0), (-135.0, -20.0, 90.0), (180.0, 5.0, 75.0)];
 
 fn hdri_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/hdri")
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/hdri")
 }
 
 fn cnn() -> Estimator {

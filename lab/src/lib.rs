@@ -1,0 +1,13 @@
+//! envlight's lab: everything that produces evidence for the shipped library but does not ship.
+//!
+//! * [`panorama`]: HDR equirect panoramas (`.hdr`/`.exr`), sanitised and sampled by direction.
+//! * [`dataset`]: mixed-reality training views with exact ground truth (`envlight dataset`).
+//! * [`synth`]: procedural HDR scenes for training (`envlight synth`).
+//! * [`eval`]: metrics, baselines and the evaluator (`envlight eval`).
+//!
+//! The shipped library is the `envlight` crate; this crate depends on it, never the reverse.
+
+pub mod dataset;
+pub mod eval;
+pub mod panorama;
+pub mod synth;
