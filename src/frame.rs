@@ -101,6 +101,11 @@ pub fn linear_to_srgb(v: f32) -> f32 {
     }
 }
 
+/// sRGB decoding of every 8-bit code: `table[v] = srgb_to_linear(v / 255)`.
+pub fn srgb_decode_table() -> &'static [f32; 256] {
+    &luts().srgb_to_linear
+}
+
 /// Lookup tables from an 8-bit value to the float the estimators want.
 struct Luts {
     /// v / 255 (the value as stored).
@@ -123,6 +128,22 @@ fn luts() -> &'static Luts {
         }
         l
     })
+}
+
+/// The 8-bit value at which a channel counts as clipped (the sensor or the encoder saturated).
+pub const CLIPPED_CODE: u8 = 255;
+
+/// Clipping statistics of one cell of a grid over a frame ([`Frame::scan_saturation`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct CellSaturation {
+    /// Source pixels sampled in the cell.
+    pub samples: u32,
+    /// Of those, the pixels with a channel at [`CLIPPED_CODE`].
+    pub clipped: u32,
+    /// Linear RGB sum of the unclipped samples (only filled when `clipped > 0`).
+    pub unclipped_linear: [f32; 3],
+    /// Linear RGB sum of the clipped samples as they read (only filled when `clipped > 0`).
+    pub clipped_linear: [f32; 3],
 }
 
 /// A validated, borrowed camera frame.
@@ -269,6 +290,82 @@ impl<'a> Frame<'a> {
     /// 8-bit RGB, HWC, row 0 = top, in the frame's own encoding (for previews and tools).
     pub fn to_rgb8(&self, width: u32, height: u32) -> Vec<u8> {
         self.map_resized(width.max(1), height.max(1), |v| v)
+    }
+
+    /// Clipping statistics of a `cols × rows` grid laid over the frame (row 0 = top), written to
+    /// `out` (row-major, `cols × rows` cells), at the frame's own resolution: a small light
+    /// source (the sun is ½°) covers only part of a downscaled pixel, so saturation must be
+    /// detected before the resize averages it away. A pixel is clipped when any of its 8-bit
+    /// R, G, B values is [`CLIPPED_CODE`]. Cell `(cx, cy)` holds source columns
+    /// `⌊cx·W/cols⌋ .. ⌊(cx+1)·W/cols⌋` (rows likewise), sampled every `step` pixels in both
+    /// directions, `step = max(1, ⌊min(W/cols, H/rows) / 4⌋)`: every pixel of a 256×192 frame on a
+    /// 64×48 grid, about 4×4 samples per cell of larger frames (so the cost stays that of a small
+    /// frame; a source smaller than `step` pixels may be missed). For the cells with a clipped
+    /// sample the linear RGB sums of their unclipped and clipped samples are filled in too
+    /// (decoded by the frame's encoding), so a caller can rebuild those cells exactly.
+    /// Returns the number of clipped samples. Allocates nothing.
+    ///
+    /// # Panics
+    /// If `out.len() != cols × rows` or a dimension is 0 (programming errors).
+    pub fn scan_saturation(&self, cols: u32, rows: u32, out: &mut [CellSaturation]) -> u32 {
+        assert!(cols > 0 && rows > 0, "empty saturation grid");
+        assert_eq!(out.len(), cols as usize * rows as usize, "saturation grid has the wrong length");
+        let (w, h) = (self.width as usize, self.height as usize);
+        let (cols, rows) = (cols as usize, rows as usize);
+        let step = ((w / cols).min(h / rows) / 4).max(1);
+        let bpp = self.format.bytes_per_pixel();
+        let [o0, o1, o2] = self.format.rgb_offsets();
+        let clipped = |p: &[u8]| p[o0] == CLIPPED_CODE || p[o1] == CLIPPED_CODE || p[o2] == CLIPPED_CODE;
+        let span = |cell: usize, n: usize, len: usize| (cell * len / n)..((cell + 1) * len / n);
+        let mut total = 0u32;
+        for cy in 0..rows {
+            for cx in 0..cols {
+                let cell = &mut out[cy * cols + cx];
+                *cell = CellSaturation::default();
+                for y in span(cy, rows, h).step_by(step) {
+                    let row = self.row_bytes(y);
+                    for x in span(cx, cols, w).step_by(step) {
+                        cell.samples += 1;
+                        cell.clipped += u32::from(clipped(&row[x * bpp..x * bpp + bpp]));
+                    }
+                }
+                total += cell.clipped;
+            }
+        }
+        if total == 0 {
+            return 0;
+        }
+        let lut = match self.encoding {
+            Encoding::Srgb => &luts().srgb_to_linear,
+            Encoding::Linear => &luts().identity,
+        };
+        for cy in 0..rows {
+            for cx in 0..cols {
+                let cell = &mut out[cy * cols + cx];
+                if cell.clipped == 0 {
+                    continue;
+                }
+                for y in span(cy, rows, h).step_by(step) {
+                    let row = self.row_bytes(y);
+                    for x in span(cx, cols, w).step_by(step) {
+                        let p = &row[x * bpp..x * bpp + bpp];
+                        let sum =
+                            if clipped(p) { &mut cell.clipped_linear } else { &mut cell.unclipped_linear };
+                        for (s, o) in sum.iter_mut().zip([o0, o1, o2]) {
+                            *s += lut[p[o] as usize];
+                        }
+                    }
+                }
+            }
+        }
+        total
+    }
+
+    /// Image row `y` (0 = top) of the caller's buffer: `width × bpp` bytes.
+    fn row_bytes(&self, y: usize) -> &[u8] {
+        let buf_row = if self.origin == Origin::BottomLeft { self.height as usize - 1 - y } else { y };
+        let start = buf_row * self.stride;
+        &self.data[start..start + self.width as usize * self.format.bytes_per_pixel()]
     }
 
     /// Resizes and maps every R, G, B byte (in that order) through `f`, HWC.
@@ -522,6 +619,42 @@ mod tests {
         let solid = vec![200u8; 1920 * 1080 * 4];
         let fr = Frame::rgba_tight(&solid, 1920, 1080).unwrap();
         assert!(fr.to_model_input(128, 96).iter().all(|&v| v == 200.0 / 255.0));
+    }
+
+    #[test]
+    fn saturation_scan_finds_single_clipped_pixels_in_any_layout() {
+        let (w, h) = (256u32, 192u32);
+        let mut rgb = vec![100u8; (w * h * 3) as usize];
+        // One clipped pixel (only its green channel saturates) at column 10, row 20.
+        rgb[((20 * w + 10) * 3) as usize..][..3].copy_from_slice(&[200, 255, 50]);
+        let lut = srgb_decode_table();
+        for format in [PixelFormat::Rgba8, PixelFormat::Bgra8, PixelFormat::Rgb8] {
+            for origin in [Origin::TopLeft, Origin::BottomLeft] {
+                let (buf, stride) = relayout(&rgb, w, h, format, 5, origin);
+                let fr = Frame::new(&buf, w, h, stride, format, origin, Encoding::Srgb).unwrap();
+                let mut cells = vec![CellSaturation::default(); 64 * 48];
+                assert_eq!(fr.scan_saturation(64, 48, &mut cells), 1, "{format:?} {origin:?}");
+                let c = cells[5 * 64 + 2];
+                assert_eq!((c.samples, c.clipped), (16, 1));
+                assert_eq!(c.clipped_linear, [lut[200], lut[255], lut[50]]);
+                assert!((c.unclipped_linear[0] - 15.0 * lut[100]).abs() < 1e-5);
+                assert_eq!(cells.iter().map(|c| c.clipped).sum::<u32>(), 1);
+                assert!(cells.iter().all(|c| c.samples == 16));
+            }
+        }
+        // A large frame is sampled, about 4x4 per cell; a clipped block bigger than the step is seen.
+        let (w, h) = (1920u32, 1080u32);
+        let mut big = vec![0u8; (w * h * 4) as usize];
+        for y in 500..520 {
+            for x in 900..920 {
+                big[((y * w + x) * 4) as usize..][..4].fill(255);
+            }
+        }
+        let fr = Frame::rgba_tight(&big, w, h).unwrap();
+        let mut cells = vec![CellSaturation::default(); 64 * 48];
+        assert!(fr.scan_saturation(64, 48, &mut cells) > 0);
+        let samples: u32 = cells.iter().map(|c| c.samples).sum();
+        assert!(samples < 64 * 48 * 40, "{samples} samples");
     }
 
     #[test]

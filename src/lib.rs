@@ -10,6 +10,7 @@ pub mod estimator;
 pub mod ffi;
 pub mod frame;
 pub mod model;
+pub mod probe;
 pub mod runtime;
 pub mod sh;
 pub mod temporal;

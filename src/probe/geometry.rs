@@ -1,0 +1,255 @@
+//! The probe's two fixed geometries: the world-space **cube map** that holds the radiance, and
+//! the **pinhole camera** whose working pixels are splatted into it.
+//!
+//! Both rest on one closed form. A rectangle `[x0, x1] × [y0, y1]` on the plane `z = 1` subtends
+//! the solid angle `Ω = F(x1, y1) − F(x0, y1) − F(x1, y0) + F(x0, y0)` with
+//! `F(x, y) = atan(x·y / √(1 + x² + y²))` ([`plane_rect_solid_angle`]). A camera pixel is such a
+//! rectangle on the image plane, and a cube-map texel is one on its face (each face is the plane
+//! at distance 1 along its axis), so the texel solid angles of a whole cube sum to 4π exactly.
+//!
+//! # Cube map
+//! Six faces in the order +x, −x, +y, −y, +z, −z, each `n × n` texels; face `f` has a major axis
+//! `a_f` and in-plane axes `u_f`, `v_f` ([`FACE_AXES`]), and texel `(i, j)` of face `f` covers
+//! `u ∈ [−1 + 2i/n, −1 + 2(i+1)/n]`, `v` likewise in `j`, on the plane `a_f + u·u_f + v·v_f`.
+//! Texel index = `(f·n + j)·n + i`. A direction goes to the face of its largest-magnitude
+//! component ([`CubeMap::texel_of`]): one comparison chain and a division, no trigonometry.
+//!
+//! Each texel stores its unit centre direction, its solid angle and `∫_texel Y_i(ω) dω` (the
+//! basis integrated over the texel by an 8×8 midpoint rule of sub-rectangles, each weighted by
+//! its exact solid angle), so projecting the map onto SH is one multiply-add per basis function
+//! and texel.
+//!
+//! # Camera
+//! Pinhole, looking along +z (+x right, +y up, image row 0 = top: the SH contract's camera axes),
+//! square pixels, principal point at the image centre, horizontal field of view `hfov`: the
+//! image plane `z = 1` spans `x ∈ ±tan(hfov/2)` and `y ∈ ±tan(hfov/2)·h/w` — the same camera as
+//! the classical estimator and the dataset renderer. [`CameraRays`] holds each pixel's unit
+//! centre ray and exact solid angle.
+
+use glam::{DVec3, Vec3};
+
+use crate::sh::eval_basis_f64;
+
+/// Solid angle of the rectangle `[x0, x1] × [y0, y1]` on the plane `z = 1` (module docs).
+pub fn plane_rect_solid_angle(x0: f64, x1: f64, y0: f64, y1: f64) -> f64 {
+    let f = |x: f64, y: f64| (x * y / (1.0 + x * x + y * y).sqrt()).atan();
+    f(x1, y1) - f(x0, y1) - f(x1, y0) + f(x0, y0)
+}
+
+/// `(major, u, v)` axes of the six faces, in face order +x, −x, +y, −y, +z, −z. Each triple is
+/// right-handed up to the sign of the major axis; any fixed choice works, since directions and
+/// texels are mapped both ways through the same table.
+pub const FACE_AXES: [[[f32; 3]; 3]; 6] = [
+    [[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]],
+    [[-1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, 1.0, 0.0]],
+    [[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]],
+    [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]],
+    [[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+    [[0.0, 0.0, -1.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+];
+
+/// Sub-rectangles per texel side for the basis integrals (8×8: the midpoint rule's error on a
+/// 5.6° texel is far below f32 precision of the sums).
+const BASIS_SUBDIVISION: usize = 8;
+
+/// The cube-map geometry (module docs).
+#[derive(Clone, Debug)]
+pub struct CubeMap {
+    /// Texels per face side.
+    pub n: usize,
+    /// Unit centre direction of each texel.
+    pub direction: Vec<Vec3>,
+    /// Exact solid angle of each texel (steradians).
+    pub solid_angle: Vec<f32>,
+    /// `∫_texel Y_i dω` of each texel, contract order.
+    pub basis_integral: Vec<[f32; 9]>,
+    /// `Y_i` at each texel's centre direction (to evaluate SH radiance per texel).
+    pub basis: Vec<[f32; 9]>,
+}
+
+impl CubeMap {
+    /// A cube map with `n × n` texels per face (`n ≥ 1`).
+    pub fn new(n: usize) -> Self {
+        let n = n.max(1);
+        let count = 6 * n * n;
+        let mut cube = CubeMap {
+            n,
+            direction: Vec::with_capacity(count),
+            solid_angle: Vec::with_capacity(count),
+            basis_integral: Vec::with_capacity(count),
+            basis: Vec::with_capacity(count),
+        };
+        let step = 2.0 / n as f64;
+        let sub = step / BASIS_SUBDIVISION as f64;
+        for axes in FACE_AXES {
+            let [a, u, v] = axes.map(|x| Vec3::from_array(x).as_dvec3());
+            let on_face = |s: f64, t: f64| (a + u * s + v * t).normalize();
+            for j in 0..n {
+                for i in 0..n {
+                    let (s0, t0) = (-1.0 + i as f64 * step, -1.0 + j as f64 * step);
+                    let omega = plane_rect_solid_angle(s0, s0 + step, t0, t0 + step);
+                    let mut integral = [0.0f64; 9];
+                    for sj in 0..BASIS_SUBDIVISION {
+                        for si in 0..BASIS_SUBDIVISION {
+                            let (x0, y0) = (s0 + si as f64 * sub, t0 + sj as f64 * sub);
+                            let w = plane_rect_solid_angle(x0, x0 + sub, y0, y0 + sub);
+                            let y = eval_basis_f64(on_face(x0 + 0.5 * sub, y0 + 0.5 * sub));
+                            for (acc, yi) in integral.iter_mut().zip(y) {
+                                *acc += w * yi;
+                            }
+                        }
+                    }
+                    let centre = on_face(s0 + 0.5 * step, t0 + 0.5 * step);
+                    cube.direction.push(centre.as_vec3());
+                    cube.solid_angle.push(omega as f32);
+                    cube.basis_integral.push(integral.map(|x| x as f32));
+                    cube.basis.push(eval_basis_f64(centre).map(|x| x as f32));
+                }
+            }
+        }
+        cube
+    }
+
+    /// Number of texels (`6 n²`).
+    pub fn len(&self) -> usize {
+        self.direction.len()
+    }
+
+    /// Always false: a cube map has at least 6 texels.
+    pub fn is_empty(&self) -> bool {
+        self.direction.is_empty()
+    }
+
+    /// The texel that direction `d` (any non-zero length) falls in.
+    #[inline]
+    pub fn texel_of(&self, d: Vec3) -> usize {
+        let (ax, ay, az) = (d.x.abs(), d.y.abs(), d.z.abs());
+        // Face and the (u, v) components of the face table, without a table lookup.
+        let (face, major, u, v) = if ax >= ay && ax >= az {
+            if d.x >= 0.0 {
+                (0, ax, -d.z, d.y)
+            } else {
+                (1, ax, d.z, d.y)
+            }
+        } else if ay >= az {
+            if d.y >= 0.0 {
+                (2, ay, d.x, -d.z)
+            } else {
+                (3, ay, d.x, d.z)
+            }
+        } else if d.z >= 0.0 {
+            (4, az, d.x, d.y)
+        } else {
+            (5, az, -d.x, d.y)
+        };
+        let n = self.n as f32;
+        let inv = 0.5 * n / major.max(f32::MIN_POSITIVE);
+        // (u/major + 1)·n/2, clamped: the edges u = ±major belong to the first / last texel.
+        let i = ((u * inv + 0.5 * n) as usize).min(self.n - 1);
+        let j = ((v * inv + 0.5 * n) as usize).min(self.n - 1);
+        (face * self.n + j) * self.n + i
+    }
+}
+
+/// Per-pixel camera rays of one working-image geometry (module docs).
+#[derive(Clone, Debug)]
+pub struct CameraRays {
+    pub width: u32,
+    pub height: u32,
+    pub hfov_deg: f32,
+    /// Unit camera-space centre ray of each pixel, row-major from the top row.
+    pub ray: Vec<Vec3>,
+    /// Exact solid angle of each pixel.
+    pub solid_angle: Vec<f32>,
+}
+
+impl CameraRays {
+    /// Tabulates a `width × height` pinhole image with horizontal field of view `hfov_deg`
+    /// (callers validate it: finite, in (1, 179)).
+    pub fn new(width: u32, height: u32, hfov_deg: f32) -> Self {
+        let (w, h) = (width.max(1) as usize, height.max(1) as usize);
+        let half_w = ((hfov_deg as f64).to_radians() * 0.5).tan();
+        let px = 2.0 * half_w / w as f64;
+        let half_h = px * h as f64 / 2.0;
+        let mut ray = Vec::with_capacity(w * h);
+        let mut solid_angle = Vec::with_capacity(w * h);
+        for r in 0..h {
+            let (y1, y0) = (half_h - r as f64 * px, half_h - (r + 1) as f64 * px);
+            for c in 0..w {
+                let (x0, x1) = (-half_w + c as f64 * px, -half_w + (c + 1) as f64 * px);
+                solid_angle.push(plane_rect_solid_angle(x0, x1, y0, y1) as f32);
+                ray.push(DVec3::new(0.5 * (x0 + x1), 0.5 * (y0 + y1), 1.0).normalize().as_vec3());
+            }
+        }
+        CameraRays { width: w as u32, height: h as u32, hfov_deg, ray, solid_angle }
+    }
+
+    /// True when this table is for `width × height` at `hfov_deg`.
+    pub fn matches(&self, width: u32, height: u32, hfov_deg: f32) -> bool {
+        self.width == width && self.height == height && self.hfov_deg == hfov_deg
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    #[test]
+    fn texel_solid_angles_sum_to_the_sphere() {
+        for n in [1, 4, 16] {
+            let cube = CubeMap::new(n);
+            let total: f64 = cube.solid_angle.iter().map(|&w| w as f64).sum();
+            assert!((total - 4.0 * PI).abs() < 1e-5, "n = {n}: {total}");
+            // ∫Y_0 = √(4π) and ∫Y_i = 0 otherwise, over the whole sphere.
+            for i in 0..9 {
+                let s: f64 = cube.basis_integral.iter().map(|b| b[i] as f64).sum();
+                let want = if i == 0 { (4.0 * PI).sqrt() } else { 0.0 };
+                assert!((s - want).abs() < 1e-4, "n = {n}, basis {i}: {s}");
+            }
+        }
+    }
+
+    #[test]
+    fn basis_integrals_are_orthonormal_on_the_map() {
+        // Σ_texels Y_i(centre) ∫Y_k ≈ δ_ik: projecting the basis functions reproduces them.
+        let cube = CubeMap::new(16);
+        for i in 0..9 {
+            for k in 0..9 {
+                let s: f64 =
+                    (0..cube.len()).map(|t| cube.basis[t][i] as f64 * cube.basis_integral[t][k] as f64).sum();
+                let want = if i == k { 1.0 } else { 0.0 };
+                assert!((s - want).abs() < 5e-3, "({i}, {k}): {s}");
+            }
+        }
+    }
+
+    #[test]
+    fn directions_round_trip_to_their_texels() {
+        let cube = CubeMap::new(16);
+        for (t, d) in cube.direction.iter().enumerate() {
+            assert_eq!(cube.texel_of(*d), t);
+            assert_eq!(cube.texel_of(*d * 7.5), t, "length must not matter");
+        }
+        // Axis directions and face edges stay in range.
+        for d in [Vec3::X, -Vec3::X, Vec3::Y, -Vec3::Y, Vec3::Z, -Vec3::Z, Vec3::ONE, -Vec3::ONE] {
+            assert!(cube.texel_of(d) < cube.len());
+        }
+    }
+
+    #[test]
+    fn camera_rays_cover_the_frustum() {
+        // Solid angle of the frustum: 4 atan(ab / √(1 + a² + b²)), a = tan(hfov/2), b = a·h/w.
+        let rays = CameraRays::new(64, 48, 75.0);
+        let a = (37.5f64).to_radians().tan();
+        let b = a * 48.0 / 64.0;
+        let want = 4.0 * (a * b / (1.0 + a * a + b * b).sqrt()).atan();
+        let got: f64 = rays.solid_angle.iter().map(|&w| w as f64).sum();
+        assert!((got - want).abs() < 1e-5, "{got} vs {want}");
+        // Row 0 is the top (+y), column 0 the left (−x); the centre looks along +z.
+        assert!(rays.ray[0].y > 0.0 && rays.ray[0].x < 0.0);
+        let centre = rays.ray[24 * 64 + 32];
+        assert!(centre.z > 0.999);
+        assert!(rays.matches(64, 48, 75.0) && !rays.matches(64, 48, 60.0));
+    }
+}

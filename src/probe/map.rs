@@ -1,0 +1,400 @@
+//! The world-space radiance map: per-texel state, one frame's splat, the comparison of a frame
+//! with the map (exposure ratio, disagreement) and the merge rules. See the module docs of
+//! [`crate::probe`] for the design; this file holds the rules and their constants.
+//!
+//! # Texel state (map units: radiance = linear pixel value / the frame's exposure)
+//! * `weight` — the observations behind the texel, in full-coverage frames (a frame covering a
+//!   third of the texel adds ⅓), capped at [`WEIGHT_MAX`];
+//! * `radiance` — their weighted mean RGB, clipped pixels restored;
+//! * `clipped` — their weighted mean clipped share (the saturation state: 0 = measured,
+//!   1 = every pixel behind it was saturated, so its value is the restoration's guess);
+//! * `last_seen` — the frame counter of the last observation (its age).
+//!
+//! # One observation `o` of texel `j` (coverage κ, clipped share c), after the frame's exposure
+//! is known — the first rule that applies:
+//! 1. empty texel: take `o`;
+//! 2. `o` unclipped, texel saturated (`clipped > C_LOW`): an unclipped reading is a measurement
+//!    and supersedes any restored guess (Debevec's rule that a clipped pixel only bounds the
+//!    radiance from below) — if `o` sees the whole texel (κ ≥ [`FULL_VIEW`]): replace; a partial
+//!    view may have missed the light and is ignored;
+//! 3. `o` clipped, texel unclipped: a texel measured well (weight ≥ [`COMPARE_WEIGHT`]) and at
+//!    least [`BOUND_SLACK`] × `o`'s reading (a lower bound) explains it: keep the texel;
+//!    otherwise the texel was measured without the light (a partial view, or the light got
+//!    brighter): replace;
+//! 4. both unclipped, κ ≥ [`COMPARE_COVERAGE`] and `|ln lum(o) − ln lum(texel)| > DISAGREE_LN`
+//!    (luminances floored at [`DARK`]): the scene changed here: the history keeps
+//!    [`DISAGREE_KEEP`] of its weight;
+//! 5. blend: `w' = min(w + κ, WEIGHT_MAX)`, values weighted by `w` and `κ`.
+//!
+//! Replacing keeps no history, so the texel follows a switched light on the next frame that sees
+//! it, whatever the frame rate; a texel that agrees is never forgotten (no decay with time).
+
+use glam::Mat3;
+
+use super::clip::luminance;
+use super::geometry::{CameraRays, CubeMap};
+
+/// A texel with this much weight (half of one full-coverage frame) is fully trusted; below it,
+/// its radiance is blended with the prior in proportion.
+pub const WEIGHT_FULL: f32 = 0.5;
+/// The memory of a texel that keeps agreeing, in full-coverage frames: a new frame moves it by
+/// at least 1/9, so slow drifts (clouds, dimmers) are followed while noise averages out.
+pub const WEIGHT_MAX: f32 = 8.0;
+/// A clipped share below this counts as unclipped (a few saturated sensor pixels in a texel of
+/// ~20 working pixels × 16 samples).
+pub const C_LOW: f32 = 0.02;
+/// Disagreement threshold: a factor 2 in luminance, far above the texel-to-texel noise of the
+/// same scene (8-bit quantisation, a texel's footprint seen at different coverage), far below a
+/// light switched on or off.
+pub const DISAGREE_LN: f32 = std::f32::consts::LN_2;
+/// Weight kept by a texel that disagrees with a fresh observation.
+pub const DISAGREE_KEEP: f32 = 0.1;
+/// Linear luminance under which 8-bit readings are too coarse to compare (sRGB code ≈ 12,
+/// where one code step is ~8% of the value).
+pub const DARK: f32 = 0.004;
+/// Linear luminance over which a reading is too close to clipping to compare exposures
+/// (sRGB code ≈ 225: camera response shoulders, partly clipped neighbours).
+pub const BRIGHT: f32 = 0.75;
+/// Coverage of a texel by the frame above which the two are compared (a partly covered
+/// texel sees another part of its footprint than the map holds).
+pub const COMPARE_COVERAGE: f32 = 0.5;
+/// Map weight above which a texel takes part in comparisons.
+pub const COMPARE_WEIGHT: f32 = 0.5;
+/// Coverage above which a view of a texel counts as complete (pixel centres binned into a
+/// texel of ~5 × 5 working pixels put a fully seen texel's coverage at 0.8–1.2).
+pub const FULL_VIEW: f32 = 0.8;
+/// A measured texel explains a clipped reading when it is at least this share of the
+/// reading's lower bound (8-bit rounding and the sRGB-domain resize blur the bound by a few %).
+pub const BOUND_SLACK: f32 = 0.9;
+
+/// One texel's observation by the current frame, accumulated over its pixels (frame units).
+#[derive(Clone, Copy, Debug, Default)]
+struct Splat {
+    /// Σ Ω_p · L_p of the restored pixel radiance.
+    radiance: [f32; 3],
+    /// Σ Ω_p · L_p as read (clipped pixels at their reading).
+    read: [f32; 3],
+    /// Σ Ω_p and Σ Ω_p · c_p.
+    omega: f32,
+    clipped: f32,
+}
+
+/// The comparison of a frame with the map over their overlap.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Overlap {
+    /// Texels fit to estimate the exposure ratio, and the ratio's natural log (frame / map).
+    pub exposure_texels: usize,
+    pub ln_exposure: Option<f32>,
+    /// Texels compared for disagreement at the exposure used, and how many disagree.
+    pub compared: usize,
+    pub disagreeing: usize,
+    /// Median |ln luminance ratio| over the compared texels at the exposure used.
+    pub spread: f32,
+}
+
+impl Overlap {
+    /// Share of the compared texels that disagree (0 when none were compared).
+    pub fn disagreement(&self) -> f32 {
+        if self.compared == 0 {
+            0.0
+        } else {
+            self.disagreeing as f32 / self.compared as f32
+        }
+    }
+}
+
+/// The radiance map and the current frame's splat (module docs).
+#[derive(Clone, Debug)]
+pub struct RadianceMap {
+    pub weight: Vec<f32>,
+    pub radiance: Vec<[f32; 3]>,
+    pub clipped: Vec<f32>,
+    pub last_seen: Vec<u32>,
+    splat: Vec<Splat>,
+    /// Texels the current frame touched, in first-touch order.
+    touched: Vec<u32>,
+    /// Scratch for the median of the log exposure ratios.
+    ratios: Vec<f32>,
+}
+
+impl RadianceMap {
+    /// An empty map of `texels` texels; every buffer is allocated here, none per frame.
+    pub fn new(texels: usize) -> Self {
+        RadianceMap {
+            weight: vec![0.0; texels],
+            radiance: vec![[0.0; 3]; texels],
+            clipped: vec![0.0; texels],
+            last_seen: vec![0; texels],
+            splat: vec![Splat::default(); texels],
+            touched: Vec::with_capacity(texels),
+            ratios: Vec::with_capacity(texels),
+        }
+    }
+
+    /// Forgets every observation.
+    pub fn clear(&mut self) {
+        self.weight.fill(0.0);
+        self.radiance.fill([0.0; 3]);
+        self.clipped.fill(0.0);
+        self.last_seen.fill(0);
+    }
+
+    /// True when no texel holds an observation.
+    pub fn is_empty(&self) -> bool {
+        self.weight.iter().all(|&w| w == 0.0)
+    }
+
+    /// Caps every texel's weight at `cap` (a stale map: fresh observations take over quickly).
+    pub fn cap_weights(&mut self, cap: f32) {
+        self.weight.iter_mut().for_each(|w| *w = w.min(cap));
+    }
+
+    /// Splats one frame: pixel `p` (camera ray `rays.ray[p]`, solid angle `rays.solid_angle[p]`)
+    /// with restored radiance `restored(p)`, reading `read(p)` and clipped share `clip(p)` lands
+    /// in the texel of its world direction `camera_to_world · ray`.
+    pub fn splat_frame(
+        &mut self,
+        cube: &CubeMap,
+        rays: &CameraRays,
+        camera_to_world: Mat3,
+        mut pixel: impl FnMut(usize) -> ([f32; 3], [f32; 3], f32),
+    ) {
+        for &t in &self.touched {
+            self.splat[t as usize] = Splat::default();
+        }
+        self.touched.clear();
+        for (p, (ray, &omega)) in rays.ray.iter().zip(&rays.solid_angle).enumerate() {
+            let t = cube.texel_of(camera_to_world * *ray);
+            let (restored, read, clip) = pixel(p);
+            let s = &mut self.splat[t];
+            if s.omega == 0.0 {
+                self.touched.push(t as u32);
+            }
+            for c in 0..3 {
+                s.radiance[c] += omega * restored[c];
+                s.read[c] += omega * read[c];
+            }
+            s.omega += omega;
+            s.clipped += omega * clip;
+        }
+    }
+
+    /// The current splat of texel `t`: (restored mean, read mean, coverage κ ≤ 1, clipped share).
+    fn observation(&self, cube: &CubeMap, t: usize) -> ([f32; 3], [f32; 3], f32, f32) {
+        let s = &self.splat[t];
+        let inv = 1.0 / s.omega;
+        (
+            s.radiance.map(|v| v * inv),
+            s.read.map(|v| v * inv),
+            (s.omega / cube.solid_angle[t]).min(1.0),
+            (s.clipped * inv).clamp(0.0, 1.0),
+        )
+    }
+
+    /// The log exposure ratio (frame / map) from the median over texels seen well and unclipped
+    /// in both, with luminance in `[DARK, BRIGHT]` in the frame and above `DARK·e` in the map;
+    /// `None` with fewer than `min_texels` such texels.
+    pub fn exposure_from_overlap(&mut self, cube: &CubeMap, min_texels: usize) -> (Option<f32>, usize) {
+        self.ratios.clear();
+        for &t in &self.touched {
+            let t = t as usize;
+            if self.weight[t] < COMPARE_WEIGHT || self.clipped[t] > C_LOW {
+                continue;
+            }
+            let (o, _, kappa, c) = self.observation(cube, t);
+            let (lo, lm) = (luminance(o), luminance(self.radiance[t]));
+            if kappa >= COMPARE_COVERAGE && c <= C_LOW && (DARK..=BRIGHT).contains(&lo) && lm > 0.0 {
+                self.ratios.push(lo.ln() - lm.ln());
+            }
+        }
+        let n = self.ratios.len();
+        if n < min_texels.max(1) {
+            return (None, n);
+        }
+        let (_, m, _) = self.ratios.select_nth_unstable_by(n / 2, f32::total_cmp);
+        (Some(*m), n)
+    }
+
+    /// Compares the frame with the map at exposure `e` (frame units per map unit) over texels
+    /// seen well and unclipped in both, luminances floored at `DARK` in frame units: `(compared,
+    /// disagreeing by more than DISAGREE_LN, median |ln ratio|)`.
+    pub fn disagreement(&mut self, cube: &CubeMap, e: f32) -> (usize, usize, f32) {
+        self.ratios.clear();
+        let mut disagreeing = 0;
+        for i in 0..self.touched.len() {
+            let t = self.touched[i] as usize;
+            if self.weight[t] < COMPARE_WEIGHT || self.clipped[t] > C_LOW {
+                continue;
+            }
+            let (o, _, kappa, c) = self.observation(cube, t);
+            if kappa < COMPARE_COVERAGE || c > C_LOW {
+                continue;
+            }
+            let lo = luminance(o).max(DARK);
+            let lm = (luminance(self.radiance[t]) * e).max(DARK);
+            let r = (lo.ln() - lm.ln()).abs();
+            disagreeing += usize::from(r > DISAGREE_LN);
+            self.ratios.push(r);
+        }
+        let n = self.ratios.len();
+        if n == 0 {
+            return (0, 0, 0.0);
+        }
+        let (_, m, _) = self.ratios.select_nth_unstable_by(n / 2, f32::total_cmp);
+        (n, disagreeing, *m)
+    }
+
+    /// Merges the splat at exposure `e` (module docs, rules 1–5); `frame` stamps `last_seen`.
+    pub fn merge(&mut self, cube: &CubeMap, e: f32, frame: u32) {
+        let inv_e = 1.0 / e;
+        for i in 0..self.touched.len() {
+            let t = self.touched[i] as usize;
+            let (o, read, kappa, c) = self.observation(cube, t);
+            let o = o.map(|v| v * inv_e);
+            let (w, m) = (self.weight[t], self.radiance[t]);
+            let (lo, lm) = (luminance(o), luminance(m));
+            let floor = DARK * inv_e;
+            let mut keep = 1.0;
+            if w > 0.0 {
+                let texel_saturated = self.clipped[t] > C_LOW;
+                if c <= C_LOW && texel_saturated {
+                    if kappa < FULL_VIEW {
+                        // A partial view may have missed the light: it proves nothing.
+                        continue;
+                    }
+                    keep = 0.0;
+                } else if c > C_LOW && !texel_saturated {
+                    let bound = luminance(read) * inv_e;
+                    if w >= COMPARE_WEIGHT && lm >= BOUND_SLACK * bound {
+                        self.last_seen[t] = frame;
+                        continue;
+                    }
+                    keep = 0.0;
+                } else if c <= C_LOW
+                    && kappa >= COMPARE_COVERAGE
+                    && (lo.max(floor).ln() - lm.max(floor).ln()).abs() > DISAGREE_LN
+                {
+                    keep = DISAGREE_KEEP;
+                }
+            }
+            let w_old = w * keep;
+            let w_new = w_old + kappa;
+            let (a, b) = (w_old / w_new, kappa / w_new);
+            self.radiance[t] = std::array::from_fn(|ch| a * m[ch] + b * o[ch]);
+            self.clipped[t] = a * self.clipped[t] + b * c;
+            self.weight[t] = w_new.min(WEIGHT_MAX);
+            self.last_seen[t] = frame;
+        }
+    }
+
+    /// The texels the current frame touched.
+    pub fn touched(&self) -> impl Iterator<Item = usize> + '_ {
+        self.touched.iter().map(|&t| t as usize)
+    }
+
+    /// The current frame's coverage κ of texel `t` (0 when untouched).
+    pub fn coverage(&self, cube: &CubeMap, t: usize) -> f32 {
+        (self.splat[t].omega / cube.solid_angle[t]).min(1.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::{Quat, Vec3};
+
+    fn setup() -> (CubeMap, CameraRays, RadianceMap) {
+        let cube = CubeMap::new(16);
+        let rays = CameraRays::new(32, 24, 75.0);
+        let map = RadianceMap::new(cube.len());
+        (cube, rays, map)
+    }
+
+    fn splat_uniform(map: &mut RadianceMap, cube: &CubeMap, rays: &CameraRays, q: Quat, v: f32, clip: f32) {
+        map.splat_frame(cube, rays, Mat3::from_quat(q), |_| ([v; 3], [v.min(1.0); 3], clip));
+    }
+
+    #[test]
+    fn a_uniform_frame_fills_its_texels_exactly() {
+        let (cube, rays, mut map) = setup();
+        splat_uniform(&mut map, &cube, &rays, Quat::IDENTITY, 0.3, 0.0);
+        map.merge(&cube, 1.0, 1);
+        let seen: Vec<usize> = map.touched().collect();
+        assert!(!seen.is_empty());
+        for &t in &seen {
+            assert!((map.radiance[t][1] - 0.3).abs() < 1e-6);
+            assert!(map.weight[t] > 0.0 && map.weight[t] <= 1.0);
+            // Every touched texel is in front of the camera.
+            assert!(cube.direction[t].z > 0.0);
+        }
+        // The covered solid angle is the frustum's.
+        // The covered solid angle is the frustum's, less what the coverage clamp (κ ≤ 1) drops
+        // where pixel centres crowd into one texel.
+        let covered: f32 = seen.iter().map(|&t| map.weight[t] * cube.solid_angle[t]).sum();
+        let frustum: f32 = rays.solid_angle.iter().sum();
+        assert!(covered <= frustum * 1.0001 && covered > 0.85 * frustum, "{covered} vs {frustum}");
+    }
+
+    #[test]
+    fn exposure_ratio_of_a_bracketed_pair() {
+        let (cube, rays, mut map) = setup();
+        splat_uniform(&mut map, &cube, &rays, Quat::IDENTITY, 0.1, 0.0);
+        map.merge(&cube, 1.0, 1);
+        // The same scene two stops brighter, turned by 10°: most texels overlap.
+        let q = Quat::from_rotation_y(10f32.to_radians());
+        splat_uniform(&mut map, &cube, &rays, q, 0.1 * 4.0, 0.0);
+        let (ln_e, n) = map.exposure_from_overlap(&cube, 4);
+        assert!(n > 20, "{n} texels");
+        assert!((ln_e.unwrap() - 4f32.ln()).abs() < 1e-5);
+        assert_eq!(map.disagreement(&cube, 4.0).1, 0);
+        let (compared, disagreeing, spread) = map.disagreement(&cube, 1.0);
+        assert_eq!(disagreeing, compared, "a factor 4 disagrees");
+        assert!((spread - 4f32.ln()).abs() < 1e-5);
+    }
+
+    #[test]
+    fn unclipped_readings_supersede_saturated_guesses_and_bounds_hold() {
+        let (cube, rays, mut map) = setup();
+        // Saturated at exposure 1 with a restored guess of 5; later seen unclipped at 1/16: 3.
+        splat_uniform(&mut map, &cube, &rays, Quat::IDENTITY, 5.0, 1.0);
+        map.merge(&cube, 1.0, 1);
+        let t = cube.texel_of(Vec3::Z);
+        splat_uniform(&mut map, &cube, &rays, Quat::IDENTITY, 3.0 / 16.0, 0.0);
+        map.merge(&cube, 1.0 / 16.0, 2);
+        assert!((map.radiance[t][0] - 3.0).abs() < 1e-5);
+        assert_eq!(map.clipped[t], 0.0);
+        // A clipped reading at exposure 1 (bound 1) does not move a measured 3 ...
+        splat_uniform(&mut map, &cube, &rays, Quat::IDENTITY, 7.0, 1.0);
+        map.merge(&cube, 1.0, 3);
+        assert!((map.radiance[t][0] - 3.0).abs() < 1e-5);
+        assert_eq!(map.last_seen[t], 3);
+        // ... but one at exposure 1/8 (bound 8 > 3·2) means the light got brighter.
+        splat_uniform(&mut map, &cube, &rays, Quat::IDENTITY, 20.0 / 8.0, 1.0);
+        map.merge(&cube, 1.0 / 8.0, 4);
+        assert!((map.radiance[t][0] - 20.0).abs() < 1e-4, "{}", map.radiance[t][0]);
+    }
+
+    #[test]
+    fn a_disagreeing_texel_follows_at_once_an_agreeing_one_averages() {
+        let (cube, rays, mut map) = setup();
+        for k in 0..20 {
+            splat_uniform(&mut map, &cube, &rays, Quat::IDENTITY, 0.2, 0.0);
+            map.merge(&cube, 1.0, k);
+        }
+        let t = cube.texel_of(Vec3::Z);
+        assert_eq!(map.weight[t], WEIGHT_MAX);
+        // 10% brighter: blended by κ / (8 + κ).
+        splat_uniform(&mut map, &cube, &rays, Quat::IDENTITY, 0.22, 0.0);
+        let k = map.coverage(&cube, t);
+        assert!(k > 0.5, "{k}");
+        map.merge(&cube, 1.0, 21);
+        let blended = (WEIGHT_MAX * 0.2 + k * 0.22) / (WEIGHT_MAX + k);
+        assert!((map.radiance[t][0] - blended).abs() < 1e-6, "{}", map.radiance[t][0]);
+        // 5× darker: the history keeps 10% of its weight.
+        splat_uniform(&mut map, &cube, &rays, Quat::IDENTITY, 0.04, 0.0);
+        map.merge(&cube, 1.0, 22);
+        let keep = DISAGREE_KEEP * WEIGHT_MAX;
+        let want = (keep * blended + k * 0.04) / (keep + k);
+        assert!((map.radiance[t][0] - want).abs() < 1e-3, "{} vs {want}", map.radiance[t][0]);
+    }
+}

@@ -1,0 +1,534 @@
+//! The world-space light probe: every frame of a head turn adds what it sees to one map of the
+//! room, so the lighting estimate improves as the camera looks around instead of jumping with
+//! each frame (issue #12).
+//!
+//! A single frame sees about a tenth of the sphere; within a few seconds of looking around the
+//! camera has seen half of the room or more. The probe keeps:
+//! * a **world-space radiance map** ([`map`]): a cube map of 6 × 16² texels (5.6° at the face
+//!   centres, [`geometry`]) with, per texel, the fused linear radiance, its weight, its
+//!   saturation state and its age;
+//! * a **prior**: the CNN's estimates rotated to world space and averaged over frames, which
+//!   fills the directions not seen yet (mostly ceiling or sky, and the floor);
+//! * the **exposure** bookkeeping that brings every frame to the map's reference units.
+//!
+//! # One frame ([`WorldProbe::update`])
+//! 1. **Pixels.** The working image is the frame box-downscaled to the CNN's input (64×48 for
+//!    the shipped model: the buffer the model path computes anyway), sRGB-decoded. Pixel `p`
+//!    of the pinhole camera (square pixels, principal point at the centre, `hfov_deg` from the
+//!    config; [`geometry::CameraRays`]) looks along `q·ray_p` in the world, `q` the
+//!    camera-to-world orientation, and lands in that direction's texel.
+//! 2. **Clipped pixels** are found at the source resolution ([`crate::frame::Frame::scan_saturation`]):
+//!    the working pixels that contain any get their exact linear mean rebuilt with the clipped
+//!    part at the frame's **clipped radiance** ([`clip`]: given by the caller — a learned model
+//!    output — or the model-free area rule).
+//! 3. **Exposure.** `e_t` (frame units per map unit: pixel = map radiance × `e_t`) is the host's
+//!    exposure when it gives one (one unknown factor between host and map units, fixed by the
+//!    first frame that has both); otherwise the median luminance ratio between the frame and
+//!    the map over texels seen well and unclipped in both; with fewer than
+//!    [`EXPOSURE_MIN_TEXELS`] such texels (no overlap), the ratio of the CNN's DC term to the
+//!    prior's. The first frame after a reset defines the map units (`e = 1`).
+//! 4. **Change.** At `e_t`, a texel disagrees when its luminance differs from the map's by more
+//!    than a factor 2 ([`map::DISAGREE_LN`]). When more than [`ProbeConfig::change_share`] of at
+//!    least [`CHANGE_MIN_TEXELS`] compared texels disagree, the frame is evidence of a new
+//!    scene and is held back (not merged, so one odd frame cannot corrupt the map); after
+//!    [`ProbeConfig::change_frames`] such frames in a row the probe restarts from the current
+//!    frame. Isolated disagreeing texels (a lamp switched off) are replaced in place by the merge
+//!    rules. Both are decided by evidence in the pixels, never by elapsed time, so they behave
+//!    the same at 10 or 90 fps.
+//! 5. **Merge** ([`map`] module docs: saturation-aware rules) and prior update: the prior is
+//!    the running mean of `rotate(cnn_t, q_t) / e_t` over the last [`ProbeConfig::prior_frames`]
+//!    frames.
+//! 6. **Estimate.** Texel `j` is trusted in proportion to its weight, `α_j = min(1, w_j /
+//!    WEIGHT_FULL)`, and its radiance is `α_j·L_j + (1 − α_j)·max(0, prior(ω_j))`; the SH is
+//!    `Σ_j radiance_j ∫_j Y_i dω`, multiplied by `e_t` so that it is in the current frame's units,
+//!    as the SH contract wants. The caller rotates it into the camera (`rotate(sh, q⁻¹)`).
+//!    Coverage = `Σ_j α_j Ω_j / 4π`.
+//!
+//! # Time
+//! Timestamps only detect interruptions: time going backwards (a new clock, a replayed stream)
+//! or a gap longer than [`ProbeConfig::gap_s`] (the app was paused; the user may have moved)
+//! caps every texel's weight at [`STALE_WEIGHT`], so the next observations replace what they see
+//! while the rest still fills in. A missing or non-finite timestamp is no information: the frame
+//! is fused as the next one. [`WorldProbe::reset`] forgets everything.
+//!
+//! # Cost
+//! Per frame: the saturation scan of the source frame, one pass over the working pixels
+//! (rotate a ray, find its texel, accumulate), a median over at most the touched texels, the
+//! merge of the touched texels, and one pass over the 1536 texels for the estimate. Every
+//! buffer is allocated when the probe is built or when the working size or field of view
+//! changes; none per frame.
+
+pub mod clip;
+pub mod geometry;
+pub mod map;
+
+use std::sync::{Arc, OnceLock};
+
+use glam::{Mat3, Quat};
+
+use crate::error::Error;
+use crate::frame::{srgb_decode_table, CellSaturation};
+use crate::sh::{self, ShCoefficients};
+use clip::{clipped_radiance, luminance, ClipRestoration, ClippedReading};
+use geometry::{CameraRays, CubeMap};
+use map::{Overlap, RadianceMap, WEIGHT_FULL};
+
+/// Texels per cube-face side: 6 × 16² = 1536 texels, 5.6° at the face centres — several
+/// working pixels (1.2° at 64×48, 75°) per texel, and a few thousand texels in all.
+pub const CUBE_SIZE: usize = 16;
+/// Fewest comparable texels for an exposure ratio from the overlap (a median of 4 is robust to
+/// one bad texel).
+pub const EXPOSURE_MIN_TEXELS: usize = 4;
+/// Fewest compared texels for a frame to count as evidence of a new scene (about a tenth of a
+/// 75° frame's texels).
+pub const CHANGE_MIN_TEXELS: usize = 12;
+/// The weight cap of a stale map (after a gap or a clock going backwards): a quarter of a fresh
+/// full-coverage observation, which then carries 80% of the blend.
+pub const STALE_WEIGHT: f32 = 0.25;
+/// Largest |ln e| accepted from any estimate: 24 stops (ln 2²⁴ = 16.6) either side of the
+/// reference frame, beyond any camera's exposure range and far inside f32's (2^±126), so that
+/// map radiance × exposure cannot overflow.
+const LN_EXPOSURE_LIMIT: f32 = 16.6;
+
+/// How the probe fills the texels it has not seen.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PriorFill {
+    /// The world-averaged CNN prior as it is.
+    Plain,
+    /// The prior scaled so that, over the seen texels, its energy matches the map's.
+    MatchSeen,
+}
+
+/// Probe settings. `Default` gives the library defaults.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ProbeConfig {
+    /// Horizontal field of view of the camera, degrees, in (1, 179).
+    pub hfov_deg: f32,
+    /// Restoration of clipped pixels when the caller gives no clipped radiance.
+    pub clip: ClipRestoration,
+    /// Frames averaged into the prior (a running mean over at most this many).
+    pub prior_frames: u32,
+    /// Consecutive evidence frames before a restart.
+    pub change_frames: u32,
+    /// Share of disagreeing texels that makes a frame evidence of a new scene.
+    pub change_share: f32,
+    /// Median |ln luminance ratio| (after the exposure) that makes a frame evidence of a new
+    /// scene.
+    pub change_spread: f32,
+    /// A gap between timestamps longer than this (seconds) makes the map stale.
+    pub gap_s: f64,
+    /// Unseen-texel fill.
+    pub fill: PriorFill,
+}
+
+impl Default for ProbeConfig {
+    fn default() -> Self {
+        ProbeConfig {
+            hfov_deg: 75.0,
+            clip: ClipRestoration::default(),
+            prior_frames: 32,
+            change_frames: 2,
+            change_share: 0.5,
+            change_spread: 0.25,
+            gap_s: 2.0,
+            fill: PriorFill::Plain,
+        }
+    }
+}
+
+/// The frame at the working resolution: sRGB-encoded values / 255, planar R, G, B planes of
+/// `width × height`, row 0 = top — the CNN's input layout ([`crate::frame::Frame::write_model_input`]).
+#[derive(Clone, Copy, Debug)]
+pub struct WorkingImage<'a> {
+    pub width: u32,
+    pub height: u32,
+    pub srgb_planar: &'a [f32],
+}
+
+/// Everything the probe needs about one frame.
+#[derive(Clone, Copy, Debug)]
+pub struct Observation<'a> {
+    pub image: WorkingImage<'a>,
+    /// [`crate::frame::Frame::scan_saturation`] of the source frame on the working grid.
+    pub saturation: &'a [CellSaturation],
+    /// Camera-to-world rotation (normalised here; finite and non-zero).
+    pub orientation: Quat,
+    /// Seconds on any clock; `None` = unknown (module docs, "Time").
+    pub timestamp_s: Option<f64>,
+    /// The host's relative exposure (linear pixel value = scene radiance × exposure, any fixed
+    /// unit), finite and > 0; `None` = unknown, estimated.
+    pub exposure: Option<f32>,
+    /// The CNN's camera-space SH27 of this frame (frame units).
+    pub prior: ShCoefficients,
+    /// The mean true linear radiance of the frame's clipped pixels per channel, in frame units
+    /// (the model's `clip` output, exponentiated); `None` = the probe's own rule.
+    pub clip_radiance: Option<[f32; 3]>,
+}
+
+/// The probe's estimate after one frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ProbeEstimate {
+    /// World-space radiance SH27 in the current frame's units.
+    pub sh_world: ShCoefficients,
+    /// Fraction of the sphere seen, 0..1 (`Σ α_j Ω_j / 4π`).
+    pub coverage: f32,
+    /// Frames merged into the map since the last restart.
+    pub frames_fused: u32,
+    /// The exposure used: frame units per map unit.
+    pub exposure: f32,
+    /// How the exposure was found.
+    pub exposure_source: ExposureSource,
+    /// The comparison with the map.
+    pub overlap: Overlap,
+    /// The frame was held back as evidence of a new scene (not merged).
+    pub held: bool,
+    /// The probe restarted from this frame.
+    pub restarted: bool,
+    /// The clipped radiance used (frame units; the reading itself when nothing was clipped).
+    pub clip_radiance: [f32; 3],
+    /// Share of the frame's samples that were clipped.
+    pub clipped_share: f32,
+}
+
+/// Where a frame's exposure came from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ExposureSource {
+    /// The first frame of the map: it defines the units.
+    Reference,
+    /// The host's exposure.
+    Host,
+    /// The median ratio over the overlap with the map.
+    Overlap,
+    /// No overlap: the ratio of the CNN's DC term to the prior's.
+    Prior,
+}
+
+/// The world-space probe (module docs). Not thread-safe by itself; the estimator keeps it
+/// behind its lock.
+#[derive(Debug)]
+pub struct WorldProbe {
+    config: ProbeConfig,
+    cube: Arc<CubeMap>,
+    map: RadianceMap,
+    rays: Option<CameraRays>,
+    /// Per texel: the prior's radiance (scratch of the estimate).
+    prior_radiance: Vec<[f32; 3]>,
+    /// World-space prior in map units and the number of frames in its mean.
+    prior: ShCoefficients,
+    prior_count: u32,
+    /// Map exposure per host exposure unit, once known.
+    host_scale: Option<f64>,
+    last_time: Option<f64>,
+    /// Frames merged since the last restart (also the texels' age stamp).
+    fused: u32,
+    evidence: u32,
+}
+
+/// The shared default cube map (its basis integrals take a few milliseconds to build).
+fn default_cube() -> Arc<CubeMap> {
+    static CUBE: OnceLock<Arc<CubeMap>> = OnceLock::new();
+    CUBE.get_or_init(|| Arc::new(CubeMap::new(CUBE_SIZE))).clone()
+}
+
+impl WorldProbe {
+    /// A probe with an empty map. `InvalidArgument` for a bad field of view or share.
+    pub fn new(config: ProbeConfig) -> Result<Self, Error> {
+        crate::classical::validate_hfov(config.hfov_deg)?;
+        if !(config.change_share > 0.0 && config.change_share <= 1.0) {
+            return Err(Error::invalid_argument("probe change_share must be in (0, 1]"));
+        }
+        if config.gap_s.is_nan() || config.gap_s <= 0.0 {
+            return Err(Error::invalid_argument("probe gap_s must be > 0"));
+        }
+        let cube = default_cube();
+        let n = cube.len();
+        Ok(WorldProbe {
+            config,
+            map: RadianceMap::new(n),
+            cube,
+            rays: None,
+            prior_radiance: vec![[0.0; 3]; n],
+            prior: ShCoefficients::zero(),
+            prior_count: 0,
+            host_scale: None,
+            last_time: None,
+            fused: 0,
+            evidence: 0,
+        })
+    }
+
+    pub fn config(&self) -> &ProbeConfig {
+        &self.config
+    }
+
+    /// The cube-map geometry and the map (read-only, for tools and tests).
+    pub fn cube(&self) -> &CubeMap {
+        &self.cube
+    }
+    pub fn map(&self) -> &RadianceMap {
+        &self.map
+    }
+
+    /// Forgets the map, the prior, the exposure reference and the clock.
+    pub fn reset(&mut self) {
+        self.map.clear();
+        self.prior = ShCoefficients::zero();
+        self.prior_count = 0;
+        self.host_scale = None;
+        self.last_time = None;
+        self.fused = 0;
+        self.evidence = 0;
+    }
+
+    /// Fuses one frame and returns the estimate (module docs). Errors: `NonFinite` /
+    /// `InvalidArgument` for a bad orientation, exposure, prior or clipped radiance;
+    /// `InvalidSize` when the image or the saturation grid does not match its size (the probe is
+    /// unchanged after these); `Inference` if the estimate were not finite.
+    pub fn update(&mut self, obs: &Observation<'_>) -> Result<ProbeEstimate, Error> {
+        let q = validate(obs)?;
+        let (w, h) = (obs.image.width, obs.image.height);
+        self.note_time(obs.timestamp_s);
+        if !self.rays.as_ref().is_some_and(|r| r.matches(w, h, self.config.hfov_deg)) {
+            self.rays = Some(CameraRays::new(w, h, self.config.hfov_deg));
+        }
+        let reading = clipped_reading(obs.saturation);
+        let clip_r = clipped_radiance(&reading, obs.clip_radiance, self.config.clip);
+        self.splat(obs, q, clip_r);
+
+        let (mut e, mut source, ln_overlap) = self.exposure(obs);
+        let mut overlap =
+            Overlap { exposure_texels: ln_overlap.1, ln_exposure: ln_overlap.0, ..Overlap::default() };
+        let (mut held, mut restarted) = (false, false);
+        if self.fused > 0 {
+            let (compared, disagreeing, spread) = self.map.disagreement(&self.cube, e);
+            overlap.compared = compared;
+            overlap.disagreeing = disagreeing;
+            overlap.spread = spread;
+            let evidence = compared >= CHANGE_MIN_TEXELS
+                && (disagreeing as f32 > self.config.change_share * compared as f32
+                    || spread > self.config.change_spread);
+            self.evidence = if evidence { self.evidence + 1 } else { 0 };
+            if self.evidence >= self.config.change_frames.max(1) {
+                self.restart();
+                (e, source) = self.reference_exposure(obs.exposure);
+                restarted = true;
+            } else {
+                held = evidence;
+            }
+        }
+        if !held {
+            self.fused += 1;
+            self.map.merge(&self.cube, e, self.fused);
+            self.merge_prior(&obs.prior, q, e);
+        }
+        let (sh_map, coverage) = self.estimate_map_units();
+        let sh_world = sh_map.scale(e);
+        if !sh_world.is_finite() {
+            return Err(Error::inference("the probe's estimate is not finite"));
+        }
+        Ok(ProbeEstimate {
+            sh_world,
+            coverage,
+            frames_fused: self.fused,
+            exposure: e,
+            exposure_source: source,
+            overlap,
+            held,
+            restarted,
+            clip_radiance: clip_r,
+            clipped_share: reading.fraction(),
+        })
+    }
+
+    /// The time rules (module docs, "Time").
+    fn note_time(&mut self, t: Option<f64>) {
+        let Some(t) = t.filter(|t| t.is_finite()) else { return };
+        if let Some(prev) = self.last_time {
+            let dt = t - prev;
+            if dt < 0.0 || dt > self.config.gap_s {
+                self.map.cap_weights(STALE_WEIGHT);
+            }
+        }
+        self.last_time = Some(t);
+    }
+
+    /// Splats the frame's pixels, clipped cells rebuilt with the clipped radiance `clip_r`.
+    fn splat(&mut self, obs: &Observation<'_>, q: Quat, clip_r: [f32; 3]) {
+        let lut = srgb_decode_table();
+        let plane = obs.image.width as usize * obs.image.height as usize;
+        let img = obs.image.srgb_planar;
+        let decode = |v: f32| lut[((v * 255.0 + 0.5) as usize).min(255)];
+        let rays = self.rays.as_ref().expect("rays are set before the splat");
+        self.map.splat_frame(&self.cube, rays, Mat3::from_quat(q), |p| {
+            let cell = &obs.saturation[p];
+            if cell.clipped == 0 || cell.samples == 0 {
+                let v = [decode(img[p]), decode(img[plane + p]), decode(img[2 * plane + p])];
+                return (v, v, 0.0);
+            }
+            let inv = 1.0 / cell.samples as f32;
+            let n = cell.clipped as f32;
+            let restored = std::array::from_fn(|c| (cell.unclipped_linear[c] + n * clip_r[c]) * inv);
+            let read = std::array::from_fn(|c| (cell.unclipped_linear[c] + cell.clipped_linear[c]) * inv);
+            (restored, read, n * inv)
+        });
+    }
+
+    /// The frame's exposure (module docs, step 3): `(e, source, (ln ratio over the overlap, texels))`.
+    fn exposure(&mut self, obs: &Observation<'_>) -> (f32, ExposureSource, (Option<f32>, usize)) {
+        let overlap = self.map.exposure_from_overlap(&self.cube, EXPOSURE_MIN_TEXELS);
+        if self.fused == 0 {
+            let (e, s) = self.reference_exposure(obs.exposure);
+            return (e, s, overlap);
+        }
+        let estimated = match overlap.0 {
+            Some(ln) => {
+                (f64::from(ln.clamp(-LN_EXPOSURE_LIMIT, LN_EXPOSURE_LIMIT)).exp(), ExposureSource::Overlap)
+            }
+            None => (self.prior_ratio(&obs.prior), ExposureSource::Prior),
+        };
+        let (e, source) = match (obs.exposure, self.host_scale) {
+            (Some(x), Some(s)) => (s * f64::from(x), ExposureSource::Host),
+            (Some(x), None) => {
+                self.host_scale = Some(estimated.0 / f64::from(x));
+                estimated
+            }
+            (None, _) => estimated,
+        };
+        (clamp_exposure(e), source, overlap)
+    }
+
+    /// The exposure of a frame that starts the map: 1 (it defines the units); the host's
+    /// exposure, if any, fixes the host-to-map factor.
+    fn reference_exposure(&mut self, host: Option<f32>) -> (f32, ExposureSource) {
+        self.host_scale = host.map(|x| 1.0 / f64::from(x));
+        (1.0, ExposureSource::Reference)
+    }
+
+    /// No overlap: luminance DC of the CNN (frame units) over that of the prior (map units).
+    fn prior_ratio(&self, cnn: &ShCoefficients) -> f64 {
+        let (a, b) = (luminance(cnn.dc()), luminance(self.prior.dc()));
+        if self.prior_count > 0 && a > 0.0 && b > 0.0 {
+            f64::from(a) / f64::from(b)
+        } else {
+            1.0
+        }
+    }
+
+    fn merge_prior(&mut self, cnn_camera: &ShCoefficients, q: Quat, e: f32) {
+        let world = sh::rotate(cnn_camera, q).scale(1.0 / e);
+        if !world.is_finite() {
+            return;
+        }
+        self.prior_count = (self.prior_count + 1).min(self.config.prior_frames.max(1));
+        self.prior = self.prior.lerp(&world, 1.0 / self.prior_count as f32);
+    }
+
+    fn restart(&mut self) {
+        self.map.clear();
+        self.prior = ShCoefficients::zero();
+        self.prior_count = 0;
+        self.fused = 0;
+        self.evidence = 0;
+    }
+
+    /// The fused SH in map units and the coverage (module docs, step 6).
+    fn estimate_map_units(&mut self) -> (ShCoefficients, f32) {
+        let cube = &*self.cube;
+        let p = &self.prior.rgb;
+        let (mut seen_map, mut seen_prior, mut covered) = (0.0f32, 0.0f32, 0.0f32);
+        for t in 0..cube.len() {
+            let y = &cube.basis[t];
+            let pr: [f32; 3] = std::array::from_fn(|c| (0..9).map(|i| p[c][i] * y[i]).sum::<f32>().max(0.0));
+            self.prior_radiance[t] = pr;
+            let a = (self.map.weight[t] / WEIGHT_FULL).min(1.0);
+            let omega = cube.solid_angle[t];
+            covered += a * omega;
+            seen_map += a * omega * luminance(self.map.radiance[t]);
+            seen_prior += a * omega * luminance(pr);
+        }
+        let fill = match self.config.fill {
+            PriorFill::MatchSeen if seen_prior > 0.0 && seen_map > 0.0 => {
+                (seen_map / seen_prior).clamp(0.25, 4.0)
+            }
+            _ => 1.0,
+        };
+        let mut acc = [[0.0f32; 9]; 3];
+        for t in 0..cube.len() {
+            let a = (self.map.weight[t] / WEIGHT_FULL).min(1.0);
+            let (m, pr, b) = (&self.map.radiance[t], &self.prior_radiance[t], &cube.basis_integral[t]);
+            for c in 0..3 {
+                let l = a * m[c] + (1.0 - a) * fill * pr[c];
+                for i in 0..9 {
+                    acc[c][i] += l * b[i];
+                }
+            }
+        }
+        (ShCoefficients { rgb: acc }, (covered / (4.0 * std::f32::consts::PI)).clamp(0.0, 1.0))
+    }
+}
+
+fn clamp_exposure(e: f64) -> f32 {
+    let lim = f64::from(LN_EXPOSURE_LIMIT).exp();
+    if e.is_finite() && e > 0.0 {
+        e.clamp(1.0 / lim, lim) as f32
+    } else {
+        1.0
+    }
+}
+
+/// The frame-wide clipped reading from the per-cell scan.
+fn clipped_reading(cells: &[CellSaturation]) -> ClippedReading {
+    let mut r = ClippedReading::default();
+    let mut sum = [0.0f64; 3];
+    for c in cells {
+        r.samples += c.samples;
+        r.clipped += c.clipped;
+        for (s, v) in sum.iter_mut().zip(c.clipped_linear) {
+            *s += f64::from(v);
+        }
+    }
+    if r.clipped > 0 {
+        r.mean_read = sum.map(|s| (s / f64::from(r.clipped)) as f32);
+    }
+    r
+}
+
+/// Checks an observation; returns the normalised orientation.
+fn validate(obs: &Observation<'_>) -> Result<Quat, Error> {
+    let q = crate::estimator::normalized_orientation(obs.orientation)?;
+    let n = obs.image.width as usize * obs.image.height as usize;
+    if n == 0 || obs.image.srgb_planar.len() != 3 * n || obs.saturation.len() != n {
+        return Err(Error::invalid_size(format!(
+            "probe working image {}x{} needs {} floats and {} saturation cells; got {} and {}",
+            obs.image.width,
+            obs.image.height,
+            3 * n,
+            n,
+            obs.image.srgb_planar.len(),
+            obs.saturation.len()
+        )));
+    }
+    if let Some(x) = obs.exposure {
+        if !x.is_finite() {
+            return Err(Error::non_finite("exposure"));
+        }
+        if x <= 0.0 {
+            return Err(Error::invalid_argument(format!("exposure is {x}; must be > 0 (or unknown)")));
+        }
+    }
+    if !obs.prior.is_finite() {
+        return Err(Error::non_finite("prior SH"));
+    }
+    if let Some(r) = obs.clip_radiance {
+        if r.iter().any(|v| !v.is_finite()) {
+            return Err(Error::non_finite("clip_radiance"));
+        }
+        if r.iter().any(|&v| v < 0.0) {
+            return Err(Error::invalid_argument("clip_radiance must be >= 0"));
+        }
+    }
+    Ok(q)
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,383 @@
+//! The probe against synthetic rooms with closed-form lighting: a textured background plus a
+//! small sun disc, rendered through the same pinhole camera into 8-bit sRGB frames.
+
+use glam::{Quat, Vec3};
+
+use super::*;
+use crate::error::Status;
+use crate::frame::Frame;
+
+const W: u32 = 256;
+const H: u32 = 192;
+const WORK: (u32, u32) = (64, 48);
+const HFOV: f32 = 75.0;
+
+/// A room: background radiance plus a sun disc.
+#[derive(Clone, Copy)]
+struct Room {
+    tint: [f32; 3],
+    sun_dir: Vec3,
+    sun_radius_deg: f32,
+    sun_radiance: f32,
+    /// Wall pattern: cycles around the horizon and phase.
+    walls: (f32, f32),
+}
+
+impl Room {
+    fn a() -> Room {
+        let d = Vec3::new(40f32.to_radians().sin(), 0.17, 40f32.to_radians().cos()).normalize();
+        Room {
+            tint: [0.30, 0.28, 0.25],
+            sun_dir: d,
+            sun_radius_deg: 2.0,
+            sun_radiance: 150.0,
+            walls: (3.0, 0.0),
+        }
+    }
+    fn b() -> Room {
+        let d = Vec3::new(-0.6, 0.05, -0.8).normalize();
+        Room {
+            tint: [0.08, 0.12, 0.20],
+            sun_dir: d,
+            sun_radius_deg: 3.0,
+            sun_radiance: 60.0,
+            walls: (5.0, 1.0),
+        }
+    }
+
+    fn background(&self, d: Vec3) -> [f32; 3] {
+        // Brighter above, with walls of varying brightness around the horizon (texture for the
+        // exposure ratio).
+        let (cycles, phase) = self.walls;
+        let k = (0.6 + 0.4 * d.y) * (1.0 + 0.8 * (cycles * d.x.atan2(d.z) + phase).sin() * (1.0 - d.y * d.y));
+        self.tint.map(|t| t * k)
+    }
+
+    fn radiance(&self, d: Vec3) -> [f32; 3] {
+        if d.dot(self.sun_dir) >= self.sun_radius_deg.to_radians().cos() {
+            [self.sun_radiance; 3]
+        } else {
+            self.background(d)
+        }
+    }
+
+    /// Exact world SH: the background projected on a fine equirect grid plus the disc as a
+    /// delta light of radiance × solid angle.
+    fn sh(&self) -> ShCoefficients {
+        let (pw, ph) = (512usize, 256usize);
+        let mut rgb = Vec::with_capacity(pw * ph * 3);
+        for y in 0..ph {
+            for x in 0..pw {
+                let u = (x as f64 + 0.5) / pw as f64;
+                let v = (y as f64 + 0.5) / ph as f64;
+                rgb.extend_from_slice(&self.background(sh::equirect_direction(u, v).as_vec3()));
+            }
+        }
+        let bg = sh::project_equirect(&rgb, pw, ph);
+        let omega = 2.0 * std::f32::consts::PI * (1.0 - self.sun_radius_deg.to_radians().cos());
+        let sun_bg = self.background(self.sun_dir);
+        let sun = sh::sh_of_directional(
+            self.sun_dir,
+            Vec3::from_array(sun_bg.map(|b| (self.sun_radiance - b) * omega)),
+        );
+        bg.add(&sun)
+    }
+
+    /// An 8-bit sRGB frame at exposure `k` and the oracle clipped radiance.
+    fn frame(&self, q: Quat, k: f32) -> (Vec<u8>, Option<[f32; 3]>) {
+        let rays = CameraRays::new(W, H, HFOV);
+        let mut out = Vec::with_capacity((W * H * 3) as usize);
+        let (mut sum, mut n) = ([0.0f64; 3], 0usize);
+        for ray in &rays.ray {
+            let l = self.radiance(q * *ray).map(|v| v * k);
+            let codes = l.map(|v| (crate::frame::linear_to_srgb(v.clamp(0.0, 1.0)) * 255.0 + 0.5) as u8);
+            if codes.contains(&255) {
+                n += 1;
+                for c in 0..3 {
+                    sum[c] += l[c] as f64;
+                }
+            }
+            out.extend_from_slice(&codes);
+        }
+        (out, (n > 0).then(|| sum.map(|s| (s / n as f64) as f32)))
+    }
+}
+
+/// Camera-to-world rotation: yaw about +y, then pitch about the camera's +x (positive looks up).
+fn pose(yaw_deg: f32, pitch_deg: f32) -> Quat {
+    Quat::from_rotation_y(yaw_deg.to_radians()) * Quat::from_rotation_x(-pitch_deg.to_radians())
+}
+
+/// Builds the observation of one frame and feeds it.
+struct Feeder {
+    probe: WorldProbe,
+    input: Vec<f32>,
+    cells: Vec<CellSaturation>,
+}
+
+impl Feeder {
+    fn new(config: ProbeConfig) -> Feeder {
+        let n = (WORK.0 * WORK.1) as usize;
+        Feeder {
+            probe: WorldProbe::new(config).unwrap(),
+            input: vec![0.0; 3 * n],
+            cells: vec![CellSaturation::default(); n],
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn feed(
+        &mut self,
+        pixels: &[u8],
+        q: Quat,
+        t: Option<f64>,
+        exposure: Option<f32>,
+        prior: ShCoefficients,
+        clip: Option<[f32; 3]>,
+    ) -> Result<ProbeEstimate, Error> {
+        let frame = Frame::rgb_tight(pixels, W, H).unwrap();
+        frame.write_model_input(WORK.0, WORK.1, &mut self.input);
+        frame.scan_saturation(WORK.0, WORK.1, &mut self.cells);
+        let obs = Observation {
+            image: WorkingImage { width: WORK.0, height: WORK.1, srgb_planar: &self.input },
+            saturation: &self.cells,
+            orientation: q,
+            timestamp_s: t,
+            exposure,
+            prior,
+            clip_radiance: clip,
+        };
+        self.probe.update(&obs)
+    }
+
+    /// A frame of `room` with a CNN-like prior (the true camera SH, `prior_gain` × too bright).
+    fn look(&mut self, room: &Room, q: Quat, k: f32, t: f64, oracle: bool, prior_gain: f32) -> ProbeEstimate {
+        let (px, clip) = room.frame(q, k);
+        let prior = sh::rotate(&room.sh(), q.inverse()).scale(k * prior_gain);
+        self.feed(&px, q, Some(t), None, prior, if oracle { clip } else { None }).unwrap()
+    }
+}
+
+/// Irradiance nrmse over 256 Fibonacci normals.
+fn irradiance_nrmse(pred: &ShCoefficients, truth: &ShCoefficients) -> f32 {
+    let (mut num, mut den) = (0.0f64, 0.0f64);
+    for n in sh::fibonacci_sphere(256) {
+        let (p, g) = (sh::irradiance(pred, n), sh::irradiance(truth, n));
+        num += (p - g).length_squared() as f64;
+        den += g.length_squared() as f64;
+    }
+    (num / den).sqrt() as f32
+}
+
+/// A 360° turn of `frames` frames, pitch alternating ±20°, with a prior 15% too dark: the last
+/// estimate and the largest clipped share seen.
+fn turn(feeder: &mut Feeder, room: &Room, frames: usize, k: f32, oracle: bool) -> (ProbeEstimate, f32) {
+    let mut last = None;
+    let mut clipped = 0.0f32;
+    for i in 0..frames {
+        let yaw = 360.0 * i as f32 / frames as f32;
+        let pitch = if i % 2 == 0 { 20.0 } else { -20.0 };
+        let e = feeder.look(room, pose(yaw, pitch), k, i as f64 / 30.0, oracle, 0.85);
+        clipped = clipped.max(e.clipped_share);
+        last = Some(e);
+    }
+    (last.unwrap(), clipped)
+}
+
+#[test]
+fn a_full_turn_recovers_the_room_and_its_sun() {
+    let room = Room::a();
+    let truth = room.sh();
+    let k = 1.5;
+    let mut f = Feeder::new(ProbeConfig { hfov_deg: HFOV, ..ProbeConfig::default() });
+    let first = f.look(&room, pose(0.0, 0.0), k, 0.0, true, 0.7);
+    let (est, clipped) = turn(&mut f, &room, 24, k, true);
+    assert!(est.coverage > 0.6 && est.coverage > 3.0 * first.coverage, "coverage {}", est.coverage);
+    assert!(clipped > 0.0, "the sun must clip");
+    let err = irradiance_nrmse(&est.sh_world, &truth.scale(k));
+    let err_first = irradiance_nrmse(&first.sh_world, &truth.scale(k));
+    eprintln!("nrmse after 1 frame {err_first}, after the turn {err}");
+    assert!(err < 0.1 && err < 0.3 * err_first, "nrmse {err} (first frame {err_first})");
+    // The dominant light (the sun and the bright sky above) is where it should be.
+    let (light, _) = sh::dominant_light(&est.sh_world);
+    let (want, _) = sh::dominant_light(&truth);
+    assert!(light.direction.dot(want.direction) > 0.98, "{:?} vs {:?}", light.direction, want.direction);
+    // Taken as read, the clipped sun is lost: much worse.
+    let mut g =
+        Feeder::new(ProbeConfig { hfov_deg: HFOV, clip: ClipRestoration::AsRead, ..ProbeConfig::default() });
+    let (as_read, _) = turn(&mut g, &room, 24, k, false);
+    let err_read = irradiance_nrmse(&as_read.sh_world, &truth.scale(k));
+    eprintln!("taken as read: {err_read}");
+    assert!(err_read > 3.0 * err, "as read {err_read} vs restored {err}");
+}
+
+#[test]
+fn a_scene_switch_is_followed() {
+    let (a, b) = (Room::a(), Room::b());
+    let mut f = Feeder::new(ProbeConfig { hfov_deg: HFOV, ..ProbeConfig::default() });
+    turn(&mut f, &a, 24, 1.5, true);
+    let mut restarted_at = None;
+    let mut last = None;
+    for i in 0..16 {
+        let e = f.look(&b, pose(15.0 * i as f32, 0.0), 3.0, 1.0 + i as f64 / 30.0, true, 0.7);
+        if e.restarted && restarted_at.is_none() {
+            restarted_at = Some(i);
+        }
+        last = Some(e);
+    }
+    let at = restarted_at.expect("the switch was never detected");
+    assert!(at <= 2, "restarted at frame {at}");
+    let last = last.unwrap();
+    let (to_b, to_a) = (
+        irradiance_nrmse(&last.sh_world, &b.sh().scale(3.0)),
+        irradiance_nrmse(&last.sh_world, &a.sh().scale(3.0)),
+    );
+    assert!(to_b < 0.25 && to_b < 0.5 * to_a, "to B {to_b}, to A {to_a}");
+}
+
+#[test]
+fn a_stable_room_never_restarts() {
+    let room = Room::a();
+    let mut f = Feeder::new(ProbeConfig { hfov_deg: HFOV, ..ProbeConfig::default() });
+    for i in 0..48 {
+        // Auto exposure from the frame: darker when the sun is in view.
+        let yaw = 7.5 * i as f32;
+        let k = if (yaw - 40.0).abs() < 40.0 { 0.8 } else { 1.6 };
+        let e =
+            f.look(&room, pose(yaw, if i % 3 == 0 { 18.0 } else { -5.0 }), k, i as f64 / 10.0, false, 0.7);
+        assert!(!e.restarted && !e.held, "frame {i}: {e:?}");
+    }
+}
+
+#[test]
+fn exposure_ratio_of_a_bracketed_pair() {
+    let room = Room::a();
+    let mut f = Feeder::new(ProbeConfig { hfov_deg: HFOV, ..ProbeConfig::default() });
+    // Away from the sun, so nothing clips; two stops apart, turned by 12°.
+    let a = f.look(&room, pose(200.0, 0.0), 0.5, 0.0, false, 1.0);
+    assert_eq!(a.exposure_source, ExposureSource::Reference);
+    let b = f.look(&room, pose(212.0, 0.0), 2.0, 0.033, false, 1.0);
+    assert_eq!(b.exposure_source, ExposureSource::Overlap);
+    assert!((b.exposure.ln() - 4f32.ln()).abs() < 0.01, "exposure {}", b.exposure);
+    assert!(b.overlap.exposure_texels > 30, "{:?}", b.overlap);
+    // The host's exposure is used as given once its unit is known.
+    let (px, _) = room.frame(pose(220.0, 0.0), 1.0);
+    let prior = sh::rotate(&room.sh(), pose(220.0, 0.0).inverse());
+    let c = f.feed(&px, pose(220.0, 0.0), Some(0.066), Some(10.0), prior, None).unwrap();
+    let d = f.feed(&px, pose(220.0, 0.0), Some(0.1), Some(20.0), prior, None).unwrap();
+    assert_eq!(d.exposure_source, ExposureSource::Host);
+    assert!((d.exposure / c.exposure - 2.0).abs() < 1e-4, "{} / {}", d.exposure, c.exposure);
+}
+
+#[test]
+fn a_frame_with_no_overlap_falls_back_on_the_prior() {
+    let room = Room::a();
+    let mut f = Feeder::new(ProbeConfig { hfov_deg: HFOV, ..ProbeConfig::default() });
+    let a = f.look(&room, pose(200.0, 0.0), 1.0, 0.0, false, 1.0);
+    // Facing the other way, at twice the exposure: the prior (the true SH here) gives the ratio.
+    let b = f.look(&room, pose(20.0, 0.0), 2.0, 0.033, true, 1.0);
+    assert_eq!(b.exposure_source, ExposureSource::Prior);
+    assert_eq!(b.overlap.exposure_texels, 0);
+    assert!((b.exposure - 2.0).abs() < 0.2, "exposure {}", b.exposure);
+    assert!(b.coverage > 1.5 * a.coverage && b.frames_fused == 2 && b.sh_world.is_finite());
+}
+
+#[test]
+fn bad_inputs_return_statuses_and_leave_the_probe_alone() {
+    let room = Room::a();
+    let (px, _) = room.frame(Quat::IDENTITY, 1.0);
+    let prior = room.sh();
+    let mut f = Feeder::new(ProbeConfig::default());
+    f.feed(&px, Quat::IDENTITY, Some(0.0), None, prior, None).unwrap();
+    let bad_q = Quat::from_xyzw(f32::NAN, 0.0, 0.0, 1.0);
+    assert_eq!(f.feed(&px, bad_q, None, None, prior, None).unwrap_err().status, Status::NonFinite);
+    let zero_q = Quat::from_xyzw(0.0, 0.0, 0.0, 0.0);
+    assert_eq!(f.feed(&px, zero_q, None, None, prior, None).unwrap_err().status, Status::InvalidArgument);
+    for (x, status) in
+        [(-1.0, Status::InvalidArgument), (0.0, Status::InvalidArgument), (f32::INFINITY, Status::NonFinite)]
+    {
+        assert_eq!(f.feed(&px, Quat::IDENTITY, None, Some(x), prior, None).unwrap_err().status, status);
+    }
+    let mut bad_prior = prior;
+    bad_prior.rgb[2][5] = f32::INFINITY;
+    assert_eq!(
+        f.feed(&px, Quat::IDENTITY, None, None, bad_prior, None).unwrap_err().status,
+        Status::NonFinite
+    );
+    assert_eq!(
+        f.feed(&px, Quat::IDENTITY, None, None, prior, Some([1.0, f32::NAN, 1.0])).unwrap_err().status,
+        Status::NonFinite
+    );
+    assert_eq!(
+        f.feed(&px, Quat::IDENTITY, None, None, prior, Some([1.0, -1.0, 1.0])).unwrap_err().status,
+        Status::InvalidArgument
+    );
+    assert_eq!(f.probe.fused, 1, "errors must not fuse anything");
+    // Odd clocks are not errors: NaN (no information), backwards, a huge gap.
+    for t in [Some(f64::NAN), Some(-5.0), Some(1e12), None, Some(f64::INFINITY)] {
+        let e = f.feed(&px, Quat::IDENTITY, t, None, prior, None).unwrap();
+        assert!(e.sh_world.is_finite());
+        if t == Some(1e12) {
+            // A gap makes the map stale: every weight capped before this frame's merge.
+            assert!(f.probe.map.weight.iter().all(|&w| w <= STALE_WEIGHT + 1.0));
+        }
+    }
+    let mut wrong = Feeder::new(ProbeConfig::default());
+    wrong.cells.pop();
+    let frame = Frame::rgb_tight(&px, W, H).unwrap();
+    frame.write_model_input(WORK.0, WORK.1, &mut wrong.input);
+    let obs = Observation {
+        image: WorkingImage { width: WORK.0, height: WORK.1, srgb_planar: &wrong.input },
+        saturation: &wrong.cells,
+        orientation: Quat::IDENTITY,
+        timestamp_s: None,
+        exposure: None,
+        prior,
+        clip_radiance: None,
+    };
+    assert_eq!(wrong.probe.update(&obs).unwrap_err().status, Status::InvalidSize);
+    assert!(WorldProbe::new(ProbeConfig { hfov_deg: f32::NAN, ..ProbeConfig::default() }).is_err());
+}
+
+#[test]
+fn garbage_never_comes_out_non_finite() {
+    let mut f = Feeder::new(ProbeConfig::default());
+    let mut s = 0x2545_f491_u32;
+    let mut next = || {
+        s ^= s << 13;
+        s ^= s >> 17;
+        s ^= s << 5;
+        s
+    };
+    let mut ok = 0;
+    for i in 0..60 {
+        let px: Vec<u8> =
+            (0..W * H * 3).map(|_| if next() % 7 == 0 { 255 } else { (next() >> 24) as u8 }).collect();
+        let q = Quat::from_xyzw(
+            (next() as f32 / u32::MAX as f32) - 0.5,
+            (next() as f32 / u32::MAX as f32) - 0.5,
+            (next() as f32 / u32::MAX as f32) - 0.5,
+            1e-3,
+        );
+        let exposure = [None, Some(1e-30), Some(1e30), Some(1.0)][i % 4];
+        let mut prior = ShCoefficients::zero();
+        prior.rgb[i % 3][0] = [0.0, 1e6, -1e6, 3.0, 1e30][i % 5];
+        let clip = [None, Some([1e30; 3]), Some([0.0; 3])][i % 3];
+        match f.feed(&px, q, Some(i as f64 * 0.05), exposure, prior, clip) {
+            Ok(e) => {
+                ok += 1;
+                assert!(
+                    e.sh_world.is_finite()
+                        && e.coverage.is_finite()
+                        && e.exposure.is_finite()
+                        && e.exposure > 0.0
+                );
+            }
+            // Radiance beyond f32 (a 1e30 prior at a 1e13 exposure) is reported, never returned.
+            Err(e) => assert_eq!(e.status, Status::Inference, "{e}"),
+        }
+    }
+    assert!(ok >= 48, "{ok} of 60 frames estimated");
+    f.probe.reset();
+    assert!(f.probe.map.is_empty());
+}
