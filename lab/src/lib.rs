@@ -11,3 +11,4 @@ pub mod dataset;
 pub mod eval;
 pub mod panorama;
 pub mod synth;
+pub mod turns;

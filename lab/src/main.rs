@@ -18,6 +18,8 @@ enum Command {
     Dataset(cli::dataset::Args),
     /// Evaluate an estimator on views of held-out panoramas.
     Eval(cli::eval::Args),
+    /// Evaluate the world-space probe on head turns against the single-frame estimate.
+    EvalTurns(cli::eval_turns::Args),
     /// Print the SH27 of k·L of a panorama in a given camera frame.
     ProjectSh(cli::project_sh::Args),
     /// Time every model against the paper replica and join with evaluation metrics.
@@ -32,6 +34,7 @@ fn main() {
         Command::Estimate(a) => cli::estimate::run(a),
         Command::Dataset(a) => cli::dataset::run(a),
         Command::Eval(a) => cli::eval::run(a),
+        Command::EvalTurns(a) => cli::eval_turns::run(a),
         Command::ProjectSh(a) => cli::project_sh::run(a),
         Command::BenchModels(a) => cli::bench_models::run(a),
         Command::Synth(a) => cli::synth::run(a),

@@ -119,6 +119,10 @@ pub struct ProbeConfig {
     pub gap_s: f64,
     /// Unseen-texel fill.
     pub fill: PriorFill,
+    /// Energy floor from the CNN: when the map has saturated texels and its total luminous
+    /// energy is below `energy_floor ×` the prior's, the difference is added to the saturated
+    /// texels (in proportion to their clipped share). 0 = off.
+    pub energy_floor: f32,
 }
 
 impl Default for ProbeConfig {
@@ -132,6 +136,7 @@ impl Default for ProbeConfig {
             change_spread: 0.25,
             gap_s: 2.0,
             fill: PriorFill::Plain,
+            energy_floor: 0.0,
         }
     }
 }
@@ -435,7 +440,7 @@ impl WorldProbe {
     fn estimate_map_units(&mut self) -> (ShCoefficients, f32) {
         let cube = &*self.cube;
         let p = &self.prior.rgb;
-        let (mut seen_map, mut seen_prior, mut covered) = (0.0f32, 0.0f32, 0.0f32);
+        let (mut seen_map, mut seen_prior, mut covered, mut prior_energy) = (0.0f32, 0.0f32, 0.0f32, 0.0f32);
         for t in 0..cube.len() {
             let y = &cube.basis[t];
             let pr: [f32; 3] = std::array::from_fn(|c| (0..9).map(|i| p[c][i] * y[i]).sum::<f32>().max(0.0));
@@ -445,21 +450,43 @@ impl WorldProbe {
             covered += a * omega;
             seen_map += a * omega * luminance(self.map.radiance[t]);
             seen_prior += a * omega * luminance(pr);
+            prior_energy += omega * luminance(pr);
         }
         let fill = match self.config.fill {
-            PriorFill::MatchSeen if seen_prior > 0.0 && seen_map > 0.0 => {
-                (seen_map / seen_prior).clamp(0.25, 4.0)
-            }
+            PriorFill::MatchSeen if seen_prior > 0.0 && seen_map > 0.0 => (seen_map / seen_prior).clamp(0.25, 4.0),
             _ => 1.0,
         };
         let mut acc = [[0.0f32; 9]; 3];
+        let (mut energy, mut saturated) = (0.0f32, 0.0f32);
         for t in 0..cube.len() {
             let a = (self.map.weight[t] / WEIGHT_FULL).min(1.0);
             let (m, pr, b) = (&self.map.radiance[t], &self.prior_radiance[t], &cube.basis_integral[t]);
+            let l: [f32; 3] = std::array::from_fn(|c| a * m[c] + (1.0 - a) * fill * pr[c]);
             for c in 0..3 {
-                let l = a * m[c] + (1.0 - a) * fill * pr[c];
                 for i in 0..9 {
-                    acc[c][i] += l * b[i];
+                    acc[c][i] += l[c] * b[i];
+                }
+            }
+            energy += luminance(l) * cube.solid_angle[t];
+            saturated += a * self.map.clipped[t] * cube.solid_angle[t];
+        }
+        let missing = self.config.energy_floor * prior_energy - energy;
+        if missing > 0.0 && saturated > 0.0 {
+            // Spread the missing luminous energy over the saturated texels, in their own colour.
+            let per_sr = missing / saturated;
+            for t in 0..cube.len() {
+                let share = (self.map.weight[t] / WEIGHT_FULL).min(1.0) * self.map.clipped[t];
+                if share <= 0.0 {
+                    continue;
+                }
+                let m = self.map.radiance[t];
+                let y = luminance(m);
+                let colour = if y > 0.0 { m.map(|v| v / y) } else { [1.0; 3] };
+                let b = &cube.basis_integral[t];
+                for c in 0..3 {
+                    for i in 0..9 {
+                        acc[c][i] += per_sr * share * colour[c] * b[i];
+                    }
                 }
             }
         }

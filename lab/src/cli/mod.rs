@@ -3,6 +3,7 @@ pub mod bench_models;
 pub mod dataset;
 pub mod estimate;
 pub mod eval;
+pub mod eval_turns;
 pub mod project_sh;
 pub mod synth;
 

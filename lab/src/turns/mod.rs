@@ -1,0 +1,391 @@
+//! Head-turn sequences (`envlight eval-turns`): the world-space probe ([`envlight::probe`])
+//! against the single-frame CNN on the same frames, over real HDR panoramas.
+//!
+//! # A turn
+//! `frames` views of one panorama, rendered by the dataset's renderer ([`dataset::render_linear`],
+//! 2×2 supersampling, no translation, sRGB): yaw `y₀ + sweep · i / frames` (360°) or
+//! `y₀ + sweep · i / (frames − 1)` (a partial look-around), pitch uniform in ±`pitch_jitter`
+//! and roll uniform in ±`roll_jitter` per frame, horizontal field of view `hfov`, timestamps
+//! `i / fps`. `y₀` and the jitter come from a ChaCha8 generator seeded by the seed, the
+//! panorama's name and the turn. Exposure is **auto** (each frame `k_i = target / median
+//! luminance`, [`dataset::auto_exposure`]) or **locked** (`k_0` for every frame). A **scene
+//! change** switches, at frame `frames / 2`, to the next panorama of the split (a different
+//! room) at its own yaw. Ground truth per frame: [`dataset::ground_truth`] × `k_i`, exact
+//! irradiance at the 512 Fibonacci normals of the camera, as `envlight eval`.
+//!
+//! # What runs on each frame
+//! * **single-frame**: the CNN on the frame alone, deringed — what `envlight_estimate` returns
+//!   without an orientation (the model input is computed once and shared with the probe);
+//! * **fused**: the probe fed with the same model input, the saturation scan of the 8-bit
+//!   frame, the orientation, the timestamp and the CNN's raw output as its prior; its world SH
+//!   rotated into the camera and deringed, as the estimator does. Variants ([`Variant`]) change
+//!   the clipped-light source (the probe's rule, taken as read, the oracle from the HDR render),
+//!   the host exposure (none, or the true `k_i`), or probe settings.
+//!
+//! The oracle clipped radiance is the mean of `k_i · L` over the pixels with a channel at 255,
+//! per channel — the quantity the model's optional `clip` output is trained to predict.
+
+pub mod figure;
+pub mod score;
+
+use std::path::{Path, PathBuf};
+
+use glam::{Quat, Vec3};
+use rand_chacha::rand_core::{RngCore, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+
+use crate::dataset::{
+    self, assign_splits, auto_exposure, camera_rotation, fnv1a64, list_panoramas, read_indoor_flags,
+    render_linear, splitmix64, PreparedPanorama, Quantiser, ViewParams, World, FRAME_H, FRAME_W, N_NORMALS,
+};
+use envlight::error::{Error, Status};
+use envlight::estimator::{Estimator, EstimatorConfig, Method};
+use envlight::frame::{CellSaturation, Frame};
+use envlight::model::{Model, ModelSource};
+use envlight::probe::clip::{ClipRestoration, ClipRule};
+use envlight::probe::{Observation, ProbeConfig, ProbeEstimate, WorkingImage, WorldProbe};
+use envlight::sh::{self, ShCoefficients};
+
+/// One kind of turn.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TurnSpec {
+    pub name: String,
+    pub sweep_deg: f32,
+    pub locked: bool,
+    /// Switch to another panorama half-way.
+    pub change: bool,
+}
+
+impl TurnSpec {
+    fn new(name: &str, sweep_deg: f32, locked: bool, change: bool) -> TurnSpec {
+        TurnSpec { name: name.to_string(), sweep_deg, locked, change }
+    }
+}
+
+/// The turns of the README table: 360° and 120°, auto and locked exposure, a scene change.
+pub fn standard_specs() -> Vec<TurnSpec> {
+    vec![
+        TurnSpec::new("360 auto", 360.0, false, false),
+        TurnSpec::new("360 locked", 360.0, true, false),
+        TurnSpec::new("120 auto", 120.0, false, false),
+        TurnSpec::new("120 locked", 120.0, true, false),
+        TurnSpec::new("change auto", 360.0, false, true),
+        TurnSpec::new("change locked", 360.0, true, true),
+    ]
+}
+
+/// How the probe is driven.
+#[derive(Clone, Debug)]
+pub struct Variant {
+    pub name: String,
+    pub probe: ProbeConfig,
+    /// Give the probe the oracle clipped radiance.
+    pub oracle_clip: bool,
+    /// Give the probe the true exposure as the host's.
+    pub host_exposure: bool,
+}
+
+impl Variant {
+    /// `probe` (library defaults) or `+`-joined modifiers of the defaults: `as-read`, `oracle`,
+    /// `host` (the true exposure as the host's), `match-seen`, `rule:SCALE:EXPONENT`,
+    /// `floor:X` (energy floor), `share:X` / `spread:X` (change evidence), e.g.
+    /// `as-read+floor:1`.
+    pub fn named(name: &str, hfov_deg: f32) -> Result<Variant, Error> {
+        let mut v = Variant {
+            name: name.to_string(),
+            probe: ProbeConfig { hfov_deg, ..ProbeConfig::default() },
+            oracle_clip: false,
+            host_exposure: false,
+        };
+        let number = |s: &str| s.parse::<f32>().map_err(|_| invalid(format!("bad number in variant '{name}'")));
+        for token in name.split('+').filter(|t| *t != "probe") {
+            let parts: Vec<&str> = token.split(':').collect();
+            match parts.as_slice() {
+                ["as-read"] => v.probe.clip = ClipRestoration::AsRead,
+                ["oracle"] => v.oracle_clip = true,
+                ["host"] | ["host-exposure"] => v.host_exposure = true,
+                ["match-seen"] => v.probe.fill = envlight::probe::PriorFill::MatchSeen,
+                ["rule", a, b] => {
+                    v.probe.clip = ClipRestoration::Rule(ClipRule { scale: number(a)?, exponent: number(b)? })
+                }
+                ["floor", x] => v.probe.energy_floor = number(x)?,
+                ["share", x] => v.probe.change_share = number(x)?,
+                ["spread", x] => v.probe.change_spread = number(x)?,
+                _ => return Err(invalid(format!("unknown variant modifier '{token}' in '{name}'"))),
+            }
+        }
+        Ok(v)
+    }
+}
+
+/// Options of `envlight eval-turns`.
+#[derive(Clone, Debug)]
+pub struct TurnOptions {
+    pub panoramas: PathBuf,
+    pub split: String,
+    pub fractions: (f64, f64),
+    pub seed: u64,
+    pub frames: usize,
+    pub fps: f64,
+    pub hfov_deg: f32,
+    pub pitch_jitter_deg: f32,
+    pub roll_jitter_deg: f32,
+    pub supersample: usize,
+    pub target_median: f32,
+    pub model: Option<PathBuf>,
+    pub runtime: Option<PathBuf>,
+    /// At most this many panoramas of the split (all when `None`).
+    pub limit: Option<usize>,
+    pub specs: Vec<TurnSpec>,
+    pub variants: Vec<Variant>,
+}
+
+impl Default for TurnOptions {
+    fn default() -> Self {
+        TurnOptions {
+            panoramas: PathBuf::from("../shared/hdri"),
+            split: "val".into(),
+            fractions: (0.85, 0.15),
+            seed: 1,
+            frames: 48,
+            fps: 30.0,
+            hfov_deg: 75.0,
+            pitch_jitter_deg: 20.0,
+            roll_jitter_deg: 3.0,
+            supersample: 2,
+            target_median: 0.18,
+            model: None,
+            runtime: None,
+            limit: None,
+            specs: standard_specs(),
+            variants: Vec::new(),
+        }
+    }
+}
+
+fn invalid(msg: impl Into<String>) -> Error {
+    Error::new(Status::InvalidArgument, msg)
+}
+
+/// Working grid of the probe: the model's input.
+pub const WORK_W: u32 = 64;
+pub const WORK_H: u32 = 48;
+
+/// One rendered frame of a turn with everything the estimators and the scores need.
+#[derive(Clone, Debug)]
+pub struct TurnFrame {
+    pub q: Quat,
+    pub t: f64,
+    /// True exposure k.
+    pub exposure: f32,
+    pub panorama: String,
+    /// The 8-bit sRGB frame (kept only when a figure wants it).
+    pub pixels: Option<Vec<u8>>,
+    pub input: Vec<f32>,
+    pub cells: Vec<CellSaturation>,
+    pub oracle_clip: Option<[f32; 3]>,
+    /// Share of the frame's pixels whose largest 8-bit channel is at least 128, 186 and 225
+    /// (linear 0.22, 0.5, 0.75): the bright tail below the clip, for the clip-rule study.
+    pub tail: [f32; 3],
+    /// Camera-space ground truth irradiance at the normals, × k.
+    pub gt_irr: Vec<[f32; 3]>,
+    pub cnn_raw: ShCoefficients,
+    pub single: ShCoefficients,
+}
+
+/// A rendered turn.
+#[derive(Clone, Debug)]
+pub struct Turn {
+    pub panorama: String,
+    pub spec: TurnSpec,
+    pub frames: Vec<TurnFrame>,
+}
+
+/// The panoramas of the split, in name order.
+pub fn split_panoramas(opts: &TurnOptions) -> Result<Vec<PathBuf>, Error> {
+    let paths = list_panoramas(&opts.panoramas)?;
+    let names: Vec<String> = paths.iter().map(|p| file_name(p)).collect();
+    let assignment = assign_splits(&names, read_indoor_flags(&opts.panoramas).as_ref(), opts.seed, opts.fractions);
+    let mut out: Vec<PathBuf> = paths
+        .into_iter()
+        .filter(|p| opts.split == "all" || assignment[&file_name(p)] == opts.split)
+        .collect();
+    if let Some(n) = opts.limit {
+        out.truncate(n);
+    }
+    if out.len() < 2 {
+        return Err(invalid(format!("the {} split has fewer than 2 panoramas", opts.split)));
+    }
+    Ok(out)
+}
+
+fn file_name(p: &Path) -> String {
+    p.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()
+}
+
+/// The CNN the turns run (the embedded model unless a file is given).
+pub fn load_model(opts: &TurnOptions) -> Result<Estimator, Error> {
+    Estimator::new(EstimatorConfig {
+        method: Method::Cnn,
+        model: opts.model.clone().map_or(ModelSource::Embedded, ModelSource::File),
+        runtime_path: opts.runtime.clone(),
+        hfov_deg: opts.hfov_deg,
+        fallback_to_classical: false,
+        ..EstimatorConfig::default()
+    })
+}
+
+/// Deterministic per-turn randomness.
+struct TurnRng(ChaCha8Rng);
+
+impl TurnRng {
+    fn new(seed: u64, panorama: &str, spec: &str) -> Self {
+        TurnRng(ChaCha8Rng::seed_from_u64(splitmix64(seed ^ fnv1a64(panorama) ^ splitmix64(fnv1a64(spec)))))
+    }
+    fn uniform(&mut self, lo: f32, hi: f32) -> f32 {
+        let u = (self.0.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+        (lo as f64 + (hi as f64 - lo as f64) * u) as f32
+    }
+}
+
+/// Renders one turn of `prep` (`second` is the room after a scene change).
+pub fn render_turn(
+    prep: &PreparedPanorama,
+    second: &PreparedPanorama,
+    spec: &TurnSpec,
+    opts: &TurnOptions,
+    model: &Model,
+    keep_pixels: bool,
+) -> Result<Turn, Error> {
+    let normals = sh::fibonacci_sphere(N_NORMALS);
+    let mut rng = TurnRng::new(opts.seed, &prep.name, &spec.name);
+    let yaw0 = rng.uniform(-180.0, 180.0);
+    let yaw0_second = rng.uniform(-180.0, 180.0);
+    let n = opts.frames.max(1);
+    let step = if spec.sweep_deg >= 360.0 { spec.sweep_deg / n as f32 } else { spec.sweep_deg / (n.max(2) - 1) as f32 };
+    let mut locked_k = None;
+    let mut frames = Vec::with_capacity(n);
+    let (fw, fh) = (FRAME_W as u32, FRAME_H as u32);
+    for i in 0..n {
+        let room = if spec.change && i >= n / 2 { second } else { prep };
+        let yaw = if std::ptr::eq(room, second) && spec.change { yaw0_second } else { yaw0 } + step * i as f32;
+        let pitch = rng.uniform(-opts.pitch_jitter_deg, opts.pitch_jitter_deg);
+        let roll = rng.uniform(-opts.roll_jitter_deg, opts.roll_jitter_deg);
+        let q = camera_rotation(yaw, pitch, roll);
+        let world = World { pano: &room.pano, mirror: false, gains: [1.0; 3], translation: Vec3::ZERO };
+        let lin = render_linear(&world, q, opts.hfov_deg, opts.supersample);
+        let k = match (spec.locked, locked_k) {
+            (true, Some(k)) => k,
+            _ => {
+                let k = auto_exposure(&lin, opts.target_median, room.mean_luminance).0;
+                if spec.locked {
+                    locked_k = Some(k);
+                }
+                k
+            }
+        };
+        let quant = Quantiser::srgb();
+        let pixels: Vec<u8> = lin.iter().map(|v| quant.code(v * k)).collect();
+        let (mut sum, mut clipped) = ([0.0f64; 3], 0usize);
+        for (px, l) in pixels.chunks_exact(3).zip(lin.chunks_exact(3)) {
+            if px.contains(&255) {
+                clipped += 1;
+                for c in 0..3 {
+                    sum[c] += (l[c] * k) as f64;
+                }
+            }
+        }
+        let oracle_clip = (clipped > 0).then(|| sum.map(|s| (s / clipped as f64) as f32));
+        let mut tail = [0.0f32; 3];
+        for px in pixels.chunks_exact(3) {
+            let m = px[0].max(px[1]).max(px[2]);
+            for (t, code) in tail.iter_mut().zip([128u8, 186, 225]) {
+                *t += f32::from(m >= code);
+            }
+        }
+        let tail = tail.map(|t| t / (pixels.len() / 3) as f32);
+        let mut params = ViewParams::pose(yaw, pitch, roll, opts.hfov_deg);
+        params.panorama = room.name.clone();
+        let (_, irr) = dataset::ground_truth(room, &params, &normals)?;
+        let frame = Frame::rgb_tight(&pixels, fw, fh)?;
+        let mut input = vec![0.0f32; 3 * (WORK_W * WORK_H) as usize];
+        frame.write_model_input(WORK_W, WORK_H, &mut input);
+        let mut cells = vec![CellSaturation::default(); (WORK_W * WORK_H) as usize];
+        frame.scan_saturation(WORK_W, WORK_H, &mut cells);
+        let cnn_raw = model.run(&input)?;
+        frames.push(TurnFrame {
+            q,
+            t: i as f64 / opts.fps,
+            exposure: k,
+            panorama: room.name.clone(),
+            pixels: keep_pixels.then_some(pixels),
+            input,
+            cells,
+            oracle_clip,
+            tail,
+            gt_irr: irr.into_iter().map(|e| e.map(|v| v * k)).collect(),
+            cnn_raw,
+            single: sh::dering(&cnn_raw).0,
+        });
+    }
+    Ok(Turn { panorama: prep.name.clone(), spec: spec.clone(), frames })
+}
+
+/// The probe's per-frame outputs for one turn.
+#[derive(Clone, Debug)]
+pub struct FusedFrame {
+    pub estimate: ProbeEstimate,
+    /// Camera-space SH after deringing, frame units (what the estimator returns).
+    pub camera: ShCoefficients,
+}
+
+/// Feeds a turn to a fresh probe of `variant`; `observe` sees the probe and its estimate after
+/// every frame.
+pub fn run_probe(
+    turn: &Turn,
+    variant: &Variant,
+    mut observe: impl FnMut(usize, &WorldProbe, &ProbeEstimate),
+) -> Result<Vec<FusedFrame>, Error> {
+    let mut probe = WorldProbe::new(variant.probe)?;
+    let mut out = Vec::with_capacity(turn.frames.len());
+    for (i, f) in turn.frames.iter().enumerate() {
+        let obs = Observation {
+            image: WorkingImage { width: WORK_W, height: WORK_H, srgb_planar: &f.input },
+            saturation: &f.cells,
+            orientation: f.q,
+            timestamp_s: Some(f.t),
+            exposure: variant.host_exposure.then_some(f.exposure),
+            prior: f.cnn_raw,
+            clip_radiance: if variant.oracle_clip { f.oracle_clip } else { None },
+        };
+        let estimate = probe.update(&obs)?;
+        let camera = sh::dering(&sh::rotate(&estimate.sh_world, f.q.inverse())).0;
+        observe(i, &probe, &estimate);
+        out.push(FusedFrame { estimate, camera });
+    }
+    Ok(out)
+}
+
+/// Renders every turn of every panorama of the split and hands each to `visit` (in parallel
+/// over panoramas; `visit` must be thread-safe). The second room of a scene change is the next
+/// panorama of the split.
+pub fn for_each_turn(
+    opts: &TurnOptions,
+    model: &Model,
+    progress: &indicatif::ProgressBar,
+    visit: impl Fn(Turn) -> Result<(), Error> + Sync,
+) -> Result<(), Error> {
+    let paths = split_panoramas(opts)?;
+    (0..paths.len()).into_par_iter().try_for_each(|i| {
+        let prep = PreparedPanorama::load(&paths[i])?;
+        let needs_second = opts.specs.iter().any(|s| s.change);
+        let second = if needs_second { Some(PreparedPanorama::load(&paths[(i + 1) % paths.len()])?) } else { None };
+        for spec in &opts.specs {
+            let turn = render_turn(&prep, second.as_ref().unwrap_or(&prep), spec, opts, model, false)?;
+            visit(turn)?;
+            progress.inc(1);
+        }
+        Ok(())
+    })
+}

@@ -1,0 +1,316 @@
+//! Scores of head turns: per-frame nrmse of the fused and single-frame estimates in each
+//! frame's camera and exposure, world jitter, exposure-ratio error, and the tables of the README.
+//!
+//! * **nrmse / si_nrmse** — [`crate::eval::nrmse`] and [`crate::eval::si_nrmse`] of the
+//!   camera-space irradiance at the 512 normals against the exact ground truth × `k_i`.
+//! * **world jitter** — over the second half of a turn, each frame's world-space irradiance at
+//!   512 fixed world normals against the mean over those frames: the median over frames of the
+//!   nrmse (and of the si_nrmse) to that mean. Meaningful at locked exposure, where the frames
+//!   share units.
+//! * **exposure error** — `|ln e_i − ln(k_i / k_r)|`, `e_i` the probe's exposure and `k_r` the
+//!   true exposure of the frame its map started from.
+//! * Summaries are medians over turns at frames 1, 8, 16 and 48 (1-based), with the ratio of the
+//!   fused median to the single-frame median.
+
+use glam::Vec3;
+use serde::Serialize;
+
+use super::{FusedFrame, Turn};
+use crate::eval::{goes_negative, nrmse, sh_irradiance, si_nrmse, Stats};
+use crate::panorama::luminance;
+use envlight::probe::clip::ClipRule;
+use envlight::probe::ExposureSource;
+use envlight::sh::{self, ShCoefficients};
+
+/// Frames (1-based) at which the tables report.
+pub const CHECKPOINTS: [usize; 4] = [1, 8, 16, 48];
+
+/// World jitter of one turn.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Jitter {
+    pub fused: f64,
+    pub fused_si: f64,
+    pub single: f64,
+    pub single_si: f64,
+}
+
+/// Every per-frame score of one turn under one variant.
+#[derive(Clone, Debug, Serialize)]
+pub struct TurnScores {
+    pub panorama: String,
+    pub spec: String,
+    pub variant: String,
+    pub fused: Vec<f64>,
+    pub fused_si: Vec<f64>,
+    pub single: Vec<f64>,
+    pub single_si: Vec<f64>,
+    pub coverage: Vec<f32>,
+    pub restarts: Vec<usize>,
+    pub held: usize,
+    /// Frames whose fused estimate has negative irradiance somewhere.
+    pub negative: usize,
+    pub exposure_error: Vec<f32>,
+    pub jitter: Jitter,
+}
+
+/// Scores one turn.
+pub fn score_turn(turn: &Turn, variant: &str, fused: &[FusedFrame]) -> TurnScores {
+    let normals = sh::fibonacci_sphere(crate::dataset::N_NORMALS);
+    let mut s = TurnScores {
+        panorama: turn.panorama.clone(),
+        spec: turn.spec.name.clone(),
+        variant: variant.to_string(),
+        fused: Vec::new(),
+        fused_si: Vec::new(),
+        single: Vec::new(),
+        single_si: Vec::new(),
+        coverage: Vec::new(),
+        restarts: Vec::new(),
+        held: 0,
+        negative: 0,
+        exposure_error: Vec::new(),
+        jitter: Jitter { fused: 0.0, fused_si: 0.0, single: 0.0, single_si: 0.0 },
+    };
+    let mut k_ref = turn.frames.first().map_or(1.0, |f| f.exposure);
+    for (i, (f, out)) in turn.frames.iter().zip(fused).enumerate() {
+        let (ef, es) = (sh_irradiance(&out.camera, &normals), sh_irradiance(&f.single, &normals));
+        s.fused.push(nrmse(&ef, &f.gt_irr));
+        s.fused_si.push(si_nrmse(&ef, &f.gt_irr));
+        s.single.push(nrmse(&es, &f.gt_irr));
+        s.single_si.push(si_nrmse(&es, &f.gt_irr));
+        s.coverage.push(out.estimate.coverage);
+        s.negative += usize::from(goes_negative(&out.camera));
+        s.held += usize::from(out.estimate.held);
+        if out.estimate.restarted {
+            s.restarts.push(i);
+        }
+        if out.estimate.exposure_source == ExposureSource::Reference {
+            k_ref = f.exposure;
+        }
+        s.exposure_error.push((out.estimate.exposure.ln() - (f.exposure / k_ref).ln()).abs());
+    }
+    s.jitter = world_jitter(turn, fused, &normals);
+    s
+}
+
+/// World jitter over the second half of the turn (module docs).
+fn world_jitter(turn: &Turn, fused: &[FusedFrame], normals: &[Vec3]) -> Jitter {
+    let half = turn.frames.len() / 2;
+    let world = |pick: &dyn Fn(usize) -> ShCoefficients| -> (f64, f64) {
+        let e: Vec<Vec<[f32; 3]>> =
+            (half..turn.frames.len()).map(|i| sh_irradiance(&sh::rotate(&pick(i), turn.frames[i].q), normals)).collect();
+        let n = e.len().max(1) as f32;
+        let mean: Vec<[f32; 3]> =
+            (0..normals.len()).map(|j| std::array::from_fn(|c| e.iter().map(|x| x[j][c]).sum::<f32>() / n)).collect();
+        let a = Stats::of(e.iter().map(|x| nrmse(x, &mean))).median;
+        let b = Stats::of(e.iter().map(|x| si_nrmse(x, &mean))).median;
+        (a, b)
+    };
+    let (fused_j, fused_si) = world(&|i| fused[i].camera);
+    let (single_j, single_si) = world(&|i| turn.frames[i].single);
+    Jitter { fused: fused_j, fused_si, single: single_j, single_si }
+}
+
+/// One row of a summary: medians over turns at the checkpoints.
+#[derive(Clone, Debug, Serialize)]
+pub struct SpecSummary {
+    pub variant: String,
+    pub spec: String,
+    pub turns: usize,
+    /// `(frame, median fused, median single, fused / single)` per checkpoint.
+    pub at: Vec<(usize, f64, f64, f64)>,
+    pub si_at_last: (f64, f64),
+    pub jitter: Jitter,
+    pub coverage_last: f64,
+    pub restarts_per_turn: f64,
+    pub held_per_turn: f64,
+    pub negative: usize,
+    pub exposure_error_median: f64,
+}
+
+/// Summarises the turns of one (variant, spec).
+pub fn summarise(scores: &[&TurnScores]) -> Option<SpecSummary> {
+    let first = scores.first()?;
+    let frames = first.fused.len();
+    let med = |f: &dyn Fn(&TurnScores) -> f64| Stats::of(scores.iter().map(|s| f(s))).median;
+    let at = CHECKPOINTS
+        .iter()
+        .filter(|&&c| c <= frames)
+        .map(|&c| {
+            let (a, b) = (med(&|s| s.fused[c - 1]), med(&|s| s.single[c - 1]));
+            (c, a, b, a / b)
+        })
+        .collect();
+    Some(SpecSummary {
+        variant: first.variant.clone(),
+        spec: first.spec.clone(),
+        turns: scores.len(),
+        at,
+        si_at_last: (med(&|s| s.fused_si[frames - 1]), med(&|s| s.single_si[frames - 1])),
+        jitter: Jitter {
+            fused: med(&|s| s.jitter.fused),
+            fused_si: med(&|s| s.jitter.fused_si),
+            single: med(&|s| s.jitter.single),
+            single_si: med(&|s| s.jitter.single_si),
+        },
+        coverage_last: med(&|s| s.coverage[frames - 1] as f64),
+        restarts_per_turn: scores.iter().map(|s| s.restarts.len()).sum::<usize>() as f64 / scores.len() as f64,
+        held_per_turn: scores.iter().map(|s| s.held).sum::<usize>() as f64 / scores.len() as f64,
+        negative: scores.iter().map(|s| s.negative).sum(),
+        exposure_error_median: Stats::of(scores.iter().flat_map(|s| s.exposure_error.iter().map(|&e| e as f64))).median,
+    })
+}
+
+/// The README table: one row per (variant, spec).
+pub fn markdown(summaries: &[SpecSummary]) -> String {
+    let mut out = String::new();
+    let cps: Vec<usize> = summaries.first().map(|s| s.at.iter().map(|a| a.0).collect()).unwrap_or_default();
+    out.push_str("| variant | turn | n |");
+    for c in &cps {
+        out.push_str(&format!(" {c} fr: fused / single |"));
+    }
+    out.push_str(" ratio @last | si @last fused / single | coverage | restarts | jitter fused (si) | jitter single (si) | exp. err | neg |\n|---|---|---|");
+    for _ in &cps {
+        out.push_str("---|");
+    }
+    out.push_str("---|---|---|---|---|---|---|---|\n");
+    for s in summaries {
+        out.push_str(&format!("| {} | {} | {} |", s.variant, s.spec, s.turns));
+        for a in &s.at {
+            out.push_str(&format!(" {:.3} / {:.3} |", a.1, a.2));
+        }
+        let last = s.at.last().map_or(f64::NAN, |a| a.3);
+        out.push_str(&format!(
+            " **{:.2}×** | {:.3} / {:.3} | {:.2} | {:.2} | {:.3} ({:.3}) | {:.3} ({:.3}) | {:.3} | {} |\n",
+            last,
+            s.si_at_last.0,
+            s.si_at_last.1,
+            s.coverage_last,
+            s.restarts_per_turn,
+            s.jitter.fused,
+            s.jitter.fused_si,
+            s.jitter.single,
+            s.jitter.single_si,
+            s.exposure_error_median,
+            s.negative
+        ));
+    }
+    out
+}
+
+/// One clipped frame of the clip-rule study.
+#[derive(Clone, Debug, Serialize)]
+pub struct ClipSample {
+    pub panorama: String,
+    pub spec: String,
+    pub frame: usize,
+    /// Clipped share of the frame and the oracle mean clipped luminance (frame units).
+    pub share: f32,
+    pub oracle: f32,
+    /// Shares of pixels at or above codes 128, 186, 225 (largest channel).
+    pub tail: [f32; 3],
+    /// 4-connected components of clipped cells on the working grid, and the largest one's share
+    /// of the clipped cells.
+    pub blobs: usize,
+    pub largest: f32,
+    /// Luminance of the CNN's DC coefficient and of the frame's mean (linear, frame units).
+    pub cnn_dc: f32,
+    pub mean: f32,
+}
+
+/// The study samples of every frame of `turn` with clipped pixels.
+pub fn clip_samples(turn: &Turn) -> Vec<ClipSample> {
+    let lut = envlight::frame::srgb_decode_table();
+    let (w, h) = (super::WORK_W as usize, super::WORK_H as usize);
+    turn.frames
+        .iter()
+        .enumerate()
+        .filter_map(|(i, f)| {
+            let (n, c) = f.cells.iter().fold((0u32, 0u32), |(n, c), cell| (n + cell.samples, c + cell.clipped));
+            let r = f.oracle_clip?;
+            if c == 0 || n == 0 {
+                return None;
+            }
+            let (blobs, largest) = components(&f.cells.iter().map(|c| c.clipped > 0).collect::<Vec<_>>(), w, h);
+            let plane = w * h;
+            let mean = (0..plane)
+                .map(|p| luminance(std::array::from_fn(|ch| lut[((f.input[ch * plane + p] * 255.0).round() as usize).min(255)])))
+                .sum::<f32>()
+                / plane as f32;
+            Some(ClipSample {
+                panorama: turn.panorama.clone(),
+                spec: turn.spec.name.clone(),
+                frame: i,
+                share: c as f32 / n as f32,
+                oracle: luminance(r),
+                tail: f.tail,
+                blobs,
+                largest,
+                cnn_dc: luminance(f.cnn_raw.dc()),
+                mean,
+            })
+        })
+        .collect()
+}
+
+/// 4-connected components of the set cells of a `w × h` grid: (count, largest / all set).
+fn components(set: &[bool], w: usize, h: usize) -> (usize, f32) {
+    let mut seen = vec![false; set.len()];
+    let (mut count, mut largest, mut total) = (0usize, 0usize, 0usize);
+    let mut stack = Vec::new();
+    for start in 0..set.len() {
+        if !set[start] || seen[start] {
+            continue;
+        }
+        count += 1;
+        let mut size = 0;
+        seen[start] = true;
+        stack.push(start);
+        while let Some(p) = stack.pop() {
+            size += 1;
+            let (x, y) = (p % w, p / w);
+            let mut visit = |q: usize| {
+                if set[q] && !seen[q] {
+                    seen[q] = true;
+                    stack.push(q);
+                }
+            };
+            if x > 0 {
+                visit(p - 1);
+            }
+            if x + 1 < w {
+                visit(p + 1);
+            }
+            if y > 0 {
+                visit(p - w);
+            }
+            if y + 1 < h {
+                visit(p + w);
+            }
+        }
+        largest = largest.max(size);
+        total += size;
+    }
+    (count, if total > 0 { largest as f32 / total as f32 } else { 0.0 })
+}
+
+/// Least-squares fit of `ln R = ln a + b ln f` (the area rule) and the residual standard
+/// deviation in ln units.
+pub fn fit_clip_rule(samples: &[ClipSample]) -> Option<(ClipRule, f64)> {
+    let pts: Vec<(f64, f64)> = samples
+        .iter()
+        .filter(|s| s.share > 0.0 && s.oracle > 0.0)
+        .map(|s| ((s.share as f64).ln(), (s.oracle as f64).ln()))
+        .collect();
+    let n = pts.len() as f64;
+    if n < 3.0 {
+        return None;
+    }
+    let (mx, my) = (pts.iter().map(|p| p.0).sum::<f64>() / n, pts.iter().map(|p| p.1).sum::<f64>() / n);
+    let sxx: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    let sxy: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    let b = if sxx > 0.0 { sxy / sxx } else { 0.0 };
+    let a = my - b * mx;
+    let sd = (pts.iter().map(|p| (p.1 - a - b * p.0).powi(2)).sum::<f64>() / (n - 2.0)).sqrt();
+    Some((ClipRule { scale: a.exp() as f32, exponent: b as f32 }, sd))
+}

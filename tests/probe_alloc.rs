@@ -1,0 +1,106 @@
+//! The world-space probe allocates nothing per frame once warmed up: a counting global
+//! allocator watches `WorldProbe::update` and the saturation scan over a head turn.
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use envlight::frame::{CellSaturation, Frame};
+use envlight::probe::{Observation, ProbeConfig, WorkingImage, WorldProbe};
+use envlight::sh::ShCoefficients;
+use glam::Quat;
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        System.alloc(layout)
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        System.dealloc(ptr, layout)
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        System.realloc(ptr, layout, new_size)
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn frame_bytes(w: usize, h: usize, seed: u32) -> Vec<u8> {
+    let mut s = seed;
+    (0..w * h * 4)
+        .map(|i| {
+            s = s.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            // A gradient with noise and a saturated blob (a lamp) so every path of the probe runs.
+            let (x, y) = ((i / 4) % w, (i / 4) / w);
+            if (x as i32 - 40).pow(2) + (y as i32 - 30).pow(2) < 40 {
+                255
+            } else {
+                ((x * 160 / w) as u8).wrapping_add((s >> 28) as u8)
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn probe_updates_do_not_allocate_after_warm_up() {
+    let (w, h) = (256usize, 192usize);
+    let frames: Vec<Vec<u8>> = (0..4).map(|k| frame_bytes(w, h, 17 + k)).collect();
+    let mut probe = WorldProbe::new(ProbeConfig::default()).unwrap();
+    let mut input = vec![0.0f32; 3 * 64 * 48];
+    let mut cells = vec![CellSaturation::default(); 64 * 48];
+    let mut prior = ShCoefficients::zero();
+    prior.rgb[1][0] = 1.0;
+    let mut step = |i: usize, input: &mut Vec<f32>, cells: &mut Vec<CellSaturation>| {
+        let frame = Frame::rgba_tight(&frames[i % frames.len()], w as u32, h as u32).unwrap();
+        frame.write_model_input(64, 48, input);
+        frame.scan_saturation(64, 48, cells);
+        let obs = Observation {
+            image: WorkingImage { width: 64, height: 48, srgb_planar: input },
+            saturation: cells,
+            orientation: Quat::from_rotation_y(0.13 * i as f32) * Quat::from_rotation_x(0.05 * (i % 5) as f32),
+            timestamp_s: Some(i as f64 / 30.0),
+            exposure: None,
+            prior,
+            clip_radiance: None,
+        };
+        probe.update(&obs).unwrap()
+    };
+    // Warm up: tables, the resizer's scratch, the rays of this working size.
+    for i in 0..3 {
+        step(i, &mut input, &mut cells);
+    }
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let mut fused = 0;
+    for i in 3..60 {
+        fused = step(i, &mut input, &mut cells).frames_fused;
+    }
+    let after = ALLOCATIONS.load(Ordering::Relaxed);
+    assert!(fused > 10);
+    // write_model_input allocates its resize target (a frame-module cost the estimator pays
+    // with or without the probe); the probe itself must add nothing.
+    let per_frame = (after - before) as f64 / 57.0;
+    assert!(per_frame <= 2.0, "{per_frame} allocations per frame");
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let frame = Frame::rgba_tight(&frames[0], w as u32, h as u32).unwrap();
+    frame.write_model_input(64, 48, &mut input);
+    let resize_only = ALLOCATIONS.load(Ordering::Relaxed) - before;
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    for i in 60..100 {
+        frame.scan_saturation(64, 48, &mut cells);
+        let obs = Observation {
+            image: WorkingImage { width: 64, height: 48, srgb_planar: &input },
+            saturation: &cells,
+            orientation: Quat::from_rotation_y(0.11 * i as f32),
+            timestamp_s: Some(i as f64 / 30.0),
+            exposure: Some(1.0),
+            prior,
+            clip_radiance: Some([4.0; 3]),
+        };
+        probe.update(&obs).unwrap();
+    }
+    assert_eq!(ALLOCATIONS.load(Ordering::Relaxed) - before, 0, "probe + scan allocated (resize alone: {resize_only})");
+}
