@@ -186,6 +186,10 @@ impl Error {
     pub fn io(message: impl Into<String>) -> Self {
         Self::new(Status::Io, message)
     }
+    /// An I/O failure on a named file: "`what` `path`: `e`" (e.g. "cannot read model.onnx: ...").
+    pub fn io_at(what: &str, path: &std::path::Path, e: std::io::Error) -> Self {
+        Self::io(format!("{what} {}: {e}", path.display()))
+    }
     pub fn panic(message: impl Into<String>) -> Self {
         Self::new(Status::Panic, message)
     }

@@ -26,6 +26,7 @@ use fast_image_resize::images::TypedImage;
 use fast_image_resize::pixels::{InnerPixel, U8x3, U8x4};
 use fast_image_resize::{FilterType, ImageView, ImageViewMut, PixelTrait, ResizeAlg, ResizeOptions, Resizer};
 
+use crate::colour;
 use crate::error::Error;
 
 /// Smallest accepted frame width/height in pixels.
@@ -81,48 +82,11 @@ pub enum Encoding {
     Linear = 1,
 }
 
-/// sRGB decoding (IEC 61966-2-1) of a value in [0, 1].
-#[inline]
-pub fn srgb_to_linear(v: f32) -> f32 {
-    if v <= 0.04045 {
-        v / 12.92
-    } else {
-        ((v + 0.055) / 1.055).powf(2.4)
-    }
-}
-
-/// sRGB encoding (IEC 61966-2-1) of a linear value in [0, 1].
-#[inline]
-pub fn linear_to_srgb(v: f32) -> f32 {
-    if v <= 0.003_130_8 {
-        v * 12.92
-    } else {
-        1.055 * v.powf(1.0 / 2.4) - 0.055
-    }
-}
-
-/// Lookup tables from an 8-bit value to the float the estimators want.
-struct Luts {
-    /// v / 255 (the value as stored).
-    identity: [f32; 256],
-    /// sRGB decoding of v / 255.
-    srgb_to_linear: [f32; 256],
-    /// sRGB encoding of v / 255 (for linear frames fed to the model, which wants sRGB).
-    linear_to_srgb: [f32; 256],
-}
-
-fn luts() -> &'static Luts {
-    static LUTS: std::sync::OnceLock<Luts> = std::sync::OnceLock::new();
-    LUTS.get_or_init(|| {
-        let mut l = Luts { identity: [0.0; 256], srgb_to_linear: [0.0; 256], linear_to_srgb: [0.0; 256] };
-        for v in 0..256 {
-            let x = v as f32 / 255.0;
-            l.identity[v] = x;
-            l.srgb_to_linear[v] = srgb_to_linear(x);
-            l.linear_to_srgb[v] = linear_to_srgb(x);
-        }
-        l
-    })
+/// `v / 255` for every 8-bit value: the values as stored (sRGB frames fed to the model, linear
+/// frames decoded to linear). The transfer-function tables live in [`crate::colour`].
+fn identity_table() -> &'static [f32; 256] {
+    static T: std::sync::OnceLock<[f32; 256]> = std::sync::OnceLock::new();
+    T.get_or_init(|| std::array::from_fn(|v| v as f32 / 255.0))
 }
 
 /// A validated, borrowed camera frame.
@@ -241,8 +205,8 @@ impl<'a> Frame<'a> {
         let plane = width as usize * height as usize;
         assert_eq!(out.len(), 3 * plane, "model input buffer has the wrong length");
         let lut = match self.encoding {
-            Encoding::Srgb => &luts().identity,
-            Encoding::Linear => &luts().linear_to_srgb,
+            Encoding::Srgb => identity_table(),
+            Encoding::Linear => colour::linear8_to_srgb_table(),
         };
         let offs = self.format.rgb_offsets();
         self.with_resized(width, height, |px, bpp| {
@@ -260,8 +224,8 @@ impl<'a> Frame<'a> {
     pub fn to_linear_rgb(&self, width: u32, height: u32) -> Vec<f32> {
         let (width, height) = (width.max(1), height.max(1));
         let lut = match self.encoding {
-            Encoding::Srgb => &luts().srgb_to_linear,
-            Encoding::Linear => &luts().identity,
+            Encoding::Srgb => colour::srgb8_to_linear_table(),
+            Encoding::Linear => identity_table(),
         };
         self.map_resized(width, height, |v| lut[v as usize])
     }
@@ -536,11 +500,7 @@ mod tests {
         assert_eq!(&l[..3], &[1.0, 128.0 / 255.0, 0.0]);
         // Linear frames are sRGB-encoded for the model.
         let m = lin.to_model_input(4, 4);
-        assert!((m[16] - linear_to_srgb(128.0 / 255.0)).abs() < 1e-7);
+        assert!((m[16] - crate::colour::linear_to_srgb(128.0 / 255.0)).abs() < 1e-7);
         assert!((m[16] - 0.736_65).abs() < 1e-4, "{}", m[16]);
-        for i in 0..=255 {
-            let x = i as f32 / 255.0;
-            assert!((linear_to_srgb(srgb_to_linear(x)) - x).abs() < 2e-6);
-        }
     }
 }

@@ -5,6 +5,7 @@
 //! interfaces between modules are described in `docs/DESIGN.md`.
 
 pub mod classical;
+pub mod colour;
 pub mod error;
 pub mod estimator;
 pub mod ffi;

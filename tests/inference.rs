@@ -8,8 +8,9 @@
 
 mod common;
 
+use envlight::colour::linear_to_srgb;
 use envlight::estimator::{Estimator, EstimatorConfig, Method, ModelSource};
-use envlight::frame::{linear_to_srgb, Encoding, Frame, Origin, PixelFormat};
+use envlight::frame::{Encoding, Frame, Origin, PixelFormat};
 use envlight::model::{Model, ModelOptions, OutputEncoding};
 use envlight::{ShCoefficients, Status};
 

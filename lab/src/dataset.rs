@@ -97,8 +97,9 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use envlight::error::{Error, Status};
-use crate::panorama::{fast_atan2, luminance, Panorama};
+use crate::panorama::{fast_atan2, Panorama};
+use envlight::colour::{linear_rgb_to_luv, luminance, srgb8_to_linear_table, srgb_to_linear};
+use envlight::error::Error;
 use envlight::sh::{self, ShCoefficients};
 
 /// Frame size of every view (4:3, the model's native input).
@@ -135,14 +136,6 @@ pub const EMITTER_REL_THRESHOLD: f64 = 8.0;
 pub const EMITTER_MIN_PIXELS: usize = 2;
 /// At most this many emitters per panorama, the most powerful ones.
 pub const MAX_EMITTERS: usize = 8;
-
-fn invalid(msg: impl Into<String>) -> Error {
-    Error::new(Status::InvalidArgument, msg)
-}
-
-fn io_err(what: &str, path: &Path, e: std::io::Error) -> Error {
-    Error::new(Status::Io, format!("{what} {}: {e}", path.display()))
-}
 
 // ---------------------------------------------------------------------------------------------
 // Configuration and per-view parameters
@@ -245,44 +238,46 @@ impl ViewConfig {
             self.light_edit_tint,
         ];
         if finite.iter().any(|v| !v.is_finite()) {
-            return Err(invalid("view configuration has a non-finite value"));
+            return Err(Error::invalid_argument("view configuration has a non-finite value"));
         }
         if !(0.0..=89.0).contains(&self.pitch_range_deg) || !(0.0..=90.0).contains(&self.roll_range_deg) {
-            return Err(invalid("pitch range must be in [0, 89] and roll range in [0, 90] degrees"));
+            return Err(Error::invalid_argument(
+                "pitch range must be in [0, 89] and roll range in [0, 90] degrees",
+            ));
         }
         if !(self.hfov_min_deg > 1.0 && self.hfov_min_deg <= self.hfov_max_deg && self.hfov_max_deg < 170.0) {
-            return Err(invalid("hfov range must satisfy 1 < min <= max < 170 degrees"));
+            return Err(Error::invalid_argument("hfov range must satisfy 1 < min <= max < 170 degrees"));
         }
         if !(0.0..=0.9).contains(&self.translation_max) {
-            return Err(invalid("translation must be in [0, 0.9] (inside the unit sphere)"));
+            return Err(Error::invalid_argument("translation must be in [0, 0.9] (inside the unit sphere)"));
         }
         for (p, name) in
             [(self.translation_prob, "translation probability"), (self.mirror_prob, "mirror probability")]
         {
             if !(0.0..=1.0).contains(&p) {
-                return Err(invalid(format!("{name} must be in [0, 1]")));
+                return Err(Error::invalid_argument(format!("{name} must be in [0, 1]")));
             }
         }
         if !(0.0..=0.9).contains(&self.color_cast) {
-            return Err(invalid("colour cast must be in [0, 0.9]"));
+            return Err(Error::invalid_argument("colour cast must be in [0, 0.9]"));
         }
         if !(self.target_min > 0.0 && self.target_min <= self.target_max && self.target_max <= 1.0) {
-            return Err(invalid("exposure target range must satisfy 0 < min <= max <= 1"));
+            return Err(Error::invalid_argument("exposure target range must satisfy 0 < min <= max <= 1"));
         }
         if !(1..=8).contains(&self.supersample) {
-            return Err(invalid("supersample must be in 1..=8"));
+            return Err(Error::invalid_argument("supersample must be in 1..=8"));
         }
         if !(0.0..=8.0).contains(&self.exposure_ev) {
-            return Err(invalid("exposure error must be in [0, 8] EV"));
+            return Err(Error::invalid_argument("exposure error must be in [0, 8] EV"));
         }
         if !(0.0..=1.0).contains(&self.light_edit_prob) {
-            return Err(invalid("light-edit probability must be in [0, 1]"));
+            return Err(Error::invalid_argument("light-edit probability must be in [0, 1]"));
         }
         if !(1.0..=100.0).contains(&self.light_edit_scale) {
-            return Err(invalid("light-edit scale must be in [1, 100] (gains in [1/s, s])"));
+            return Err(Error::invalid_argument("light-edit scale must be in [1, 100] (gains in [1/s, s])"));
         }
         if !(0.0..=0.9).contains(&self.light_edit_tint) {
-            return Err(invalid("light-edit tint must be in [0, 0.9]"));
+            return Err(Error::invalid_argument("light-edit tint must be in [0, 0.9]"));
         }
         Ok(())
     }
@@ -792,7 +787,9 @@ impl PreparedPanorama {
     pub fn new(name: &str, pano: Panorama) -> Result<Self, Error> {
         let mean_luminance = pano.mean_luminance();
         if mean_luminance.is_nan() || mean_luminance <= 0.0 || !mean_luminance.is_finite() {
-            return Err(invalid(format!("panorama {name} has no light (mean luminance {mean_luminance})")));
+            return Err(Error::invalid_argument(format!(
+                "panorama {name} has no light (mean luminance {mean_luminance})"
+            )));
         }
         let sh_world = sh::project_equirect(&pano.data, pano.width, pano.height);
         let irr_factor = box_factor(&pano, IRR_SRC_W);
@@ -1049,9 +1046,6 @@ pub fn render_linear_sized(
     out
 }
 
-// The sRGB transfer functions are the frame module's: one definition for the plugin and the data.
-pub use envlight::frame::{linear_to_srgb, srgb_to_linear};
-
 /// 8-bit quantiser of a response curve: code(x) = round(255·f(clip(x))) computed as the number
 /// of decision thresholds `f⁻¹((v − ½)/255)`, v = 1..=255, that x reaches. Exact and ~10× faster
 /// than evaluating the curve per value.
@@ -1100,11 +1094,6 @@ impl Quantiser {
         }
         c as u8
     }
-}
-
-fn srgb_decode_table() -> &'static [f32; 256] {
-    static T: std::sync::OnceLock<[f32; 256]> = std::sync::OnceLock::new();
-    T.get_or_init(|| std::array::from_fn(|v| srgb_to_linear(v as f32 / 255.0)))
 }
 
 /// Median luminance (element of rank ⌊N/2⌋) of a linear RGB image.
@@ -1173,30 +1162,10 @@ fn jpeg_roundtrip(frame: &[u8], w: usize, h: usize, quality: u8) -> Result<Vec<u
     let mut buf = Vec::new();
     image::codecs::jpeg::JpegEncoder::new_with_quality(&mut buf, quality)
         .write_image(frame, w as u32, h as u32, image::ExtendedColorType::Rgb8)
-        .map_err(|e| invalid(format!("jpeg encode: {e}")))?;
+        .map_err(|e| Error::invalid_argument(format!("jpeg encode: {e}")))?;
     let img = image::load_from_memory_with_format(&buf, image::ImageFormat::Jpeg)
-        .map_err(|e| invalid(format!("jpeg decode: {e}")))?;
+        .map_err(|e| Error::invalid_argument(format!("jpeg decode: {e}")))?;
     Ok(img.into_rgb8().into_raw())
-}
-
-/// CIELUV (D65 white, L in [0, 100]) of linear sRGB.
-pub fn linear_rgb_to_luv(c: [f32; 3]) -> [f32; 3] {
-    let (r, g, b) = (c[0] as f64, c[1] as f64, c[2] as f64);
-    let x = 0.4124564 * r + 0.3575761 * g + 0.1804375 * b;
-    let y = 0.2126729 * r + 0.7151522 * g + 0.0721750 * b;
-    let z = 0.0193339 * r + 0.1191920 * g + 0.9503041 * b;
-    const XN: f64 = 0.95047;
-    const ZN: f64 = 1.08883;
-    let dn = XN + 15.0 + 3.0 * ZN;
-    let (un, vn) = (4.0 * XN / dn, 9.0 / dn);
-    let eps = (6.0f64 / 29.0).powi(3);
-    let l = if y > eps { 116.0 * y.cbrt() - 16.0 } else { (29.0f64 / 3.0).powi(3) * y };
-    let d = x + 15.0 * y + 3.0 * z;
-    if d <= 1e-12 {
-        return [l as f32, 0.0, 0.0];
-    }
-    let (up, vp) = (4.0 * x / d, 9.0 * y / d);
-    [l as f32, (13.0 * l * (up - un)) as f32, (13.0 * l * (vp - vn)) as f32]
 }
 
 /// IEEE 754 binary16 bits of an f32, round to nearest even (overflow → ±inf, NaN kept).
@@ -1254,7 +1223,7 @@ pub fn f16_bits_to_f32(h: u16) -> f32 {
 
 /// CIELUV of an sRGB-encoded 8-bit frame, box-averaged (in linear light) by `FRAME_W/LUV_W`.
 pub fn frame_luv(frame: &[u8]) -> Vec<[f32; 3]> {
-    let dec = srgb_decode_table();
+    let dec = srgb8_to_linear_table();
     let f = FRAME_W / LUV_W;
     let mut out = Vec::with_capacity(LUV_W * LUV_H);
     let norm = 1.0 / (f * f) as f32;
@@ -1430,7 +1399,7 @@ pub fn render_view(
 
 /// `.hdr` / `.exr` files directly in `dir`, sorted by file name.
 pub fn list_panoramas(dir: &Path) -> Result<Vec<PathBuf>, Error> {
-    let rd = std::fs::read_dir(dir).map_err(|e| io_err("cannot list", dir, e))?;
+    let rd = std::fs::read_dir(dir).map_err(|e| Error::io_at("cannot list", dir, e))?;
     let mut out: Vec<PathBuf> = rd
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| {
@@ -1445,7 +1414,7 @@ pub fn list_panoramas(dir: &Path) -> Result<Vec<PathBuf>, Error> {
         .collect();
     out.sort_by_key(|p| file_name(p));
     if out.is_empty() {
-        return Err(invalid(format!("no .hdr/.exr panoramas in {}", dir.display())));
+        return Err(Error::invalid_argument(format!("no .hdr/.exr panoramas in {}", dir.display())));
     }
     Ok(out)
 }
@@ -1539,16 +1508,16 @@ pub fn npy_header(descr: &str, shape: &[usize]) -> Vec<u8> {
 
 impl NpyWriter {
     pub fn create(path: &Path, descr: &str, item_size: usize, shape: &[usize]) -> Result<Self, Error> {
-        let f = File::create(path).map_err(|e| io_err("cannot create", path, e))?;
+        let f = File::create(path).map_err(|e| Error::io_at("cannot create", path, e))?;
         let mut out = BufWriter::with_capacity(1 << 20, f);
-        out.write_all(&npy_header(descr, shape)).map_err(|e| io_err("cannot write", path, e))?;
+        out.write_all(&npy_header(descr, shape)).map_err(|e| Error::io_at("cannot write", path, e))?;
         let expected = shape.iter().product::<usize>() as u64 * item_size as u64;
         Ok(NpyWriter { out, path: path.to_path_buf(), expected, written: 0 })
     }
 
     pub fn write(&mut self, bytes: &[u8]) -> Result<(), Error> {
         self.written += bytes.len() as u64;
-        self.out.write_all(bytes).map_err(|e| io_err("cannot write", &self.path, e))
+        self.out.write_all(bytes).map_err(|e| Error::io_at("cannot write", &self.path, e))
     }
 
     pub fn write_f32(&mut self, v: &[f32]) -> Result<(), Error> {
@@ -1558,14 +1527,14 @@ impl NpyWriter {
 
     pub fn finish(mut self) -> Result<(), Error> {
         if self.written != self.expected {
-            return Err(invalid(format!(
+            return Err(Error::invalid_argument(format!(
                 "{}: wrote {} data bytes, header promises {}",
                 self.path.display(),
                 self.written,
                 self.expected
             )));
         }
-        self.out.flush().map_err(|e| io_err("cannot write", &self.path, e))
+        self.out.flush().map_err(|e| Error::io_at("cannot write", &self.path, e))
     }
 }
 
@@ -1672,16 +1641,16 @@ impl DatasetSummary {
 pub fn generate(opts: &DatasetOptions) -> Result<DatasetSummary, Error> {
     opts.view.validate()?;
     if opts.views_per_panorama == 0 {
-        return Err(invalid("views per panorama must be at least 1"));
+        return Err(Error::invalid_argument("views per panorama must be at least 1"));
     }
     for s in &opts.splits {
         if !SPLITS.contains(&s.as_str()) {
-            return Err(invalid(format!("unknown split '{s}' (train, val, test)")));
+            return Err(Error::invalid_argument(format!("unknown split '{s}' (train, val, test)")));
         }
     }
     let (ft, fv) = opts.fractions;
     if !(ft >= 0.0 && fv >= 0.0 && ft + fv <= 1.0 + 1e-9) {
-        return Err(invalid("split fractions must be non-negative and sum to at most 1"));
+        return Err(Error::invalid_argument("split fractions must be non-negative and sum to at most 1"));
     }
     let start = std::time::Instant::now();
     let mut paths = list_panoramas(&opts.panoramas)?;
@@ -1691,7 +1660,7 @@ pub fn generate(opts: &DatasetOptions) -> Result<DatasetSummary, Error> {
     let names: Vec<String> = paths.iter().map(|p| file_name(p)).collect();
     let indoor = read_indoor_flags(&opts.panoramas);
     let assignment = assign_splits(&names, indoor.as_ref(), opts.seed, opts.fractions);
-    std::fs::create_dir_all(&opts.out).map_err(|e| io_err("cannot create", &opts.out, e))?;
+    std::fs::create_dir_all(&opts.out).map_err(|e| Error::io_at("cannot create", &opts.out, e))?;
     let normals = sh::fibonacci_sphere(N_NORMALS);
 
     let mut split_members: BTreeMap<&str, Vec<String>> = BTreeMap::new();
@@ -1784,8 +1753,9 @@ pub fn generate(opts: &DatasetOptions) -> Result<DatasetSummary, Error> {
         views: all_params,
     };
     let path = opts.out.join("manifest.json");
-    let text = serde_json::to_string_pretty(&manifest).map_err(|e| invalid(format!("manifest: {e}")))?;
-    std::fs::write(&path, text + "\n").map_err(|e| io_err("cannot write", &path, e))?;
+    let text = serde_json::to_string_pretty(&manifest)
+        .map_err(|e| Error::invalid_argument(format!("manifest: {e}")))?;
+    std::fs::write(&path, text + "\n").map_err(|e| Error::io_at("cannot write", &path, e))?;
     let views = manifest.views.len();
     Ok(DatasetSummary { views, counts, seconds: start.elapsed().as_secs_f64(), emitters })
 }
@@ -1840,7 +1810,7 @@ mod tests {
         let q = Quantiser::srgb();
         for i in 0..20000 {
             let x = i as f32 / 15000.0 - 0.1;
-            let direct = (linear_to_srgb(x.clamp(0.0, 1.0)) * 255.0).round() as u8;
+            let direct = envlight::colour::linear_to_display(x);
             let c = q.code(x);
             assert!((c as i32 - direct as i32).abs() <= 1, "{x}: {c} vs {direct}");
         }
@@ -1854,19 +1824,6 @@ mod tests {
         assert_eq!(q.code(0.0), 0);
         let g = Quantiser::gamma(2.0);
         assert_eq!(g.code(0.25), 128); // sqrt(0.25)*255 = 127.5 -> 128
-    }
-
-    #[test]
-    fn luv_of_white_and_black() {
-        let w = linear_rgb_to_luv([1.0, 1.0, 1.0]);
-        assert!((w[0] - 100.0).abs() < 1e-3 && w[1].abs() < 0.01 && w[2].abs() < 0.01, "{w:?}");
-        assert_eq!(linear_rgb_to_luv([0.0; 3]), [0.0; 3]);
-        // Pure sRGB red: L* 53.24, u* 175.01, v* 37.76 (standard tables).
-        let r = linear_rgb_to_luv([1.0, 0.0, 0.0]);
-        assert!(
-            (r[0] - 53.24).abs() < 0.05 && (r[1] - 175.0).abs() < 0.2 && (r[2] - 37.76).abs() < 0.1,
-            "{r:?}"
-        );
     }
 
     #[test]

@@ -40,21 +40,17 @@ use glam::Vec3;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use envlight::classical::ClassicalEstimator;
 use crate::dataset::{
     self, assign_splits, list_panoramas, read_indoor_flags, render_view, sample_view, IrradianceSource,
     PreparedPanorama, View, ViewConfig, ViewParams, FRAME_H, FRAME_W, N_NORMALS,
 };
+use envlight::classical::ClassicalEstimator;
+use envlight::colour::{luminance, LUMINANCE};
 use envlight::error::{Error, Status};
 use envlight::estimator::{Estimator, EstimatorConfig, Method};
 use envlight::frame::Frame;
 use envlight::model::ModelSource;
-use crate::panorama::LUMINANCE;
 use envlight::sh::{self, ShCoefficients};
-
-fn invalid(msg: impl Into<String>) -> Error {
-    Error::new(Status::InvalidArgument, msg)
-}
 
 /// `∫ Y₀ dω = 0.282095 · 4π = 2√π`.
 pub const DC_SPHERE_INTEGRAL: f32 = 3.544_907_7;
@@ -274,7 +270,7 @@ pub fn frame_mean_linear(frame: &[u8]) -> [f32; 3] {
     let mut acc = [0.0f64; 3];
     for px in frame.chunks_exact(3) {
         for c in 0..3 {
-            acc[c] += dataset::srgb_to_linear(px[c] as f32 / 255.0) as f64;
+            acc[c] += envlight::colour::srgb8_to_linear_table()[px[c] as usize] as f64;
         }
     }
     let n = (frame.len() / 3).max(1) as f64;
@@ -312,7 +308,8 @@ pub fn mean_sh<'a>(it: impl IntoIterator<Item = &'a ShCoefficients>) -> ShCoeffi
 pub fn read_sh_npy(path: &Path) -> Result<Vec<ShCoefficients>, Error> {
     let b = std::fs::read(path)
         .map_err(|e| Error::new(Status::Io, format!("cannot read {}: {e}", path.display())))?;
-    let bad = |why: &str| invalid(format!("{}: not an [N, 27] <f4 .npy ({why})", path.display()));
+    let bad =
+        |why: &str| Error::invalid_argument(format!("{}: not an [N, 27] <f4 .npy ({why})", path.display()));
     if b.len() < 10 || &b[..6] != b"\x93NUMPY" {
         return Err(bad("magic"));
     }
@@ -454,7 +451,7 @@ fn mean_prior(opts: &EvalOptions, normals: &[Vec3]) -> Result<(ShCoefficients, S
     if let Some(p) = &opts.prior_sh {
         let all = read_sh_npy(p)?;
         if all.is_empty() {
-            return Err(invalid(format!("{} holds no SH", p.display())));
+            return Err(Error::invalid_argument(format!("{} holds no SH", p.display())));
         }
         return Ok((mean_sh(&all), format!("{} ({} views)", p.display(), all.len())));
     }
@@ -465,7 +462,7 @@ fn mean_prior(opts: &EvalOptions, normals: &[Vec3]) -> Result<(ShCoefficients, S
     let assignment = assign_splits(&names, read_indoor_flags(dir).as_ref(), opts.seed, opts.fractions);
     let train = selected(&names, &assignment, "train");
     if train.is_empty() {
-        return Err(invalid(format!(
+        return Err(Error::invalid_argument(format!(
             "the train split of {} is empty; pass --prior-sh or --prior-panoramas",
             dir.display()
         )));
@@ -490,10 +487,13 @@ pub fn evaluate(opts: &EvalOptions) -> Result<EvalReport, Error> {
     let start = std::time::Instant::now();
     opts.view.validate()?;
     if opts.views == 0 {
-        return Err(invalid("--views must be at least 1"));
+        return Err(Error::invalid_argument("--views must be at least 1"));
     }
     if !["test", "val", "train", "all"].contains(&opts.split.as_str()) {
-        return Err(invalid(format!("unknown split '{}' (test, val, train, all)", opts.split)));
+        return Err(Error::invalid_argument(format!(
+            "unknown split '{}' (test, val, train, all)",
+            opts.split
+        )));
     }
     let normals = sh::fibonacci_sphere(N_NORMALS);
     let paths = list_panoramas(&opts.panoramas)?;
@@ -503,7 +503,11 @@ pub fn evaluate(opts: &EvalOptions) -> Result<EvalReport, Error> {
         assign_splits(&names, read_indoor_flags(&opts.panoramas).as_ref(), opts.seed, opts.fractions);
     let eval_names = selected(&names, &assignment, &opts.split);
     if eval_names.is_empty() {
-        return Err(invalid(format!("the {} split of {} is empty", opts.split, opts.panoramas.display())));
+        return Err(Error::invalid_argument(format!(
+            "the {} split of {} is empty",
+            opts.split,
+            opts.panoramas.display()
+        )));
     }
 
     let (prior, prior_source) = mean_prior(opts, &normals)?;
@@ -644,7 +648,7 @@ pub fn sphere_normal(px: usize, py: usize, size: usize) -> Option<Vec3> {
 
 fn tonemap(e: f32) -> u8 {
     // Irradiance π corresponds to a white Lambertian surface (albedo 1) shown at full white.
-    (dataset::linear_to_srgb((e / std::f32::consts::PI).clamp(0.0, 1.0)) * 255.0).round() as u8
+    envlight::colour::linear_to_display(e / std::f32::consts::PI)
 }
 
 /// Tiles: frame | GT sphere | predicted sphere | error (|ΔY| / mean Y_gt, black→red→yellow,
@@ -680,7 +684,7 @@ pub fn contact_sheet(rows: &[(&View, &ShCoefficients, &PreparedPanorama)]) -> im
                     let g = e.map(|v| v * k);
                     gt[py * SPHERE_SIZE + px] = g;
                     pr[py * SPHERE_SIZE + px] = sh::irradiance(pred, n).to_array();
-                    mean_y += crate::panorama::luminance(g) as f64;
+                    mean_y += luminance(g) as f64;
                     count += 1;
                 }
             }
@@ -692,7 +696,7 @@ pub fn contact_sheet(rows: &[(&View, &ShCoefficients, &PreparedPanorama)]) -> im
                 let inside = sphere_normal(px, py, SPHERE_SIZE).is_some();
                 let (g, p) = (gt[i], pr[i]);
                 let (cg, cp, ce) = if inside {
-                    let err = (crate::panorama::luminance(p) - crate::panorama::luminance(g)).abs() / mean_y;
+                    let err = (luminance(p) - luminance(g)).abs() / mean_y;
                     let t = (err / 0.5).clamp(0.0, 1.0);
                     let ramp = [(t * 2.0).min(1.0), (t * 2.0 - 1.0).max(0.0), 0.0];
                     (g.map(tonemap), p.map(tonemap), ramp.map(|v| (v * 255.0) as u8))

@@ -22,6 +22,7 @@ use std::path::Path;
 
 use glam::{DVec3, Vec3};
 
+use envlight::colour::luminance;
 use envlight::error::{Error, Status};
 use envlight::sh;
 
@@ -29,19 +30,6 @@ use envlight::sh;
 pub const MIN_WIDTH: usize = 8;
 /// Largest accepted panorama width (guards allocations on absurd headers).
 pub const MAX_WIDTH: usize = 65536;
-
-/// Rec. 709 / sRGB luminance weights of linear RGB.
-pub const LUMINANCE: [f32; 3] = [0.2126, 0.7152, 0.0722];
-
-/// Luminance of a linear RGB triple.
-#[inline]
-pub fn luminance(c: [f32; 3]) -> f32 {
-    LUMINANCE[0] * c[0] + LUMINANCE[1] * c[1] + LUMINANCE[2] * c[2]
-}
-
-fn size_error(msg: String) -> Error {
-    Error::new(Status::InvalidSize, msg)
-}
 
 /// A linear-RGB equirectangular panorama.
 #[derive(Clone, Debug, PartialEq)]
@@ -59,7 +47,7 @@ impl Panorama {
     pub fn new(width: usize, height: usize, mut data: Vec<f32>) -> Result<Self, Error> {
         check_size(width, height)?;
         if data.len() != width * height * 3 {
-            return Err(size_error(format!(
+            return Err(Error::invalid_size(format!(
                 "panorama data has {} values, expected {}x{}x3 = {}",
                 data.len(),
                 width,
@@ -183,7 +171,7 @@ impl Panorama {
     /// must stay at least 8×4.
     pub fn downsample(&self, factor: usize) -> Result<Panorama, Error> {
         if factor == 0 || !self.width.is_multiple_of(factor) || !self.height.is_multiple_of(factor) {
-            return Err(size_error(format!(
+            return Err(Error::invalid_size(format!(
                 "cannot box-downsample {}x{} by {factor}",
                 self.width, self.height
             )));
@@ -232,7 +220,7 @@ impl Panorama {
         if self.width.is_multiple_of(target_w) && self.height.is_multiple_of(self.width / target_w) {
             return self.downsample(self.width / target_w);
         }
-        Err(size_error(format!(
+        Err(Error::invalid_size(format!(
             "cannot box-downsample {}x{} to width {target_w} by an integer factor",
             self.width, self.height
         )))
@@ -327,18 +315,20 @@ pub fn dir_to_uv_f32(d: Vec3) -> (f32, f32) {
 
 fn check_size(width: usize, height: usize) -> Result<(), Error> {
     if width != 2 * height {
-        return Err(size_error(format!(
+        return Err(Error::invalid_size(format!(
             "panorama is {width}x{height}; an equirectangular panorama must be 2:1"
         )));
     }
     if width < MIN_WIDTH {
-        return Err(size_error(format!(
+        return Err(Error::invalid_size(format!(
             "panorama is {width}x{height}; the minimum is {MIN_WIDTH}x{}",
             MIN_WIDTH / 2
         )));
     }
     if width > MAX_WIDTH {
-        return Err(size_error(format!("panorama is {width}x{height}; the maximum width is {MAX_WIDTH}")));
+        return Err(Error::invalid_size(format!(
+            "panorama is {width}x{height}; the maximum width is {MAX_WIDTH}"
+        )));
     }
     Ok(())
 }

@@ -3,12 +3,13 @@
 #![allow(clippy::needless_range_loop)]
 use std::path::{Path, PathBuf};
 
+use envlight::colour::luminance;
+use envlight::sh::{self, ShCoefficients};
 use envlight_lab::dataset::{
     self, camera_rotation, detect_emitters, ground_truth, render_view, DatasetOptions, PreparedPanorama,
     ViewConfig, ViewParams, World,
 };
-use envlight_lab::panorama::{luminance, Panorama};
-use envlight::sh::{self, ShCoefficients};
+use envlight_lab::panorama::Panorama;
 use glam::{DVec3, Vec3};
 
 /// A synthetic HDR world: a sky gradient, a warm "sun" (≈ 300× the sky), a coloured wall.
@@ -272,7 +273,7 @@ fn frame_is_srgb_of_clipped_exposed_radiance() {
     let mut params = pose(10.0, 0.0, 0.0);
     params.target_median = 0.2;
     let v = render_view(&prep, params, &[], 2).unwrap();
-    let expect = (dataset::linear_to_srgb(0.2) * 255.0).round() as u8;
+    let expect = envlight::colour::linear_to_display(0.2);
     assert!(v.frame.iter().all(|c| *c == expect), "{expect}");
     // SH of a constant world: only DC = 0.2 · sqrt(4π).
     let dc = 0.2 * (4.0 * std::f32::consts::PI).sqrt();
@@ -281,7 +282,7 @@ fn frame_is_srgb_of_clipped_exposed_radiance() {
         assert!(v.sh.rgb[c][1..].iter().all(|x| x.abs() < 1e-5));
     }
     // LUV: grey of the frame's decoded value.
-    let y = dataset::srgb_to_linear(expect as f32 / 255.0);
+    let y = envlight::colour::srgb_to_linear(expect as f32 / 255.0);
     let l = 116.0 * y.cbrt() - 16.0;
     assert!(v.luv.iter().all(|c| (c[0] - l).abs() < 1e-3 && c[1].abs() < 0.02 && c[2].abs() < 0.02));
     // Irradiance of a constant world: π · L everywhere.

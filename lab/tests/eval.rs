@@ -2,10 +2,10 @@
 #![allow(clippy::needless_range_loop, clippy::useless_vec)]
 use std::path::PathBuf;
 
+use envlight::sh::{self, ShCoefficients};
 use envlight_lab::dataset::ViewConfig;
 use envlight_lab::eval::{self, EvalOptions, Subject};
 use envlight_lab::panorama::Panorama;
-use envlight::sh::{self, ShCoefficients};
 use glam::Vec3;
 
 const PI: f32 = std::f32::consts::PI;
@@ -97,7 +97,7 @@ fn gray_world_is_uniform_radiance_of_the_mean_linear_colour() {
     let frame: Vec<u8> =
         (0..256 * 192).flat_map(|i| if i % 2 == 0 { [255u8, 0, 128] } else { [0u8, 0, 128] }).collect();
     let s = eval::gray_world(&frame);
-    let b = envlight_lab::dataset::srgb_to_linear(128.0 / 255.0);
+    let b = envlight::colour::srgb_to_linear(128.0 / 255.0);
     let m = [0.5, 0.0, b];
     for c in 0..3 {
         assert!((s.rgb[c][0] - m[c] * 2.0 * PI.sqrt()).abs() < 1e-5);

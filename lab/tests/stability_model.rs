@@ -3,11 +3,11 @@
 //! whose ambient level stays within a documented factor of the truth. Views are rendered by the
 //! dataset generator from validation panoramas of the shipped model (see model/MODEL_CARD.md)
 //! in `../shared/hdri`. `REPORT` lines feed docs/robustness.md.
-use envlight_lab::dataset::{self, PreparedPanorama, ViewParams};
 use envlight::estimator::{Estimator, EstimatorConfig, Method};
-use envlight_lab::eval;
 use envlight::frame::Frame;
 use envlight::sh;
+use envlight_lab::dataset::{self, PreparedPanorama, ViewParams};
+use envlight_lab::eval;
 use std::path::PathBuf;
 
 /// Validation panoramas of the shipped model (never trained on), indoor and outdoor.

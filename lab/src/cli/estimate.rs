@@ -10,8 +10,9 @@
 //! the frame's own exposure (1.0 = the frame's white), Reinhard-tone-mapped and sRGB-encoded.
 use std::path::{Path, PathBuf};
 
+use envlight::colour::linear_to_display;
 use envlight::estimator::{Estimate, Estimator, EstimatorConfig, Method, ModelSource};
-use envlight::frame::{linear_to_srgb, Frame};
+use envlight::frame::Frame;
 use envlight::sh::{self, ShCoefficients};
 use glam::Vec3;
 
@@ -158,7 +159,7 @@ fn tone_map(v: f32, white: f32) -> f32 {
 }
 
 fn encode_rgb(rgb: [f32; 3], white: f32) -> image::Rgb<u8> {
-    image::Rgb(rgb.map(|v| (linear_to_srgb(tone_map(v, white)) * 255.0).round().clamp(0.0, 255.0) as u8))
+    image::Rgb(rgb.map(|v| linear_to_display(tone_map(v, white))))
 }
 
 /// Outgoing radiance of a white Lambertian surface with normal `n`.

@@ -6,9 +6,9 @@
 //! exactly into the camera frame: `sh_cam = k · rotate(sh_world, R⁻¹)`.
 use std::path::PathBuf;
 
+use envlight::sh;
 use envlight_lab::dataset::camera_rotation;
 use envlight_lab::panorama::Panorama;
-use envlight::sh;
 
 use super::CliResult;
 

@@ -57,7 +57,7 @@ pub fn blackbody_rgb(kelvin: f64) -> [f32; 3] {
 
 /// `c` scaled to unit Rec. 709 luminance (unchanged when it has none).
 pub fn normalise_luminance(c: [f32; 3]) -> [f32; 3] {
-    let l = crate::panorama::luminance(c);
+    let l = envlight::colour::luminance(c);
     if l > 0.0 {
         c.map(|v| v / l)
     } else {
@@ -80,7 +80,7 @@ mod tests {
         }
         for t in [2200.0, 3000.0, 4000.0, 5000.0, 6500.0] {
             let c = blackbody_rgb(t);
-            assert!((crate::panorama::luminance(c) - 1.0).abs() < 1e-5);
+            assert!((envlight::colour::luminance(c) - 1.0).abs() < 1e-5);
             assert!(c.iter().all(|v| v.is_finite() && *v >= 0.0));
         }
         // Monotone: hotter is bluer.

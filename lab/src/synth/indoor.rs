@@ -29,8 +29,8 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use super::noise::{fbm2, hash32, hash_unit};
-use envlight::error::Error;
 use crate::panorama::Panorama;
+use envlight::error::Error;
 use envlight::sh;
 
 /// Offset along the normal for rays leaving a surface.
@@ -299,7 +299,7 @@ impl Daylight {
             let v = (y as f64 + 0.5) / h as f64;
             for x in 0..w {
                 let d = sh::equirect_direction((x as f64 + 0.5) / w as f64, v);
-                let l = crate::panorama::luminance(pano.pixel(x, y));
+                let l = envlight::colour::luminance(pano.pixel(x, y));
                 if d.y > 0.0 {
                     e_h += l as f64 * d.y * dw;
                     upper.0 += l as f64 * dw;
@@ -332,7 +332,7 @@ impl Daylight {
                 let v = (y as f64 + 0.5) / h as f64;
                 for x in 0..w {
                     let c = pano.pixel(x, y);
-                    let l = crate::panorama::luminance(c);
+                    let l = envlight::colour::luminance(c);
                     if l <= level {
                         continue;
                     }

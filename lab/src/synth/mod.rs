@@ -32,10 +32,10 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use envlight::error::{Error, Status};
 use crate::panorama::Panorama;
-use envlight::sh;
 use colour::{blackbody_rgb, normalise_luminance};
+use envlight::error::{Error, Status};
+use envlight::sh;
 use indoor::{
     face_axes, Aabb, Daylight, Emitter, EmitterKind, IndoorScene, Material, Rect, RoomShape, Shape,
     SolidRole, Texture,
@@ -45,10 +45,6 @@ use sky::{Sky, Weather};
 
 pub const GENERATOR_VERSION: &str = "envlight-synth/1";
 
-fn invalid(msg: impl Into<String>) -> Error {
-    Error::new(Status::InvalidArgument, msg)
-}
-
 /// Renders `f(direction)` into a `width`×`width/2` equirect panorama with `ss`×`ss` stratified
 /// samples per pixel (rows in parallel).
 pub fn render_equirect(
@@ -57,7 +53,9 @@ pub fn render_equirect(
     f: impl Fn(Vec3) -> [f32; 3] + Sync,
 ) -> Result<Panorama, Error> {
     if width < 8 || !width.is_multiple_of(2) {
-        return Err(invalid(format!("panorama width must be even and at least 8, got {width}")));
+        return Err(Error::invalid_argument(format!(
+            "panorama width must be even and at least 8, got {width}"
+        )));
     }
     let (w, h) = (width, width / 2);
     let ss = ss.clamp(1, 8);
@@ -667,7 +665,7 @@ fn random_indoor(
         if !s.blocked(c, radius + 0.05) {
             s.add_emitter(e);
         } else {
-            return Err(invalid("scene has no room for a light"));
+            return Err(Error::invalid_argument("scene has no room for a light"));
         }
     }
     // Camera: standing or sitting eye height, clear of furniture and lamps.
@@ -687,7 +685,7 @@ fn random_indoor(
             break;
         }
     }
-    s.camera = camera.ok_or_else(|| invalid("no free camera position"))?;
+    s.camera = camera.ok_or_else(|| Error::invalid_argument("no free camera position"))?;
     let total_area = 2.0 * (w * d + w * h + d * h) + s.solids.len() as f32 * 4.0;
     s.patch_size = (total_area / 2500.0).sqrt().clamp(0.12, 0.8);
     Ok((s, floor_kind.to_string()))
@@ -844,7 +842,7 @@ pub fn render_scene(opts: &SynthOptions, index: usize) -> Result<SynthScene, Err
 /// Writes a panorama as Radiance RGBE.
 pub fn write_hdr(p: &Panorama, path: &Path) -> Result<(), Error> {
     let img = image::Rgb32FImage::from_raw(p.width as u32, p.height as u32, p.data.clone())
-        .ok_or_else(|| invalid("panorama buffer size mismatch"))?;
+        .ok_or_else(|| Error::invalid_argument("panorama buffer size mismatch"))?;
     img.save_with_format(path, image::ImageFormat::Hdr)
         .map_err(|e| Error::new(Status::Io, format!("cannot write {}: {e}", path.display())))
 }
@@ -883,16 +881,9 @@ pub const THUMB_W: usize = 256;
 /// A 256×128 sRGB preview: exposure puts the median luminance at 0.18, then clip and encode.
 pub fn thumbnail(p: &Panorama) -> Result<Vec<u8>, Error> {
     let small = if p.width.is_multiple_of(THUMB_W) { p.downsample_to(THUMB_W)? } else { p.clone() };
-    let mut lum: Vec<f32> =
-        small.data.chunks_exact(3).map(|c| crate::panorama::luminance([c[0], c[1], c[2]])).collect();
-    let mid = lum.len() / 2;
-    let median = *lum.select_nth_unstable_by(mid, |a, b| a.total_cmp(b)).1;
+    let median = crate::dataset::median_luminance(&small.data);
     let k = if median > 0.0 { 0.18 / median } else { 1.0 };
-    Ok(small
-        .data
-        .iter()
-        .map(|v| (envlight::frame::linear_to_srgb((v * k).clamp(0.0, 1.0)) * 255.0).round() as u8)
-        .collect())
+    Ok(small.data.iter().map(|v| envlight::colour::linear_to_display(v * k)).collect())
 }
 
 /// Writes thumbnails as a PNG contact sheet, `cols` per row.
@@ -919,13 +910,13 @@ pub fn write_contact_sheet(thumbs: &[Vec<u8>], cols: usize, path: &Path) -> Resu
 /// Renders `opts.count` scenes into `opts.out` (panorama, sidecar, manifest).
 pub fn generate(opts: &SynthOptions) -> Result<SynthSummary, Error> {
     if opts.count == 0 {
-        return Err(invalid("count must be at least 1"));
+        return Err(Error::invalid_argument("count must be at least 1"));
     }
     if !(0.0..=1.0).contains(&opts.indoor_fraction) {
-        return Err(invalid("indoor fraction must be in [0, 1]"));
+        return Err(Error::invalid_argument("indoor fraction must be in [0, 1]"));
     }
     if opts.width < 64 || !opts.width.is_multiple_of(2) || opts.width > 8192 {
-        return Err(invalid("width must be even and in 64..=8192"));
+        return Err(Error::invalid_argument("width must be even and in 64..=8192"));
     }
     std::fs::create_dir_all(&opts.out)
         .map_err(|e| Error::new(Status::Io, format!("cannot create {}: {e}", opts.out.display())))?;
@@ -946,7 +937,8 @@ pub fn generate(opts: &SynthOptions) -> Result<SynthSummary, Error> {
         let s = render_scene(opts, i)?;
         write_hdr(&s.panorama, &opts.out.join(&s.name))?;
         let side = s.name.replace(".hdr", ".json");
-        let text = serde_json::to_string_pretty(&s.sidecar).map_err(|e| invalid(format!("sidecar: {e}")))?;
+        let text = serde_json::to_string_pretty(&s.sidecar)
+            .map_err(|e| Error::invalid_argument(format!("sidecar: {e}")))?;
         std::fs::write(opts.out.join(&side), text + "\n")
             .map_err(|e| Error::new(Status::Io, format!("cannot write {side}: {e}")))?;
         indoor += usize::from(s.indoor);
@@ -970,7 +962,10 @@ pub fn generate(opts: &SynthOptions) -> Result<SynthSummary, Error> {
         }
     }
     for f in &files {
-        by_name.insert(f.file.clone(), serde_json::to_value(f).map_err(|e| invalid(e.to_string()))?);
+        by_name.insert(
+            f.file.clone(),
+            serde_json::to_value(f).map_err(|e| Error::invalid_argument(e.to_string()))?,
+        );
     }
     let manifest = Manifest {
         generator: GENERATOR_VERSION,
@@ -983,9 +978,9 @@ pub fn generate(opts: &SynthOptions) -> Result<SynthSummary, Error> {
         outdoor_pool_files: opts.pool_files.clone(),
         files: Vec::new(),
     };
-    let mut v = serde_json::to_value(&manifest).map_err(|e| invalid(e.to_string()))?;
+    let mut v = serde_json::to_value(&manifest).map_err(|e| Error::invalid_argument(e.to_string()))?;
     v["files"] = serde_json::Value::Array(by_name.into_values().collect());
-    let text = serde_json::to_string_pretty(&v).map_err(|e| invalid(e.to_string()))?;
+    let text = serde_json::to_string_pretty(&v).map_err(|e| Error::invalid_argument(e.to_string()))?;
     std::fs::write(&path, text + "\n")
         .map_err(|e| Error::new(Status::Io, format!("cannot write manifest: {e}")))?;
     Ok(SynthSummary { count: files.len(), indoor, seconds: start.elapsed().as_secs_f64(), thumbnails })
@@ -1002,8 +997,9 @@ pub fn outdoor_pool_files(
     let paths = crate::dataset::list_panoramas(dir)?;
     let names: Vec<String> =
         paths.iter().filter_map(|p| p.file_name().map(|s| s.to_string_lossy().into_owned())).collect();
-    let indoor = crate::dataset::read_indoor_flags(dir)
-        .ok_or_else(|| invalid(format!("{} has no manifest.json with indoor flags", dir.display())))?;
+    let indoor = crate::dataset::read_indoor_flags(dir).ok_or_else(|| {
+        Error::invalid_argument(format!("{} has no manifest.json with indoor flags", dir.display()))
+    })?;
     let splits = crate::dataset::assign_splits(&names, Some(&indoor), seed, fractions);
     Ok(names.into_iter().filter(|n| splits.get(n) == Some(&split) && indoor.get(n) == Some(&false)).collect())
 }

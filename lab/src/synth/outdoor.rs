@@ -17,8 +17,8 @@ use serde::Serialize;
 
 use super::indoor::{Aabb, Material};
 use super::sky::Sky;
-use envlight::error::Error;
 use crate::panorama::Panorama;
+use envlight::error::Error;
 use envlight::sh;
 
 const EPS: f32 = 1e-3;

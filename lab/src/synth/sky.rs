@@ -300,7 +300,7 @@ fn hemisphere_integral(f: impl Fn(Vec3) -> [f32; 3], n: Vec3, res: usize) -> [f3
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::panorama::luminance;
+    use envlight::colour::luminance;
 
     #[test]
     fn clear_sky_has_plausible_daylight_levels() {
