@@ -8,64 +8,49 @@
 
 use std::fmt;
 
-/// Status codes shared by the Rust API and the C ABI (`envlight_status`, `int32_t`).
-#[repr(i32)]
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Status {
-    /// Success.
-    Ok = 0,
-    /// Success, but the classical estimator was used because the CNN / ONNX Runtime was unavailable.
-    OkFallback = 1,
-    /// A required pointer was null.
-    NullPointer = -1,
-    /// An enum value out of range, a bad config field, NaN where a finite number is required.
-    InvalidArgument = -2,
-    /// Width/height under 16 or over 8192 (frames), or a bad panorama size.
-    InvalidSize = -3,
-    /// Stride smaller than width × bytes per pixel.
-    InvalidStride = -4,
-    /// width × height × bpp or stride × height overflows.
-    SizeOverflow = -5,
-    /// The frame buffer is shorter than stride × (height − 1) + width × bpp.
-    BufferTooSmall = -6,
-    /// A float input (SH, quaternion, normal) is NaN or infinite.
-    NonFinite = -7,
-    /// ONNX Runtime could not be found or loaded.
-    RuntimeNotFound = -8,
-    /// ONNX Runtime was found but its API version is too old.
-    RuntimeIncompatible = -9,
-    /// Model bytes/file unreadable, or wrong input/output names or shapes.
-    ModelInvalid = -10,
-    /// ONNX Runtime failed during `run`, or the model produced non-finite output.
-    Inference = -11,
-    /// Null handle, or a handle whose magic field says it was freed / is not ours.
-    InvalidHandle = -12,
-    /// A file could not be read.
-    Io = -13,
-    /// A Rust panic was caught at the FFI boundary (a bug).
-    Panic = -14,
+use crate::c_enum::{c_enum, CEnum};
+
+c_enum! {
+    /// Status codes shared by the Rust API and the C ABI (`envlight_status`, `int32_t`).
+    pub enum Status: i32, c_field "envlight_status", prefix "ENVLIGHT_" {
+        /// Success.
+        Ok = 0, "OK";
+        /// Success, but the classical estimator was used because the CNN or ONNX Runtime was unavailable.
+        OkFallback = 1, "OK_FALLBACK";
+        /// A required pointer was null.
+        NullPointer = -1, "ERR_NULL_POINTER";
+        /// An enum value out of range, a bad config field, a zero-length quaternion or normal.
+        InvalidArgument = -2, "ERR_INVALID_ARGUMENT";
+        /// Frame width or height under 16 or over 8192, or a bad panorama size.
+        InvalidSize = -3, "ERR_INVALID_SIZE";
+        /// Row stride smaller than width x bytes per pixel.
+        InvalidStride = -4, "ERR_INVALID_STRIDE";
+        /// width x height x bytes per pixel or stride x height overflows size_t.
+        SizeOverflow = -5, "ERR_SIZE_OVERFLOW";
+        /// The frame buffer is shorter than stride x (height - 1) + width x bytes per pixel.
+        BufferTooSmall = -6, "ERR_BUFFER_TOO_SMALL";
+        /// A float input (SH, quaternion, normal, timestamp) is NaN or infinite, or a result would be.
+        NonFinite = -7, "ERR_NON_FINITE";
+        /// ONNX Runtime could not be found or loaded.
+        RuntimeNotFound = -8, "ERR_RUNTIME_NOT_FOUND";
+        /// ONNX Runtime was found but its API version is too old.
+        RuntimeIncompatible = -9, "ERR_RUNTIME_INCOMPATIBLE";
+        /// Model bytes or file unreadable as ONNX, or wrong input/output names or shapes.
+        ModelInvalid = -10, "ERR_MODEL_INVALID";
+        /// ONNX Runtime failed during inference, or the model produced non-finite output.
+        Inference = -11, "ERR_INFERENCE";
+        /// Null handle, or a handle whose magic field says it was freed or is not an envlight estimator.
+        InvalidHandle = -12, "ERR_INVALID_HANDLE";
+        /// A file could not be read.
+        Io = -13, "ERR_IO";
+        /// A Rust panic was caught at the API boundary (a bug in envlight; please report it).
+        Panic = -14, "ERR_PANIC";
+    }
 }
 
 impl Status {
     /// Every status, in declaration order (for exhaustive tests and generated docs).
-    pub const ALL: [Status; 16] = [
-        Status::Ok,
-        Status::OkFallback,
-        Status::NullPointer,
-        Status::InvalidArgument,
-        Status::InvalidSize,
-        Status::InvalidStride,
-        Status::SizeOverflow,
-        Status::BufferTooSmall,
-        Status::NonFinite,
-        Status::RuntimeNotFound,
-        Status::RuntimeIncompatible,
-        Status::ModelInvalid,
-        Status::Inference,
-        Status::InvalidHandle,
-        Status::Io,
-        Status::Panic,
-    ];
+    pub const ALL: &'static [Status] = <Status as CEnum>::ALL;
 
     /// The numeric code (the C enum value).
     pub fn code(self) -> i32 {
@@ -74,7 +59,7 @@ impl Status {
 
     /// The status for a numeric code, `None` when no status has that value.
     pub fn from_code(code: i32) -> Option<Status> {
-        Status::ALL.iter().copied().find(|s| s.code() == code)
+        <Status as CEnum>::from_code(code.into())
     }
 
     /// True for `Ok` and the positive "success with a note" codes.
@@ -84,48 +69,13 @@ impl Status {
 
     /// The C name of the status, e.g. `ENVLIGHT_ERR_INVALID_SIZE`.
     pub fn name(self) -> &'static str {
-        match self {
-            Status::Ok => "ENVLIGHT_OK",
-            Status::OkFallback => "ENVLIGHT_OK_FALLBACK",
-            Status::NullPointer => "ENVLIGHT_ERR_NULL_POINTER",
-            Status::InvalidArgument => "ENVLIGHT_ERR_INVALID_ARGUMENT",
-            Status::InvalidSize => "ENVLIGHT_ERR_INVALID_SIZE",
-            Status::InvalidStride => "ENVLIGHT_ERR_INVALID_STRIDE",
-            Status::SizeOverflow => "ENVLIGHT_ERR_SIZE_OVERFLOW",
-            Status::BufferTooSmall => "ENVLIGHT_ERR_BUFFER_TOO_SMALL",
-            Status::NonFinite => "ENVLIGHT_ERR_NON_FINITE",
-            Status::RuntimeNotFound => "ENVLIGHT_ERR_RUNTIME_NOT_FOUND",
-            Status::RuntimeIncompatible => "ENVLIGHT_ERR_RUNTIME_INCOMPATIBLE",
-            Status::ModelInvalid => "ENVLIGHT_ERR_MODEL_INVALID",
-            Status::Inference => "ENVLIGHT_ERR_INFERENCE",
-            Status::InvalidHandle => "ENVLIGHT_ERR_INVALID_HANDLE",
-            Status::Io => "ENVLIGHT_ERR_IO",
-            Status::Panic => "ENVLIGHT_ERR_PANIC",
-        }
+        self.c_name()
     }
 
-    /// A one-line, generic description of the status (the specific message lives in [`Error`]).
+    /// A one-line, generic description of the status (the specific message lives in [`Error`]);
+    /// the same sentence documents the constant in the C header.
     pub fn message(self) -> &'static str {
-        match self {
-            Status::Ok => "success",
-            Status::OkFallback => {
-                "success; the classical estimator was used because the CNN or ONNX Runtime was unavailable"
-            }
-            Status::NullPointer => "a required pointer was null",
-            Status::InvalidArgument => "invalid argument",
-            Status::InvalidSize => "invalid size (frames must be 16..=8192 pixels in each dimension)",
-            Status::InvalidStride => "row stride is smaller than width x bytes per pixel",
-            Status::SizeOverflow => "image size computation overflows",
-            Status::BufferTooSmall => "buffer is too small for the given size and stride",
-            Status::NonFinite => "a float input is NaN or infinite",
-            Status::RuntimeNotFound => "ONNX Runtime could not be found or loaded",
-            Status::RuntimeIncompatible => "ONNX Runtime was found but its API version is too old",
-            Status::ModelInvalid => "the model is unreadable or has the wrong inputs/outputs",
-            Status::Inference => "inference failed or produced non-finite output",
-            Status::InvalidHandle => "invalid handle (null, freed, or not created by envlight)",
-            Status::Io => "a file could not be read",
-            Status::Panic => "internal error: a panic was caught at the API boundary",
-        }
+        self.doc().trim()
     }
 }
 
@@ -221,32 +171,22 @@ mod tests {
     use super::*;
 
     #[test]
-    fn codes_match_design_table() {
-        let expected: [(Status, i32, &str); 16] = [
-            (Status::Ok, 0, "ENVLIGHT_OK"),
-            (Status::OkFallback, 1, "ENVLIGHT_OK_FALLBACK"),
-            (Status::NullPointer, -1, "ENVLIGHT_ERR_NULL_POINTER"),
-            (Status::InvalidArgument, -2, "ENVLIGHT_ERR_INVALID_ARGUMENT"),
-            (Status::InvalidSize, -3, "ENVLIGHT_ERR_INVALID_SIZE"),
-            (Status::InvalidStride, -4, "ENVLIGHT_ERR_INVALID_STRIDE"),
-            (Status::SizeOverflow, -5, "ENVLIGHT_ERR_SIZE_OVERFLOW"),
-            (Status::BufferTooSmall, -6, "ENVLIGHT_ERR_BUFFER_TOO_SMALL"),
-            (Status::NonFinite, -7, "ENVLIGHT_ERR_NON_FINITE"),
-            (Status::RuntimeNotFound, -8, "ENVLIGHT_ERR_RUNTIME_NOT_FOUND"),
-            (Status::RuntimeIncompatible, -9, "ENVLIGHT_ERR_RUNTIME_INCOMPATIBLE"),
-            (Status::ModelInvalid, -10, "ENVLIGHT_ERR_MODEL_INVALID"),
-            (Status::Inference, -11, "ENVLIGHT_ERR_INFERENCE"),
-            (Status::InvalidHandle, -12, "ENVLIGHT_ERR_INVALID_HANDLE"),
-            (Status::Io, -13, "ENVLIGHT_ERR_IO"),
-            (Status::Panic, -14, "ENVLIGHT_ERR_PANIC"),
-        ];
-        for (s, code, name) in expected {
-            assert_eq!(s as i32, code);
-            assert_eq!(s.code(), code);
-            assert_eq!(s.name(), name);
-            assert_eq!(Status::from_code(code), Some(s));
-            assert!(!s.message().is_empty());
-            assert_eq!(s.is_success(), code >= 0);
+    fn codes_follow_the_abi_rules() {
+        // The values themselves are pinned by the checked-in header (tests/header.rs) and the C
+        // harness; here, the rules every status obeys.
+        let mut codes: Vec<i32> = Status::ALL.iter().map(|s| s.code()).collect();
+        codes.sort_unstable();
+        codes.dedup();
+        assert_eq!(codes.len(), Status::ALL.len(), "two statuses share a value");
+        assert_eq!(Status::Ok.code(), 0);
+        for &s in Status::ALL {
+            let name = s.name();
+            assert_eq!(Status::from_code(s.code()), Some(s));
+            assert_eq!(s.is_success(), s.code() >= 0);
+            // Errors are named ENVLIGHT_ERR_*, successes ENVLIGHT_OK*.
+            let prefix = if s.is_success() { "ENVLIGHT_OK" } else { "ENVLIGHT_ERR_" };
+            assert!(name.starts_with(prefix), "{name}");
+            assert!(!s.message().is_empty() && !s.message().contains('\n'), "{name}");
         }
         assert_eq!(Status::from_code(2), None);
         assert_eq!(Status::from_code(-15), None);

@@ -26,22 +26,24 @@ use std::sync::Mutex;
 
 use glam::Quat;
 
+use crate::c_enum::c_enum;
 use crate::classical::{validate_hfov, ClassicalEstimator, DEFAULT_HFOV_DEG};
 use crate::error::{Error, Status};
 use crate::frame::Frame;
 pub use crate::model::ModelSource;
-use crate::model::{embedded_model, Model, ModelOptions};
+use crate::model::{check_intra_op_threads, embedded_model, Model, ModelOptions};
+use crate::pose;
 use crate::sh::{self, DominantLight, ShCoefficients};
 use crate::temporal::TemporalFilter;
 
-/// Which estimator produces the SH.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Method {
-    /// The CNN through ONNX Runtime (needs a model: embedded or a file).
-    Cnn = 0,
-    /// The model-free classical estimator (visible-frame projection).
-    Classical = 1,
+c_enum! {
+    /// `envlight_config.method`: which estimator produces the SH.
+    pub enum Method: u32, c_field "envlight_config.method", prefix "ENVLIGHT_METHOD_" {
+        /// The CNN through ONNX Runtime; needs a model (embedded or `model_path`).
+        Cnn = 0, "CNN";
+        /// The model-free classical estimator (visible-frame projection).
+        Classical = 1, "CLASSICAL";
+    }
 }
 
 /// Estimator configuration. `Default` gives the documented defaults.
@@ -51,7 +53,7 @@ pub struct EstimatorConfig {
     pub method: Method,
     /// Default: `Embedded`.
     pub model: ModelSource,
-    /// ONNX Runtime intra-op threads, ≥ 1. Default 1.
+    /// ONNX Runtime intra-op threads, 1..=64 ([`crate::model::MAX_INTRA_OP_THREADS`]). Default 1.
     pub intra_op_threads: usize,
     /// Explicit `libonnxruntime.so`, first in the runtime lookup order. Default none.
     pub runtime_path: Option<PathBuf>,
@@ -83,9 +85,7 @@ impl Default for EstimatorConfig {
 impl EstimatorConfig {
     /// Checks the numeric fields (`InvalidArgument` with the field's name).
     pub fn validate(&self) -> Result<(), Error> {
-        if self.intra_op_threads == 0 {
-            return Err(Error::invalid_argument("intra_op_threads must be at least 1"));
-        }
+        check_intra_op_threads(self.intra_op_threads)?;
         validate_hfov(self.hfov_deg)?;
         if !self.smoothing_half_life_s.is_finite() || self.smoothing_half_life_s < 0.0 {
             return Err(Error::invalid_argument(format!(
@@ -236,7 +236,7 @@ impl Estimator {
     ) -> Result<Estimate, Error> {
         let q = match orientation {
             None => None,
-            Some(q) => Some(normalized_orientation(q)?),
+            Some(q) => Some(pose::orientation(q)?),
         };
         let mut cam = self.estimate_raw(frame)?;
         if self.config.dering {
@@ -282,20 +282,6 @@ fn can_fall_back(status: Status) -> bool {
         status,
         Status::RuntimeNotFound | Status::RuntimeIncompatible | Status::ModelInvalid | Status::Io
     )
-}
-
-/// Checks and normalises a camera-to-world rotation.
-pub fn normalized_orientation(q: Quat) -> Result<Quat, Error> {
-    if !q.is_finite() {
-        return Err(Error::non_finite("orientation"));
-    }
-    let len = q.length();
-    if len.is_nan() || len <= 1e-6 || !len.is_finite() {
-        return Err(Error::invalid_argument(format!(
-            "orientation quaternion has length {len}; must be non-zero"
-        )));
-    }
-    Ok(q / len)
 }
 
 // Estimator is shared across threads by the C ABI; keep that a compile-time fact.

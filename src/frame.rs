@@ -26,6 +26,7 @@ use fast_image_resize::images::TypedImage;
 use fast_image_resize::pixels::{InnerPixel, U8x3, U8x4};
 use fast_image_resize::{FilterType, ImageView, ImageViewMut, PixelTrait, ResizeAlg, ResizeOptions, Resizer};
 
+use crate::c_enum::c_enum;
 use crate::colour;
 use crate::error::Error;
 
@@ -34,16 +35,16 @@ pub const MIN_FRAME_SIZE: u32 = 16;
 /// Largest accepted frame width/height in pixels.
 pub const MAX_FRAME_SIZE: u32 = 8192;
 
-/// Memory layout of one pixel.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum PixelFormat {
-    /// Bytes R, G, B, A (alpha ignored).
-    Rgba8 = 0,
-    /// Bytes B, G, R, A (alpha ignored).
-    Bgra8 = 1,
-    /// Bytes R, G, B.
-    Rgb8 = 2,
+c_enum! {
+    /// `envlight_frame.format`: the memory layout of one pixel.
+    pub enum PixelFormat: u32, c_field "envlight_frame.format", prefix "ENVLIGHT_FORMAT_" {
+        /// 4 bytes per pixel: R, G, B, A (alpha ignored).
+        Rgba8 = 0, "RGBA8";
+        /// 4 bytes per pixel: B, G, R, A (alpha ignored).
+        Bgra8 = 1, "BGRA8";
+        /// 3 bytes per pixel: R, G, B.
+        Rgb8 = 2, "RGB8";
+    }
 }
 
 impl PixelFormat {
@@ -62,24 +63,24 @@ impl PixelFormat {
     }
 }
 
-/// Where row 0 of the buffer is on screen.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Origin {
-    /// Row 0 of the buffer is the top of the image (most image files, most cameras).
-    TopLeft = 0,
-    /// Row 0 of the buffer is the bottom of the image (OpenGL / Unity textures).
-    BottomLeft = 1,
+c_enum! {
+    /// `envlight_frame.origin`: where row 0 of the buffer is on screen.
+    pub enum Origin: u32, c_field "envlight_frame.origin", prefix "ENVLIGHT_ORIGIN_" {
+        /// The first row in memory is the top of the image (most image files, most cameras).
+        TopLeft = 0, "TOP_LEFT";
+        /// The first row in memory is the bottom of the image (OpenGL and Unity textures).
+        BottomLeft = 1, "BOTTOM_LEFT";
+    }
 }
 
-/// Transfer function of the 8-bit values.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Encoding {
-    /// sRGB-encoded (gamma) values, as produced by cameras and stored in image files.
-    Srgb = 0,
-    /// Values proportional to linear radiance (e.g. a linear-colour-space render target).
-    Linear = 1,
+c_enum! {
+    /// `envlight_frame.encoding`: the transfer function of the 8-bit values.
+    pub enum Encoding: u32, c_field "envlight_frame.encoding", prefix "ENVLIGHT_ENCODING_" {
+        /// sRGB-encoded values, as cameras produce and image files store them.
+        Srgb = 0, "SRGB";
+        /// Values proportional to linear radiance (e.g. a linear-colour-space render target).
+        Linear = 1, "LINEAR";
+    }
 }
 
 /// `v / 255` for every 8-bit value: the values as stored (sRGB frames fed to the model, linear

@@ -4,6 +4,7 @@
 //! that every part of the product follows is stated once, in [`sh`]. The module map and the
 //! interfaces between modules are described in `docs/DESIGN.md`.
 
+pub mod c_enum;
 pub mod classical;
 pub mod colour;
 pub mod error;
@@ -11,6 +12,7 @@ pub mod estimator;
 pub mod ffi;
 pub mod frame;
 pub mod model;
+pub mod pose;
 pub mod runtime;
 pub mod sh;
 pub mod temporal;

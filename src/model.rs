@@ -55,10 +55,24 @@ pub enum OutputEncoding {
     LogScale,
 }
 
+/// The most ONNX Runtime intra-op threads an estimator may ask for. A host's thread budget is its
+/// own: envlight runs on one thread by default, and an unbounded request is a denial of service
+/// (ONNX Runtime crashes creating 100 000 threads and stalls for a minute on 1 000).
+pub const MAX_INTRA_OP_THREADS: usize = 64;
+
+/// The rule for `intra_op_threads` (1..=[`MAX_INTRA_OP_THREADS`]): `InvalidArgument` otherwise.
+pub fn check_intra_op_threads(n: usize) -> Result<usize, Error> {
+    if (1..=MAX_INTRA_OP_THREADS).contains(&n) {
+        Ok(n)
+    } else {
+        Err(Error::invalid_argument(format!("intra_op_threads is {n}; must be 1..={MAX_INTRA_OP_THREADS}")))
+    }
+}
+
 /// Options for loading a model.
 #[derive(Clone, Debug)]
 pub struct ModelOptions {
-    /// ONNX Runtime intra-op threads (≥ 1; default 1).
+    /// ONNX Runtime intra-op threads (1..=[`MAX_INTRA_OP_THREADS`]; default 1).
     pub intra_op_threads: usize,
     /// Explicit `libonnxruntime.so`, first in the runtime lookup order.
     pub runtime_path: Option<PathBuf>,
@@ -128,9 +142,7 @@ impl Model {
 
     /// Loads a model from `.onnx` bytes (initialising ONNX Runtime on first use).
     pub fn from_bytes(bytes: &[u8], options: &ModelOptions) -> Result<Model, Error> {
-        if options.intra_op_threads == 0 {
-            return Err(Error::invalid_argument("intra_op_threads must be at least 1"));
-        }
+        check_intra_op_threads(options.intra_op_threads)?;
         if bytes.is_empty() {
             return Err(Error::model_invalid("model bytes are empty"));
         }

@@ -1,15 +1,18 @@
 //! The checked-in C header `include/envlight.h` must be exactly what cbindgen generates from
-//! `src/ffi.rs` with `cbindgen.toml`. Regenerate with `ENVLIGHT_BLESS=1 cargo test --test header`.
+//! `src/ffi/` with `cbindgen.toml`, plus the enum constants declared once by `c_enum!`
+//! (`envlight::c_enum::header_block`). Regenerate with `ENVLIGHT_BLESS=1 cargo test --test header`.
 use std::path::Path;
 
 fn generate() -> String {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let config = cbindgen::Config::from_file(root.join("cbindgen.toml")).expect("cbindgen.toml");
-    let bindings = cbindgen::Builder::new()
-        .with_config(config)
-        .with_src(root.join("src/ffi.rs"))
-        .generate()
-        .expect("cbindgen failed on src/ffi.rs");
+    let mut config = cbindgen::Config::from_file(root.join("cbindgen.toml")).expect("cbindgen.toml");
+    // cbindgen does not expand macros: the constants of the C enums come from their declaration.
+    config.after_includes = Some(envlight::c_enum::header_block());
+    let mut builder = cbindgen::Builder::new().with_config(config);
+    for file in ["mod.rs", "types.rs", "estimator.rs", "sh.rs"] {
+        builder = builder.with_src(root.join("src/ffi").join(file));
+    }
+    let bindings = builder.generate().expect("cbindgen failed on src/ffi/");
     let mut out = Vec::new();
     bindings.write(&mut out);
     String::from_utf8(out).expect("header is UTF-8")

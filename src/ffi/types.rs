@@ -1,0 +1,199 @@
+//! The C structs of the ABI and their conversion into validated Rust values: the C side passes
+//! plain integers and raw pointers; everything past this file is typed and checked once
+//! (`EstimatorConfig::validate`, `Frame::new`, [`crate::pose`]).
+
+use std::ffi::{c_char, CStr};
+use std::path::PathBuf;
+
+use crate::c_enum::CEnum;
+use crate::error::Error;
+use crate::estimator::{Estimate, EstimatorConfig, Method, ModelSource};
+use crate::frame::{Encoding, Frame, Origin, PixelFormat};
+
+/// Configuration of an estimator. Always initialise it with `envlight_config_default()` and then
+/// change fields, so that new fields added later get their defaults.
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct envlight_config {
+    /// `ENVLIGHT_METHOD_CNN` or `ENVLIGHT_METHOD_CLASSICAL`. Default: CNN when the library embeds a
+    /// model, else classical.
+    pub method: u32,
+    /// Path of an `.onnx` model file (NUL-terminated, borrowed only during
+    /// `envlight_estimator_new`; UTF-8 on Windows), or NULL for the model embedded in the library.
+    /// Default NULL.
+    pub model_path: *const c_char,
+    /// Path of ONNX Runtime (`libonnxruntime.so`, `.dylib` on Apple, `onnxruntime.dll` on Windows;
+    /// NUL-terminated, borrowed only during `envlight_estimator_new`; UTF-8 on Windows), tried
+    /// first; NULL = lookup order `ENVLIGHT_ORT_PATH`, next to the envlight library, system.
+    /// Default NULL.
+    pub runtime_path: *const c_char,
+    /// ONNX Runtime intra-op threads, 1..=64 (`ENVLIGHT_ERR_INVALID_ARGUMENT` outside). Default 1.
+    pub intra_op_threads: u32,
+    /// Horizontal field of view of the camera in degrees, used by the classical estimator.
+    /// Default 75.
+    pub hfov_deg: f32,
+    /// Temporal smoothing half-life in seconds (0 = off). Default 0.
+    pub smoothing_half_life_s: f32,
+    /// 1 = apply the deringing window (irradiance ≥ 0), 0 = off. Other values are invalid.
+    /// Default 1.
+    pub dering: u32,
+    /// 1 = if ONNX Runtime or the model cannot be loaded, use the classical estimator and report
+    /// `ENVLIGHT_OK_FALLBACK`; 0 = fail instead. Other values are invalid. Default 1.
+    pub fallback_to_classical: u32,
+}
+
+/// A frame descriptor. The pixels are borrowed for the duration of the call only.
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct envlight_frame {
+    /// First byte of the first row in memory. Must not be NULL.
+    pub data: *const u8,
+    /// Number of readable bytes at `data`; at least `stride × (height − 1) + width × bpp`.
+    pub data_len: usize,
+    /// Width in pixels, 16..=8192.
+    pub width: u32,
+    /// Height in pixels, 16..=8192.
+    pub height: u32,
+    /// Bytes from one row to the next; 0 = tightly packed (width × bpp).
+    pub stride_bytes: usize,
+    /// `ENVLIGHT_FORMAT_*`.
+    pub format: u32,
+    /// `ENVLIGHT_ORIGIN_*`.
+    pub origin: u32,
+    /// `ENVLIGHT_ENCODING_*`.
+    pub encoding: u32,
+}
+
+/// The result of `envlight_estimate`. All SH arrays follow the SH contract (`sh[c*9 + i]`,
+/// radiance, Unity axes). "World" means the frame given by the orientation; when no orientation
+/// is passed, world = camera.
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct envlight_result {
+    /// Radiance SH27 in camera space (+x right, +y up, +z forward), after smoothing/deringing.
+    pub sh_camera: [f32; 27],
+    /// `sh_camera` rotated by the orientation (camera-to-world), i.e. `result(w) = f(q⁻¹ w)`.
+    pub sh_world: [f32; 27],
+    /// Unit vector toward the dominant light, world space.
+    pub light_direction: [f32; 3],
+    /// RGB intensity of the dominant light (radiance × solid angle, contract units).
+    pub light_color: [f32; 3],
+    /// World-space SH27 remainder after removing the dominant light.
+    pub ambient_world: [f32; 27],
+    /// 1 when the classical estimator was used because the CNN / ONNX Runtime was unavailable.
+    pub used_fallback: u32,
+}
+
+fn bool_field(v: u32, what: &str) -> Result<bool, Error> {
+    match v {
+        0 => Ok(false),
+        1 => Ok(true),
+        _ => Err(Error::invalid_argument(format!("{what} is {v}; must be 0 or 1"))),
+    }
+}
+
+/// Safety: `p` is null or a NUL-terminated string.
+unsafe fn optional_path(p: *const c_char, what: &str) -> Result<Option<PathBuf>, Error> {
+    if p.is_null() {
+        return Ok(None);
+    }
+    let bytes = CStr::from_ptr(p).to_bytes();
+    if bytes.is_empty() {
+        return Err(Error::invalid_argument(format!("{what} is an empty string (use NULL)")));
+    }
+    path_from_c(bytes, what).map(Some)
+}
+
+/// A C path string as a `PathBuf`: the bytes as they are on Unix (paths are byte strings there);
+/// UTF-8 on Windows, whose native paths are UTF-16 (invalid UTF-8 is an error, not a lossy guess).
+fn path_from_c(bytes: &[u8], what: &str) -> Result<PathBuf, Error> {
+    #[cfg(unix)]
+    {
+        use std::os::unix::ffi::OsStrExt;
+        let _ = what;
+        Ok(PathBuf::from(std::ffi::OsStr::from_bytes(bytes)))
+    }
+    #[cfg(not(unix))]
+    {
+        std::str::from_utf8(bytes)
+            .map(PathBuf::from)
+            .map_err(|_| Error::invalid_argument(format!("{what} is not valid UTF-8")))
+    }
+}
+
+impl envlight_config {
+    /// The C view of a configuration (string fields NULL: only defaults are written this way).
+    pub(super) fn from_rust(d: &EstimatorConfig) -> Self {
+        envlight_config {
+            method: d.method as u32,
+            model_path: std::ptr::null(),
+            runtime_path: std::ptr::null(),
+            intra_op_threads: u32::try_from(d.intra_op_threads).unwrap_or(u32::MAX),
+            hfov_deg: d.hfov_deg,
+            smoothing_half_life_s: d.smoothing_half_life_s,
+            dering: u32::from(d.dering),
+            fallback_to_classical: u32::from(d.fallback_to_classical),
+        }
+    }
+
+    /// Converts the C fields (enum codes, 0/1 flags, path strings); the numeric fields are
+    /// checked by [`EstimatorConfig::validate`] when the estimator is built.
+    ///
+    /// Safety: the string fields are null or NUL-terminated.
+    pub(super) unsafe fn as_config(&self) -> Result<EstimatorConfig, Error> {
+        let model = match optional_path(self.model_path, "config.model_path")? {
+            None => ModelSource::Embedded,
+            Some(p) => ModelSource::File(p),
+        };
+        Ok(EstimatorConfig {
+            method: Method::from_c(self.method.into())?,
+            model,
+            intra_op_threads: self.intra_op_threads as usize,
+            runtime_path: optional_path(self.runtime_path, "config.runtime_path")?,
+            hfov_deg: self.hfov_deg,
+            smoothing_half_life_s: self.smoothing_half_life_s,
+            dering: bool_field(self.dering, "config.dering")?,
+            fallback_to_classical: bool_field(self.fallback_to_classical, "config.fallback_to_classical")?,
+        })
+    }
+}
+
+impl envlight_frame {
+    /// Validates the descriptor into a [`Frame`] over the caller's pixels.
+    ///
+    /// Safety: `data` is null or points to `data_len` readable bytes that outlive the frame.
+    pub(super) unsafe fn as_frame(&self) -> Result<Frame<'_>, Error> {
+        if self.data.is_null() {
+            return Err(Error::null_pointer("frame->data"));
+        }
+        let format = PixelFormat::from_c(self.format.into())?;
+        let origin = Origin::from_c(self.origin.into())?;
+        let encoding = Encoding::from_c(self.encoding.into())?;
+        // A slice may not exceed isize::MAX bytes; no real buffer does, so such a length is a bug.
+        if self.data_len > isize::MAX as usize {
+            return Err(Error::invalid_argument("frame->data_len exceeds PTRDIFF_MAX"));
+        }
+        let stride = if self.stride_bytes == 0 {
+            (self.width as usize)
+                .checked_mul(format.bytes_per_pixel())
+                .ok_or_else(|| Error::size_overflow("width × bytes per pixel overflows"))?
+        } else {
+            self.stride_bytes
+        };
+        let data = std::slice::from_raw_parts(self.data, self.data_len);
+        Frame::new(data, self.width, self.height, stride, format, origin, encoding)
+    }
+}
+
+impl From<&Estimate> for envlight_result {
+    fn from(e: &Estimate) -> Self {
+        envlight_result {
+            sh_camera: e.sh_camera.to_packed(),
+            sh_world: e.sh_world.to_packed(),
+            light_direction: e.dominant.direction.to_array(),
+            light_color: e.dominant.color.to_array(),
+            ambient_world: e.ambient.to_packed(),
+            used_fallback: u32::from(e.used_fallback),
+        }
+    }
+}
