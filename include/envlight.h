@@ -240,6 +240,18 @@ typedef struct envlight_config {
    * `ENVLIGHT_OK_FALLBACK`; 0 = fail instead. Other values are invalid. Default 1.
    */
   uint32_t fallback_to_classical;
+  /**
+   * Hysteresis of the (smoothed) estimate: a settled estimate holds still until it would change
+   * by more than this fraction (relative L2 change of the 27 coefficients), then follows until
+   * its change per frame falls under `hysteresis_exit`. Finite, ≥ 0; 0 = off. Applies to calls
+   * with a timestamp. Default 0 (Unity's package uses 0.04).
+   */
+  float hysteresis_enter;
+  /**
+   * See `hysteresis_enter`; finite, 0 ≤ `hysteresis_exit` ≤ `hysteresis_enter`. Default 0
+   * (Unity's package uses 0.01).
+   */
+  float hysteresis_exit;
 } envlight_config;
 
 /**

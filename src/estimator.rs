@@ -34,7 +34,7 @@ pub use crate::model::ModelSource;
 use crate::model::{check_intra_op_threads, embedded_model, Model, ModelOptions};
 use crate::pose;
 use crate::sh::{self, DominantLight, ShCoefficients};
-use crate::temporal::TemporalFilter;
+use crate::temporal::{Hysteresis, TemporalFilter};
 
 c_enum! {
     /// `envlight_config.method`: which estimator produces the SH.
@@ -61,6 +61,12 @@ pub struct EstimatorConfig {
     pub hfov_deg: f32,
     /// Temporal smoothing half-life in seconds, ≥ 0; 0 = off (default).
     pub smoothing_half_life_s: f32,
+    /// Hysteresis of the smoothed estimate ([`Hysteresis`]): relative change that wakes a settled
+    /// output, ≥ 0; 0 = off (default). Unity uses 0.04.
+    pub hysteresis_enter: f32,
+    /// Relative change per frame under which a following output settles, in `0..=hysteresis_enter`.
+    /// Default 0; Unity uses 0.01.
+    pub hysteresis_exit: f32,
     /// Apply the deringing window (irradiance ≥ 0 everywhere). Default true.
     pub dering: bool,
     /// When the CNN cannot be loaded, use the classical estimator and flag it. Default true.
@@ -76,6 +82,8 @@ impl Default for EstimatorConfig {
             runtime_path: None,
             hfov_deg: DEFAULT_HFOV_DEG,
             smoothing_half_life_s: 0.0,
+            hysteresis_enter: 0.0,
+            hysteresis_exit: 0.0,
             dering: true,
             fallback_to_classical: true,
         }
@@ -91,6 +99,12 @@ impl EstimatorConfig {
             return Err(Error::invalid_argument(format!(
                 "smoothing_half_life_s is {}; must be finite and >= 0 (0 = off)",
                 self.smoothing_half_life_s
+            )));
+        }
+        let (enter, exit) = (self.hysteresis_enter, self.hysteresis_exit);
+        if !(enter.is_finite() && exit.is_finite() && enter >= 0.0 && (0.0..=enter).contains(&exit)) {
+            return Err(Error::invalid_argument(format!(
+                "hysteresis_enter {enter} / hysteresis_exit {exit}: need finite 0 <= exit <= enter (0 = off)"
             )));
         }
         Ok(())
@@ -120,6 +134,7 @@ enum Backend {
 /// Temporal state plus the space it lives in.
 struct Smoothing {
     filter: TemporalFilter,
+    hysteresis: Hysteresis,
     world_space: bool,
 }
 
@@ -168,8 +183,11 @@ impl Estimator {
                 }
             }
         };
-        let smoothing =
-            Smoothing { filter: TemporalFilter::new(config.smoothing_half_life_s), world_space: false };
+        let smoothing = Smoothing {
+            filter: TemporalFilter::new(config.smoothing_half_life_s),
+            hysteresis: Hysteresis::new(config.hysteresis_enter, config.hysteresis_exit),
+            world_space: false,
+        };
         Ok(Estimator { config, backend, classical, smoothing: Mutex::new(smoothing), fallback_reason })
     }
 
@@ -206,7 +224,9 @@ impl Estimator {
 
     /// Clears the temporal smoothing state.
     pub fn reset(&self) {
-        self.smoothing.lock().unwrap_or_else(|e| e.into_inner()).filter.reset();
+        let mut s = self.smoothing.lock().unwrap_or_else(|e| e.into_inner());
+        s.filter.reset();
+        s.hysteresis.reset();
     }
 
     /// The raw camera-space SH of the backend (no deringing, smoothing or rotation).
@@ -251,9 +271,16 @@ impl Estimator {
             let world_space = q.is_some();
             if s.world_space != world_space {
                 s.filter.reset();
+                s.hysteresis.reset();
                 s.world_space = world_space;
             }
-            s.filter.update(&world_raw, timestamp_s)
+            let smoothed = s.filter.update(&world_raw, timestamp_s);
+            // Like smoothing, hysteresis acts on a stream: a one-off estimate (no timestamp)
+            // neither sees nor disturbs it.
+            match timestamp_s.filter(|t| t.is_finite()) {
+                Some(_) => s.hysteresis.update(&smoothed),
+                None => smoothed,
+            }
         };
         // Unsmoothed world SH rotate back to exactly `cam`; skip the round trip then.
         let sh_camera = match q {
@@ -320,6 +347,10 @@ mod tests {
             EstimatorConfig { smoothing_half_life_s: -1.0, ..Default::default() },
             EstimatorConfig { smoothing_half_life_s: f32::INFINITY, ..Default::default() },
             EstimatorConfig { intra_op_threads: 0, ..Default::default() },
+            EstimatorConfig { intra_op_threads: 65, ..Default::default() },
+            EstimatorConfig { hysteresis_enter: -0.1, ..Default::default() },
+            EstimatorConfig { hysteresis_enter: 0.01, hysteresis_exit: 0.02, ..Default::default() },
+            EstimatorConfig { hysteresis_enter: f32::NAN, ..Default::default() },
         ] {
             assert_eq!(Estimator::new(cfg).unwrap_err().status, Status::InvalidArgument);
         }

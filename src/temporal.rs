@@ -17,6 +17,9 @@
 //! * a gap longer than [`SNAP_HALF_LIVES`] half-lives: snap, `s' = x` (α would be > 0.999);
 //! * a non-finite `x` is never absorbed: `s` is returned and the state kept (callers reject such
 //!   estimates before, this is a last line of defence).
+//!
+//! [`Hysteresis`] then holds the smoothed output still while it only wanders by estimator noise,
+//! so that virtual objects do not shimmer in a steady room (its rule is on the type).
 
 use crate::sh::ShCoefficients;
 
@@ -102,6 +105,85 @@ impl TemporalFilter {
     }
 }
 
+/// Hysteresis on a (smoothed) estimate: two thresholds on relative changes, measured as
+/// `‖a − b‖ / ‖b‖` over the 27 coefficients.
+///
+/// `Settled --(‖x − held‖ > enter·‖held‖)--> Tracking --(‖x − x_prev‖ < exit·‖x_prev‖)--> Settled`.
+/// While settled the output is the held value, so changes up to `enter` never reach the scene;
+/// while tracking the output is the input itself, and it settles once the input has (almost)
+/// stopped moving: its change per update falls below `exit`. A settled output can therefore sit up
+/// to `enter` away from the converged input. `enter = 0` turns it off (the input passes through).
+/// Non-finite input is never absorbed. Moved here from the Unity package, which had its own copy.
+#[derive(Clone, Debug, Default)]
+pub struct Hysteresis {
+    enter: f32,
+    exit: f32,
+    held: Option<ShCoefficients>,
+    previous: ShCoefficients,
+    tracking: bool,
+}
+
+/// `‖a − b‖ / max(‖b‖, 1e-12)` over the 27 coefficients, in f64.
+fn relative_change(a: &ShCoefficients, b: &ShCoefficients) -> f64 {
+    let (mut diff, mut norm) = (0.0f64, 0.0f64);
+    for (x, y) in a.to_packed().iter().zip(b.to_packed()) {
+        diff += f64::from(x - y).powi(2);
+        norm += f64::from(y).powi(2);
+    }
+    diff.sqrt() / norm.sqrt().max(1e-12)
+}
+
+impl Hysteresis {
+    /// Thresholds as validated by the estimator's configuration: finite, `0 ≤ exit ≤ enter`.
+    pub fn new(enter: f32, exit: f32) -> Self {
+        Hysteresis { enter: enter.max(0.0), exit: exit.clamp(0.0, enter.max(0.0)), ..Default::default() }
+    }
+
+    pub fn enabled(&self) -> bool {
+        self.enter > 0.0
+    }
+
+    /// True while the output follows the input (false: settled, holding still).
+    pub fn is_tracking(&self) -> bool {
+        self.tracking
+    }
+
+    /// Forgets the held value; the next input is taken as is.
+    pub fn reset(&mut self) {
+        self.held = None;
+        self.tracking = false;
+    }
+
+    /// Feeds the newest estimate and returns the output (type docs).
+    pub fn update(&mut self, x: &ShCoefficients) -> ShCoefficients {
+        if !self.enabled() {
+            return *x;
+        }
+        if !x.is_finite() {
+            return self.held.unwrap_or(*x);
+        }
+        let Some(held) = self.held else {
+            self.held = Some(*x);
+            self.previous = *x;
+            self.tracking = false;
+            return *x;
+        };
+        let step = relative_change(x, &self.previous);
+        self.previous = *x;
+        if !self.tracking {
+            if relative_change(x, &held) <= f64::from(self.enter) {
+                return held;
+            }
+            self.tracking = true;
+        }
+        self.held = Some(*x);
+        if step < f64::from(self.exit) {
+            self.tracking = false;
+        }
+        *x
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -170,5 +252,37 @@ mod tests {
         assert!(!TemporalFilter::new(f32::NAN).enabled());
         f.reset();
         assert_eq!(f.current(), None);
+    }
+
+    #[test]
+    fn hysteresis_holds_still_under_noise_and_follows_a_change() {
+        let mut h = Hysteresis::new(0.04, 0.01);
+        let base = sh(1.0);
+        assert_eq!(h.update(&base), base);
+        // 2 % noise either way: the output never moves.
+        for k in 0..50 {
+            let wobble = if k % 2 == 0 { 1.02 } else { 0.98 };
+            assert_eq!(h.update(&base.scale(wobble)), base);
+            assert!(!h.is_tracking());
+        }
+        // A real change (a light switched on: +50 %) is followed at once ...
+        let target = base.scale(1.5);
+        assert_eq!(h.update(&base.scale(1.2)), base.scale(1.2));
+        assert!(h.is_tracking());
+        assert_eq!(h.update(&target), target);
+        // ... and settles once the input stops moving; then noise is held out again.
+        assert_eq!(h.update(&target.scale(1.001)), target.scale(1.001));
+        assert!(!h.is_tracking());
+        assert_eq!(h.update(&target.scale(1.03)), target.scale(1.001));
+        // Non-finite input is never absorbed; reset forgets.
+        let mut bad = target;
+        bad.rgb[0][0] = f32::NAN;
+        assert_eq!(h.update(&bad), target.scale(1.001));
+        h.reset();
+        assert_eq!(h.update(&base), base);
+        // Off: pass-through.
+        let mut off = Hysteresis::new(0.0, 0.0);
+        assert!(!off.enabled());
+        assert_eq!(off.update(&base.scale(1.01)), base.scale(1.01));
     }
 }

@@ -40,6 +40,14 @@ pub struct envlight_config {
     /// 1 = if ONNX Runtime or the model cannot be loaded, use the classical estimator and report
     /// `ENVLIGHT_OK_FALLBACK`; 0 = fail instead. Other values are invalid. Default 1.
     pub fallback_to_classical: u32,
+    /// Hysteresis of the (smoothed) estimate: a settled estimate holds still until it would change
+    /// by more than this fraction (relative L2 change of the 27 coefficients), then follows until
+    /// its change per frame falls under `hysteresis_exit`. Finite, ≥ 0; 0 = off. Applies to calls
+    /// with a timestamp. Default 0 (Unity's package uses 0.04).
+    pub hysteresis_enter: f32,
+    /// See `hysteresis_enter`; finite, 0 ≤ `hysteresis_exit` ≤ `hysteresis_enter`. Default 0
+    /// (Unity's package uses 0.01).
+    pub hysteresis_exit: f32,
 }
 
 /// A frame descriptor. The pixels are borrowed for the duration of the call only.
@@ -133,6 +141,8 @@ impl envlight_config {
             smoothing_half_life_s: d.smoothing_half_life_s,
             dering: u32::from(d.dering),
             fallback_to_classical: u32::from(d.fallback_to_classical),
+            hysteresis_enter: d.hysteresis_enter,
+            hysteresis_exit: d.hysteresis_exit,
         }
     }
 
@@ -154,6 +164,8 @@ impl envlight_config {
             smoothing_half_life_s: self.smoothing_half_life_s,
             dering: bool_field(self.dering, "config.dering")?,
             fallback_to_classical: bool_field(self.fallback_to_classical, "config.fallback_to_classical")?,
+            hysteresis_enter: self.hysteresis_enter,
+            hysteresis_exit: self.hysteresis_exit,
         })
     }
 }

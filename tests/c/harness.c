@@ -621,11 +621,13 @@ static void test_config_and_new(void) {
           "defaults: threads %u hfov %g half-life %g dering %u fallback %u", c.intra_op_threads, c.hfov_deg,
           c.smoothing_half_life_s, c.dering, c.fallback_to_classical);
     CHECK(c.method == ENVLIGHT_METHOD_CNN || c.method == ENVLIGHT_METHOD_CLASSICAL, "default method %u", c.method);
+    CHECK(c.hysteresis_enter == 0.0f && c.hysteresis_exit == 0.0f, "default hysteresis %g / %g (off)",
+          c.hysteresis_enter, c.hysteresis_exit);
 
     envlight_estimator *const SENT = (envlight_estimator *)(uintptr_t)0x1234;
     envlight_estimator *e = SENT;
     EXPECT(ENVLIGHT_ERR_NULL_POINTER, envlight_estimator_new(&c, NULL));
-    struct { const char *what; envlight_config cfg; } bad[16];
+    struct { const char *what; envlight_config cfg; } bad[32];
     int nb = 0;
 #define BAD(field, value)                        \
     do {                                         \
@@ -640,6 +642,13 @@ static void test_config_and_new(void) {
     BAD(dering, 2);
     BAD(fallback_to_classical, 7);
     BAD(intra_op_threads, 0);
+    BAD(intra_op_threads, 65);
+    BAD(intra_op_threads, 100000);
+    BAD(intra_op_threads, UINT32_MAX);
+    BAD(hysteresis_enter, -0.01f);
+    BAD(hysteresis_enter, NAN);
+    BAD(hysteresis_exit, 0.5f); /* exit > enter (0) */
+    BAD(hysteresis_exit, -1.0f);
     BAD(hfov_deg, NAN);
     BAD(hfov_deg, INFINITY);
     BAD(hfov_deg, 0.0f);
@@ -1029,6 +1038,27 @@ static void test_classical_closed_forms(void) {
     EXPECT(ENVLIGHT_OK, envlight_estimate(s, &fd, NULL, 11.0, &rm)); /* time going backwards: finite */
     CHECK(all_finite(rm.sh_camera, 27), "backwards timestamp gives finite SH");
     EXPECT(ENVLIGHT_OK, envlight_estimator_free(s));
+
+    /* hysteresis (no smoothing): a 3 % brighter frame is held out, a 2x brighter one is followed */
+    envlight_config_default(&c);
+    c.method = ENVLIGHT_METHOD_CLASSICAL;
+    c.dering = 0;
+    c.hysteresis_enter = 0.10f;
+    c.hysteresis_exit = 0.01f;
+    EXPECT(ENVLIGHT_OK, envlight_estimator_new(&c, &s));
+    uint8_t *dark2 = make_uniform_rgba(32, 32, 41, 41, 41), *mid = make_uniform_rgba(32, 32, 80, 80, 80);
+    envlight_frame fd2 = frame_of(dark2, 32 * 32 * 4, 32, 32, 0, 0, 0, 0), fmid = frame_of(mid, 32 * 32 * 4, 32, 32, 0, 0, 0, 0);
+    envlight_result h0, h1, h2, hraw;
+    EXPECT(ENVLIGHT_OK, envlight_estimate(s, &fd, NULL, 1.0, &h0));
+    EXPECT(ENVLIGHT_OK, envlight_estimate(s, &fd2, NULL, 1.1, &h1));
+    EXPECT(ENVLIGHT_OK, envlight_estimate(s, &fd2, NULL, NAN, &hraw)); /* one-off: raw, state untouched */
+    CHECK(h1.sh_camera[0] == h0.sh_camera[0] && hraw.sh_camera[0] > h0.sh_camera[0],
+          "hysteresis holds a small change (c0 %g vs %g; raw %g)", h1.sh_camera[0], h0.sh_camera[0], hraw.sh_camera[0]);
+    EXPECT(ENVLIGHT_OK, envlight_estimate(s, &fmid, NULL, 1.2, &h2));
+    CHECK(h2.sh_camera[0] > 1.5 * h0.sh_camera[0], "hysteresis follows a large change (c0 %g vs %g)", h2.sh_camera[0],
+          h0.sh_camera[0]);
+    EXPECT(ENVLIGHT_OK, envlight_estimator_free(s));
+    free(dark2), free(mid);
     free(dark), free(bright), free(sky), free(rgb), free(bl);
 }
 
