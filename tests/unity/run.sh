@@ -2,12 +2,17 @@
 # Tests of the Unity package that run without a Unity editor (CI calls this after
 # `cargo build --release`):
 #   1. ABI layout: compile abi_layout.c against include/envlight.h (sizes/offsets for the C# test)
-#   2. compile check: every UnityEngine-dependent source of unity-package/ against the
-#      compile-time API stand-ins in tests/unity/stubs/ (catches syntax/type errors, NOT Unity
-#      behaviour), with and without the optional AR Foundation / MRUK defines, plus iOS/Android/Editor defines
-#   3. NUnit (mono, NUnit 2.6): the UnityEngine-free sources (EnvLight.Core) + the shared tests in
-#      unity-package/Tests/Runtime, against the real libenvlight.so (LD_LIBRARY_PATH)
-#   4. .meta check (scripts/check_unity_metas.py)
+#   2. compile check: every UnityEngine-dependent source of unity-package/ against the API
+#      stand-ins in tests/unity/stubs/ (catches syntax/type errors and hidden inherited members,
+#      CS0108), with and without the optional AR Foundation / MRUK defines, plus iOS/Android/Editor
+#      defines; a self-check proves the stand-in catches a hidden Component.tag; the package must
+#      not reference the stand-ins' test hooks
+#   3. NUnit (mono, NUnit 2.6), against the real libenvlight.so (LD_LIBRARY_PATH):
+#      a. the UnityEngine-free sources (EnvLight.Core) + the shared tests in unity-package/Tests/Runtime
+#      b. tests/unity/stubtests: the Unity-side classes (manager lifecycle, lighting, image pipeline,
+#         frame sources) run against the stand-ins' engine emulation (a model of Unity, not Unity)
+#   4. the plugin checksum manifest (Runtime/Plugins/SHA256SUMS) for the binaries that are present
+#   5. .meta check (scripts/check_unity_metas.py)
 # Prints "N passed, N failed" (NUnit test cases) as its last line; exits non-zero on any failure.
 #
 # Needs Debian packages: mono-mcs libnunit-cil-dev nunit-console (and gcc, python3).
@@ -90,19 +95,41 @@ compile "EnvLight.Editor.Tests"            "$C/EnvLight.Editor.Tests.dll" -defin
 compile "Samples~/Demo"                    "$C/EnvLight.Samples.dll" -r:"$S/UnityEngine.dll" -r:"$C/EnvLight.dll" -r:"$C/EnvLight.Core.dll" $(files "$PKG/Samples~")
 compile "Samples~/Demo (ENABLE_LEGACY_INPUT_MANAGER)" "$C/EnvLight.Samples.input.dll" -define:ENABLE_LEGACY_INPUT_MANAGER -r:"$S/UnityEngine.dll" -r:"$C/EnvLight.dll" -r:"$C/EnvLight.Core.dll" $(files "$PKG/Samples~")
 
+# The stand-in must catch what Unity's compiler reports: a package member hiding Component.tag is
+# CS0108, an error under -warnaserror. Compile a known offender and require that diagnostic.
+if mcs "${MCS_FLAGS[@]}" -target:library -out:"$OUT/check/selfcheck.dll" -r:"$S/UnityEngine.dll" "$HERE/selfcheck/HidesComponentTag.cs" > "$OUT/selfcheck.log" 2>&1; then
+  echo "FAILED: the UnityEngine stand-in let a hidden Component.tag compile (it must report CS0108)"; fail=1
+elif grep -q "CS0108" "$OUT/selfcheck.log"; then
+  say "stand-in self-check: a hidden Component.tag is reported (CS0108)"
+else
+  cat "$OUT/selfcheck.log"; echo "FAILED: stand-in self-check did not fail with CS0108"; fail=1
+fi
+if grep -rlE "StubControl|StubRaise|StubSet" "$PKG" --include='*.cs' > "$OUT/hooks.txt"; then
+  cat "$OUT/hooks.txt"; echo "FAILED: package sources use the stand-ins' test hooks"; fail=1
+fi
+
 # ---------------------------------------------------------------- 3. NUnit under mono, real native library
 N="$OUT/nunit"
 MONO_TESTS=$(files "$PKG/Tests/Runtime" | grep -v '/UnityOnly/')
 compile "EnvLight.Core (mono)" "$N/EnvLight.Core.dll" -unsafe $(files "$PKG/Runtime/Core")
 compile "EnvLight.Tests (mono)" "$N/EnvLight.Tests.dll" -r:"$NUNIT_DLL" -r:"$N/EnvLight.Core.dll" $MONO_TESTS
+# 3b: the Unity-side assemblies exactly as compile-checked above (same stand-ins), plus their tests.
+for d in UnityEngine.dll Unity.XR.ARFoundation.dll Meta.XR.MRUtilityKit.dll; do cp "$S/$d" "$N/"; done
+compile "EnvLight (stand-in engine)" "$N/EnvLight.dll" -r:"$N/UnityEngine.dll" -r:"$N/EnvLight.Core.dll" $RT_FILES
+compile "EnvLight.ARFoundation (stand-in engine)" "$N/EnvLight.ARFoundation.dll" -define:ENVLIGHT_ARFOUNDATION -r:"$N/UnityEngine.dll" -r:"$N/Unity.XR.ARFoundation.dll" -r:"$N/EnvLight.dll" -r:"$N/EnvLight.Core.dll" $(files "$PKG/Runtime/ARFoundation")
+compile "EnvLight.MetaQuest (stand-in engine)" "$N/EnvLight.MetaQuest.dll" -define:ENVLIGHT_MRUK -r:"$N/UnityEngine.dll" -r:"$N/Meta.XR.MRUtilityKit.dll" -r:"$N/EnvLight.dll" -r:"$N/EnvLight.Core.dll" $(files "$PKG/Runtime/MetaQuest")
+compile "Samples~/Demo (stand-in engine)" "$N/EnvLight.Samples.dll" -r:"$N/UnityEngine.dll" -r:"$N/EnvLight.dll" -r:"$N/EnvLight.Core.dll" $(files "$PKG/Samples~")
+compile "EnvLight.StubTests (mono)" "$N/EnvLight.StubTests.dll" -r:"$NUNIT_DLL" -r:"$N/UnityEngine.dll" -r:"$N/Unity.XR.ARFoundation.dll" -r:"$N/Meta.XR.MRUtilityKit.dll" \
+  -r:"$N/EnvLight.Core.dll" -r:"$N/EnvLight.dll" -r:"$N/EnvLight.ARFoundation.dll" -r:"$N/EnvLight.MetaQuest.dll" -r:"$N/EnvLight.Samples.dll" $(files "$HERE/stubtests")
 cp "$NUNIT_DLL" "$N/" 2>/dev/null || true
 
 passed=0; failed=0
 [ -f "$ROOT/tests/fixtures/mean_color.onnx" ] && export ENVLIGHT_TEST_MODEL="$ROOT/tests/fixtures/mean_color.onnx"
-if [ -f "$N/EnvLight.Tests.dll" ]; then
-  say "NUnit: $N/EnvLight.Tests.dll with LD_LIBRARY_PATH=$LIBDIR"
+export ENVLIGHT_PACKAGE_DIR="$PKG"
+if [ -f "$N/EnvLight.Tests.dll" ] && [ -f "$N/EnvLight.StubTests.dll" ]; then
+  say "NUnit: EnvLight.Tests.dll + EnvLight.StubTests.dll with LD_LIBRARY_PATH=$LIBDIR"
   ( cd "$N" && LD_LIBRARY_PATH="$LIBDIR${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}" \
-      nunit-console -nologo -labels -xml="$N/TestResult.xml" "$N/EnvLight.Tests.dll" ) > "$N/console.log" 2>&1
+      nunit-console -nologo -labels -xml="$N/TestResult.xml" "$N/EnvLight.Tests.dll" "$N/EnvLight.StubTests.dll" ) > "$N/console.log" 2>&1
   nunit_rc=$?
   grep -v '^\*\*\*\*\*' "$N/console.log" | tail -n 60
   if [ -f "$N/TestResult.xml" ]; then
@@ -126,10 +153,27 @@ PY
   [ "$nunit_rc" -ne 0 ] && [ "$failed" -eq 0 ] && { echo "FAILED: nunit-console exit $nunit_rc"; fail=1; }
   [ "$passed" -eq 0 ] && { echo "FAILED: no test passed"; fail=1; }
 else
-  echo "FAILED: the mono test assembly did not compile"; fail=1
+  echo "FAILED: a mono test assembly did not compile"; fail=1
 fi
 
-# ---------------------------------------------------------------- 4. .meta files
+# ---------------------------------------------------------------- 4. plugin checksums
+# scripts/build_unity_plugins.sh writes Runtime/Plugins/SHA256SUMS; every binary listed there that is
+# present must match (binaries are not committed, so absent ones are skipped, and said so).
+SUMS="$PKG/Runtime/Plugins/SHA256SUMS"
+if [ -f "$SUMS" ]; then
+  present=0; bad=0
+  while read -r sum path; do
+    [ -z "$sum" ] && continue
+    case "$sum" in \#*) continue ;; esac
+    f="$PKG/Runtime/Plugins/$path"
+    [ -f "$f" ] || continue
+    present=$((present+1))
+    [ "$(sha256sum "$f" | cut -d' ' -f1)" = "$sum" ] || { echo "FAILED: $path does not match SHA256SUMS"; bad=1; }
+  done < "$SUMS"
+  if [ "$bad" = 0 ]; then say "plugin checksums: $present present binaries match SHA256SUMS ($(grep -cv '^#' "$SUMS") listed)"; else fail=1; fi
+fi
+
+# ---------------------------------------------------------------- 5. .meta files
 if python3 "$ROOT/scripts/check_unity_metas.py" "$PKG"; then say "meta check passed"; else echo "FAILED: meta check"; fail=1; fi
 
 [ "$failed" -ne 0 ] && fail=1

@@ -38,6 +38,11 @@ namespace EnvLight.Editor
             EditorGUILayout.LabelField("Status", manager.status ?? "-");
             EditorGUILayout.LabelField("Native time", manager.lastProcessingMilliseconds.ToString("F2") + " ms");
             EditorGUILayout.LabelField("Dropped frames", manager.droppedFrames.ToString());
+            EditorGUILayout.LabelField("Estimates / s", manager.measuredEstimatesPerSecond.ToString("F1"));
+            EditorGUILayout.LabelField("Field of view", manager.effectiveFieldOfView.ToString("F1") + " deg");
+            EditorGUILayout.LabelField("Estimator", manager.isUsingClassicalFallback ? "classical fallback (no ONNX Runtime / model)" : "as configured");
+            var coverage = manager.worldProbeCoverage;
+            EditorGUILayout.LabelField("World probe coverage", coverage.HasValue ? (coverage.Value * 100f).ToString("F0") + " %" : "n/a (not reported by this library version)");
             var sh = manager.currentUnitySh;
             if (sh == null) { EditorGUILayout.LabelField("No estimate yet."); return; }
 

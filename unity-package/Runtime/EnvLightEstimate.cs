@@ -22,10 +22,11 @@ namespace EnvLight
         /// the same convention as ARLightEstimationData.mainLightDirection: use Quaternion.LookRotation(mainLightDirection).</summary>
         public Vector3? mainLightDirection { get; set; }
 
-        /// <summary>Main light colour (linear, max component 1).</summary>
+        /// <summary>Main light colour, LINEAR, max component 1. Not what Light.color takes (sRGB): the manager
+        /// converts when it drives the Light; to set a Light yourself use <see cref="EnvLightLightEstimation"/>'s notes or Color.gamma.</summary>
         public Color? mainLightColor { get; set; }
 
-        /// <summary>Main light intensity in Unity's units for a directional Light (irradiance / pi, times the multiplier).</summary>
+        /// <summary>Main light intensity in Unity's units, linear (irradiance / pi, times the multiplier).</summary>
         public float? mainLightIntensity { get; set; }
 
         /// <summary>Mean radiance of the environment (linear luminance of the SH band-0 term; 1 = the frame's full white).</summary>
@@ -40,12 +41,16 @@ namespace EnvLight
         /// <summary>True when the native library used its classical estimator (no ONNX Runtime / model).</summary>
         public bool usedClassicalFallback { get; set; }
 
+        /// <summary>Fraction of the sphere the native world probe has seen (0..1); null until the library reports it.</summary>
+        public float? worldProbeCoverage { get; set; }
+
         public bool Equals(EnvLightEstimate o)
         {
             return ambientSphericalHarmonics.Equals(o.ambientSphericalHarmonics) && mainLightDirection.Equals(o.mainLightDirection)
                 && mainLightColor.Equals(o.mainLightColor) && mainLightIntensity.Equals(o.mainLightIntensity)
                 && averageBrightness.Equals(o.averageBrightness) && colorCorrection.Equals(o.colorCorrection)
-                && timestamp.Equals(o.timestamp) && usedClassicalFallback == o.usedClassicalFallback;
+                && timestamp.Equals(o.timestamp) && usedClassicalFallback == o.usedClassicalFallback
+                && worldProbeCoverage.Equals(o.worldProbeCoverage);
         }
 
         public override bool Equals(object obj) { return obj is EnvLightEstimate && Equals((EnvLightEstimate)obj); }

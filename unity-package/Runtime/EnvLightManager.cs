@@ -1,4 +1,5 @@
 using System;
+using System.Collections;
 using System.Collections.Generic;
 using Unity.Collections;
 using UnityEngine;
@@ -11,43 +12,48 @@ namespace EnvLight
     /// RenderSettings.ambientProbe (AmbientMode.Skybox), optionally a main directional Light, and
     /// optionally per-renderer SH for <see cref="EnvLightProbeTarget"/>s.
     ///
-    /// Pipeline per estimate (main thread never blocks):
-    ///   frame source -> Graphics.Blit to 256x192 (pooled RT) -> AsyncGPUReadback RGBA32 (bottom-left origin)
-    ///   -> copy into a pooled buffer -> worker thread: envlight_estimate (camera space),
-    ///   envlight_sh_rotate (capture pose), envlight_sh_to_unity -> main thread: smoothing, multiplier,
-    ///   blend toward the authored lighting, apply, raise estimateUpdated.
-    /// At most estimatesPerSecond estimates start per second; none starts while one is in flight.
+    /// Pipeline per estimate (the main thread never blocks):
+    ///   frame source -> GPU box-pyramid downscale (aspect kept) -> AsyncGPUReadback RGBA32
+    ///   -> copy into a pooled job -> worker thread: envlight_estimate WITH the capture orientation and
+    ///   timestamp (the native library rotates to world space, smooths there, extracts the main light)
+    ///   -> envlight_sh_to_unity -> main thread: hysteresis, multiplier, blend toward the authored
+    ///   lighting, apply, raise estimateUpdated.
+    /// Only one manager is active at a time (the first enabled); the others wait and log why.
     /// Any failure (no native library, no ONNX Runtime, camera permission denied) is logged once and
     /// the authored lighting stays as it was.
     /// </summary>
     [DefaultExecutionOrder(-50)]
+    [DisallowMultipleComponent]
     [AddComponentMenu("EnvLight/EnvLight Manager")]
-    public class EnvLightManager : MonoBehaviour, IEnvLightFrameSink
+    public partial class EnvLightManager : MonoBehaviour, IEnvLightFrameSink, IReadbackReceiver
     {
         public enum EstimatorMethod { LibraryDefault, Cnn, Classical }
 
         [Header("Input")]
         [Tooltip("A component implementing IEnvLightFrameSource (TextureFrameSource, WebCamFrameSource, ARFoundationFrameSource, PassthroughCameraFrameSource).")]
         [SerializeField] MonoBehaviour m_FrameSource;
-        [Tooltip("Camera whose rotation is the capture pose when the source gives none; also used for per-renderer crops. Empty = Camera.main.")]
+        [Tooltip("Camera whose pose is the capture pose when the source gives none. Empty = Camera.main.")]
         [SerializeField] Camera m_Camera;
         [Tooltip("Estimate at most this many times per second.")]
         [SerializeField] float m_EstimatesPerSecond = 10f;
-        [Tooltip("Size the frame is downscaled to on the GPU before readback (landscape; swapped for portrait sources).")]
-        [SerializeField] Vector2Int m_ReadbackSize = new Vector2Int(256, 192);
+        [Tooltip("Long side of the frame after the GPU downscale (the aspect of the source is kept).")]
+        [SerializeField] int m_ReadbackMaxSide = 256;
 
         [Header("Estimator")]
         [SerializeField] EstimatorMethod m_Method = EstimatorMethod.LibraryDefault;
-        [Tooltip("Optional .onnx model, relative to StreamingAssets (empty = the model embedded in the library).")]
+        [Tooltip("Optional .onnx model, relative to StreamingAssets (empty = the model embedded in the library). On Android it is copied to the app's cache folder first.")]
         [SerializeField] string m_ModelFile = "";
-        [Tooltip("Horizontal field of view of the camera (degrees); used by the classical estimator.")]
+        [Tooltip("Horizontal field of view of the camera (degrees), for the classical estimator and per-object crops, when the source reports no intrinsics.")]
         [SerializeField] float m_HorizontalFieldOfView = 75f;
+        [Tooltip("Use the field of view of the source's camera intrinsics when it reports them (Quest passthrough).")]
+        [SerializeField] bool m_FieldOfViewFromSource = true;
 
         [Header("Smoothing")]
+        [Tooltip("Half-life (s) of the native world-space smoothing.")]
         [SerializeField] float m_SmoothingHalfLife = 0.5f;
         [Tooltip("Relative change that wakes up a settled estimate (hysteresis against flicker).")]
         [SerializeField] float m_HysteresisEnter = 0.04f;
-        [Tooltip("Relative change under which a moving estimate settles.")]
+        [Tooltip("Relative change per update under which a moving estimate settles.")]
         [SerializeField] float m_HysteresisExit = 0.01f;
 
         [Header("Apply")]
@@ -56,128 +62,262 @@ namespace EnvLight
         [SerializeField] float m_IntensityMultiplier = 1f;
         [Tooltip("0 = fully estimated lighting, 1 = the scene's authored lighting.")]
         [Range(0f, 1f)] [SerializeField] float m_AuthoredBlend = 0f;
-        [Tooltip("Optional directional Light driven by the dominant light (its energy is then removed from the ambient probe).")]
+        [Tooltip("Optional directional Light driven by the dominant light (its energy is then removed from the ambient probe and from per-renderer SH).")]
         [SerializeField] Light m_MainLight;
 
         [Header("Per-renderer lighting")]
         [Tooltip("Estimates per second shared by all EnvLightProbeTargets (one target per estimate, round robin).")]
         [SerializeField] float m_TargetEstimatesPerSecond = 5f;
-        [SerializeField] Vector2Int m_TargetReadbackSize = new Vector2Int(128, 96);
+        [Tooltip("Long side of a per-renderer crop after the downscale.")]
+        [SerializeField] int m_TargetReadbackMaxSide = 128;
+        [Tooltip("Horizontal field of view (degrees) of per-renderer crops; the targets' estimators assume it.")]
+        [SerializeField] float m_CropFieldOfView = 40f;
 
         /// <summary>Raised on the main thread whenever a new estimate has been applied.</summary>
         public event Action<EnvLightEstimateEventArgs> estimateUpdated;
 
         static readonly List<EnvLightProbeTarget> s_Targets = new List<EnvLightProbeTarget>();
+        static EnvLightManager s_Active;
+
+        const double CaptureTimeoutSeconds = 2.0;
 
         EstimationWorker m_Worker;
-        EstimatorHandle m_Handle;
         EstimatorOptions m_Options;
         readonly FrameBudget m_Budget = new FrameBudget(10f);
         readonly FrameBudget m_TargetBudget = new FrameBudget(5f);
         readonly GpuFrameDownscaler m_Downscaler = new GpuFrameDownscaler();
-        readonly TemporalSmoother m_Smoother = new TemporalSmoother(27 + 6, 27);
+        readonly Hysteresis m_Hysteresis = new Hysteresis(LightingComposer.VectorLength, 27);
+        readonly InFlightGuard m_Capture = new InFlightGuard();
+        readonly RateMeter m_Rate = new RateMeter();
+        readonly SceneLighting m_Lighting = new SceneLighting();
+        readonly ComposedLighting m_Composed = new ComposedLighting();
         readonly HashSet<string> m_Logged = new HashSet<string>();
-        bool m_CaptureInFlight;
+        bool m_IsActive;
         bool m_Fatal;
-        int m_NextTarget;
+        bool m_ModelReady;
+        string m_ModelPath;
+        float m_SourceFov = float.NaN;
+        Coroutine m_ModelCopy;
 
-        // authored lighting, restored on disable and blended toward
-        bool m_HaveAuthored;
-        AmbientMode m_AuthoredMode;
-        SphericalHarmonicsL2 m_AuthoredProbe;
-        Quaternion m_AuthoredLightRotation;
-        Color m_AuthoredLightColor;
-        float m_AuthoredLightIntensity;
-        bool m_AppliedSomething;
-
-        readonly float[] m_Vec = new float[33];
-        readonly float[] m_Applied = new float[27];
+        /// <summary>The manager that currently drives the scene lighting, or null.</summary>
+        public static EnvLightManager active { get { return s_Active; } }
 
         public IEnvLightFrameSource frameSource
         {
             get { return m_FrameSource as IEnvLightFrameSource; }
             set { m_FrameSource = value as MonoBehaviour; }
         }
+        public Camera captureCamera { get { return m_Camera != null ? m_Camera : Camera.main; } set { m_Camera = value; } }
         public float estimatesPerSecond { get { return m_EstimatesPerSecond; } set { m_EstimatesPerSecond = Mathf.Max(0f, value); } }
         public float intensityMultiplier { get { return m_IntensityMultiplier; } set { m_IntensityMultiplier = Mathf.Max(0f, value); } }
         public float authoredBlend { get { return m_AuthoredBlend; } set { m_AuthoredBlend = Mathf.Clamp01(value); } }
-        public Light mainLight { get { return m_MainLight; } set { m_MainLight = value; } }
-        public bool applyAmbient { get { return m_ApplyAmbient; } set { m_ApplyAmbient = value; } }
+        public float smoothingHalfLife { get { return m_SmoothingHalfLife; } set { m_SmoothingHalfLife = Mathf.Max(0f, value); } }
+        public float hysteresisEnter { get { return m_HysteresisEnter; } set { m_HysteresisEnter = Mathf.Max(0f, value); } }
+        public float hysteresisExit { get { return m_HysteresisExit; } set { m_HysteresisExit = Mathf.Max(0f, value); } }
+        public EstimatorMethod method { get { return m_Method; } set { m_Method = value; } }
+        public string modelFile { get { return m_ModelFile; } set { m_ModelFile = value ?? ""; } }
+        public float horizontalFieldOfView { get { return m_HorizontalFieldOfView; } set { m_HorizontalFieldOfView = value; } }
+        public float cropFieldOfView { get { return m_CropFieldOfView; } set { m_CropFieldOfView = Mathf.Clamp(value, 5f, 150f); } }
+
+        /// <summary>
+        /// The driven directional Light. Assigning another one gives the previous light back its authored
+        /// state and captures the new light's, so disabling the manager later restores the right values.
+        /// </summary>
+        public Light mainLight
+        {
+            get { return m_MainLight; }
+            set
+            {
+                m_MainLight = value;
+                if (m_IsActive) m_Lighting.SetLight(value);
+            }
+        }
+
+        /// <summary>Turning this off at run time restores the authored ambient at once.</summary>
+        public bool applyAmbient
+        {
+            get { return m_ApplyAmbient; }
+            set
+            {
+                m_ApplyAmbient = value;
+                if (!value) m_Lighting.RestoreAmbient();
+            }
+        }
 
         /// <summary>The last applied estimate, or null before the first one.</summary>
         public EnvLightEstimate? currentEstimate { get; private set; }
         /// <summary>The last applied ambient SH in Unity form (copy), or null.</summary>
-        public float[] currentUnitySh { get { return m_AppliedSomething ? (float[])m_Applied.Clone() : null; } }
-        /// <summary>Human-readable state for the inspector.</summary>
+        public float[] currentUnitySh { get { return currentEstimate.HasValue ? (float[])m_Composed.AmbientUnitySh.Clone() : null; } }
+        /// <summary>Human-readable state for the inspector and the debug overlay.</summary>
         public string status { get; private set; }
+        public bool isActiveManager { get { return m_IsActive; } }
         public bool isUsingClassicalFallback { get; private set; }
         public double lastProcessingMilliseconds { get; private set; }
         public long droppedFrames { get { return m_Worker != null ? m_Worker.DroppedJobs : 0; } }
+        /// <summary>Global estimates applied per second (last two seconds).</summary>
+        public float measuredEstimatesPerSecond { get { return m_Rate.PerSecond(Time.realtimeSinceStartupAsDouble); } }
+        /// <summary>Fraction of the sphere the native world probe has seen; null until the library reports it.</summary>
+        public float? worldProbeCoverage { get; private set; }
+        /// <summary>The horizontal field of view the global estimator uses now (degrees).</summary>
+        public float effectiveFieldOfView { get { return m_Options != null ? m_Options.HorizontalFovDegrees : m_HorizontalFieldOfView; } }
 
         internal static void RegisterTarget(EnvLightProbeTarget t) { if (!s_Targets.Contains(t)) s_Targets.Add(t); }
-        internal static void UnregisterTarget(EnvLightProbeTarget t) { s_Targets.Remove(t); }
+
+        internal static void UnregisterTarget(EnvLightProbeTarget t)
+        {
+            s_Targets.Remove(t);
+            if (s_Active != null && s_Active.m_Worker != null) s_Active.m_Worker.ReleaseTag(t.jobTag);   // its native stream is freed on the worker
+        }
+
+        // Enter Play Mode without a domain reload keeps statics: start every play session clean.
+        [RuntimeInitializeOnLoadMethod(RuntimeInitializeLoadType.SubsystemRegistration)]
+        static void ResetStatics()
+        {
+            s_Active = null;
+            s_Targets.Clear();
+        }
 
         void OnEnable()
         {
-            CaptureAuthoredLighting();
-            m_Fatal = false;
-            m_CaptureInFlight = false;
-            m_Smoother.Reset();
             status = "starting";
-            if (!GpuFrameDownscaler.isSupported)
-                LogOnce("readback", "EnvLight: AsyncGPUReadback is not supported on this device; texture frame sources cannot be used.", LogType.Warning);
-            m_Options = new EstimatorOptions
+            if (s_Active != null && s_Active != this)
             {
-                Method = m_Method == EstimatorMethod.Cnn ? EnvLightMethod.Cnn : m_Method == EstimatorMethod.Classical ? (EnvLightMethod?)EnvLightMethod.Classical : null,
-                ModelPath = string.IsNullOrEmpty(m_ModelFile) ? null : System.IO.Path.Combine(Application.streamingAssetsPath, m_ModelFile),
-                HorizontalFovDegrees = m_HorizontalFieldOfView,
-                NativeSmoothingHalfLifeSeconds = 0f,   // smoothing happens here, in world space
-                FallbackToClassical = true,
-            };
-            // The estimator is created lazily on the worker thread: loading ONNX Runtime and the model is the slow call.
-            m_Worker = new EstimationWorker(ProcessOnWorker, new ProfilerWorkerInstrumentation());
+                status = "inactive: another EnvLightManager ('" + s_Active.name + "') drives the lighting";
+                LogOnce("second", "EnvLight: more than one EnvLightManager is enabled; only '" + s_Active.name + "' drives the lighting, '" + name + "' waits until it is disabled.", LogType.Error);
+                return;
+            }
+            Activate();
         }
 
         void OnDisable()
         {
-            if (m_Worker != null) { m_Worker.Dispose(); m_Worker = null; }
-            if (m_Handle != null) { m_Handle.Dispose(); m_Handle = null; }
-            RestoreAuthoredLighting();
+            if (m_IsActive) Deactivate();
             status = "disabled";
         }
 
-        // Worker thread.
-        EstimationOutput ProcessOnWorker(FrameJob job)
+        void Activate()
         {
-            try
-            {
-                if (m_Handle == null)
-                {
-                    try { m_Handle = EstimatorHandle.Create(m_Options); }
-                    catch (EnvLightException e) { return FatalOutput("the estimator could not be created: " + e.Message); }
-                }
-                // Per-frame EnvLightExceptions (bad frame etc.) propagate to the worker, which reports them as a failed output.
-                var output = NativeEstimator.Process(m_Handle, job);
-                if (m_Handle.CreationStatus == EnvLightStatus.OkFallback) output.UsedFallback = true;
-                return output;
-            }
-            // A missing or mismatched library is permanent: stop estimating instead of failing at 10 Hz.
-            catch (DllNotFoundException e) { return FatalOutput("the envlight native library was not found (" + e.Message + "). Check Runtime/Plugins for this platform."); }
-            catch (EntryPointNotFoundException e) { return FatalOutput("the envlight native library is too old or incomplete (" + e.Message + ")."); }
-            catch (BadImageFormatException e) { return FatalOutput("the envlight native library is for another CPU architecture (" + e.Message + ")."); }
+            s_Active = this;
+            m_IsActive = true;
+            m_Fatal = false;
+            m_Capture.End();
+            m_Hysteresis.Reset();
+            m_Budget.Reset();
+            m_TargetBudget.Reset();
+            m_SourceFov = float.NaN;
+            currentEstimate = null;
+            worldProbeCoverage = null;
+            m_Lighting.CaptureAmbient();
+            m_Lighting.SetLight(m_MainLight);
+            if (!GpuFrameDownscaler.isSupported)
+                LogOnce("readback", "EnvLight: AsyncGPUReadback is not supported on this device; texture frame sources cannot be used.", LogType.Warning);
+            ResolveModelPath();
+            m_Options = BuildOptions(m_HorizontalFieldOfView);
+            // Estimators are created lazily on the worker thread (loading ONNX Runtime and the model is the slow call)
+            // and freed there too; the main thread never touches a native handle.
+            m_Worker = new EstimationWorker(new EstimatorPool(), new ProfilerWorkerInstrumentation());
         }
 
-        static EstimationOutput FatalOutput(string message)
+        void Deactivate()
         {
-            return new EstimationOutput { Status = (int)EnvLightStatus.Panic, Error = message, Fatal = true };
+            if (m_Worker != null) { m_Worker.Dispose(); m_Worker = null; }   // returns at once; the worker frees its handles
+            if (m_ModelCopy != null) { StopCoroutine(m_ModelCopy); m_ModelCopy = null; }
+            for (int i = 0; i < s_Targets.Count; i++) if (s_Targets[i] != null) s_Targets[i].Restore();
+            m_Lighting.RestoreAll();
+            currentEstimate = null;
+            m_IsActive = false;
+            if (s_Active == this) s_Active = null;
+        }
+
+        EstimatorOptions BuildOptions(float hfov)
+        {
+            return new EstimatorOptions
+            {
+                Method = m_Method == EstimatorMethod.Cnn ? EnvLightMethod.Cnn : m_Method == EstimatorMethod.Classical ? (EnvLightMethod?)EnvLightMethod.Classical : null,
+                ModelPath = m_ModelPath,
+                HorizontalFovDegrees = Mathf.Clamp(hfov, 5f, 170f),
+                SmoothingHalfLifeSeconds = Mathf.Max(0f, m_SmoothingHalfLife),
+                FallbackToClassical = true,
+            };
+        }
+
+        /// <summary>A new options object when a setting changed (the worker then recreates the estimator); else the same one.</summary>
+        EstimatorOptions CurrentOptions()
+        {
+            float hfov = m_FieldOfViewFromSource && !float.IsNaN(m_SourceFov) ? m_SourceFov : m_HorizontalFieldOfView;
+            var o = m_Options;
+            if (o == null || Mathf.Abs(o.HorizontalFovDegrees - Mathf.Clamp(hfov, 5f, 170f)) > 0.25f || o.SmoothingHalfLifeSeconds != Mathf.Max(0f, m_SmoothingHalfLife)
+                || o.ModelPath != m_ModelPath)
+                m_Options = BuildOptions(hfov);
+            return m_Options;
+        }
+
+        void ResolveModelPath()
+        {
+            m_ModelPath = null;
+            m_ModelReady = true;
+            if (string.IsNullOrEmpty(m_ModelFile)) return;
+            ModelSourcePlan plan;
+            try { plan = ModelLocation.Plan(Application.streamingAssetsPath, m_ModelFile, Application.temporaryCachePath); }
+            catch (ArgumentException e)
+            {
+                LogOnce("modelpath", "EnvLight: " + e.Message + "; using the model embedded in the library.", LogType.Error);
+                return;
+            }
+            if (plan.NeedsCopy)
+            {
+                m_ModelReady = false;
+                status = "copying the model out of the app package";
+                m_ModelCopy = StartCoroutine(CopyModel(plan));
+                return;
+            }
+            if (!System.IO.File.Exists(plan.NativePath))
+            {
+                LogOnce("nomodel", "EnvLight: model file not found: " + plan.NativePath + "; using the model embedded in the library.", LogType.Error);
+                return;
+            }
+            m_ModelPath = plan.NativePath;
+        }
+
+        IEnumerator CopyModel(ModelSourcePlan plan)
+        {
+            string error = null;
+            byte[] bytes = null;
+            yield return ModelFile.Download(plan.Source, (b, e) => { bytes = b; error = e; });
+            if (bytes != null && error == null)
+            {
+                try
+                {
+                    ModelLocation.WriteAtomically(plan.NativePath, bytes);
+                    m_ModelPath = plan.NativePath;
+                }
+                catch (Exception e) { error = e.Message; }
+            }
+            if (m_ModelPath == null)
+                LogOnce("modelcopy", "EnvLight: could not copy the model " + plan.Source + " to " + plan.NativePath + " (" + error + "); using the model embedded in the library.", LogType.Error);
+            m_ModelReady = true;
+            m_ModelCopy = null;
         }
 
         void Update()
         {
-            if (m_Worker == null) return;
+            if (!m_IsActive)
+            {
+                if (s_Active == null && isActiveAndEnabled) Activate();   // the active manager went away: take over
+                else return;
+            }
+            // Inspector edits bypass the property setters.
+            if (!m_ApplyAmbient) m_Lighting.RestoreAmbient();
+            if (!ReferenceEquals(m_Lighting.light, m_MainLight)) m_Lighting.SetLight(m_MainLight);
+
             EstimationOutput output;
-            while (m_Worker.TryTakeResult(out output)) HandleOutput(output);
-            if (m_Fatal) return;
+            while (m_Worker != null && m_Worker.TryTakeResult(out output))
+            {
+                try { HandleOutput(output); }
+                finally { if (m_Worker != null) m_Worker.Recycle(output); }
+            }
+            if (m_Fatal || m_Worker == null) return;
+            if (!m_ModelReady) return;
 
             var source = frameSource;
             if (source == null)
@@ -189,21 +329,29 @@ namespace EnvLight
             if (!source.isAvailable)
             {
                 status = source.unavailableReason ?? "frame source unavailable";
-                if (status.Contains("denied"))
-                    LogOnce("denied:" + status, "EnvLight: " + status + "; authored lighting is kept.", LogType.Warning);
+                if (status.IndexOf("denied", StringComparison.Ordinal) >= 0 && !m_Logged.Contains(status))
+                    LogOnce(status, "EnvLight: " + status + "; authored lighting is kept.", LogType.Warning);
                 return;
             }
 
+            double now = Time.realtimeSinceStartupAsDouble;
+            if (m_Capture.ExpireIfStuck(now, CaptureTimeoutSeconds))
+                LogOnce("stuck", "EnvLight: a frame capture did not complete within " + CaptureTimeoutSeconds + " s (readback or conversion lost); capturing again.", LogType.Warning);
             m_Budget.MaxPerSecond = m_EstimatesPerSecond;
             m_TargetBudget.MaxPerSecond = m_TargetEstimatesPerSecond;
-            double now = Time.realtimeSinceStartupAsDouble;
-            if (m_CaptureInFlight || m_Worker.IsBusy(0) || !m_Budget.IsDue(now)) return;
+            if (m_Capture.IsBusy || m_Worker.IsBusy(0) || !m_Budget.IsDue(now)) return;
 
             using (EnvLightProfiling.Acquire.Auto())
             {
-                m_CaptureInFlight = true;         // the sink clears it (possibly later, e.g. async CPU conversion)
-                if (source.TryAcquireFrame(this)) m_Budget.Consume(now);
-                else m_CaptureInFlight = false;
+                m_Capture.TryBegin(now);          // the sink ends it (possibly later: async readback / CPU conversion)
+                bool started = false;
+                try { started = source.TryAcquireFrame(this); }
+                catch (Exception e)
+                {
+                    LogOnce("acquire-throw:" + e.GetType().Name, "EnvLight: the frame source threw " + e.GetType().Name + ": " + e.Message + " (logged once; capturing again next time)", LogType.Warning);
+                }
+                if (started) m_Budget.Consume(now);
+                else m_Capture.End();
             }
         }
 
@@ -211,260 +359,81 @@ namespace EnvLight
 
         void IEnvLightFrameSink.SubmitTexture(Texture texture, EnvLightFrameInfo info)
         {
-            var q = CaptureRotation(info);
-            var size = GpuFrameDownscaler.ReadbackSize(texture, m_ReadbackSize);
+            if (m_Worker == null || texture == null) { m_Capture.End(); return; }
+            NoteIntrinsics(info);
+            var ctx = new FrameContext { tag = 0, rotation = ImageRotation(info), timestamp = info.timestamp };
             bool ok;
             using (EnvLightProfiling.Downscale.Auto())
-            {
-                ok = m_Downscaler.Request(texture, new Rect(0, 0, 1, 1), info.flipHorizontally, info.flipVertically, size.x, size.y,
-                    (success, data, w, h, error) =>
-                    {
-                        m_CaptureInFlight = false;
-                        if (!success) { LogOnce("readback-error", "EnvLight: " + error, LogType.Warning); return; }
-                        SubmitJob(data, w, h, true, q, info.timestamp, 0);
-                    });
-            }
-            if (!ok) { m_CaptureInFlight = false; return; }
-            MaybeRequestTargetCrop(texture, info, q);
+                ok = m_Downscaler.Request(texture, new Rect(0, 0, 1, 1), info.flipHorizontally, info.flipVertically, m_ReadbackMaxSide, ctx, this);
+            if (!ok) { m_Capture.End(); return; }
+            MaybeRequestTargetCrop(texture, info);
         }
 
         void IEnvLightFrameSink.SubmitPixels(NativeArray<byte> rgba, int width, int height, bool bottomLeftOrigin, EnvLightFrameInfo info)
         {
-            m_CaptureInFlight = false;
-            SubmitJob(rgba, width, height, bottomLeftOrigin, CaptureRotation(info), info.timestamp, 0);
+            m_Capture.End();
+            NoteIntrinsics(info);
+            var ctx = new FrameContext { tag = 0, rotation = ImageRotation(info), timestamp = info.timestamp };
+            SubmitJob(rgba, width, height, bottomLeftOrigin, ctx);
         }
 
         void IEnvLightFrameSink.Fail(string reason)
         {
-            m_CaptureInFlight = false;
+            m_Capture.End();
             LogOnce("acquire:" + reason, "EnvLight: frame acquisition failed: " + reason, LogType.Warning);
         }
 
-        void SubmitJob(NativeArray<byte> data, int width, int height, bool bottomLeft, Quaternion q, double timestamp, int tag)
+        void IReadbackReceiver.OnReadback(FrameContext ctx, bool success, NativeArray<byte> data, int width, int height, string error)
+        {
+            if (ctx.tag == 0) m_Capture.End();
+            if (!success) { LogOnce("readback-error", "EnvLight: " + error, LogType.Warning); return; }
+            SubmitJob(data, width, height, true, ctx);
+        }
+
+        void NoteIntrinsics(EnvLightFrameInfo info)
+        {
+            if (info.intrinsics.HasValue && info.intrinsics.Value.ToPinhole().IsValid) m_SourceFov = info.intrinsics.Value.horizontalFieldOfView;
+        }
+
+        void SubmitJob(NativeArray<byte> data, int width, int height, bool bottomLeft, FrameContext ctx)
         {
             if (m_Worker == null) return;
             int bytes = width * height * 4;
-            if (!data.IsCreated || data.Length < bytes) { LogOnce("shortframe", "EnvLight: frame data shorter than width*height*4", LogType.Warning); return; }
+            if (width < DownscalePlan.MinSide || height < DownscalePlan.MinSide || !data.IsCreated || data.Length < bytes)
+            {
+                LogOnce("shortframe", "EnvLight: frame data missing, too small or shorter than width*height*4; frame skipped.", LogType.Warning);
+                return;
+            }
+            var options = ctx.tag == 0 ? CurrentOptions() : TargetOptions(ctx.tag);
+            if (options == null) return;             // the target went away meanwhile
             using (EnvLightProfiling.ReadbackCopy.Auto())
             {
                 // Copy out of Unity-owned memory before the worker sees it.
-                var buffer = m_Worker.RentBuffer(bytes);
-                NativeArray<byte>.Copy(data, buffer, bytes);
-                m_Worker.Submit(new FrameJob
-                {
-                    Pixels = buffer, Width = width, Height = height,
-                    Origin = bottomLeft ? FrameOrigin.BottomLeft : FrameOrigin.TopLeft,
-                    Qx = q.x, Qy = q.y, Qz = q.z, Qw = q.w,
-                    Timestamp = timestamp, Tag = tag,
-                });
+                var job = m_Worker.RentJob(bytes);
+                NativeArray<byte>.Copy(data, job.Pixels, bytes);
+                job.Width = width; job.Height = height;
+                job.Origin = bottomLeft ? FrameOrigin.BottomLeft : FrameOrigin.TopLeft;
+                job.Encoding = EnvLightEncoding.Srgb;
+                job.Qx = ctx.rotation.x; job.Qy = ctx.rotation.y; job.Qz = ctx.rotation.z; job.Qw = ctx.rotation.w;
+                job.Timestamp = ctx.timestamp;
+                job.Tag = ctx.tag;
+                job.Options = options;
+                m_Worker.Submit(job);
             }
         }
 
-        Camera captureCamera { get { return m_Camera != null ? m_Camera : Camera.main; } }
-
-        /// <summary>Rotation of the image's own axes: camera rotation, then the image's clockwise rotation about forward.</summary>
-        Quaternion CaptureRotation(EnvLightFrameInfo info)
+        /// <summary>The capture pose when the source gives none: the manager's camera at acquisition.</summary>
+        Quaternion CameraRotation(EnvLightFrameInfo info)
         {
-            Quaternion cam = Quaternion.identity;
-            if (info.cameraRotation.HasValue) cam = info.cameraRotation.Value;
-            else if (captureCamera != null) cam = captureCamera.transform.rotation;
-            var q = QuaternionMath.ImageToWorld(new[] { cam.x, cam.y, cam.z, cam.w }, info.clockwiseRotationDegrees);
-            return new Quaternion(q[0], q[1], q[2], q[3]);
-        }
-
-        // ---------------------------------------------------------------- per-renderer crops
-
-        void MaybeRequestTargetCrop(Texture texture, EnvLightFrameInfo info, Quaternion imageRotation)
-        {
-            if (s_Targets.Count == 0 || !m_TargetBudget.IsDue(Time.realtimeSinceStartupAsDouble)) return;
+            if (info.cameraRotation.HasValue) return info.cameraRotation.Value;
             var cam = captureCamera;
-            if (cam == null) return;
-            if (info.clockwiseRotationDegrees % 360 != 0)
-            {
-                LogOnce("croprot", "EnvLight: per-renderer crops need an upright frame source (videoRotationAngle 0); skipped.", LogType.Warning);
-                return;
-            }
-            for (int n = 0; n < s_Targets.Count; n++)
-            {
-                var t = s_Targets[(m_NextTarget + n) % s_Targets.Count];
-                if (t == null || t.targetRenderer == null || !t.targetRenderer.isVisible || m_Worker.IsBusy(t.tag)) continue;
-                Rect crop;
-                Vector3 dirCamera;
-                if (!CropForBounds(cam, t.targetRenderer.bounds, t.cropMargin, out crop, out dirCamera)) continue;
-                m_NextTarget = (m_NextTarget + n + 1) % s_Targets.Count;
-                m_TargetBudget.Consume(Time.realtimeSinceStartupAsDouble);
-                // The crop looks along dirCamera, not along the camera's forward axis.
-                var q = imageRotation * Quaternion.FromToRotation(Vector3.forward, dirCamera);
-                var uv = crop;
-                if (info.flipHorizontally) uv.x = 1f - uv.x - uv.width;
-                if (info.flipVertically) uv.y = 1f - uv.y - uv.height;
-                int tag = t.tag;
-                var size = m_TargetReadbackSize;
-                m_Downscaler.Request(texture, uv, info.flipHorizontally, info.flipVertically, Mathf.Max(16, size.x), Mathf.Max(16, size.y),
-                    (success, data, w, h, error) => { if (success) SubmitJob(data, w, h, true, q, info.timestamp, tag); });
-                return;
-            }
+            return cam != null ? cam.transform.rotation : Quaternion.identity;
         }
 
-        /// <summary>Viewport rectangle around world bounds (expanded by margin, clamped) and the camera-space direction of its centre.</summary>
-        static bool CropForBounds(Camera cam, Bounds b, float margin, out Rect crop, out Vector3 dirCamera)
+        /// <summary>Rotation of the image's own axes, handed to envlight_estimate (camera-to-world, Unity axes).</summary>
+        Quaternion ImageRotation(EnvLightFrameInfo info)
         {
-            crop = new Rect(); dirCamera = Vector3.forward;
-            float xmin = float.MaxValue, ymin = float.MaxValue, xmax = float.MinValue, ymax = float.MinValue;
-            for (int i = 0; i < 8; i++)
-            {
-                var corner = b.center + Vector3.Scale(b.extents, new Vector3((i & 1) != 0 ? 1 : -1, (i & 2) != 0 ? 1 : -1, (i & 4) != 0 ? 1 : -1));
-                var v = cam.WorldToViewportPoint(corner);
-                if (v.z <= cam.nearClipPlane) return false;
-                xmin = Mathf.Min(xmin, v.x); xmax = Mathf.Max(xmax, v.x);
-                ymin = Mathf.Min(ymin, v.y); ymax = Mathf.Max(ymax, v.y);
-            }
-            float cx = (xmin + xmax) * 0.5f, cy = (ymin + ymax) * 0.5f;
-            float w = Mathf.Clamp((xmax - xmin) * Mathf.Max(1f, margin), 0.1f, 1f), h = Mathf.Clamp((ymax - ymin) * Mathf.Max(1f, margin), 0.1f, 1f);
-            float x0 = Mathf.Clamp(cx - w * 0.5f, 0f, 1f - w), y0 = Mathf.Clamp(cy - h * 0.5f, 0f, 1f - h);
-            crop = new Rect(x0, y0, w, h);
-            var ray = cam.ViewportPointToRay(new Vector3(x0 + w * 0.5f, y0 + h * 0.5f, 0f));
-            dirCamera = Quaternion.Inverse(cam.transform.rotation) * ray.direction;
-            return true;
-        }
-
-        // ---------------------------------------------------------------- applying results
-
-        void HandleOutput(EstimationOutput o)
-        {
-            if (o.Tag == 0) lastProcessingMilliseconds = o.ProcessingMilliseconds;
-            if (!o.Succeeded)
-            {
-                if (o.Fatal)
-                {
-                    m_Fatal = true;
-                    status = "failed: " + o.Error;
-                    LogOnce("fatal", "EnvLight: " + o.Error + " Lighting estimation is off; the authored lighting is kept.", LogType.Error);
-                }
-                else
-                {
-                    LogOnce("status:" + o.Status, "EnvLight: estimate failed: " + o.Error + " (logged once; the last good lighting is kept)", LogType.Warning);
-                }
-                return;
-            }
-            if (o.UsedFallback && !isUsingClassicalFallback)
-            {
-                isUsingClassicalFallback = true;
-                LogOnce("fallback", "EnvLight: ONNX Runtime or the model could not be loaded; using the classical (model-free) estimator.", LogType.Warning);
-            }
-
-            if (o.Tag != 0)
-            {
-                foreach (var t in s_Targets)
-                {
-                    if (t == null || t.tag != o.Tag) continue;
-                    var sh = (float[])o.UnityShWorld.Clone();
-                    ScaleAndBlend(sh);
-                    t.ApplyEstimate(sh, o.Timestamp);
-                }
-                return;
-            }
-
-            using (EnvLightProfiling.Apply.Auto())
-            {
-                bool driveLight = m_MainLight != null;
-                Array.Copy(driveLight ? o.UnityAmbientWorld : o.UnityShWorld, 0, m_Vec, 0, 27);
-                Array.Copy(o.LightColor, 0, m_Vec, 27, 3);
-                Array.Copy(o.LightDirectionWorld, 0, m_Vec, 30, 3);
-                m_Smoother.HalfLifeSeconds = m_SmoothingHalfLife;
-                m_Smoother.EnterThreshold = m_HysteresisEnter;
-                m_Smoother.ExitThreshold = Mathf.Min(m_HysteresisExit, m_HysteresisEnter);
-                m_Smoother.Update(m_Vec, o.Timestamp);
-                var v = m_Smoother.Current;
-
-                var composed = LightingComposer.Compose(v, m_IntensityMultiplier,
-                    m_HaveAuthored ? UnityShConversion.ToArray(m_AuthoredProbe) : null, m_AuthoredBlend);
-                Array.Copy(composed.AmbientUnitySh, m_Applied, 27);
-                var probe = UnityShConversion.ToSphericalHarmonics(m_Applied);
-                if (m_ApplyAmbient)
-                {
-                    RenderSettings.ambientMode = AmbientMode.Skybox;
-                    RenderSettings.ambientProbe = probe;
-                }
-                m_AppliedSomething = true;
-
-                var estimate = new EnvLightEstimate
-                {
-                    ambientSphericalHarmonics = probe,
-                    timestamp = o.Timestamp,
-                    usedClassicalFallback = o.UsedFallback,
-                    averageBrightness = composed.AverageBrightness,
-                };
-                if (composed.HasColorCorrection)
-                    estimate.colorCorrection = new Color(composed.ColorCorrection[0], composed.ColorCorrection[1], composed.ColorCorrection[2], 1f);
-                if (composed.HasMainLight)
-                {
-                    var d = composed.MainLightTravelDirection;
-                    var travel = new Vector3(d[0], d[1], d[2]);
-                    var color = new Color(composed.MainLightColor[0], composed.MainLightColor[1], composed.MainLightColor[2], 1f);
-                    estimate.mainLightDirection = travel;
-                    estimate.mainLightColor = color;
-                    estimate.mainLightIntensity = composed.MainLightIntensity;
-                    if (m_MainLight != null) ApplyMainLight(travel, color, composed.MainLightIntensity);
-                }
-                currentEstimate = estimate;
-                status = isUsingClassicalFallback ? "running (classical fallback)" : "running";
-                var handler = estimateUpdated;
-                if (handler != null) handler(new EnvLightEstimateEventArgs { estimate = estimate, processingMilliseconds = o.ProcessingMilliseconds });
-            }
-        }
-
-        void ScaleAndBlend(float[] sh)
-        {
-            ShPacking.Scale(sh, m_IntensityMultiplier);
-            if (m_AuthoredBlend > 0f && m_HaveAuthored)
-                ShPacking.Lerp(sh, UnityShConversion.ToArray(m_AuthoredProbe), m_AuthoredBlend, sh);
-        }
-
-        void ApplyMainLight(Vector3 travel, Color color, float intensity)
-        {
-            var rot = Quaternion.LookRotation(travel);
-            if (m_AuthoredBlend > 0f)
-            {
-                rot = Quaternion.Slerp(rot, m_AuthoredLightRotation, m_AuthoredBlend);
-                color = Color.Lerp(color, m_AuthoredLightColor, m_AuthoredBlend);
-                intensity = Mathf.Lerp(intensity, m_AuthoredLightIntensity, m_AuthoredBlend);
-            }
-            m_MainLight.transform.rotation = rot;
-            m_MainLight.color = color;
-            m_MainLight.intensity = intensity;
-        }
-
-        void CaptureAuthoredLighting()
-        {
-            m_AuthoredMode = RenderSettings.ambientMode;
-            m_AuthoredProbe = RenderSettings.ambientProbe;
-            if (m_MainLight != null)
-            {
-                m_AuthoredLightRotation = m_MainLight.transform.rotation;
-                m_AuthoredLightColor = m_MainLight.color;
-                m_AuthoredLightIntensity = m_MainLight.intensity;
-            }
-            m_HaveAuthored = true;
-            m_AppliedSomething = false;
-        }
-
-        void RestoreAuthoredLighting()
-        {
-            if (!m_HaveAuthored || !m_AppliedSomething) return;
-            if (m_ApplyAmbient)
-            {
-                RenderSettings.ambientMode = m_AuthoredMode;
-                RenderSettings.ambientProbe = m_AuthoredProbe;
-            }
-            if (m_MainLight != null)
-            {
-                m_MainLight.transform.rotation = m_AuthoredLightRotation;
-                m_MainLight.color = m_AuthoredLightColor;
-                m_MainLight.intensity = m_AuthoredLightIntensity;
-            }
-            m_AppliedSomething = false;
-            currentEstimate = null;
+            return CapturePose.ImageToWorld(CameraRotation(info), info.rotationOffset, info.clockwiseRotationDegrees);
         }
 
         void LogOnce(string key, string message, LogType type)

@@ -10,16 +10,15 @@ namespace EnvLight
 {
     /// <summary>
     /// AR Foundation (ARCore / ARKit) camera frames through XRCpuImage: converted asynchronously to
-    /// RGBA32 at reduced size (no GPU readback), with the AR camera's pose at the frame.
+    /// RGBA32 at FULL resolution (no GPU readback), with the AR camera's pose and intrinsics at the
+    /// frame. XRCpuImage's own downsampling picks pixels (nearest neighbour), so a lamp a few pixels
+    /// wide would blink in and out; the native library box-filters the full image instead.
     /// </summary>
     [AddComponentMenu("EnvLight/AR Foundation Frame Source")]
     public class ARFoundationFrameSource : MonoBehaviour, IEnvLightFrameSource
     {
         [Tooltip("The ARCameraManager on the AR camera (XR Origin > Camera Offset > Main Camera).")]
         [SerializeField] ARCameraManager m_CameraManager;
-
-        [Tooltip("Longest side of the converted image in pixels (the other side keeps the aspect).")]
-        [SerializeField] int m_MaxSize = 256;
 
         [Tooltip("Clockwise rotation that makes the CPU image upright, per screen orientation. The CPU image is in the sensor's " +
                  "landscape orientation on ARCore and ARKit, so portrait needs 90.")]
@@ -30,8 +29,21 @@ namespace EnvLight
         Quaternion m_FrameRotation = Quaternion.identity;
         Vector3 m_FramePosition;
         bool m_Converting;
+        ARCameraManager m_Subscribed;
 
-        public ARCameraManager cameraManager { get { return m_CameraManager; } set { m_CameraManager = value; } }
+        /// <summary>Changing it at run time moves the frameReceived subscription to the new manager.</summary>
+        public ARCameraManager cameraManager
+        {
+            get { return m_CameraManager; }
+            set
+            {
+                if (value == m_CameraManager) return;
+                Unsubscribe();
+                m_CameraManager = value;
+                m_NewFrame = false;
+                if (isActiveAndEnabled) Subscribe();
+            }
+        }
 
         public bool isAvailable
         {
@@ -49,8 +61,22 @@ namespace EnvLight
             }
         }
 
-        void OnEnable() { if (m_CameraManager != null) m_CameraManager.frameReceived += OnFrameReceived; }
-        void OnDisable() { if (m_CameraManager != null) m_CameraManager.frameReceived -= OnFrameReceived; }
+        void OnEnable() { Subscribe(); }
+        void OnDisable() { Unsubscribe(); }
+
+        void Subscribe()
+        {
+            if (m_CameraManager == null || m_Subscribed != null) return;
+            m_CameraManager.frameReceived += OnFrameReceived;
+            m_Subscribed = m_CameraManager;
+        }
+
+        void Unsubscribe()
+        {
+            if (m_Subscribed == null) return;
+            m_Subscribed.frameReceived -= OnFrameReceived;
+            m_Subscribed = null;
+        }
 
         void OnFrameReceived(ARCameraFrameEventArgs args)
         {
@@ -68,11 +94,8 @@ namespace EnvLight
             if (!m_CameraManager.TryAcquireLatestCpuImage(out image)) return false;
             m_NewFrame = false;
 
-            int w = image.width, h = image.height;
-            float s = Mathf.Min(1f, (float)m_MaxSize / Mathf.Max(w, h));
-            var outSize = new Vector2Int(Mathf.Max(16, Mathf.RoundToInt(w * s)), Mathf.Max(16, Mathf.RoundToInt(h * s)));
+            // Full resolution: no nearest-neighbour subsampling (see the class comment).
             var conversion = new XRCpuImage.ConversionParams(image, TextureFormat.RGBA32, XRCpuImage.Transformation.None);
-            conversion.outputDimensions = outSize;
 
             var info = new EnvLightFrameInfo
             {
@@ -81,6 +104,9 @@ namespace EnvLight
                 timestamp = m_FrameTimestamp,
                 clockwiseRotationDegrees = m_RotateForScreenOrientation ? ClockwiseRotationFor(Screen.orientation) : 0,
             };
+            XRCameraIntrinsics k;
+            if (m_CameraManager.TryGetIntrinsics(out k) && k.resolution.x > 0 && k.resolution.y > 0)
+                info.intrinsics = IntrinsicsFromTopLeft(k.focalLength, k.principalPoint, k.resolution);
             m_Converting = true;
             image.ConvertAsync(conversion, (status, p, data) =>
             {
@@ -93,6 +119,13 @@ namespace EnvLight
             // Safe: the asynchronous conversion keeps its own copy of the image data.
             image.Dispose();
             return true;
+        }
+
+        /// <summary>XRCameraIntrinsics measure the principal point from the TOP-left in pixels; EnvLight's viewport v grows upward.</summary>
+        public static EnvLightViewportIntrinsics IntrinsicsFromTopLeft(Vector2 focalLength, Vector2 principalPoint, Vector2Int resolution)
+        {
+            return new EnvLightViewportIntrinsics(focalLength.x / resolution.x, focalLength.y / resolution.y,
+                principalPoint.x / resolution.x, 1f - principalPoint.y / resolution.y);
         }
 
         /// <summary>The sensor image is landscape with the device's "landscape left" orientation as upright.</summary>

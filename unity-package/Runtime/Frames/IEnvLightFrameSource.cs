@@ -2,22 +2,45 @@ using UnityEngine;
 
 namespace EnvLight
 {
+    /// <summary>
+    /// Pinhole intrinsics of a frame in viewport units: u = fu * x/z + cu, v = fv * y/z + cv, with the
+    /// frame [0,1]^2, bottom-left origin, v up, camera space +x right, +y up, +z forward (the
+    /// convention of Unity's and MRUK's WorldToViewportPoint). Sources that know their camera's
+    /// intrinsics (Quest passthrough, AR Foundation) report them; the manager then sizes per-object
+    /// crops and the classical estimator's field of view from the real camera instead of guessing.
+    /// </summary>
+    public struct EnvLightViewportIntrinsics
+    {
+        public float fu, fv, cu, cv;
+
+        public EnvLightViewportIntrinsics(float fu, float fv, float cu, float cv) { this.fu = fu; this.fv = fv; this.cu = cu; this.cv = cv; }
+
+        public PinholeModel ToPinhole() { return new PinholeModel(fu, fv, cu, cv); }
+
+        /// <summary>Horizontal field of view (degrees) of the whole frame.</summary>
+        public float horizontalFieldOfView { get { return ToPinhole().HorizontalFovDegrees; } }
+    }
+
     /// <summary>Everything about a captured frame except its pixels.</summary>
     public struct EnvLightFrameInfo
     {
         /// <summary>World-space rotation of the capturing camera at capture time (null = use the manager's camera transform).</summary>
         public Quaternion? cameraRotation;
-        /// <summary>World-space position of the capturing camera (used for per-renderer crops; null = the manager's camera).</summary>
+        /// <summary>World-space position of the capturing camera (for per-renderer crops; null = the manager's camera).</summary>
         public Vector3? cameraPosition;
-        /// <summary>Capture time in seconds (any monotonic clock; drives the smoothing).</summary>
+        /// <summary>Extra rotation after the camera rotation (e.g. a webcam that faces the user); null = none.</summary>
+        public Quaternion? rotationOffset;
+        /// <summary>Capture time in seconds on the source's clock; drives the native smoothing, so it must increase.</summary>
         public double timestamp;
         /// <summary>Clockwise rotation (degrees, multiple of 90) that makes the image upright, e.g. WebCamTexture.videoRotationAngle.
         /// It is folded into the capture orientation, not applied to the pixels.</summary>
         public int clockwiseRotationDegrees;
-        /// <summary>Mirror the image left-right while downscaling (front cameras).</summary>
+        /// <summary>The pixels are mirrored left-right relative to what the camera sees (undone while downscaling).</summary>
         public bool flipHorizontally;
-        /// <summary>Mirror the image top-bottom while downscaling (e.g. WebCamTexture.videoVerticallyMirrored).</summary>
+        /// <summary>The pixels are mirrored top-bottom (e.g. WebCamTexture.videoVerticallyMirrored; undone while downscaling).</summary>
         public bool flipVertically;
+        /// <summary>The camera's intrinsics, when the source knows them (null = a centred pinhole with the manager's field of view).</summary>
+        public EnvLightViewportIntrinsics? intrinsics;
     }
 
     /// <summary>Where a frame source delivers a frame. Main thread only.</summary>
@@ -48,7 +71,8 @@ namespace EnvLight
 
         /// <summary>
         /// Starts acquiring the newest frame. Returns false when there is nothing new. When it returns true it
-        /// calls exactly one of <paramref name="sink"/>'s methods, now or later on the main thread.
+        /// calls exactly one of <paramref name="sink"/>'s methods, now or later on the main thread. An exception
+        /// counts as a failed acquisition (the manager logs it once and tries again later).
         /// </summary>
         bool TryAcquireFrame(IEnvLightFrameSink sink);
     }

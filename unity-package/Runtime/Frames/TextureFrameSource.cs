@@ -12,13 +12,18 @@ namespace EnvLight
         [Tooltip("Camera whose rotation is the capture pose. Empty = the EnvLightManager's camera.")]
         [SerializeField] Transform m_CameraTransform;
 
+        [Tooltip("The texture is mirrored left-right relative to what the camera saw.")]
         [SerializeField] bool m_FlipHorizontally;
+        [Tooltip("The texture is mirrored top-bottom relative to what the camera saw.")]
         [SerializeField] bool m_FlipVertically;
         [Tooltip("Clockwise rotation (0, 90, 180, 270) that makes the image upright.")]
         [SerializeField] int m_ClockwiseRotationDegrees;
 
         public Texture texture { get { return m_Texture; } set { m_Texture = value; } }
         public Transform cameraTransform { get { return m_CameraTransform; } set { m_CameraTransform = value; } }
+        public bool flipHorizontally { get { return m_FlipHorizontally; } set { m_FlipHorizontally = value; } }
+        public bool flipVertically { get { return m_FlipVertically; } set { m_FlipVertically = value; } }
+        public int clockwiseRotationDegrees { get { return m_ClockwiseRotationDegrees; } set { m_ClockwiseRotationDegrees = value; } }
 
         public bool isAvailable { get { return m_Texture != null; } }
         public string unavailableReason { get { return m_Texture != null ? null : "TextureFrameSource has no texture assigned"; } }

@@ -23,8 +23,12 @@ namespace EnvLight
         [Tooltip("Camera whose rotation is the capture pose. Empty = the EnvLightManager's camera.")]
         [SerializeField] Transform m_CameraTransform;
 
-        [Tooltip("The webcam looks at the user (laptop / selfie camera): the capture orientation is turned 180 degrees about up and the image mirrored.")]
+        [Tooltip("The webcam looks at the user (laptop / selfie camera): the capture orientation is turned 180 degrees about up. " +
+                 "That rotation alone already swaps left and right relative to the scene camera; the image is NOT mirrored as well.")]
         [SerializeField] bool m_FacesUser;
+
+        [Tooltip("Tick only if this device delivers a mirrored (selfie-preview) image; WebCamTexture normally delivers the unmirrored sensor image.")]
+        [SerializeField] bool m_ImageIsMirrored;
 
         [Tooltip("Extra rotation of the webcam relative to the camera transform (Euler degrees), for rigs where they differ.")]
         [SerializeField] Vector3 m_RotationOffsetEuler = Vector3.zero;
@@ -34,6 +38,9 @@ namespace EnvLight
         bool m_Starting;
 
         public WebCamTexture webCamTexture { get { return m_WebCam; } }
+        public bool facesUser { get { return m_FacesUser; } set { m_FacesUser = value; } }
+        public bool imageIsMirrored { get { return m_ImageIsMirrored; } set { m_ImageIsMirrored = value; } }
+        public Transform cameraTransform { get { return m_CameraTransform; } set { m_CameraTransform = value; } }
         public bool isAvailable { get { return m_WebCam != null && m_WebCam.isPlaying && m_WebCam.width > 16; } }
         public string unavailableReason { get { return isAvailable ? null : m_UnavailableReason; } }
 
@@ -114,27 +121,34 @@ namespace EnvLight
         public bool TryAcquireFrame(IEnvLightFrameSink sink)
         {
             if (!isAvailable || !m_WebCam.didUpdateThisFrame) return false;
+            sink.SubmitTexture(m_WebCam, FrameInfo(Time.realtimeSinceStartupAsDouble, m_WebCam.videoRotationAngle, m_WebCam.videoVerticallyMirrored));
+            return true;
+        }
+
+        /// <summary>
+        /// The capture description of a webcam frame. A webcam facing the user looks the opposite way to the
+        /// scene camera: its pose is the camera's turned 180 degrees about up, so what is on the webcam image's
+        /// right is on the user's (and the scene camera's) left. That is a rotation, which the native library
+        /// applies; mirroring the pixels too (the old behaviour) put a lamp on the wrong side.
+        /// </summary>
+        public EnvLightFrameInfo FrameInfo(double timestamp, int videoRotationAngle, bool videoVerticallyMirrored)
+        {
             var info = new EnvLightFrameInfo
             {
-                timestamp = Time.realtimeSinceStartupAsDouble,
-                clockwiseRotationDegrees = m_WebCam.videoRotationAngle,
-                flipVertically = m_WebCam.videoVerticallyMirrored,
-                flipHorizontally = m_FacesUser,
+                timestamp = timestamp,
+                clockwiseRotationDegrees = videoRotationAngle,
+                flipVertically = videoVerticallyMirrored,
+                flipHorizontally = m_ImageIsMirrored,
             };
             Quaternion offset = Quaternion.Euler(m_RotationOffsetEuler);
             if (m_FacesUser) offset = offset * Quaternion.AngleAxis(180f, Vector3.up);
+            if (offset != Quaternion.identity) info.rotationOffset = offset;
             if (m_CameraTransform != null)
             {
-                info.cameraRotation = m_CameraTransform.rotation * offset;
+                info.cameraRotation = m_CameraTransform.rotation;
                 info.cameraPosition = m_CameraTransform.position;
             }
-            else if (offset != Quaternion.identity)
-            {
-                var cam = Camera.main;
-                if (cam != null) info.cameraRotation = cam.transform.rotation * offset;
-            }
-            sink.SubmitTexture(m_WebCam, info);
-            return true;
+            return info;
         }
     }
 }

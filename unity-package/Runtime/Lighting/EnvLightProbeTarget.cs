@@ -4,35 +4,44 @@ using UnityEngine.Rendering;
 namespace EnvLight
 {
     /// <summary>
-    /// Spatially varying lighting (Marques et al. 2021, Section 5.3): the manager estimates on the
-    /// screen-space crop around this renderer and writes the result as this renderer's own SH
-    /// (unity_SHAr ... unity_SHC, packed as Unity packs them) through a MaterialPropertyBlock.
-    /// While active the renderer's lightProbeUsage is LightProbeUsage.CustomProvided, so Unity does
-    /// not overwrite those constants with light probes or the ambient probe.
+    /// Spatially varying lighting (Marques et al. 2021, Section 5.3): the active manager estimates on
+    /// a crop of the camera frame around this renderer and writes the result as this renderer's own
+    /// SH (unity_SHAr ... unity_SHC, packed as Unity packs them) through a MaterialPropertyBlock.
+    /// While overriding, the renderer's lightProbeUsage is LightProbeUsage.CustomProvided, so Unity
+    /// does not overwrite those constants with light probes or the ambient probe. Each target is its
+    /// own native estimator stream (own world-space smoothing with this target's half-life).
     /// </summary>
     [RequireComponent(typeof(Renderer))]
+    [DisallowMultipleComponent]
     [AddComponentMenu("EnvLight/EnvLight Probe Target")]
     public class EnvLightProbeTarget : MonoBehaviour
     {
-        [Tooltip("Crop size relative to the renderer's screen-space bounds (context around the object).")]
+        [Tooltip("Minimum crop size relative to the renderer's extent in the frame (context around the object). " +
+                 "Crops are at least the manager's Crop Field Of View wide.")]
         [SerializeField] float m_CropMargin = 2f;
 
-        [Tooltip("Smoothing half-life of this renderer's SH (seconds).")]
+        [Tooltip("Smoothing half-life of this renderer's SH (seconds), applied by the native estimator of this target's stream.")]
         [SerializeField] float m_HalfLifeSeconds = 0.5f;
 
         Renderer m_Renderer;
         MaterialPropertyBlock m_Block;
+        MaterialPropertyBlock m_AuthoredBlock;
         LightProbeUsage m_AuthoredUsage;
         bool m_Overriding;
-        readonly TemporalSmoother m_Smoother = new TemporalSmoother(27, 27);
+        readonly Hysteresis m_Hysteresis = new Hysteresis(27, 27);
         readonly float[] m_Current = new float[27];
+        internal EstimatorOptions streamOptions;      // the manager's cache of this target's estimator configuration
 
         public float cropMargin { get { return m_CropMargin; } set { m_CropMargin = Mathf.Max(1f, value); } }
+        public float halfLifeSeconds { get { return m_HalfLifeSeconds; } set { m_HalfLifeSeconds = Mathf.Max(0f, value); } }
         public Renderer targetRenderer { get { if (m_Renderer == null) m_Renderer = GetComponent<Renderer>(); return m_Renderer; } }
+        /// <summary>True while this target writes its own SH into the renderer.</summary>
+        public bool isOverriding { get { return m_Overriding; } }
         /// <summary>The SH currently written to the renderer (Unity form), or null before the first estimate.</summary>
         public float[] currentUnitySh { get { return m_Overriding ? (float[])m_Current.Clone() : null; } }
 
-        internal int tag { get { return GetInstanceID(); } }
+        /// <summary>This target's estimator stream (never 0, which is the global estimate).</summary>
+        internal int jobTag { get { int id = GetInstanceID(); return id != 0 ? id : int.MinValue + 1; } }
 
         void OnEnable()
         {
@@ -46,30 +55,33 @@ namespace EnvLight
         }
 
         /// <summary>Applies a world-space Unity-form SH estimate (already scaled and blended by the manager).</summary>
-        internal void ApplyEstimate(float[] unitySh, double timestamp)
+        internal void ApplyEstimate(float[] unitySh, float hysteresisEnter, float hysteresisExit)
         {
             if (!ShPacking.IsFinite(unitySh)) return;
-            m_Smoother.HalfLifeSeconds = m_HalfLifeSeconds;
-            m_Smoother.Update(unitySh, timestamp);
-            m_Smoother.CopyCurrent(m_Current);
+            m_Hysteresis.EnterThreshold = hysteresisEnter;
+            m_Hysteresis.ExitThreshold = hysteresisExit;
+            if (!m_Hysteresis.Update(unitySh) && m_Overriding) return;
+            m_Hysteresis.CopyOutput(m_Current);
             using (EnvLightProfiling.PerRenderer.Auto())
             {
                 var r = targetRenderer;
                 if (r == null) return;
+                if (m_Block == null) m_Block = new MaterialPropertyBlock();
                 if (!m_Overriding)
                 {
                     m_AuthoredUsage = r.lightProbeUsage;
+                    if (m_AuthoredBlock == null) m_AuthoredBlock = new MaterialPropertyBlock();
+                    r.GetPropertyBlock(m_AuthoredBlock);            // whatever the app had set, given back on Restore
                     r.lightProbeUsage = LightProbeUsage.CustomProvided;
                     m_Overriding = true;
                 }
-                if (m_Block == null) m_Block = new MaterialPropertyBlock();
                 r.GetPropertyBlock(m_Block);
                 UnityShConversion.SetShaderConstants(m_Block, m_Current);
                 r.SetPropertyBlock(m_Block);
             }
         }
 
-        /// <summary>Gives the renderer back to Unity's own probe lighting.</summary>
+        /// <summary>Gives the renderer back to Unity's own probe lighting and the property block it had before.</summary>
         public void Restore()
         {
             if (!m_Overriding) return;
@@ -77,10 +89,10 @@ namespace EnvLight
             if (r != null)
             {
                 r.lightProbeUsage = m_AuthoredUsage;
-                r.SetPropertyBlock(null);
+                r.SetPropertyBlock(m_AuthoredBlock == null || m_AuthoredBlock.isEmpty ? null : m_AuthoredBlock);
             }
             m_Overriding = false;
-            m_Smoother.Reset();
+            m_Hysteresis.Reset();
         }
     }
 }

@@ -1,4 +1,5 @@
 using System;
+using System.Diagnostics;
 using System.Threading;
 using NUnit.Framework;
 
@@ -7,97 +8,224 @@ namespace EnvLight.Tests
     [TestFixture]
     public class EstimationWorkerTests
     {
-        [Test]
-        public void RunsOnItsOwnThreadAndDeliversResults()
+        /// <summary>A processor that records which thread does what, and can be held inside Process.</summary>
+        sealed class Recording : IEstimationProcessor
         {
-            int mainThread = Thread.CurrentThread.ManagedThreadId;
-            int workerThread = -1;
-            using (var w = new EstimationWorker(job => { workerThread = Thread.CurrentThread.ManagedThreadId; return new EstimationOutput { Status = 0 }; }))
+            public readonly ManualResetEvent Gate = new ManualResetEvent(true);
+            public readonly ManualResetEvent Entered = new ManualResetEvent(false);
+            public int ProcessThread = -1, ShutdownThread = -1, ReleaseThread = -1, Released = int.MinValue;
+            public int Inside, Overlaps, Processed;
+            public volatile bool ShutdownDone;
+            public void Process(FrameJob job, EstimationOutput output)
             {
-                var buf = w.RentBuffer(16);
-                w.Submit(new FrameJob { Pixels = buf, Width = 2, Height = 2, Timestamp = 3.25, Tag = 7 });
+                if (Interlocked.Increment(ref Inside) > 1) Interlocked.Increment(ref Overlaps);
+                ProcessThread = Thread.CurrentThread.ManagedThreadId;
+                Entered.Set();
+                Gate.WaitOne();
+                output.Status = 0;
+                output.UnityShWorld[0] = job.Timestamp > 0 ? (float)job.Timestamp : 1f;
+                Interlocked.Increment(ref Processed);
+                Interlocked.Decrement(ref Inside);
+            }
+            public void ReleaseTag(int tag) { Released = tag; ReleaseThread = Thread.CurrentThread.ManagedThreadId; }
+            public void Shutdown()
+            {
+                if (Volatile.Read(ref Inside) != 0) Interlocked.Increment(ref Overlaps);   // must never overlap a Process call
+                ShutdownThread = Thread.CurrentThread.ManagedThreadId;
+                ShutdownDone = true;
+            }
+        }
+
+        static FrameJob Job(EstimationWorker w, double t, int tag = 0)
+        {
+            var j = w.RentJob(16);
+            j.Width = 2; j.Height = 2; j.Timestamp = t; j.Tag = tag;
+            return j;
+        }
+
+        [Test]
+        public void RunsOnItsOwnThreadAndDeliversResultsOnce()
+        {
+            var p = new Recording();
+            var w = new EstimationWorker(p);
+            try
+            {
+                w.Submit(Job(w, 3.25, 7));
                 Assert.IsTrue(w.WaitIdle(5000));
                 EstimationOutput o;
                 Assert.IsTrue(w.TryTakeResult(out o));
                 Assert.AreEqual(7, o.Tag);
                 Assert.AreEqual(3.25, o.Timestamp);
-                Assert.AreNotEqual(mainThread, workerThread);
+                Assert.AreNotEqual(Thread.CurrentThread.ManagedThreadId, p.ProcessThread);
+                Assert.AreEqual(w.ManagedThreadId, p.ProcessThread);
                 Assert.IsFalse(w.TryTakeResult(out o), "each result is delivered once");
             }
+            finally { w.Dispose(); }
         }
 
         [Test]
         public void NewerJobReplacesTheWaitingOneAndNeverQueuesUp()
         {
-            var gate = new ManualResetEvent(false);
-            int processed = 0;
-            double lastTimestamp = -1;
-            using (var w = new EstimationWorker(job => { gate.WaitOne(); Interlocked.Increment(ref processed); lastTimestamp = job.Timestamp; return new EstimationOutput(); }))
+            var p = new Recording();
+            p.Gate.Reset();
+            var w = new EstimationWorker(p);
+            try
             {
-                w.Submit(new FrameJob { Pixels = new byte[4], Timestamp = 0 });   // starts running, blocks on the gate
-                Thread.Sleep(100);
+                w.Submit(Job(w, 1));                       // starts running, blocks on the gate
+                Assert.IsTrue(p.Entered.WaitOne(5000));
                 Assert.IsTrue(w.IsBusy(0));
-                for (int i = 1; i <= 5; i++) w.Submit(new FrameJob { Pixels = new byte[4], Timestamp = i });  // only #5 survives
+                for (int i = 2; i <= 6; i++) w.Submit(Job(w, i));  // only #6 survives
                 Assert.AreEqual(4, w.DroppedJobs);
-                gate.Set();
+                p.Gate.Set();
                 Assert.IsTrue(w.WaitIdle(5000));
-                Assert.AreEqual(2, processed);
-                Assert.AreEqual(5.0, lastTimestamp);
+                Assert.AreEqual(2, p.Processed);
                 EstimationOutput o;
                 Assert.IsTrue(w.TryTakeResult(out o));
-                Assert.AreEqual(5.0, o.Timestamp, "the main thread sees the newest result");
+                Assert.AreEqual(6.0, o.Timestamp, "the main thread sees the newest result");
             }
+            finally { w.Dispose(); }
+        }
+
+        [Test]
+        public void DisposeNeverBlocksTheCallerAndShutdownRunsOnTheWorkerAfterTheLastJob()
+        {
+            // The old worker joined the thread for up to 2 s on the main thread. Now Dispose returns at
+            // once even while a (slow) native call is running, and the processor frees its handles on
+            // the worker, after that call, never concurrently with it.
+            var p = new Recording();
+            p.Gate.Reset();
+            var w = new EstimationWorker(p);
+            w.Submit(Job(w, 1));
+            Assert.IsTrue(p.Entered.WaitOne(5000));
+            var sw = Stopwatch.StartNew();
+            w.Dispose();
+            long disposeMs = sw.ElapsedMilliseconds;
+            Assert.Less(disposeMs, 50, "Dispose must not wait for the running job");
+            Assert.IsFalse(p.ShutdownDone, "no shutdown while the job is still inside the native call");
+            Thread.Sleep(50);
+            Assert.IsFalse(p.ShutdownDone);
+            p.Gate.Set();
+            Assert.IsTrue(w.WaitForExit(5000));
+            Assert.IsTrue(p.ShutdownDone);
+            Assert.IsTrue(w.HasExited);
+            Assert.AreEqual(p.ProcessThread, p.ShutdownThread, "Shutdown runs on the worker thread");
+            Assert.AreEqual(0, p.Overlaps);
+            Assert.Throws<ObjectDisposedException>(() => w.Submit(new FrameJob { Pixels = new byte[4] }));
+        }
+
+        [Test]
+        public void ReleasedTagsReachTheProcessorOnTheWorker()
+        {
+            var p = new Recording();
+            var w = new EstimationWorker(p);
+            try
+            {
+                w.Submit(Job(w, 1, 42));
+                Assert.IsTrue(w.WaitIdle(5000));
+                w.ReleaseTag(42);
+                Assert.IsTrue(w.WaitIdle(5000));
+                Assert.AreEqual(42, p.Released);
+                Assert.AreEqual(w.ManagedThreadId, p.ReleaseThread);
+            }
+            finally { w.Dispose(); }
         }
 
         [Test]
         public void ExceptionsBecomeFailedOutputsAndTheThreadSurvives()
         {
             int n = 0;
-            using (var w = new EstimationWorker(job =>
+            var w = new EstimationWorker(job =>
             {
                 if (Interlocked.Increment(ref n) == 1) throw new EnvLightException(EnvLightStatus.InvalidSize, "ENVLIGHT_ERR_INVALID_SIZE", "envlight_estimate", "too small");
                 return new EstimationOutput { Status = 0 };
-            }))
+            });
+            try
             {
                 EstimationOutput o;
-                w.Submit(new FrameJob { Pixels = new byte[4] });
+                w.Submit(Job(w, 1));
                 Assert.IsTrue(w.WaitIdle(5000));
                 Assert.IsTrue(w.TryTakeResult(out o));
                 Assert.AreEqual((int)EnvLightStatus.InvalidSize, o.Status);
                 StringAssert.Contains("too small", o.Error);
-                w.Submit(new FrameJob { Pixels = new byte[4] });
+                w.Recycle(o);
+                w.Submit(Job(w, 2));
                 Assert.IsTrue(w.WaitIdle(5000));
                 Assert.IsTrue(w.TryTakeResult(out o));
                 Assert.AreEqual(0, o.Status);
+                Assert.IsNull(o.Error, "a recycled output is cleared");
             }
+            finally { w.Dispose(); }
         }
 
         [Test]
-        public void BuffersAreRecycled()
+        public void JobsBuffersAndOutputsAreRecycled()
         {
-            using (var w = new EstimationWorker(job => new EstimationOutput()))
+            var w = new EstimationWorker(new Recording());
+            try
             {
-                var a = w.RentBuffer(1024);
-                w.Submit(new FrameJob { Pixels = a });
+                var a = w.RentJob(1024);
+                var pixels = a.Pixels;
+                w.Submit(a);
                 Assert.IsTrue(w.WaitIdle(5000));
-                var b = w.RentBuffer(512);
-                Assert.AreSame(a, b, "the finished job's buffer is reused");
+                EstimationOutput o1;
+                Assert.IsTrue(w.TryTakeResult(out o1));
+                w.Recycle(o1);
+                var b = w.RentJob(512);
+                Assert.AreSame(a, b, "the finished job is reused");
+                Assert.AreSame(pixels, b.Pixels, "with its buffer");
+                w.Submit(b);
+                Assert.IsTrue(w.WaitIdle(5000));
+                EstimationOutput o2;
+                Assert.IsTrue(w.TryTakeResult(out o2));
+                Assert.AreSame(o1, o2, "outputs come from a pool");
             }
+            finally { w.Dispose(); }
         }
 
         [Test]
-        public void RealNativeEstimatesOnTheWorker()
+        public void SteadyStateSubmitAndTakeAllocateNothingOnTheMainThread()
         {
-            const int W = 256, H = 192;   // the size the Unity layer reads back
-            using (var h = EstimatorHandle.Create(new EstimatorOptions { Method = EnvLightMethod.Classical }))
-            using (var w = new EstimationWorker(job => NativeEstimator.Process(h, job)))
+            var w = new EstimationWorker(new Recording());
+            try
             {
-                var px = w.RentBuffer(W * H * 4);
+                EstimationOutput o;
+                for (int i = 0; i < 5; i++)                              // warm the pools
+                {
+                    w.Submit(Job(w, i + 1));
+                    Assert.IsTrue(w.WaitIdle(5000));
+                    while (w.TryTakeResult(out o)) w.Recycle(o);
+                }
+                long before = GC.GetAllocatedBytesForCurrentThread();
+                for (int i = 0; i < 50; i++)
+                {
+                    var j = w.RentJob(16); j.Timestamp = 10 + i;
+                    w.Submit(j);
+                    w.WaitIdle(5000);
+                    while (w.TryTakeResult(out o)) w.Recycle(o);
+                }
+                long perEstimate = (GC.GetAllocatedBytesForCurrentThread() - before) / 50;
+                Assert.AreEqual(0, perEstimate, "bytes allocated per estimate on the submitting thread");
+            }
+            finally { w.Dispose(); }
+        }
+
+        [Test]
+        public void RealNativeEstimatesOnTheWorkerInWorldSpace()
+        {
+            const int W = 256, H = 192;   // a readback size
+            var pool = new EstimatorPool();
+            var w = new EstimationWorker(pool);
+            try
+            {
+                var job = w.RentJob(W * H * 4);
                 var src = TestUtil.FlipRows(TestUtil.TwoToneFrame(W, H, H / 2, new byte[] { 255, 255, 255 }, new byte[] { 20, 20, 20 }), W, H);
-                Buffer.BlockCopy(src, 0, px, 0, src.Length);
+                Buffer.BlockCopy(src, 0, job.Pixels, 0, src.Length);
                 // Camera looking straight down (pitch +90 about x): the bright image top now faces world +z.
-                var q = QuaternionMath.AngleAxis(90f, 1, 0, 0);
-                w.Submit(new FrameJob { Pixels = px, Width = W, Height = H, Origin = FrameOrigin.BottomLeft, Qx = q[0], Qy = q[1], Qz = q[2], Qw = q[3], Timestamp = 1 });
+                var q = TestUtil.AngleAxis(90f, 1, 0, 0);
+                job.Width = W; job.Height = H; job.Origin = FrameOrigin.BottomLeft;
+                job.Qx = q[0]; job.Qy = q[1]; job.Qz = q[2]; job.Qw = q[3]; job.Timestamp = 1;
+                job.Options = new EstimatorOptions { Method = EnvLightMethod.Classical };
+                w.Submit(job);
                 Assert.IsTrue(w.WaitIdle(10000));
                 EstimationOutput o;
                 Assert.IsTrue(w.TryTakeResult(out o));
@@ -106,7 +234,15 @@ namespace EnvLight.Tests
                 // camera up (0,1,0) rotated by +90 deg about x -> world (0,0,1): the light comes from world +z.
                 Assert.Greater(o.LightDirectionWorld[2], 0.5f);
                 Assert.Greater(o.UnityShWorld[2], 0f, "z coefficient carries the light");
+                Assert.IsNull(o.Coverage, "no world-probe coverage until envlight_result reports it");
                 Console.WriteLine("native estimate on worker: {0:F2} ms", o.ProcessingMilliseconds);
+            }
+            finally
+            {
+                w.Dispose();
+                Assert.IsTrue(w.WaitForExit(10000));
+                Assert.AreEqual(1, pool.HandlesCreated);
+                Assert.AreEqual(1, pool.HandlesFreed, "the worker frees the handle it created");
             }
         }
     }
@@ -137,6 +273,7 @@ namespace EnvLight.Tests
             w.Submit(new FrameJob { Pixels = new byte[4] });
             Assert.IsTrue(w.WaitIdle(5000));
             w.Dispose();
+            Assert.IsTrue(w.WaitForExit(5000));
             Assert.AreEqual(1, c.start);
             Assert.AreEqual(1, c.end, "thread end hook runs on shutdown");
             Assert.AreEqual(1, c.begin);

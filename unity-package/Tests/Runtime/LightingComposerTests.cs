@@ -66,5 +66,21 @@ namespace EnvLight.Tests
             Assert.AreEqual(1f, lum, 1e-5f);
             Assert.Greater(c.ColorCorrection[0], c.ColorCorrection[2], "warm room");
         }
+    
+        [Test]
+        public void ProbeTargetsGetTheAmbientOnlyShWhenAMainLightIsDriven()
+        {
+            // The driven Light lights the target already: its SH must not contain the dominant light again.
+            var o = new EstimationOutput();
+            for (int i = 0; i < 27; i++) { o.UnityShWorld[i] = 1f + i; o.UnityAmbientWorld[i] = 0.5f + i; }
+            var into = new float[27];
+            LightingComposer.TargetSh(o, true, 2f, null, 0f, into);
+            for (int i = 0; i < 27; i++) Assert.AreEqual(2f * (0.5f + i), into[i], 1e-6f, "ambient only, scaled");
+            LightingComposer.TargetSh(o, false, 1f, null, 0f, into);
+            for (int i = 0; i < 27; i++) Assert.AreEqual(1f + i, into[i], 1e-6f, "no driven light: the full SH");
+            var authored = new float[27];
+            LightingComposer.TargetSh(o, true, 1f, authored, 1f, into);
+            for (int i = 0; i < 27; i++) Assert.AreEqual(0f, into[i], 1e-6f, "blend 1: the authored probe");
+        }
     }
 }

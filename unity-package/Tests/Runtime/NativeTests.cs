@@ -9,14 +9,36 @@ namespace EnvLight.Tests
     public class NativeTests
     {
         [Test]
-        public void VersionAndStatusNamesComeFromTheLibrary()
+        public void VersionIsReported()
         {
             Assert.IsFalse(string.IsNullOrEmpty(Native.Version));
-            Assert.AreEqual("ENVLIGHT_OK", Native.StatusName(0));
-            Assert.AreEqual("ENVLIGHT_ERR_INVALID_SIZE", Native.StatusName(-3));
-            // Every managed enum value has the matching C name.
-            foreach (EnvLightStatus s in Enum.GetValues(typeof(EnvLightStatus)))
-                Assert.AreNotEqual("ENVLIGHT_UNKNOWN_STATUS", Native.StatusName((int)s), s.ToString());
+        }
+
+        /// <summary>The C name the header gives a managed status: Ok -> ENVLIGHT_OK, OkFallback -> ENVLIGHT_OK_FALLBACK, InvalidSize -> ENVLIGHT_ERR_INVALID_SIZE.</summary>
+        static string CName(EnvLightStatus s)
+        {
+            var snake = System.Text.RegularExpressions.Regex.Replace(s.ToString(), "(?<=[a-z0-9])([A-Z])", "_$1").ToUpperInvariant();
+            return (int)s >= 0 ? "ENVLIGHT_" + snake : "ENVLIGHT_ERR_" + snake;
+        }
+
+        [Test]
+        public void EveryManagedStatusHasTheNativeNameAndNothingElseIsAStatus()
+        {
+            // NativeTypes.cs mirrors the C status list by hand; this ties every value AND its name to
+            // envlight_status_name, and checks that the library knows no status the C# enum lacks.
+            var values = (EnvLightStatus[])Enum.GetValues(typeof(EnvLightStatus));
+            foreach (var s in values)
+                Assert.AreEqual(CName(s), Native.StatusName((int)s), "EnvLightStatus." + s + " = " + (int)s);
+            int unknown = 0;
+            for (int code = -200; code <= 200; code++)
+            {
+                if (Array.IndexOf(values, (EnvLightStatus)code) >= 0) continue;
+                Assert.AreEqual("ENVLIGHT_UNKNOWN_STATUS", Native.StatusName(code), "code " + code + " is a native status missing from EnvLightStatus");
+                unknown++;
+            }
+            foreach (int code in new[] { int.MinValue, int.MaxValue, -15, 2 })
+                Assert.AreEqual("ENVLIGHT_UNKNOWN_STATUS", Native.StatusName(code), "code " + code);
+            Assert.AreEqual(401 - values.Length, unknown);
         }
 
         [Test]
@@ -71,7 +93,7 @@ namespace EnvLight.Tests
         public void RotationMovesLightWithTheQuaternionLikeUnity()
         {
             // result(w) = f(q^-1 w): irradiance of the rotated SH at q*n equals the original's at n,
-            // with q*n computed the way UnityEngine.Quaternion * Vector3 does (QuaternionMath).
+            // with q*n computed the way UnityEngine.Quaternion * Vector3 does (TestUtil.Rotate, a test oracle).
             var rng = new Random(6);
             for (int s = 0; s < 10; s++)
             {
@@ -81,23 +103,12 @@ namespace EnvLight.Tests
                 for (int t = 0; t < 10; t++)
                 {
                     var n = TestUtil.RandomUnitVector(rng);
-                    var qn = new float[3];
-                    QuaternionMath.Rotate(q, n, qn);
+                    var qn = TestUtil.Rotate(q, n);
                     var a = Native.ShIrradiance(sh, n);
                     var b = Native.ShIrradiance(rotated, qn);
                     for (int c = 0; c < 3; c++) Assert.AreEqual(a[c], b[c], 1e-4f * (1 + Math.Abs(a[c])));
                 }
             }
-        }
-
-        [Test]
-        public void AngleAxisMatchesUnityConvention()
-        {
-            // Unity: Quaternion.AngleAxis(90, Vector3.up) * Vector3.forward == Vector3.right.
-            var q = QuaternionMath.AngleAxis(90f, 0, 1, 0);
-            var v = new float[3];
-            QuaternionMath.Rotate(q, new float[] { 0, 0, 1 }, v);
-            Assert.AreEqual(1f, v[0], 1e-6f); Assert.AreEqual(0f, v[1], 1e-6f); Assert.AreEqual(0f, v[2], 1e-6f);
         }
     }
 
@@ -168,53 +179,75 @@ namespace EnvLight.Tests
         }
 
         [Test]
-        public void ProcessRotatesToWorldLikeTheNativeOrientation()
+        public void ProcessHandsTheCaptureOrientationToTheLibrary()
         {
-            // The worker path (camera-space estimate, envlight_sh_rotate, envlight_sh_to_unity, C# rotation of the
-            // light direction) must agree with envlight_estimate given the orientation directly.
+            // World space has one owner: envlight_estimate, given the orientation. The worker's output must be
+            // exactly the native world-space result in Unity form, and that result must be the camera-space
+            // estimate rotated by the orientation (envlight_sh_rotate), with the light direction rotated too.
             var px = TestUtil.TwoToneFrame(W, H, H / 2, new byte[] { 255, 240, 200 }, new byte[] { 40, 40, 50 });
-            var q = QuaternionMath.Multiply(QuaternionMath.AngleAxis(35f, 0, 1, 0), QuaternionMath.AngleAxis(-20f, 1, 0, 0));
+            var q = TestUtil.Multiply(TestUtil.AngleAxis(35f, 0, 1, 0), TestUtil.AngleAxis(-20f, 1, 0, 0));
             using (var h = NewClassical())
             {
-                var job = new FrameJob { Pixels = px, Width = W, Height = H, Origin = FrameOrigin.TopLeft, Qx = q[0], Qy = q[1], Qz = q[2], Qw = q[3], Timestamp = 1.5 };
+                var job = new FrameJob { Pixels = px, Width = W, Height = H, Origin = FrameOrigin.TopLeft, Qx = q[0], Qy = q[1], Qz = q[2], Qw = q[3], Timestamp = double.NaN };
                 var viaWorker = NativeEstimator.Process(h, job);
                 var direct = NativeEstimator.Estimate(h, px, W, H, EnvLightOrigin.TopLeft, EnvLightEncoding.Srgb, q, double.NaN);
+                var camera = NativeEstimator.Estimate(h, px, W, H, EnvLightOrigin.TopLeft, EnvLightEncoding.Srgb, null, double.NaN);
+                var expectedWorld = Native.ShRotate(camera.ShCamera, q);
                 var directUnity = Native.ShToUnity(direct.ShWorld);
-                var directAmbient = Native.ShToUnity(direct.AmbientWorld);
                 for (int i = 0; i < 27; i++)
                 {
-                    Assert.AreEqual(directUnity[i], viaWorker.UnityShWorld[i], 1e-4f * (1 + Math.Abs(directUnity[i])), "sh " + i);
-                    Assert.AreEqual(directAmbient[i], viaWorker.UnityAmbientWorld[i], 1e-3f * (1 + Math.Abs(directAmbient[i])), "ambient " + i);
+                    Assert.AreEqual(directUnity[i], viaWorker.UnityShWorld[i], 1e-6f * (1 + Math.Abs(directUnity[i])), "sh " + i);
+                    Assert.AreEqual(expectedWorld[i], direct.ShWorld[i], 1e-4f * (1 + Math.Abs(expectedWorld[i])), "world = rotate(camera) " + i);
                 }
+                var expectedDir = TestUtil.Rotate(q, camera.LightDirection);
                 for (int i = 0; i < 3; i++)
                 {
-                    Assert.AreEqual(direct.LightDirection[i], viaWorker.LightDirectionWorld[i], 1e-3f, "direction " + i);
-                    Assert.AreEqual(direct.LightColor[i], viaWorker.LightColor[i], 1e-3f * (1 + Math.Abs(direct.LightColor[i])), "colour " + i);
+                    Assert.AreEqual(expectedDir[i], viaWorker.LightDirectionWorld[i], 2e-3f, "direction " + i);
+                    Assert.AreEqual(direct.LightColor[i], viaWorker.LightColor[i], 1e-6f * (1 + Math.Abs(direct.LightColor[i])), "colour " + i);
                 }
+                Assert.Greater(Math.Abs(viaWorker.UnityShWorld[3] - Native.ShToUnity(camera.ShCamera)[3]), 1e-3f, "the rotation changed the SH");
             }
         }
 
         [Test]
-        public void ImageRotationIsFoldedIntoTheCaptureOrientation()
+        public void ProcessPassesTheTimestampSoTheLibrarySmoothsInWorldSpace()
         {
-            // A frame that must be turned 90 degrees clockwise to be upright (portrait phone, landscape
-            // sensor) shows the ceiling on its LEFT. With ImageToWorld(identity, 90) the light must come
-            // from world +y; without the rotation it would come from -x.
-            var px = new byte[W * H * 4];
-            for (int y = 0; y < H; y++)
-                for (int x = 0; x < W; x++)
+            // Native half-life 0.5 s: a frame turning black is half absorbed after one half-life, in world
+            // space (the orientation is given), and the same frame at a new time is a fixed point.
+            var bright = TestUtil.TwoToneFrame(W, H, H / 2, new byte[] { 255, 255, 255 }, new byte[] { 60, 60, 60 });
+            var black = new byte[W * H * 4];
+            var q = TestUtil.AngleAxis(30f, 0, 1, 0);
+            using (var h = EstimatorHandle.Create(new EstimatorOptions { Method = EnvLightMethod.Classical, SmoothingHalfLifeSeconds = 0.5f }))
+            {
+                Func<byte[], double, EstimationOutput> run = (px, t) => NativeEstimator.Process(h, new FrameJob
                 {
-                    byte v = (byte)(x < W / 2 ? 255 : 25);
-                    int o = (y * W + x) * 4; px[o] = v; px[o + 1] = v; px[o + 2] = v; px[o + 3] = 255;
-                }
-            var q = QuaternionMath.ImageToWorld(new float[] { 0, 0, 0, 1 }, 90);
+                    Pixels = px, Width = W, Height = H, Origin = FrameOrigin.TopLeft, Qx = q[0], Qy = q[1], Qz = q[2], Qw = q[3], Timestamp = t,
+                });
+                var first = run(bright, 0.0);
+                var again = run(bright, 0.1);
+                for (int i = 0; i < 27; i++) Assert.AreEqual(first.UnityShWorld[i], again.UnityShWorld[i], 1e-5f);
+                var half = run(black, 0.6);
+                Assert.AreEqual(0.5f * first.UnityShWorld[0], half.UnityShWorld[0], 1e-4f, "half-life counted on the capture timestamps");
+                var raw = run(black, double.NaN);
+                Assert.AreEqual(0f, raw.UnityShWorld[0], 1e-6f, "NaN timestamp: raw estimate, no smoothing step");
+            }
+        }
+
+        [Test]
+        public void EstimateIntoAllocatesNothing()
+        {
+            var px = TestUtil.TwoToneFrame(W, H, H / 2, new byte[] { 255, 255, 255 }, new byte[] { 30, 30, 30 });
+            var q = TestUtil.AngleAxis(10f, 0, 1, 0);
             using (var h = NewClassical())
             {
-                var o = NativeEstimator.Process(h, new FrameJob { Pixels = px, Width = W, Height = H, Origin = FrameOrigin.TopLeft, Qx = q[0], Qy = q[1], Qz = q[2], Qw = q[3] });
-                Assert.Greater(o.LightDirectionWorld[1], 0.5f, "light from above after the rotation");
-                Assert.Greater(o.UnityShWorld[1], 0f, "positive y coefficient");
-                var raw = NativeEstimator.Estimate(h, px, W, H, EnvLightOrigin.TopLeft, EnvLightEncoding.Srgb, null, double.NaN);
-                Assert.Less(raw.LightDirection[0], -0.5f, "camera space: light from the image's left (-x)");
+                var job = new FrameJob { Pixels = px, Width = W, Height = H, Origin = FrameOrigin.TopLeft, Qx = q[0], Qy = q[1], Qz = q[2], Qw = q[3], Timestamp = 1 };
+                var output = new EstimationOutput();
+                var scratch = new NativeEstimate();
+                var orientation = new float[4];
+                for (int i = 0; i < 3; i++) NativeEstimator.Process(h, job, output, scratch, orientation);   // JIT, marshalling stubs
+                long before = GC.GetAllocatedBytesForCurrentThread();
+                for (int i = 0; i < 20; i++) { job.Timestamp = 2 + i; NativeEstimator.Process(h, job, output, scratch, orientation); }
+                Assert.AreEqual(0, GC.GetAllocatedBytesForCurrentThread() - before, "managed bytes allocated by 20 estimates");
             }
         }
 

@@ -89,5 +89,53 @@ namespace EnvLight.Tests
             for (int y = 0; y < h; y++) Buffer.BlockCopy(px, y * row, o, (h - 1 - y) * row, row);
             return o;
         }
+    
+        // ---- test oracle for rotations (Hamilton product, v' = q v q^-1: UnityEngine.Quaternion's and
+        // glam's convention). The package has no C# rotation code any more (the native library owns
+        // world space); these exist only to state expected results.
+
+        public static float[] AngleAxis(float degrees, float ax, float ay, float az)
+        {
+            double h = degrees * Math.PI / 360.0, s = Math.Sin(h);
+            return new[] { (float)(ax * s), (float)(ay * s), (float)(az * s), (float)Math.Cos(h) };
+        }
+
+        public static float[] Multiply(float[] a, float[] b)
+        {
+            return new[]
+            {
+                a[3] * b[0] + a[0] * b[3] + a[1] * b[2] - a[2] * b[1],
+                a[3] * b[1] - a[0] * b[2] + a[1] * b[3] + a[2] * b[0],
+                a[3] * b[2] + a[0] * b[1] - a[1] * b[0] + a[2] * b[3],
+                a[3] * b[3] - a[0] * b[0] - a[1] * b[1] - a[2] * b[2],
+            };
+        }
+
+        public static float[] Rotate(float[] q, float[] v)
+        {
+            double n = Math.Sqrt((double)q[0] * q[0] + (double)q[1] * q[1] + (double)q[2] * q[2] + (double)q[3] * q[3]);
+            double x = q[0] / n, y = q[1] / n, z = q[2] / n, w = q[3] / n;
+            double tx = 2.0 * (y * v[2] - z * v[1]), ty = 2.0 * (z * v[0] - x * v[2]), tz = 2.0 * (x * v[1] - y * v[0]);
+            return new[]
+            {
+                (float)(v[0] + w * tx + (y * tz - z * ty)),
+                (float)(v[1] + w * ty + (z * tx - x * tz)),
+                (float)(v[2] + w * tz + (x * ty - y * tx)),
+            };
+        }
+
+        /// <summary>A frame (top row first) of uniform <paramref name="background"/> with a bright square lamp of side <paramref name="size"/> centred at (cx, cy) pixels.</summary>
+        public static byte[] LampFrame(int w, int h, int cx, int cy, int size, byte background, byte lamp)
+        {
+            var px = new byte[w * h * 4];
+            for (int y = 0; y < h; y++)
+                for (int x = 0; x < w; x++)
+                {
+                    bool on = Math.Abs(x - cx) * 2 < size && Math.Abs(y - cy) * 2 < size;
+                    byte v = on ? lamp : background;
+                    int o = (y * w + x) * 4; px[o] = v; px[o + 1] = v; px[o + 2] = v; px[o + 3] = 255;
+                }
+            return px;
+        }
     }
 }

@@ -1,4 +1,5 @@
 // COMPILE-TIME STAND-IN for UnityEditor (see ../README.md): declarations only, no behaviour.
+// Signatures from the Unity 2022.3 Scripting Reference.
 #pragma warning disable 67, 649, 169
 using System;
 using UnityEngine;
@@ -12,8 +13,6 @@ namespace UnityEditor
 
     [AttributeUsage(AttributeTargets.Class, AllowMultiple = false, Inherited = false)]
     public sealed class CustomEditor : Attribute { public CustomEditor(Type inspectedType) { } }
-
-    public class ScriptableObject : UnityEngine.Object { }
 
     public sealed class SerializedProperty
     {
@@ -81,4 +80,17 @@ namespace UnityEditor
         public string GetEditorData(string key) { throw Stub.NotUnity(); }
         public string GetPlatformData(BuildTarget platform, string key) { throw Stub.NotUnity(); }
     }
+}
+
+namespace UnityEditor.Build
+{
+    public interface IOrderedCallback { int callbackOrder { get; } }
+    public interface IPreprocessBuildWithReport : IOrderedCallback { void OnPreprocessBuild(UnityEditor.Build.Reporting.BuildReport report); }
+    public class BuildFailedException : Exception { public BuildFailedException(string message) : base(message) { } }
+}
+
+namespace UnityEditor.Build.Reporting
+{
+    public struct BuildSummary { public UnityEditor.BuildTarget platform { get { throw UnityEditor.Stub.NotUnity(); } } }
+    public sealed class BuildReport : UnityEngine.Object { public BuildSummary summary { get { throw UnityEditor.Stub.NotUnity(); } } }
 }

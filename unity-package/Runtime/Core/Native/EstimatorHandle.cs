@@ -1,5 +1,6 @@
 // SafeHandle around envlight_estimator*: freed exactly once (by the SafeHandle machinery), never
-// while a P/Invoke call is using it (the marshaller AddRefs the handle for each call).
+// while a P/Invoke call is using it (the marshaller AddRefs the handle for each call). In the Unity
+// layer every handle is created, used and freed on the estimation worker thread (EstimatorPool).
 using System;
 using System.Runtime.InteropServices;
 using System.Text;
@@ -7,7 +8,8 @@ using Microsoft.Win32.SafeHandles;
 
 namespace EnvLight
 {
-    /// <summary>Managed view of envlight_config, with strings instead of pointers.</summary>
+    /// <summary>Managed view of envlight_config, with strings instead of pointers. Treat an instance as immutable
+    /// once handed to the worker: to change a setting, make a new one (the worker then recreates the estimator).</summary>
     public sealed class EstimatorOptions
     {
         /// <summary>null = library default (CNN when a model is embedded, else classical).</summary>
@@ -19,10 +21,25 @@ namespace EnvLight
         public uint IntraOpThreads = 1;
         /// <summary>Horizontal field of view of the camera (degrees), used by the classical estimator.</summary>
         public float HorizontalFovDegrees = 75f;
-        /// <summary>Native camera-space smoothing; the Unity layer keeps it 0 and smooths in world space instead.</summary>
-        public float NativeSmoothingHalfLifeSeconds = 0f;
+        /// <summary>
+        /// Half-life (s) of the native temporal smoothing. With the capture orientation passed to
+        /// envlight_estimate the library smooths in WORLD space (src/estimator.rs), so the Unity layer
+        /// uses it instead of a C# copy; 0 = off.
+        /// </summary>
+        public float SmoothingHalfLifeSeconds = 0f;
         public bool Dering = true;
         public bool FallbackToClassical = true;
+
+        public bool SameConfig(EstimatorOptions o)
+        {
+            if (ReferenceEquals(this, o)) return true;
+            if (o == null) return false;
+            return Method == o.Method && ModelPath == o.ModelPath && RuntimePath == o.RuntimePath && IntraOpThreads == o.IntraOpThreads
+                && HorizontalFovDegrees.Equals(o.HorizontalFovDegrees) && SmoothingHalfLifeSeconds.Equals(o.SmoothingHalfLifeSeconds)
+                && Dering == o.Dering && FallbackToClassical == o.FallbackToClassical;
+        }
+
+        public EstimatorOptions Clone() { return (EstimatorOptions)MemberwiseClone(); }
     }
 
     public sealed class EstimatorHandle : SafeHandleZeroOrMinusOneIsInvalid
@@ -50,7 +67,7 @@ namespace EnvLight
             if (options.Method.HasValue) cfg.method = (uint)options.Method.Value;
             cfg.intra_op_threads = options.IntraOpThreads;
             cfg.hfov_deg = options.HorizontalFovDegrees;
-            cfg.smoothing_half_life_s = options.NativeSmoothingHalfLifeSeconds;
+            cfg.smoothing_half_life_s = options.SmoothingHalfLifeSeconds;
             cfg.dering = options.Dering ? 1u : 0u;
             cfg.fallback_to_classical = options.FallbackToClassical ? 1u : 0u;
             IntPtr model = Utf8Alloc(options.ModelPath), runtime = Utf8Alloc(options.RuntimePath);
@@ -102,31 +119,50 @@ namespace EnvLight
         }
     }
 
-    /// <summary>Managed copy of envlight_result.</summary>
+    /// <summary>Managed copy of envlight_result (reusable: <see cref="NativeEstimator.EstimateInto"/> overwrites it).</summary>
     public sealed class NativeEstimate
     {
         public EnvLightStatus Status;
         public readonly float[] ShCamera = new float[27];
         public readonly float[] ShWorld = new float[27];
+        /// <summary>Unit vector toward the dominant light, world space (camera space without an orientation).</summary>
         public readonly float[] LightDirection = new float[3];
         public readonly float[] LightColor = new float[3];
         public readonly float[] AmbientWorld = new float[27];
         public bool UsedFallback;
+        /// <summary>
+        /// Fraction of the sphere the native world probe has seen, and frames fused into it. Always
+        /// null today: envlight_result has no such fields yet. When the library adds
+        /// `float coverage` / `uint32_t frames_fused` (appended to envlight_result), append them to
+        /// the C# struct and set these two from res.coverage / res.frames_fused in EstimateInto.
+        /// </summary>
+        public float? Coverage;
+        public long? FramesFused;
     }
 
     public static class NativeEstimator
     {
         /// <summary>
-        /// envlight_estimate on tightly packed RGBA8 pixels. <paramref name="orientationXyzw"/> may be
-        /// null (world = camera). Use NaN as timestamp for no native smoothing step.
+        /// envlight_estimate on tightly packed RGBA8 pixels. <paramref name="orientationXyzw"/> is the
+        /// camera-to-world rotation of the image (Unity axes) or null (world = camera);
+        /// <paramref name="timestampSeconds"/> drives the native smoothing (NaN = no smoothing step).
         /// </summary>
-        public static unsafe NativeEstimate Estimate(EstimatorHandle estimator, byte[] rgba, int width, int height,
+        public static NativeEstimate Estimate(EstimatorHandle estimator, byte[] rgba, int width, int height,
             EnvLightOrigin origin, EnvLightEncoding encoding, float[] orientationXyzw, double timestampSeconds)
+        {
+            var r = new NativeEstimate();
+            EstimateInto(estimator, rgba, width, height, origin, encoding, orientationXyzw, timestampSeconds, r);
+            return r;
+        }
+
+        /// <summary>As <see cref="Estimate"/>, writing into <paramref name="into"/>: no managed allocation on success.</summary>
+        public static unsafe void EstimateInto(EstimatorHandle estimator, byte[] rgba, int width, int height,
+            EnvLightOrigin origin, EnvLightEncoding encoding, float[] orientationXyzw, double timestampSeconds, NativeEstimate into)
         {
             if (estimator == null) throw new ArgumentNullException("estimator");
             if (rgba == null) throw new ArgumentNullException("rgba");
+            if (into == null) throw new ArgumentNullException("into");
             if (orientationXyzw != null && orientationXyzw.Length < 4) throw new ArgumentException("orientation needs 4 floats", "orientationXyzw");
-            var r = new NativeEstimate();
             envlight_result res;
             int status;
             fixed (byte* px = rgba)
@@ -152,45 +188,54 @@ namespace EnvLight
                     status = Native.envlight_estimate(estimator, ref frame, null, timestampSeconds, out res);
                 }
             }
-            r.Status = Native.Check(status, "envlight_estimate");
+            into.Status = Native.Check(status, "envlight_estimate");
             for (int i = 0; i < 27; i++)
             {
-                r.ShCamera[i] = res.sh_camera[i];
-                r.ShWorld[i] = res.sh_world[i];
-                r.AmbientWorld[i] = res.ambient_world[i];
+                into.ShCamera[i] = res.sh_camera[i];
+                into.ShWorld[i] = res.sh_world[i];
+                into.AmbientWorld[i] = res.ambient_world[i];
             }
             for (int i = 0; i < 3; i++)
             {
-                r.LightDirection[i] = res.light_direction[i];
-                r.LightColor[i] = res.light_color[i];
+                into.LightDirection[i] = res.light_direction[i];
+                into.LightColor[i] = res.light_color[i];
             }
-            r.UsedFallback = res.used_fallback != 0;
-            return r;
+            into.UsedFallback = res.used_fallback != 0;
+            into.Coverage = null;      // see NativeEstimate.Coverage
+            into.FramesFused = null;
         }
 
         /// <summary>
-        /// The worker's processor: estimate in camera space, rotate to world with the capture pose
-        /// (envlight_sh_rotate), then convert to Unity form (envlight_sh_to_unity). Rotation must
-        /// come first: Unity's per-coefficient scale is not constant within band 2.
+        /// The worker's per-frame call: envlight_estimate WITH the capture orientation and timestamp,
+        /// so the library rotates to world space, smooths there and extracts the dominant light; then
+        /// the world-space SH are converted to Unity's SphericalHarmonicsL2 form (envlight_sh_to_unity).
+        /// <paramref name="scratch"/> and <paramref name="orientation"/> (4 floats) are caller-owned
+        /// buffers so the steady state allocates nothing.
         /// </summary>
+        public static void Process(EstimatorHandle estimator, FrameJob job, EstimationOutput output, NativeEstimate scratch, float[] orientation)
+        {
+            if (job == null) throw new ArgumentNullException("job");
+            if (output == null) throw new ArgumentNullException("output");
+            orientation[0] = job.Qx; orientation[1] = job.Qy; orientation[2] = job.Qz; orientation[3] = job.Qw;
+            EstimateInto(estimator, job.Pixels, job.Width, job.Height,
+                job.Origin == FrameOrigin.BottomLeft ? EnvLightOrigin.BottomLeft : EnvLightOrigin.TopLeft,
+                job.Encoding, orientation, job.Timestamp, scratch);
+            output.Status = (int)scratch.Status;
+            output.UsedFallback = scratch.UsedFallback || scratch.Status == EnvLightStatus.OkFallback;
+            Native.Check(Native.envlight_sh_to_unity(scratch.ShWorld, output.UnityShWorld), "envlight_sh_to_unity");
+            Native.Check(Native.envlight_sh_to_unity(scratch.AmbientWorld, output.UnityAmbientWorld), "envlight_sh_to_unity");
+            Array.Copy(scratch.LightDirection, output.LightDirectionWorld, 3);
+            Array.Copy(scratch.LightColor, output.LightColor, 3);
+            output.Coverage = scratch.Coverage;
+            output.FramesFused = scratch.FramesFused;
+        }
+
+        /// <summary>Allocating convenience around <see cref="Process(EstimatorHandle, FrameJob, EstimationOutput, NativeEstimate, float[])"/> (tests).</summary>
         public static EstimationOutput Process(EstimatorHandle estimator, FrameJob job)
         {
-            var est = Estimate(estimator, job.Pixels, job.Width, job.Height,
-                job.Origin == FrameOrigin.BottomLeft ? EnvLightOrigin.BottomLeft : EnvLightOrigin.TopLeft,
-                EnvLightEncoding.Srgb, null, double.NaN);
-            var q = new[] { job.Qx, job.Qy, job.Qz, job.Qw };
-            var shWorld = Native.ShRotate(est.ShCamera, q);
-            var ambWorld = Native.ShRotate(est.AmbientWorld, q);  // camera space here: no orientation was passed
-            var output = new EstimationOutput
-            {
-                Status = (int)est.Status,
-                UsedFallback = est.UsedFallback || est.Status == EnvLightStatus.OkFallback,
-            };
-            Array.Copy(Native.ShToUnity(shWorld), output.UnityShWorld, 27);
-            Array.Copy(Native.ShToUnity(ambWorld), output.UnityAmbientWorld, 27);
-            QuaternionMath.Rotate(q, est.LightDirection, output.LightDirectionWorld);
-            Array.Copy(est.LightColor, output.LightColor, 3);
-            return output;
+            var o = new EstimationOutput();
+            Process(estimator, job, o, new NativeEstimate(), new float[4]);
+            return o;
         }
     }
 }

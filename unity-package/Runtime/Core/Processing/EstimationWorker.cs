@@ -2,14 +2,20 @@
 // under mono with the real native library.
 //
 // Data flow (main thread <-> worker):
-//   main:   buffer = RentBuffer(n); copy the readback into it; Submit(job)      (never blocks)
-//   worker: takes the newest pending job per tag, runs the processor (the native call), stores
-//           the output, returns the pixel buffer to the pool
-//   main:   TryTakeResult(out output) each frame and applies it
+//   main:   job = RentJob(bytes); copy the readback into job.Pixels; Submit(job)     (never blocks)
+//   worker: takes the newest pending job per tag, runs the processor (the native call) into a
+//           pooled output, stores it, returns the job to the pool
+//   main:   TryTakeResult(out output) each frame, applies it, Recycle(output)
 //
-// Double buffering: one job may run while the next one waits in the pending slot; a newer job for
-// the same tag replaces (drops) the waiting one, so latency never grows. Pixel buffers come from a
-// small pool, so steady state allocates nothing.
+// Ownership rule: everything the processor creates (the native estimator handles) is created,
+// used and freed on the worker thread only. Dispose() just asks the thread to stop and returns at
+// once: it never waits for a running native call (which could take a while while ONNX Runtime
+// loads), and the processor's Shutdown() runs on the worker after its last job, so a handle can
+// never be freed while a call is using it.
+//
+// Double buffering: one job may run while the next waits in the pending slot; a newer job for the
+// same tag replaces (drops) the waiting one, so latency never grows. Jobs, pixel buffers and
+// outputs are pooled: the steady state allocates nothing.
 using System;
 using System.Collections.Generic;
 using System.Diagnostics;
@@ -26,20 +32,23 @@ namespace EnvLight
         BottomLeft = 1,
     }
 
-    /// <summary>One frame handed to the worker. The worker owns <see cref="Pixels"/> until it is done.</summary>
+    /// <summary>One frame handed to the worker. The worker owns it (and <see cref="Pixels"/>) from Submit until it is done.</summary>
     public sealed class FrameJob
     {
-        /// <summary>Tightly packed RGBA8, sRGB-encoded; at least Width*Height*4 bytes (buffers from the pool may be longer).</summary>
+        /// <summary>Tightly packed RGBA8; at least Width*Height*4 bytes (pooled buffers may be longer).</summary>
         public byte[] Pixels;
         public int Width;
         public int Height;
         public FrameOrigin Origin = FrameOrigin.BottomLeft;
-        /// <summary>Camera-to-world rotation of the image's axes at capture (Unity axes, x y z w).</summary>
+        public EnvLightEncoding Encoding = EnvLightEncoding.Srgb;
+        /// <summary>Camera-to-world rotation of the image's own axes at capture (Unity axes, x y z w), passed to envlight_estimate.</summary>
         public float Qx, Qy, Qz, Qw = 1f;
-        /// <summary>Capture time in seconds (any monotonic clock).</summary>
+        /// <summary>Capture time in seconds on the frame source's clock; drives the native smoothing. NaN = no smoothing step.</summary>
         public double Timestamp;
-        /// <summary>Which consumer this is for: 0 = the global ambient estimate, others = per-renderer targets.</summary>
+        /// <summary>Which stream this is: 0 = the global ambient estimate, others = per-renderer targets.</summary>
         public int Tag;
+        /// <summary>The estimator configuration this stream wants; the processor recreates the stream's estimator when it changes.</summary>
+        public EstimatorOptions Options;
     }
 
     /// <summary>The result of one job, in Unity form and world space.</summary>
@@ -62,10 +71,31 @@ namespace EnvLight
         public readonly float[] LightDirectionWorld = new float[3];
         /// <summary>RGB irradiance of the dominant light at normal incidence (radiance x solid angle).</summary>
         public readonly float[] LightColor = new float[3];
+        /// <summary>Fraction of the sphere the native world probe has seen; null until the library reports it (envlight_result.coverage).</summary>
+        public float? Coverage;
+        /// <summary>Frames fused into the native world probe; null until the library reports it (envlight_result.frames_fused).</summary>
+        public long? FramesFused;
         /// <summary>Wall time spent in the processor, milliseconds.</summary>
         public double ProcessingMilliseconds;
 
         public bool Succeeded { get { return Status >= 0; } }
+
+        internal void Clear()
+        {
+            Tag = 0; Timestamp = 0; Status = 0; Error = null; UsedFallback = false; Fatal = false;
+            Coverage = null; FramesFused = null; ProcessingMilliseconds = 0;
+        }
+    }
+
+    /// <summary>Runs on the worker thread only. Implemented by <see cref="EstimatorPool"/> (native) and by tests.</summary>
+    public interface IEstimationProcessor
+    {
+        /// <summary>Fills <paramref name="output"/> for <paramref name="job"/>. Exceptions become a failed output.</summary>
+        void Process(FrameJob job, EstimationOutput output);
+        /// <summary>The main thread no longer needs stream <paramref name="tag"/> (e.g. a probe target was disabled).</summary>
+        void ReleaseTag(int tag);
+        /// <summary>Called once, on the worker thread, after the last job: free everything.</summary>
+        void Shutdown();
     }
 
     /// <summary>Optional hooks around the processor call (the Unity layer plugs ProfilerMarkers in).</summary>
@@ -79,37 +109,65 @@ namespace EnvLight
 
     public sealed class EstimationWorker : IDisposable
     {
-        readonly Func<FrameJob, EstimationOutput> _process;
+        sealed class FuncProcessor : IEstimationProcessor
+        {
+            readonly Func<FrameJob, EstimationOutput> _f;
+            public FuncProcessor(Func<FrameJob, EstimationOutput> f) { _f = f; }
+            public void Process(FrameJob job, EstimationOutput output)
+            {
+                var o = _f(job);
+                if (o == null) throw new InvalidOperationException("processor returned null");
+                output.Status = o.Status; output.Error = o.Error; output.UsedFallback = o.UsedFallback; output.Fatal = o.Fatal;
+                Array.Copy(o.UnityShWorld, output.UnityShWorld, 27); Array.Copy(o.UnityAmbientWorld, output.UnityAmbientWorld, 27);
+                Array.Copy(o.LightDirectionWorld, output.LightDirectionWorld, 3); Array.Copy(o.LightColor, output.LightColor, 3);
+                output.Coverage = o.Coverage; output.FramesFused = o.FramesFused;
+            }
+            public void ReleaseTag(int tag) { }
+            public void Shutdown() { }
+        }
+
+        readonly IEstimationProcessor _processor;
         readonly IWorkerInstrumentation _instrumentation;
         readonly object _lock = new object();
         readonly Dictionary<int, FrameJob> _pending = new Dictionary<int, FrameJob>();
         readonly Queue<int> _pendingOrder = new Queue<int>();
         readonly Dictionary<int, EstimationOutput> _results = new Dictionary<int, EstimationOutput>();
-        readonly Stack<byte[]> _pool = new Stack<byte[]>();
+        readonly List<int> _resultOrder = new List<int>();
+        readonly Queue<int> _released = new Queue<int>();
+        readonly Stack<FrameJob> _jobPool = new Stack<FrameJob>();
+        readonly Stack<EstimationOutput> _outputPool = new Stack<EstimationOutput>();
         readonly Thread _thread;
         int _runningTag = int.MinValue;
         bool _running;
         bool _stop;
+        volatile bool _exited;
         long _dropped, _processed;
 
-        const int MaxPooledBuffers = 4;
+        const int MaxPooled = 6;
 
-        /// <param name="process">Runs on the worker thread. Exceptions are caught and become an output with Status &lt; 0.</param>
-        public EstimationWorker(Func<FrameJob, EstimationOutput> process, IWorkerInstrumentation instrumentation = null, string threadName = "EnvLight estimator")
+        /// <param name="processor">Runs on the worker thread; it owns whatever it creates there.</param>
+        public EstimationWorker(IEstimationProcessor processor, IWorkerInstrumentation instrumentation = null, string threadName = "EnvLight estimator")
         {
-            if (process == null) throw new ArgumentNullException("process");
-            _process = process;
+            if (processor == null) throw new ArgumentNullException("processor");
+            _processor = processor;
             _instrumentation = instrumentation;
             _thread = new Thread(Run);
-            _thread.IsBackground = true;
+            _thread.IsBackground = true;      // never keeps the player from quitting
             _thread.Name = threadName;
             _thread.Start();
         }
+
+        /// <summary>Convenience for tests: a stateless processor function.</summary>
+        public EstimationWorker(Func<FrameJob, EstimationOutput> process, IWorkerInstrumentation instrumentation = null)
+            : this(new FuncProcessor(process ?? throw new ArgumentNullException("process")), instrumentation) { }
 
         /// <summary>Jobs replaced before the worker got to them.</summary>
         public long DroppedJobs { get { return Interlocked.Read(ref _dropped); } }
         /// <summary>Jobs the processor has finished.</summary>
         public long ProcessedJobs { get { return Interlocked.Read(ref _processed); } }
+        /// <summary>True once the thread has run the processor's Shutdown and ended.</summary>
+        public bool HasExited { get { return _exited; } }
+        public int ManagedThreadId { get { return _thread.ManagedThreadId; } }
 
         /// <summary>True when a job for <paramref name="tag"/> is waiting or running.</summary>
         public bool IsBusy(int tag)
@@ -123,29 +181,27 @@ namespace EnvLight
             get { lock (_lock) return _pending.Count == 0 && !_running; }
         }
 
-        /// <summary>A pixel buffer of at least <paramref name="minBytes"/> bytes, from the pool when possible.</summary>
-        public byte[] RentBuffer(int minBytes)
+        /// <summary>A job whose Pixels hold at least <paramref name="minBytes"/> bytes, from the pool when possible.</summary>
+        public FrameJob RentJob(int minBytes)
         {
             if (minBytes <= 0) throw new ArgumentOutOfRangeException("minBytes");
-            lock (_lock)
-            {
-                while (_pool.Count > 0)
-                {
-                    var b = _pool.Pop();
-                    if (b.Length >= minBytes) return b;
-                }
-            }
-            return new byte[minBytes];
+            FrameJob job = null;
+            lock (_lock) if (_jobPool.Count > 0) job = _jobPool.Pop();
+            if (job == null) job = new FrameJob();
+            if (job.Pixels == null || job.Pixels.Length < minBytes) job.Pixels = new byte[minBytes];
+            job.Origin = FrameOrigin.BottomLeft; job.Encoding = EnvLightEncoding.Srgb;
+            job.Qx = job.Qy = job.Qz = 0f; job.Qw = 1f; job.Timestamp = 0; job.Tag = 0; job.Options = null;
+            return job;
         }
 
-        /// <summary>Returns a buffer that was rented but not submitted.</summary>
-        public void ReturnBuffer(byte[] buffer)
+        /// <summary>Returns a job that was rented but not submitted.</summary>
+        public void ReturnJob(FrameJob job)
         {
-            if (buffer == null) return;
-            lock (_lock) if (_pool.Count < MaxPooledBuffers) _pool.Push(buffer);
+            if (job == null) return;
+            lock (_lock) if (_jobPool.Count < MaxPooled) _jobPool.Push(job);
         }
 
-        /// <summary>Queues a job; a job still waiting for the same tag is dropped (its buffer recycled). Never blocks.</summary>
+        /// <summary>Queues a job; a job still waiting for the same tag is dropped (and recycled). Never blocks.</summary>
         public void Submit(FrameJob job)
         {
             if (job == null) throw new ArgumentNullException("job");
@@ -156,7 +212,7 @@ namespace EnvLight
                 FrameJob old;
                 if (_pending.TryGetValue(job.Tag, out old))
                 {
-                    if (old.Pixels != null && _pool.Count < MaxPooledBuffers) _pool.Push(old.Pixels);
+                    if (!ReferenceEquals(old, job) && _jobPool.Count < MaxPooled) _jobPool.Push(old);
                     _dropped++;
                 }
                 else
@@ -168,15 +224,17 @@ namespace EnvLight
             }
         }
 
-        /// <summary>Takes the newest finished output of any tag (oldest tag first). Main thread, each frame.</summary>
+        /// <summary>Takes the newest finished output of the stream that finished first. Main thread, each frame. Give it back with <see cref="Recycle"/>.</summary>
         public bool TryTakeResult(out EstimationOutput output)
         {
             lock (_lock)
             {
-                foreach (var kv in _results)
+                if (_resultOrder.Count > 0)
                 {
-                    output = kv.Value;
-                    _results.Remove(kv.Key);
+                    int tag = _resultOrder[0];
+                    _resultOrder.RemoveAt(0);
+                    output = _results[tag];
+                    _results.Remove(tag);
                     return true;
                 }
             }
@@ -184,15 +242,35 @@ namespace EnvLight
             return false;
         }
 
-        /// <summary>Blocks until idle or the timeout passes (tests, shutdown). Returns true when idle.</summary>
-        public bool WaitIdle(int timeoutMs)
+        /// <summary>Returns an output taken with <see cref="TryTakeResult"/> to the pool.</summary>
+        public void Recycle(EstimationOutput output)
         {
-            var sw = Stopwatch.StartNew();
+            if (output == null) return;
+            lock (_lock) if (_outputPool.Count < MaxPooled) _outputPool.Push(output);
+        }
+
+        /// <summary>Tells the processor (on the worker thread, before its next job) that stream <paramref name="tag"/> is gone.</summary>
+        public void ReleaseTag(int tag)
+        {
             lock (_lock)
             {
-                while (_pending.Count > 0 || _running)
+                if (_stop) return;
+                _released.Enqueue(tag);
+                FrameJob old;
+                if (_pending.TryGetValue(tag, out old)) { _pending.Remove(tag); if (_jobPool.Count < MaxPooled) _jobPool.Push(old); }
+                Monitor.PulseAll(_lock);
+            }
+        }
+
+        /// <summary>Blocks until idle or the timeout passes (tests). Returns true when idle.</summary>
+        public bool WaitIdle(int timeoutMs)
+        {
+            var start = Stopwatch.GetTimestamp();
+            lock (_lock)
+            {
+                while (_pending.Count > 0 || _running || _released.Count > 0)
                 {
-                    int left = timeoutMs - (int)sw.ElapsedMilliseconds;
+                    int left = timeoutMs - ElapsedMs(start);
                     if (left <= 0) return false;
                     Monitor.Wait(_lock, left);
                 }
@@ -200,54 +278,94 @@ namespace EnvLight
             return true;
         }
 
+        /// <summary>Blocks until the thread has ended (tests only; the Unity layer never waits).</summary>
+        public bool WaitForExit(int timeoutMs) { return _thread.Join(timeoutMs); }
+
+        static int ElapsedMs(long start) { return (int)((Stopwatch.GetTimestamp() - start) * 1000L / Stopwatch.Frequency); }
+
         void Run()
         {
             if (_instrumentation != null) _instrumentation.OnThreadStart();
             try { Loop(); }
-            finally { if (_instrumentation != null) _instrumentation.OnThreadEnd(); }
+            finally
+            {
+                try { DrainReleased(); _processor.Shutdown(); }
+                finally
+                {
+                    if (_instrumentation != null) _instrumentation.OnThreadEnd();
+                    _exited = true;
+                }
+            }
+        }
+
+        void DrainReleased()
+        {
+            while (true)
+            {
+                int tag;
+                lock (_lock) { if (_released.Count == 0) return; tag = _released.Dequeue(); }
+                try { _processor.ReleaseTag(tag); } catch (Exception) { /* a failing free must not kill the worker */ }
+            }
         }
 
         void Loop()
         {
             while (true)
             {
-                FrameJob job;
+                DrainReleased();
+                FrameJob job = null;
+                EstimationOutput output;
                 lock (_lock)
                 {
-                    while (!_stop && _pending.Count == 0) Monitor.Wait(_lock);
+                    while (!_stop && _pending.Count == 0 && _released.Count == 0) Monitor.Wait(_lock);
                     if (_stop) return;
-                    int tag = _pendingOrder.Dequeue();
-                    job = _pending[tag];
-                    _pending.Remove(tag);
+                    if (_released.Count > 0) continue;
+                    while (_pendingOrder.Count > 0 && job == null)
+                    {
+                        int tag = _pendingOrder.Dequeue();
+                        if (_pending.TryGetValue(tag, out job)) _pending.Remove(tag);
+                    }
+                    if (job == null) continue;
                     _running = true;
-                    _runningTag = tag;
+                    _runningTag = job.Tag;
+                    output = _outputPool.Count > 0 ? _outputPool.Pop() : new EstimationOutput();
                 }
 
-                EstimationOutput output;
-                var sw = Stopwatch.StartNew();
+                output.Clear();
+                long start = Stopwatch.GetTimestamp();
                 if (_instrumentation != null) _instrumentation.BeginProcess();
                 try
                 {
-                    output = _process(job) ?? Failed(job, -14, "processor returned null");
+                    _processor.Process(job, output);
                 }
                 catch (Exception e)
                 {
                     // Never let an exception kill the thread; the main thread logs it once.
                     var ee = e as EnvLightException;
-                    output = Failed(job, ee != null ? (int)ee.Status : -14, e.GetType().Name + ": " + e.Message);
+                    output.Status = ee != null ? (int)ee.Status : (int)EnvLightStatus.Panic;
+                    output.Error = e.GetType().Name + ": " + e.Message;
                 }
                 finally
                 {
                     if (_instrumentation != null) _instrumentation.EndProcess();
                 }
-                output.ProcessingMilliseconds = sw.Elapsed.TotalMilliseconds;
+                output.ProcessingMilliseconds = (Stopwatch.GetTimestamp() - start) * 1000.0 / Stopwatch.Frequency;
                 output.Tag = job.Tag;
                 output.Timestamp = job.Timestamp;
 
                 lock (_lock)
                 {
-                    _results[job.Tag] = output;       // newest wins if the main thread has not taken the last one
-                    if (_pool.Count < MaxPooledBuffers) _pool.Push(job.Pixels);
+                    EstimationOutput stale;
+                    if (_results.TryGetValue(job.Tag, out stale))
+                    {
+                        if (_outputPool.Count < MaxPooled) _outputPool.Push(stale);   // newest wins
+                    }
+                    else
+                    {
+                        _resultOrder.Add(job.Tag);
+                    }
+                    _results[job.Tag] = output;
+                    if (_jobPool.Count < MaxPooled) _jobPool.Push(job);
                     _running = false;
                     _runningTag = int.MinValue;
                     _processed++;
@@ -256,12 +374,10 @@ namespace EnvLight
             }
         }
 
-        static EstimationOutput Failed(FrameJob job, int status, string message)
-        {
-            return new EstimationOutput { Tag = job.Tag, Timestamp = job.Timestamp, Status = status, Error = message };
-        }
-
-        /// <summary>Stops the thread after the running job (waits up to 2 s). Pending jobs are discarded.</summary>
+        /// <summary>
+        /// Asks the thread to stop after the running job and returns immediately (never blocks the
+        /// caller). Pending jobs are discarded; the processor's Shutdown runs on the worker thread.
+        /// </summary>
         public void Dispose()
         {
             lock (_lock)
@@ -272,7 +388,6 @@ namespace EnvLight
                 _pendingOrder.Clear();
                 Monitor.PulseAll(_lock);
             }
-            if (Thread.CurrentThread != _thread) _thread.Join(2000);
         }
     }
 }

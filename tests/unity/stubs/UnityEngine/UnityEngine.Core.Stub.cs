@@ -1,0 +1,336 @@
+// UNITY ENGINE STAND-IN (see ../README.md). Signatures follow the Unity 2022.3 Scripting API for
+// every member unity-package/ uses, plus the inherited members of Object/Component/Behaviour/
+// MonoBehaviour that a package class could hide by accident (so CS0108 surfaces here as it does in
+// Unity). Bodies emulate the documented engine behaviour that the lifecycle tests in
+// tests/unity/stubtests need (object lifetime and fake-null, AddComponent/enable/disable callbacks,
+// DisallowMultipleComponent, RequireComponent, coroutines, Update ticks); everything else throws.
+// It is a model of Unity, not Unity: tests against it check the package's logic, not the engine.
+#pragma warning disable 67, 649, 169, 618
+using System;
+using System.Collections;
+using System.Collections.Generic;
+using System.Reflection;
+
+namespace UnityEngine
+{
+    static class Stub { public static Exception NotUnity() { return new NotImplementedException("compile-time stand-in, not Unity"); } }
+
+    public enum HideFlags { None = 0, HideAndDontSave = 61 }
+    public enum Space { World = 0, Self = 1 }
+    public enum LogType { Error = 0, Assert = 1, Warning = 2, Log = 3, Exception = 4 }
+    public enum UserAuthorization { WebCam = 1, Microphone = 2 }
+    public enum ScreenOrientation { Portrait = 1, PortraitUpsideDown = 2, LandscapeLeft = 3, LandscapeRight = 4, AutoRotation = 5 }
+    public enum KeyCode { B = 98, Equals = 61, Minus = 45, KeypadPlus = 270, KeypadMinus = 269 }
+    public enum RuntimePlatform { OSXEditor = 0, WindowsEditor = 7, Android = 11, LinuxEditor = 16, IPhonePlayer = 8, LinuxPlayer = 13 }
+    public enum RuntimeInitializeLoadType { AfterSceneLoad = 0, BeforeSceneLoad = 1, AfterAssembliesLoaded = 2, BeforeSplashScreen = 3, SubsystemRegistration = 4 }
+    public enum SendMessageOptions { RequireReceiver = 0, DontRequireReceiver = 1 }
+
+    public class Object
+    {
+        static int s_NextId = 1;
+        internal readonly int m_Id = s_NextId++;
+        internal bool m_Destroyed;
+        string m_Name = "";
+
+        public Object() { StubControl.Register(this); }
+
+        public string name { get { return m_Name; } set { m_Name = value ?? ""; } }
+        public HideFlags hideFlags { get; set; }
+        public int GetInstanceID() { return m_Id; }
+        public override string ToString() { return m_Name + " (" + GetType().Name + ")"; }
+
+        internal static bool Alive(Object o) { return !ReferenceEquals(o, null) && !o.m_Destroyed; }
+
+        public static void Destroy(Object obj) { StubControl.DestroyNow(obj); }
+        public static void Destroy(Object obj, float t) { StubControl.DestroyNow(obj); }
+        public static void DestroyImmediate(Object obj) { StubControl.DestroyNow(obj); }
+        public static void DontDestroyOnLoad(Object target) { }
+        public static T Instantiate<T>(T original) where T : Object { throw Stub.NotUnity(); }
+        public static T FindObjectOfType<T>() where T : Object { return StubControl.FindFirst<T>(); }
+        public static T[] FindObjectsOfType<T>() where T : Object { return StubControl.FindAll<T>(); }
+
+        // Unity's "fake null": a destroyed object compares equal to null.
+        public static implicit operator bool(Object exists) { return Alive(exists); }
+        public static bool operator ==(Object x, Object y)
+        {
+            bool ax = Alive(x), ay = Alive(y);
+            if (!ax && !ay) return true;
+            return ReferenceEquals(x, y);
+        }
+        public static bool operator !=(Object x, Object y) { return !(x == y); }
+        public override bool Equals(object other) { var o = other as Object; return o == this; }
+        public override int GetHashCode() { return m_Id; }
+    }
+
+    public class ScriptableObject : Object { }
+
+    public class YieldInstruction { }
+    public class AsyncOperation : YieldInstruction
+    {
+        public bool isDone { get; internal set; }
+        public float progress { get { return isDone ? 1f : 0f; } }
+    }
+    public sealed class Coroutine : YieldInstruction
+    {
+        internal IEnumerator Routine; internal MonoBehaviour Owner; internal bool Finished;
+    }
+
+    public sealed class GameObject : Object
+    {
+        internal readonly List<Component> m_Components = new List<Component>();
+        internal bool m_Active = true;
+        string m_Tag = "Untagged";
+
+        public GameObject() : this("New Game Object") { }
+        public GameObject(string name)
+        {
+            this.name = name;
+            var t = new Transform();
+            t.m_GameObject = this;
+            m_Components.Add(t);
+        }
+
+        public Transform transform { get { return (Transform)m_Components[0]; } }
+        public GameObject gameObject { get { return this; } }
+        public string tag { get { return m_Tag; } set { m_Tag = value; } }
+        public bool CompareTag(string tag) { return m_Tag == tag; }
+        public bool activeSelf { get { return m_Active; } }
+        public bool activeInHierarchy
+        {
+            get
+            {
+                if (!m_Active || m_Destroyed) return false;
+                var p = transform.parent;
+                return p == null || p.gameObject.activeInHierarchy;
+            }
+        }
+        public int layer { get; set; }
+
+        public void SetActive(bool value)
+        {
+            if (value == m_Active) return;
+            var before = StubControl.Snapshot(this);
+            m_Active = value;
+            StubControl.ActiveChanged(this, before);
+        }
+
+        public T AddComponent<T>() where T : Component { return (T)AddComponent(typeof(T)); }
+        public Component AddComponent(Type componentType) { return StubControl.AddComponent(this, componentType); }
+        public T GetComponent<T>() { foreach (var c in m_Components) if (c is T && Alive(c)) return (T)(object)c; return default(T); }
+        public Component GetComponent(Type type) { foreach (var c in m_Components) if (type.IsInstanceOfType(c) && Alive(c)) return c; return null; }
+        public T[] GetComponentsInChildren<T>() { var l = new List<T>(); StubControl.CollectInChildren(this, l); return l.ToArray(); }
+        public bool TryGetComponent<T>(out T component) { component = GetComponent<T>(); return component != null; }
+
+        public static GameObject CreatePrimitive(PrimitiveType type) { return StubControl.CreatePrimitive(type); }
+        public static GameObject Find(string name) { throw Stub.NotUnity(); }
+
+        // Deprecated in Unity 5 but still declared (error-obsolete) in 2022.3.
+        [Obsolete("use GetComponent<Light>()", true)] public Component light { get { throw Stub.NotUnity(); } }
+        [Obsolete("use GetComponent<Camera>()", true)] public Component camera { get { throw Stub.NotUnity(); } }
+        [Obsolete("use GetComponent<Renderer>()", true)] public Component renderer { get { throw Stub.NotUnity(); } }
+    }
+
+    public class Component : Object
+    {
+        internal GameObject m_GameObject;
+
+        public Transform transform { get { return m_GameObject != null ? m_GameObject.transform : null; } }
+        public GameObject gameObject { get { return m_GameObject; } }
+        /// <summary>Component.tag: a package field or property named "tag" hides it (CS0108).</summary>
+        public string tag { get { return m_GameObject.tag; } set { m_GameObject.tag = value; } }
+        public bool CompareTag(string tag) { return m_GameObject.CompareTag(tag); }
+        public T GetComponent<T>() { return m_GameObject.GetComponent<T>(); }
+        public Component GetComponent(Type type) { return m_GameObject.GetComponent(type); }
+        public Component GetComponent(string type) { throw Stub.NotUnity(); }
+        public bool TryGetComponent<T>(out T component) { return m_GameObject.TryGetComponent(out component); }
+        public T GetComponentInChildren<T>() { var a = m_GameObject.GetComponentsInChildren<T>(); return a.Length > 0 ? a[0] : default(T); }
+        public T[] GetComponentsInChildren<T>() { return m_GameObject.GetComponentsInChildren<T>(); }
+        public T GetComponentInParent<T>() { throw Stub.NotUnity(); }
+        public T[] GetComponents<T>() { throw Stub.NotUnity(); }
+        public void SendMessage(string methodName) { throw Stub.NotUnity(); }
+        public void SendMessageUpwards(string methodName) { throw Stub.NotUnity(); }
+        public void BroadcastMessage(string methodName) { throw Stub.NotUnity(); }
+
+        // Deprecated accessors Unity 2022.3 still declares (as error-obsolete); a package member with one
+        // of these names hides it, which Unity reports as CS0108.
+        [Obsolete("deprecated", true)] public Component animation { get { throw Stub.NotUnity(); } }
+        [Obsolete("deprecated", true)] public Component audio { get { throw Stub.NotUnity(); } }
+        [Obsolete("deprecated", true)] public Component camera { get { throw Stub.NotUnity(); } }
+        [Obsolete("deprecated", true)] public Component collider { get { throw Stub.NotUnity(); } }
+        [Obsolete("deprecated", true)] public Component collider2D { get { throw Stub.NotUnity(); } }
+        [Obsolete("deprecated", true)] public Component constantForce { get { throw Stub.NotUnity(); } }
+        [Obsolete("deprecated", true)] public Component hingeJoint { get { throw Stub.NotUnity(); } }
+        [Obsolete("deprecated", true)] public Component light { get { throw Stub.NotUnity(); } }
+        [Obsolete("deprecated", true)] public Component networkView { get { throw Stub.NotUnity(); } }
+        [Obsolete("deprecated", true)] public Component particleSystem { get { throw Stub.NotUnity(); } }
+        [Obsolete("deprecated", true)] public Component renderer { get { throw Stub.NotUnity(); } }
+        [Obsolete("deprecated", true)] public Component rigidbody { get { throw Stub.NotUnity(); } }
+        [Obsolete("deprecated", true)] public Component rigidbody2D { get { throw Stub.NotUnity(); } }
+    }
+
+    public class Behaviour : Component
+    {
+        internal bool m_Enabled = true;
+
+        /// <summary>Setting it calls OnEnable/OnDisable when the GameObject is active, as Unity does.</summary>
+        public bool enabled
+        {
+            get { return m_Enabled; }
+            set
+            {
+                if (value == m_Enabled) return;
+                bool wasActive = isActiveAndEnabled;
+                m_Enabled = value;
+                if (m_GameObject != null && m_GameObject.activeInHierarchy && wasActive != isActiveAndEnabled)
+                    StubControl.Invoke(this, value ? "OnEnable" : "OnDisable");
+            }
+        }
+        public bool isActiveAndEnabled { get { return m_Enabled && !m_Destroyed && m_GameObject != null && m_GameObject.activeInHierarchy; } }
+    }
+
+    public class MonoBehaviour : Behaviour
+    {
+        internal readonly List<Coroutine> m_Coroutines = new List<Coroutine>();
+        internal bool m_Started;
+
+        public bool useGUILayout { get; set; }
+        public bool runInEditMode { get; set; }
+        public Coroutine StartCoroutine(IEnumerator routine) { return StubControl.StartCoroutine(this, routine); }
+        public Coroutine StartCoroutine(string methodName) { throw Stub.NotUnity(); }
+        public void StopCoroutine(Coroutine routine) { if (routine != null) { routine.Finished = true; m_Coroutines.Remove(routine); } }
+        public void StopCoroutine(IEnumerator routine) { m_Coroutines.RemoveAll(c => c.Routine == routine); }
+        public void StopAllCoroutines() { foreach (var c in m_Coroutines) c.Finished = true; m_Coroutines.Clear(); }
+        public void Invoke(string methodName, float time) { throw Stub.NotUnity(); }
+        public void InvokeRepeating(string methodName, float time, float repeatRate) { throw Stub.NotUnity(); }
+        public void CancelInvoke() { throw Stub.NotUnity(); }
+        public bool IsInvoking() { throw Stub.NotUnity(); }
+        public static void print(object message) { Debug.Log(message); }
+    }
+
+    public class Transform : Component, IEnumerable
+    {
+        internal Transform m_Parent;
+        internal readonly List<Transform> m_Children = new List<Transform>();
+        Vector3 m_LocalPosition;
+        Quaternion m_LocalRotation = new Quaternion(0, 0, 0, 1);
+        Vector3 m_LocalScale = new Vector3(1, 1, 1);
+
+        public Transform parent { get { return m_Parent; } set { SetParent(value, true); } }
+        public int childCount { get { return m_Children.Count; } }
+        public Vector3 localPosition { get { return m_LocalPosition; } set { m_LocalPosition = value; } }
+        public Quaternion localRotation { get { return m_LocalRotation; } set { m_LocalRotation = value.normalized; } }
+        public Vector3 localScale { get { return m_LocalScale; } set { m_LocalScale = value; } }
+        public Vector3 position
+        {
+            get { return m_Parent == null ? m_LocalPosition : m_Parent.TransformPoint(m_LocalPosition); }
+            set { m_LocalPosition = m_Parent == null ? value : m_Parent.InverseTransformPoint(value); }
+        }
+        public Quaternion rotation
+        {
+            get { return m_Parent == null ? m_LocalRotation : m_Parent.rotation * m_LocalRotation; }
+            set { m_LocalRotation = (m_Parent == null ? value : Quaternion.Inverse(m_Parent.rotation) * value).normalized; }
+        }
+        public Vector3 lossyScale { get { var s = m_LocalScale; return m_Parent == null ? s : Vector3.Scale(m_Parent.lossyScale, s); } }
+        public Vector3 forward { get { return rotation * Vector3.forward; } }
+        public Vector3 up { get { return rotation * Vector3.up; } }
+        public Vector3 right { get { return rotation * Vector3.right; } }
+
+        public void SetParent(Transform p) { SetParent(p, true); }
+        public void SetParent(Transform p, bool worldPositionStays)
+        {
+            var pos = position; var rot = rotation;
+            if (m_Parent != null) m_Parent.m_Children.Remove(this);
+            m_Parent = p;
+            if (p != null) p.m_Children.Add(this);
+            if (worldPositionStays) { position = pos; rotation = rot; }
+        }
+        public Vector3 TransformPoint(Vector3 p) { return position + rotation * Vector3.Scale(lossyScale, p); }
+        public Vector3 InverseTransformPoint(Vector3 p)
+        {
+            var s = lossyScale;
+            var l = Quaternion.Inverse(rotation) * (p - position);
+            return new Vector3(l.x / s.x, l.y / s.y, l.z / s.z);
+        }
+        public Vector3 TransformDirection(Vector3 d) { return rotation * d; }
+        public void Rotate(Vector3 axis, float angle, Space relativeTo)
+        {
+            var q = Quaternion.AngleAxis(angle, axis);
+            rotation = relativeTo == Space.World ? q * rotation : rotation * q;
+        }
+        public IEnumerator GetEnumerator() { return m_Children.GetEnumerator(); }
+    }
+
+    public class Debug
+    {
+        public static void Log(object message) { StubControl.AddLog(LogType.Log, message); }
+        public static void Log(object message, Object context) { StubControl.AddLog(LogType.Log, message); }
+        public static void LogWarning(object message) { StubControl.AddLog(LogType.Warning, message); }
+        public static void LogWarning(object message, Object context) { StubControl.AddLog(LogType.Warning, message); }
+        public static void LogError(object message) { StubControl.AddLog(LogType.Error, message); }
+        public static void LogError(object message, Object context) { StubControl.AddLog(LogType.Error, message); }
+    }
+
+    public class Time
+    {
+        public static float realtimeSinceStartup { get { return (float)StubControl.s_Time; } }
+        public static double realtimeSinceStartupAsDouble { get { return StubControl.s_Time; } }
+        public static float deltaTime { get { return StubControl.s_DeltaTime; } }
+        public static float unscaledTime { get { return (float)StubControl.s_Time; } }
+        public static int frameCount { get { return StubControl.s_Frame; } }
+    }
+
+    public sealed class Application
+    {
+        public static bool isPlaying { get { return true; } }
+        public static RuntimePlatform platform { get { return StubControl.s_Platform; } }
+        public static string streamingAssetsPath { get { return StubControl.s_StreamingAssetsPath; } }
+        public static string temporaryCachePath { get { return StubControl.s_TemporaryCachePath; } }
+        public static string persistentDataPath { get { return StubControl.s_TemporaryCachePath; } }
+        public static bool HasUserAuthorization(UserAuthorization mode) { return true; }
+        public static AsyncOperation RequestUserAuthorization(UserAuthorization mode) { return new AsyncOperation { isDone = true }; }
+    }
+
+    public sealed class Screen
+    {
+        public static ScreenOrientation orientation { get; set; }
+    }
+
+    public class Input
+    {
+        public static bool GetKeyDown(KeyCode key) { return false; }
+    }
+
+    public static class Resources
+    {
+        public static T GetBuiltinResource<T>(string path) where T : Object { throw Stub.NotUnity(); }
+    }
+
+    // ---- attributes ----
+    [AttributeUsage(AttributeTargets.Field)] public sealed class SerializeField : Attribute { }
+    public abstract class PropertyAttribute : Attribute { }
+    [AttributeUsage(AttributeTargets.Field, Inherited = true, AllowMultiple = false)]
+    public class TooltipAttribute : PropertyAttribute { public TooltipAttribute(string tooltip) { } }
+    [AttributeUsage(AttributeTargets.Field, Inherited = true, AllowMultiple = true)]
+    public class HeaderAttribute : PropertyAttribute { public HeaderAttribute(string header) { } }
+    [AttributeUsage(AttributeTargets.Field, Inherited = true, AllowMultiple = false)]
+    public sealed class RangeAttribute : PropertyAttribute { public RangeAttribute(float min, float max) { } }
+    [AttributeUsage(AttributeTargets.Class)] public sealed class AddComponentMenu : Attribute { public AddComponentMenu(string menuName) { } }
+    [AttributeUsage(AttributeTargets.Class, AllowMultiple = true)] public sealed class RequireComponent : Attribute
+    {
+        public Type m_Type0;
+        public RequireComponent(Type requiredComponent) { m_Type0 = requiredComponent; }
+    }
+    [AttributeUsage(AttributeTargets.Class, Inherited = false)] public sealed class DisallowMultipleComponent : Attribute { }
+    [AttributeUsage(AttributeTargets.Class)] public class DefaultExecutionOrder : Attribute
+    {
+        public int order { get; private set; }
+        public DefaultExecutionOrder(int order) { this.order = order; }
+    }
+    [AttributeUsage(AttributeTargets.Class)] public sealed class ExecuteAlways : Attribute { }
+    [AttributeUsage(AttributeTargets.Method)] public class RuntimeInitializeOnLoadMethodAttribute : Attribute
+    {
+        public RuntimeInitializeOnLoadMethodAttribute() { }
+        public RuntimeInitializeOnLoadMethodAttribute(RuntimeInitializeLoadType loadType) { this.loadType = loadType; }
+        public RuntimeInitializeLoadType loadType { get; set; }
+    }
+}

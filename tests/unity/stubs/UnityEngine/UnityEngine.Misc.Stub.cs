@@ -1,0 +1,119 @@
+// UNITY ENGINE STAND-IN (see ../README.md): collections, profiling, permissions, networking, IMGUI.
+#pragma warning disable 67, 649, 169
+using System;
+using System.Collections.Generic;
+using System.IO;
+
+namespace Unity.Collections
+{
+    public enum Allocator { Invalid = 0, None = 1, Temp = 2, TempJob = 3, Persistent = 4 }
+
+    /// <summary>Backed by a managed array; Unity's version is native memory with the same API.</summary>
+    public struct NativeArray<T> : IDisposable where T : struct
+    {
+        T[] m_Array;
+        public NativeArray(T[] array, Allocator allocator) { m_Array = array; }
+        public NativeArray(int length, Allocator allocator) { m_Array = new T[length]; }
+        public int Length { get { return m_Array == null ? 0 : m_Array.Length; } }
+        public bool IsCreated { get { return m_Array != null; } }
+        public T this[int index] { get { return m_Array[index]; } set { m_Array[index] = value; } }
+        public static void Copy(NativeArray<T> src, T[] dst, int length) { Array.Copy(src.m_Array, dst, length); }
+        public void Dispose() { m_Array = null; }
+    }
+}
+
+namespace Unity.Profiling
+{
+    public struct ProfilerMarker
+    {
+        public ProfilerMarker(string name) { }
+        public void Begin() { }
+        public void End() { }
+        public AutoScope Auto() { return new AutoScope(); }
+        public struct AutoScope : IDisposable { public void Dispose() { } }
+    }
+}
+
+namespace UnityEngine.Profiling
+{
+    public sealed class Profiler
+    {
+        public static void BeginThreadProfiling(string threadGroupName, string threadName) { }
+        public static void EndThreadProfiling() { }
+    }
+}
+
+namespace UnityEngine.Android
+{
+    public class PermissionCallbacks
+    {
+        public event Action<string> PermissionGranted;
+        public event Action<string> PermissionDenied;
+        public event Action<string> PermissionDeniedAndDontAskAgain;
+    }
+
+    public struct Permission
+    {
+        public const string Camera = "android.permission.CAMERA";
+        public static bool HasUserAuthorizedPermission(string permission) { throw UnityEngine.Stub.NotUnity(); }
+        public static void RequestUserPermission(string permission, PermissionCallbacks callbacks) { throw UnityEngine.Stub.NotUnity(); }
+    }
+}
+
+namespace UnityEngine.Networking
+{
+    public class DownloadHandler : IDisposable
+    {
+        internal byte[] m_Data;
+        public byte[] data { get { return m_Data; } }
+        public void Dispose() { }
+    }
+
+    public sealed class UnityWebRequestAsyncOperation : AsyncOperation { }
+
+    /// <summary>Completes at once: file paths and file:// URLs are read from disk, jar: URLs from StubControl.ArchiveFiles (an APK's contents).</summary>
+    public class UnityWebRequest : IDisposable
+    {
+        public enum Result { InProgress = 0, Success = 1, ConnectionError = 2, ProtocolError = 3, DataProcessingError = 4 }
+
+        readonly string m_Url;
+        UnityWebRequest(string url) { m_Url = url; downloadHandler = new DownloadHandler(); }
+        public static UnityWebRequest Get(string uri) { return new UnityWebRequest(uri); }
+        public DownloadHandler downloadHandler { get; private set; }
+        public Result result { get; private set; }
+        public string error { get; private set; }
+
+        public UnityWebRequestAsyncOperation SendWebRequest()
+        {
+            byte[] bytes;
+            string path = m_Url.StartsWith("file://", StringComparison.Ordinal) ? m_Url.Substring(7) : m_Url;
+            if (StubControl.ArchiveFiles.TryGetValue(m_Url, out bytes)) { downloadHandler.m_Data = bytes; result = Result.Success; }
+            else if (!m_Url.StartsWith("jar:", StringComparison.Ordinal) && File.Exists(path)) { downloadHandler.m_Data = File.ReadAllBytes(path); result = Result.Success; }
+            else { result = Result.ProtocolError; error = "HTTP/1.1 404 Not Found"; }
+            return new UnityWebRequestAsyncOperation { isDone = true };
+        }
+        public void Dispose() { }
+    }
+}
+
+namespace UnityEngine
+{
+    // ---- IMGUI (inspector) ----
+    public sealed class GUILayoutOption { }
+    public sealed class GUIStyle { }
+    public sealed class GUISkin : Object { public GUIStyle box { get { throw Stub.NotUnity(); } set { } } }
+    public class GUI { public static GUISkin skin { get { throw Stub.NotUnity(); } set { } } }
+    public class GUILayout
+    {
+        public static void BeginArea(Rect screenRect, GUIStyle style) { throw Stub.NotUnity(); }
+        public static void EndArea() { throw Stub.NotUnity(); }
+        public static void Label(string text, params GUILayoutOption[] options) { throw Stub.NotUnity(); }
+        public static GUILayoutOption Width(float width) { throw Stub.NotUnity(); }
+        public static GUILayoutOption Height(float height) { throw Stub.NotUnity(); }
+        public static GUILayoutOption ExpandWidth(bool expand) { throw Stub.NotUnity(); }
+    }
+    public class GUILayoutUtility
+    {
+        public static Rect GetRect(float width, float height, params GUILayoutOption[] options) { throw Stub.NotUnity(); }
+    }
+}

@@ -1,0 +1,470 @@
+// UNITY ENGINE STAND-IN (see ../README.md): textures, a CPU model of Graphics.Blit and
+// AsyncGPUReadback, lights, renderers, RenderSettings, cameras, webcams. Textures hold RGBA8
+// texels, bottom row first. Blit samples bilinearly at texel centres (clamp), decodes sRGB
+// textures when sampling and encodes into sRGB render textures when writing, in the Linear colour
+// space only, as the GPU does; AsyncGPUReadback copies the stored bytes and completes when a test
+// calls StubControl.CompleteReadbacks() (as a later frame would).
+#pragma warning disable 67, 649, 169
+using System;
+using System.Collections.Generic;
+using UnityEngine.Experimental.Rendering;
+
+namespace UnityEngine
+{
+    public enum FilterMode { Point = 0, Bilinear = 1, Trilinear = 2 }
+    public enum TextureFormat { RGBA32 = 4, ARGB32 = 5, RGBAHalf = 17 }
+    public enum RenderTextureFormat { ARGB32 = 0, ARGBHalf = 2 }
+    public enum ColorSpace { Uninitialized = -1, Gamma = 0, Linear = 1 }
+    public enum PrimitiveType { Sphere = 0, Capsule = 1, Cylinder = 2, Cube = 3, Plane = 4, Quad = 5 }
+    public enum LightType { Spot = 0, Directional = 1, Point = 2 }
+    public enum TextAnchor { UpperLeft = 0, UpperCenter = 1, MiddleCenter = 4 }
+
+    public class Texture : Object
+    {
+        internal int m_Width, m_Height;
+        internal byte[] m_Texels;                 // RGBA8, bottom row first
+        internal GraphicsFormat m_Format = GraphicsFormat.R8G8B8A8_SRGB;
+
+        public virtual int width { get { return m_Width; } set { throw new NotSupportedException("width is read-only for this texture"); } }
+        public virtual int height { get { return m_Height; } set { throw new NotSupportedException("height is read-only for this texture"); } }
+        public FilterMode filterMode { get; set; } = FilterMode.Bilinear;
+        public virtual GraphicsFormat graphicsFormat { get { return m_Format; } }
+        public bool isDataSRGB { get { return GraphicsFormatUtility.IsSRGBFormat(m_Format); } }
+
+        internal void Allocate(int w, int h) { m_Width = w; m_Height = h; m_Texels = new byte[w * h * 4]; }
+    }
+
+    public sealed class Texture2D : Texture
+    {
+        public Texture2D(int width, int height, TextureFormat textureFormat, bool mipChain) : this(width, height, textureFormat, mipChain, false) { }
+        public Texture2D(int width, int height, TextureFormat textureFormat, bool mipChain, bool linear)
+        {
+            Allocate(width, height);
+            m_Format = textureFormat == TextureFormat.RGBAHalf ? GraphicsFormat.R16G16B16A16_SFloat : linear ? GraphicsFormat.R8G8B8A8_UNorm : GraphicsFormat.R8G8B8A8_SRGB;
+        }
+        public void SetPixels32(Color32[] colors)
+        {
+            if (colors.Length != m_Width * m_Height) throw new ArgumentException("SetPixels32 called with invalid number of pixels in the array");
+            for (int i = 0; i < colors.Length; i++) { m_Texels[4 * i] = colors[i].r; m_Texels[4 * i + 1] = colors[i].g; m_Texels[4 * i + 2] = colors[i].b; m_Texels[4 * i + 3] = colors[i].a; }
+        }
+        public Color32[] GetPixels32()
+        {
+            var c = new Color32[m_Width * m_Height];
+            for (int i = 0; i < c.Length; i++) c[i] = new Color32(m_Texels[4 * i], m_Texels[4 * i + 1], m_Texels[4 * i + 2], m_Texels[4 * i + 3]);
+            return c;
+        }
+        public void Apply(bool updateMipmaps) { }
+    }
+
+    public struct RenderTextureDescriptor
+    {
+        public RenderTextureDescriptor(int width, int height, RenderTextureFormat colorFormat, int depthBufferBits) : this()
+        {
+            this.width = width; this.height = height; this.colorFormat = colorFormat; msaaSamples = 1;
+        }
+        public int width { get; set; }
+        public int height { get; set; }
+        public RenderTextureFormat colorFormat { get; set; }
+        public bool sRGB { get; set; }
+        public bool useMipMap { get; set; }
+        public bool autoGenerateMips { get; set; }
+        public int msaaSamples { get; set; }
+    }
+
+    public class RenderTexture : Texture
+    {
+        internal bool m_Temporary, m_Released;
+        internal bool m_Srgb;
+
+        public RenderTexture(RenderTextureDescriptor desc)
+        {
+            Allocate(desc.width, desc.height);
+            m_Srgb = desc.sRGB;
+            m_Format = desc.colorFormat == RenderTextureFormat.ARGBHalf ? GraphicsFormat.R16G16B16A16_SFloat : desc.sRGB ? GraphicsFormat.R8G8B8A8_SRGB : GraphicsFormat.R8G8B8A8_UNorm;
+        }
+        public RenderTexture(int width, int height, int depth, GraphicsFormat format)
+        {
+            Allocate(width, height);
+            m_Format = format;
+            m_Srgb = GraphicsFormatUtility.IsSRGBFormat(format);
+        }
+        public bool sRGB { get { return m_Srgb; } }
+        public bool Create() { return true; }
+        public void Release() { }
+        public static RenderTexture GetTemporary(RenderTextureDescriptor desc)
+        {
+            var rt = new RenderTexture(desc) { m_Temporary = true };
+            StubControl.s_LiveTemporaries++;
+            return rt;
+        }
+        public static void ReleaseTemporary(RenderTexture temp)
+        {
+            if (temp == null) return;
+            if (!temp.m_Temporary || temp.m_Released) throw new InvalidOperationException("RenderTexture.ReleaseTemporary on a texture that is not a live temporary");
+            temp.m_Released = true;
+            StubControl.s_LiveTemporaries--;
+        }
+    }
+
+    public sealed class Graphics
+    {
+        public static void Blit(Texture source, RenderTexture dest) { Blit(source, dest, new Vector2(1, 1), new Vector2(0, 0)); }
+
+        /// <summary>dest(uv) = source(uv * scale + offset), bilinear, clamp; sRGB decode/encode in the Linear colour space.</summary>
+        public static void Blit(Texture source, RenderTexture dest, Vector2 scale, Vector2 offset)
+        {
+            if (source == null || dest == null) throw new ArgumentNullException();
+            if (source.m_Texels == null) throw new InvalidOperationException("stand-in texture without texels: give it pixels with StubControl.SetTexels");
+            var rs = source as RenderTexture;
+            if ((rs != null && rs.m_Released) || dest.m_Released) throw new InvalidOperationException("Blit with a released temporary RenderTexture");
+            bool linear = QualitySettings.activeColorSpace == ColorSpace.Linear;
+            bool decode = linear && GraphicsFormatUtility.IsSRGBFormat(source.graphicsFormat);
+            bool encode = linear && dest.m_Srgb;
+            int sw = source.m_Width, sh = source.m_Height, dw = dest.m_Width, dh = dest.m_Height;
+            var src = source.m_Texels; var dst = dest.m_Texels;
+            bool point = source.filterMode == FilterMode.Point;
+            var tap = new float[4];
+            for (int y = 0; y < dh; y++)
+                for (int x = 0; x < dw; x++)
+                {
+                    double u = ((x + 0.5) / dw * scale.x + offset.x) * sw - 0.5, v = ((y + 0.5) / dh * scale.y + offset.y) * sh - 0.5;
+                    for (int c = 0; c < 4; c++) tap[c] = 0f;
+                    if (point) Accumulate(src, sw, sh, (int)Math.Round(u), (int)Math.Round(v), 1.0, decode, tap);
+                    else
+                    {
+                        int x0 = (int)Math.Floor(u), y0 = (int)Math.Floor(v);
+                        double fx = u - x0, fy = v - y0;
+                        Accumulate(src, sw, sh, x0, y0, (1 - fx) * (1 - fy), decode, tap);
+                        Accumulate(src, sw, sh, x0 + 1, y0, fx * (1 - fy), decode, tap);
+                        Accumulate(src, sw, sh, x0, y0 + 1, (1 - fx) * fy, decode, tap);
+                        Accumulate(src, sw, sh, x0 + 1, y0 + 1, fx * fy, decode, tap);
+                    }
+                    int o = (y * dw + x) * 4;
+                    for (int c = 0; c < 4; c++)
+                    {
+                        float val = encode && c < 3 ? Mathf.LinearToGammaSpace(Math.Max(0f, tap[c])) : tap[c];
+                        dst[o + c] = (byte)Math.Round(Mathf.Clamp01(val) * 255f);
+                    }
+                }
+            StubControl.s_Blits++;
+        }
+
+        static void Accumulate(byte[] src, int w, int h, int x, int y, double weight, bool decode, float[] acc)
+        {
+            if (weight == 0.0) return;
+            x = Math.Min(w - 1, Math.Max(0, x)); y = Math.Min(h - 1, Math.Max(0, y));
+            int o = (y * w + x) * 4;
+            for (int c = 0; c < 4; c++)
+            {
+                float v = src[o + c] / 255f;
+                if (decode && c < 3) v = Mathf.GammaToLinearSpace(v);
+                acc[c] += (float)(v * weight);
+            }
+        }
+    }
+
+    public sealed class SystemInfo
+    {
+        public static bool supportsAsyncGPUReadback { get { return StubControl.s_SupportsReadback; } }
+    }
+
+    public sealed class QualitySettings
+    {
+        public static ColorSpace activeColorSpace { get { return StubControl.s_ColorSpace; } }
+    }
+
+    public class Material : Object
+    {
+        public Material(Shader shader) { this.shader = shader; }
+        public Material(Material source) { shader = source.shader; color = source.color; }
+        public Shader shader { get; set; }
+        public Color color { get; set; }
+    }
+
+    public sealed class Shader : Object
+    {
+        static readonly Dictionary<string, int> s_Ids = new Dictionary<string, int>();
+        public static int PropertyToID(string name)
+        {
+            lock (s_Ids) { int id; if (!s_Ids.TryGetValue(name, out id)) { id = s_Ids.Count + 1; s_Ids[name] = id; } return id; }
+        }
+        public static Shader Find(string name) { return new Shader { name = name }; }
+    }
+
+    public sealed class MaterialPropertyBlock
+    {
+        internal readonly Dictionary<int, Vector4> m_Vectors = new Dictionary<int, Vector4>();
+        public bool isEmpty { get { return m_Vectors.Count == 0; } }
+        public void SetVector(int nameID, Vector4 value) { m_Vectors[nameID] = value; }
+        public Vector4 GetVector(int nameID) { Vector4 v; m_Vectors.TryGetValue(nameID, out v); return v; }
+        public void Clear() { m_Vectors.Clear(); }
+        internal void CopyFrom(MaterialPropertyBlock o) { m_Vectors.Clear(); if (o != null) foreach (var kv in o.m_Vectors) m_Vectors[kv.Key] = kv.Value; }
+    }
+
+    public sealed class Light : Behaviour
+    {
+        public LightType type { get; set; } = LightType.Directional;
+        public Color color { get; set; } = new Color(1f, 1f, 1f, 1f);
+        public float intensity { get; set; } = 1f;
+        public bool useColorTemperature { get; set; }
+        public float colorTemperature { get; set; } = 6570f;
+    }
+
+    public class Renderer : Component
+    {
+        MaterialPropertyBlock m_Block;
+        Bounds? m_Bounds;
+        public Rendering.LightProbeUsage lightProbeUsage { get; set; } = Rendering.LightProbeUsage.BlendProbes;
+        public Rendering.ShadowCastingMode shadowCastingMode { get; set; } = Rendering.ShadowCastingMode.On;
+        public bool isVisible { get { return true; } }
+        public bool enabled { get; set; } = true;
+        public Material sharedMaterial { get; set; }
+        /// <summary>World bounds: a unit cube under the transform unless set (settable since Unity 2021.2).</summary>
+        public Bounds bounds
+        {
+            get { return m_Bounds ?? new Bounds(transform.position, transform.lossyScale); }
+            set { m_Bounds = value; }
+        }
+        public bool HasPropertyBlock() { return m_Block != null && !m_Block.isEmpty; }
+        public void GetPropertyBlock(MaterialPropertyBlock properties) { properties.CopyFrom(m_Block); }
+        public void SetPropertyBlock(MaterialPropertyBlock properties)
+        {
+            if (properties == null) { m_Block = null; return; }
+            if (m_Block == null) m_Block = new MaterialPropertyBlock();
+            m_Block.CopyFrom(properties);
+        }
+    }
+
+    public sealed class MeshRenderer : Renderer { }
+    public sealed class MeshFilter : Component { }
+    public class Collider : Component { }
+    public sealed class BoxCollider : Collider { }
+    public sealed class SphereCollider : Collider { }
+
+    public sealed class Font : Object
+    {
+        public Material material { get; set; }
+    }
+
+    public sealed class TextMesh : Component
+    {
+        public string text { get; set; }
+        public Font font { get; set; }
+        public int fontSize { get; set; }
+        public float characterSize { get; set; }
+        public TextAnchor anchor { get; set; }
+        public Color color { get; set; }
+    }
+
+    public sealed class RenderSettings : Object
+    {
+        public static Rendering.AmbientMode ambientMode { get { return StubControl.s_AmbientMode; } set { StubControl.s_AmbientMode = value; } }
+        public static Rendering.SphericalHarmonicsL2 ambientProbe { get { return StubControl.s_AmbientProbe; } set { StubControl.s_AmbientProbe = value; } }
+    }
+
+    public sealed class Camera : Behaviour
+    {
+        public static Camera main
+        {
+            get
+            {
+                foreach (var c in StubControl.FindAll<Camera>()) if (c.isActiveAndEnabled && c.CompareTag("MainCamera")) return c;
+                return null;
+            }
+        }
+        /// <summary>Vertical field of view, degrees.</summary>
+        public float fieldOfView { get; set; } = 60f;
+        public float aspect { get; set; } = 16f / 9f;
+        public float nearClipPlane { get; set; } = 0.3f;
+        public Vector3 WorldToViewportPoint(Vector3 position)
+        {
+            var p = Quaternion.Inverse(transform.rotation) * (position - transform.position);
+            float t = (float)Math.Tan(fieldOfView * Math.PI / 360.0);
+            return new Vector3(0.5f + 0.5f * p.x / (p.z * t * aspect), 0.5f + 0.5f * p.y / (p.z * t), p.z);
+        }
+        public Ray ViewportPointToRay(Vector3 pos)
+        {
+            float t = (float)Math.Tan(fieldOfView * Math.PI / 360.0);
+            var d = new Vector3((2f * pos.x - 1f) * t * aspect, (2f * pos.y - 1f) * t, 1f);
+            return new Ray(transform.position, transform.rotation * d);
+        }
+    }
+
+    public struct WebCamDevice
+    {
+        public string name { get; set; }
+        public bool isFrontFacing { get; set; }
+    }
+
+    public sealed class WebCamTexture : Texture
+    {
+        public WebCamTexture(string deviceName, int requestedWidth, int requestedHeight, int requestedFPS)
+        {
+            this.deviceName = deviceName;
+            Allocate(16, 16);
+            m_Format = GraphicsFormat.R8G8B8A8_UNorm;
+        }
+        public string deviceName { get; private set; }
+        public static WebCamDevice[] devices { get { return StubControl.s_WebCamDevices; } }
+        public void Play() { isPlaying = true; }
+        public void Stop() { isPlaying = false; }
+        public bool isPlaying { get; private set; }
+        public bool didUpdateThisFrame { get; internal set; }
+        public int videoRotationAngle { get; internal set; }
+        public bool videoVerticallyMirrored { get; internal set; }
+    }
+
+    public sealed class Gizmos
+    {
+        public static Color color { get; set; }
+        public static void DrawRay(Vector3 from, Vector3 direction) { }
+        public static void DrawLine(Vector3 from, Vector3 to) { }
+    }
+}
+
+namespace UnityEngine.Experimental.Rendering
+{
+    public enum GraphicsFormat
+    {
+        None = 0, R8G8B8A8_SRGB = 8, R8G8B8A8_UNorm = 4, B8G8R8A8_SRGB = 59, B8G8R8A8_UNorm = 55,
+        R16G16B16A16_SFloat = 48, R32G32B32A32_SFloat = 52,
+    }
+
+    public static class GraphicsFormatUtility
+    {
+        public static bool IsSRGBFormat(GraphicsFormat format) { return format == GraphicsFormat.R8G8B8A8_SRGB || format == GraphicsFormat.B8G8R8A8_SRGB; }
+        public static bool IsHDRFormat(GraphicsFormat format) { return format == GraphicsFormat.R16G16B16A16_SFloat || format == GraphicsFormat.R32G32B32A32_SFloat; }
+    }
+}
+
+namespace UnityEngine.Rendering
+{
+    public enum AmbientMode { Skybox = 0, Trilight = 1, Flat = 3, Custom = 4 }
+    public enum LightProbeUsage { Off = 0, BlendProbes = 1, UseProxyVolume = 2, CustomProvided = 4 }
+    public enum ShadowCastingMode { Off = 0, On = 1, TwoSided = 2, ShadowsOnly = 3 }
+
+    public class RenderPipelineAsset : ScriptableObject
+    {
+        public virtual Material defaultMaterial { get { return null; } }
+    }
+
+    public sealed class GraphicsSettings : Object
+    {
+        public static bool lightsUseLinearIntensity { get; set; }
+        public static RenderPipelineAsset currentRenderPipeline { get { return StubControl.s_Pipeline; } }
+    }
+
+    public struct AsyncGPUReadbackRequest
+    {
+        internal byte[] m_Data;
+        internal bool m_Error;
+        public bool hasError { get { return m_Error; } }
+        public bool done { get { return true; } }
+        public Unity.Collections.NativeArray<T> GetData<T>(int layer = 0) where T : struct
+        {
+            if (typeof(T) != typeof(byte)) throw new NotSupportedException("stand-in readback holds bytes");
+            return (Unity.Collections.NativeArray<T>)(object)new Unity.Collections.NativeArray<byte>(m_Data, Unity.Collections.Allocator.None);
+        }
+    }
+
+    public static class AsyncGPUReadback
+    {
+        /// <summary>Copies the texture's bytes now (GPU order) and calls back from StubControl.CompleteReadbacks().</summary>
+        public static AsyncGPUReadbackRequest Request(Texture src, int mipIndex, TextureFormat dstFormat, Action<AsyncGPUReadbackRequest> callback)
+        {
+            var rt = src as RenderTexture;
+            if (rt != null && rt.m_Released) throw new InvalidOperationException("readback of a released temporary RenderTexture");
+            var req = new AsyncGPUReadbackRequest { m_Data = (byte[])src.m_Texels.Clone() };
+            StubControl.s_Readbacks.Add(new KeyValuePair<AsyncGPUReadbackRequest, Action<AsyncGPUReadbackRequest>>(req, callback));
+            return req;
+        }
+    }
+
+    public struct SphericalHarmonicsL2 : IEquatable<SphericalHarmonicsL2>
+    {
+        float s0_0, s0_1, s0_2, s0_3, s0_4, s0_5, s0_6, s0_7, s0_8, s1_0, s1_1, s1_2, s1_3, s1_4, s1_5, s1_6, s1_7, s1_8, s2_0, s2_1, s2_2, s2_3, s2_4, s2_5, s2_6, s2_7, s2_8;
+
+        public float this[int rgb, int coefficient]
+        {
+            get
+            {
+                if (rgb < 0 || rgb > 2 || coefficient < 0 || coefficient > 8) throw new IndexOutOfRangeException();
+                switch (rgb * 9 + coefficient)
+                {
+                    case 0: return s0_0;
+                    case 1: return s0_1;
+                    case 2: return s0_2;
+                    case 3: return s0_3;
+                    case 4: return s0_4;
+                    case 5: return s0_5;
+                    case 6: return s0_6;
+                    case 7: return s0_7;
+                    case 8: return s0_8;
+                    case 9: return s1_0;
+                    case 10: return s1_1;
+                    case 11: return s1_2;
+                    case 12: return s1_3;
+                    case 13: return s1_4;
+                    case 14: return s1_5;
+                    case 15: return s1_6;
+                    case 16: return s1_7;
+                    case 17: return s1_8;
+                    case 18: return s2_0;
+                    case 19: return s2_1;
+                    case 20: return s2_2;
+                    case 21: return s2_3;
+                    case 22: return s2_4;
+                    case 23: return s2_5;
+                    case 24: return s2_6;
+                    case 25: return s2_7;
+                    case 26: return s2_8;
+                    default: throw new IndexOutOfRangeException();
+                }
+            }
+            set
+            {
+                if (rgb < 0 || rgb > 2 || coefficient < 0 || coefficient > 8) throw new IndexOutOfRangeException();
+                switch (rgb * 9 + coefficient)
+                {
+                    case 0: s0_0 = value; break;
+                    case 1: s0_1 = value; break;
+                    case 2: s0_2 = value; break;
+                    case 3: s0_3 = value; break;
+                    case 4: s0_4 = value; break;
+                    case 5: s0_5 = value; break;
+                    case 6: s0_6 = value; break;
+                    case 7: s0_7 = value; break;
+                    case 8: s0_8 = value; break;
+                    case 9: s1_0 = value; break;
+                    case 10: s1_1 = value; break;
+                    case 11: s1_2 = value; break;
+                    case 12: s1_3 = value; break;
+                    case 13: s1_4 = value; break;
+                    case 14: s1_5 = value; break;
+                    case 15: s1_6 = value; break;
+                    case 16: s1_7 = value; break;
+                    case 17: s1_8 = value; break;
+                    case 18: s2_0 = value; break;
+                    case 19: s2_1 = value; break;
+                    case 20: s2_2 = value; break;
+                    case 21: s2_3 = value; break;
+                    case 22: s2_4 = value; break;
+                    case 23: s2_5 = value; break;
+                    case 24: s2_6 = value; break;
+                    case 25: s2_7 = value; break;
+                    case 26: s2_8 = value; break;
+                    default: throw new IndexOutOfRangeException();
+                }
+            }
+        }
+        public void Clear() { this = new SphericalHarmonicsL2(); }
+        public void AddAmbientLight(Color color) { this[0, 0] += color.r; this[1, 0] += color.g; this[2, 0] += color.b; }
+        public void Evaluate(Vector3[] directions, Color[] results) { throw UnityEngine.Stub.NotUnity(); }
+        public bool Equals(SphericalHarmonicsL2 o) { return s0_0 == o.s0_0 && s0_1 == o.s0_1 && s0_2 == o.s0_2 && s0_3 == o.s0_3 && s0_4 == o.s0_4 && s0_5 == o.s0_5 && s0_6 == o.s0_6 && s0_7 == o.s0_7 && s0_8 == o.s0_8 && s1_0 == o.s1_0 && s1_1 == o.s1_1 && s1_2 == o.s1_2 && s1_3 == o.s1_3 && s1_4 == o.s1_4 && s1_5 == o.s1_5 && s1_6 == o.s1_6 && s1_7 == o.s1_7 && s1_8 == o.s1_8 && s2_0 == o.s2_0 && s2_1 == o.s2_1 && s2_2 == o.s2_2 && s2_3 == o.s2_3 && s2_4 == o.s2_4 && s2_5 == o.s2_5 && s2_6 == o.s2_6 && s2_7 == o.s2_7 && s2_8 == o.s2_8; }
+        public override bool Equals(object o) { return o is SphericalHarmonicsL2 && Equals((SphericalHarmonicsL2)o); }
+        public override int GetHashCode() { return s0_0.GetHashCode() ^ s1_0.GetHashCode() ^ s2_0.GetHashCode(); }
+        public static bool operator ==(SphericalHarmonicsL2 a, SphericalHarmonicsL2 b) { return a.Equals(b); }
+        public static bool operator !=(SphericalHarmonicsL2 a, SphericalHarmonicsL2 b) { return !a.Equals(b); }
+    }
+
+}

@@ -1,0 +1,81 @@
+// RateMeter (debug overlay), the ARLightEstimationData mapping and the plugin layout.
+using System;
+using System.IO;
+using NUnit.Framework;
+
+namespace EnvLight.Tests
+{
+    [TestFixture]
+    public class RateMeterTests
+    {
+        [Test]
+        public void CountsEventsPerSecondInTheWindow()
+        {
+            var m = new RateMeter(2.0);
+            Assert.AreEqual(0f, m.PerSecond(0));
+            for (int i = 0; i <= 30; i++) m.Record(i * 0.1);
+            Assert.AreEqual(10f, m.PerSecond(3.0), 0.01f);
+            Assert.AreEqual(0f, m.PerSecond(10.0), "old events expire");
+        }
+    }
+
+    [TestFixture]
+    public class ArLightEstimationMappingTests
+    {
+        [Test]
+        public void ColourTemperatureOfWhiteAndWarmLight()
+        {
+            Assert.AreEqual(6504f, ArLightEstimationMapping.ColorTemperatureKelvin(1f, 1f, 1f).Value, 30f, "Rec.709 white is D65");
+            float warm = ArLightEstimationMapping.ColorTemperatureKelvin(1f, 0.55f, 0.25f).Value;
+            Assert.Less(warm, 3500f, "incandescent-like light");
+            Assert.Greater(ArLightEstimationMapping.ColorTemperatureKelvin(0.6f, 0.8f, 1f).Value, 8000f, "sky-like light");
+            Assert.IsNull(ArLightEstimationMapping.ColorTemperatureKelvin(0, 0, 0));
+            Assert.IsNull(ArLightEstimationMapping.ColorTemperatureKelvin(float.NaN, 1, 1));
+        }
+
+        [Test]
+        public void BrightnessIsGammaEncodedAndLumensFollowTheArKitConvention()
+        {
+            Assert.AreEqual(0.461356f, ArLightEstimationMapping.GammaBrightness(0.18f), 1e-5f);
+            Assert.AreEqual(1000f, ArLightEstimationMapping.Lumens(1f), "Light.intensity = lumens / 1000 gives back the Unity intensity");
+            Assert.AreEqual(0f, ArLightEstimationMapping.Lumens(-2f));
+        }
+    }
+
+    [TestFixture]
+    public class PluginLayoutTests
+    {
+        [Test]
+        public void EveryPluginSlotHasACommittedMeta()
+        {
+            var pkg = Environment.GetEnvironmentVariable("ENVLIGHT_PACKAGE_DIR");
+            if (string.IsNullOrEmpty(pkg)) Assert.Ignore("ENVLIGHT_PACKAGE_DIR not set (run tests/unity/run.sh)");
+            int n = 0;
+            foreach (PluginPlatform p in Enum.GetValues(typeof(PluginPlatform)))
+                foreach (var f in PluginLayout.FilesFor(p))
+                {
+                    Assert.IsTrue(File.Exists(Path.Combine(pkg, f.Path + ".meta")), f.Path + ".meta");
+                    StringAssert.Contains("PluginImporter:", File.ReadAllText(Path.Combine(pkg, f.Path + ".meta")));
+                    n++;
+                }
+            Assert.AreEqual(7, n);
+        }
+
+        [Test]
+        public void AMissingIosLibraryStopsTheBuildOthersOnlyWarn()
+        {
+            bool fatal;
+            Assert.IsNull(PluginLayout.Check(PluginPlatform.IOS, path => true, out fatal));
+            Assert.IsFalse(fatal);
+            var msg = PluginLayout.Check(PluginPlatform.IOS, path => false, out fatal);
+            Assert.IsTrue(fatal, "without libenvlight.a Xcode fails to link the __Internal symbols");
+            StringAssert.Contains("Runtime/Plugins/iOS/libenvlight.a", msg);
+            msg = PluginLayout.Check(PluginPlatform.AndroidArm64, path => !path.EndsWith("libonnxruntime.so"), out fatal);
+            Assert.IsFalse(fatal);
+            StringAssert.Contains("classical estimator", msg);
+            msg = PluginLayout.Check(PluginPlatform.WindowsX64, path => false, out fatal);
+            Assert.IsFalse(fatal);
+            StringAssert.Contains("estimation will be off", msg);
+        }
+    }
+}
