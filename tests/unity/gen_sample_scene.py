@@ -17,12 +17,7 @@ MANAGER = guid_for("Runtime/EnvLightManager.cs")
 WEBCAM = guid_for("Runtime/Frames/WebCamFrameSource.cs")
 TARGET = guid_for("Runtime/Lighting/EnvLightProbeTarget.cs")
 DEMO = guid_for("Samples~/Demo/EnvLightDemo.cs")
-
-SPHERE_MESH = "{fileID: 10207, guid: 0000000000000000e000000000000000, type: 0}"
-CUBE_MESH = "{fileID: 10202, guid: 0000000000000000e000000000000000, type: 0}"
-PLANE_MESH = "{fileID: 10209, guid: 0000000000000000e000000000000000, type: 0}"
-DEFAULT_MAT = "{fileID: 10303, guid: 0000000000000000f000000000000000, type: 0}"
-
+OVERLAY = guid_for("Samples~/Demo/EnvLightDebugOverlay.cs")
 
 def game_object(fid, name, components):
     comps = "\n".join("  - component: {fileID: %d}" % c for c in components)
@@ -62,56 +57,6 @@ Transform:
   m_Father: {{fileID: 0}}
   m_RootOrder: {order}
   m_LocalEulerAnglesHint: {{x: 0, y: 0, z: 0}}
-"""
-
-
-def mesh(fid_filter, fid_renderer, go, mesh_ref, probe_usage=1):
-    return f"""--- !u!33 &{fid_filter}
-MeshFilter:
-  m_ObjectHideFlags: 0
-  m_CorrespondingSourceObject: {{fileID: 0}}
-  m_PrefabInstance: {{fileID: 0}}
-  m_PrefabAsset: {{fileID: 0}}
-  m_GameObject: {{fileID: {go}}}
-  m_Mesh: {mesh_ref}
---- !u!23 &{fid_renderer}
-MeshRenderer:
-  m_ObjectHideFlags: 0
-  m_CorrespondingSourceObject: {{fileID: 0}}
-  m_PrefabInstance: {{fileID: 0}}
-  m_PrefabAsset: {{fileID: 0}}
-  m_GameObject: {{fileID: {go}}}
-  m_Enabled: 1
-  m_CastShadows: 1
-  m_ReceiveShadows: 1
-  m_DynamicOccludee: 1
-  m_MotionVectors: 1
-  m_LightProbeUsage: {probe_usage}
-  m_ReflectionProbeUsage: 1
-  m_RenderingLayerMask: 1
-  m_RendererPriority: 0
-  m_Materials:
-  - {DEFAULT_MAT}
-  m_StaticBatchInfo:
-    firstSubMesh: 0
-    subMeshCount: 0
-  m_StaticBatchRoot: {{fileID: 0}}
-  m_ProbeAnchor: {{fileID: 0}}
-  m_LightProbeVolumeOverride: {{fileID: 0}}
-  m_ScaleInLightmap: 1
-  m_ReceiveGI: 1
-  m_PreserveUVs: 0
-  m_IgnoreNormalsForChartDetection: 0
-  m_ImportantGI: 0
-  m_StitchLightmapSeams: 1
-  m_SelectedEditorRenderState: 3
-  m_MinimumChartSize: 4
-  m_AutoUVMaxDistance: 0.5
-  m_AutoUVMaxAngle: 89
-  m_LightmapParameters: {{fileID: 0}}
-  m_SortingLayerID: 0
-  m_SortingLayer: 0
-  m_SortingOrder: 0
 """
 
 
@@ -362,36 +307,32 @@ Light:
   m_ShadowRadius: 0
   m_ShadowAngle: 0
 """)
-    # Test objects
-    parts.append(game_object(300, "Sphere", [301, 302, 303]))
-    parts.append(transform(301, 300, (-0.8, 1, 0), scale=(0.9, 0.9, 0.9), order=2))
-    parts.append(mesh(302, 303, 300, SPHERE_MESH))
-    parts.append(game_object(400, "Cube (per-renderer SH)", [401, 402, 403, 404]))
-    parts.append(transform(401, 400, (0.8, 1, 0), scale=(0.7, 0.7, 0.7), order=3))
-    parts.append(mesh(402, 403, 400, CUBE_MESH))
-    parts.append(mono(404, 400, TARGET, [("m_CropMargin", "2"), ("m_HalfLifeSeconds", "0.5")]))
-    parts.append(game_object(600, "Floor", [601, 602, 603]))
-    parts.append(transform(601, 600, (0, 0, 0), scale=(0.5, 1, 0.5), order=4))
-    parts.append(mesh(602, 603, 600, PLANE_MESH))
-    # EnvLight object
-    parts.append(game_object(500, "EnvLight", [501, 502, 503, 504]))
-    parts.append(transform(501, 500, (0, 0, 0), order=5))
+    # The test objects (sphere, probe-target cube, light-direction arrow) are built at Play time by
+    # EnvLightDemo with the active render pipeline's default lit material: a scene that referenced the
+    # built-in Default-Material (Standard) would render pink in URP.
+    parts.append(game_object(500, "EnvLight", [501, 502, 503, 504, 505]))
+    parts.append(transform(501, 500, (0, 0, 0), order=2))
     parts.append(mono(502, 500, MANAGER, [
         ("m_FrameSource", "{fileID: 503}"), ("m_Camera", "{fileID: 102}"),
-        ("m_EstimatesPerSecond", "10"), ("m_ReadbackSize", "{x: 256, y: 192}"),
-        ("m_Method", "0"), ("m_ModelFile", ""), ("m_HorizontalFieldOfView", "60"),
+        ("m_EstimatesPerSecond", "10"), ("m_ReadbackMaxSide", "256"),
+        ("m_Method", "0"), ("m_ModelFile", ""), ("m_HorizontalFieldOfView", "60"), ("m_FieldOfViewFromSource", "1"),
         ("m_SmoothingHalfLife", "0.5"), ("m_HysteresisEnter", "0.04"), ("m_HysteresisExit", "0.01"),
         ("m_ApplyAmbient", "1"), ("m_IntensityMultiplier", "1"), ("m_AuthoredBlend", "0"),
-        ("m_MainLight", "{fileID: 202}"), ("m_TargetEstimatesPerSecond", "5"), ("m_TargetReadbackSize", "{x: 128, y: 96}"),
+        ("m_MainLight", "{fileID: 202}"), ("m_TargetEstimatesPerSecond", "5"), ("m_TargetReadbackMaxSide", "128"),
+        ("m_CropFieldOfView", "40"),
     ]))
     parts.append(mono(503, 500, WEBCAM, [
         ("m_DeviceName", ""), ("m_RequestedWidth", "640"), ("m_RequestedHeight", "480"), ("m_RequestedFps", "30"),
-        ("m_CameraTransform", "{fileID: 101}"), ("m_FacesUser", "1"), ("m_RotationOffsetEuler", "{x: 0, y: 0, z: 0}"),
+        ("m_CameraTransform", "{fileID: 101}"), ("m_FacesUser", "1"), ("m_ImageIsMirrored", "0"),
+        ("m_RotationOffsetEuler", "{x: 0, y: 0, z: 0}"),
     ]))
     parts.append(mono(504, 500, DEMO, [
-        ("m_Manager", "{fileID: 502}"), ("m_Turntable", "\n  - {fileID: 301}\n  - {fileID: 401}"), ("m_DegreesPerSecond", "20"),
+        ("m_Manager", "{fileID: 502}"), ("m_DegreesPerSecond", "20"), ("m_Offset", "{x: 0, y: -0.3, z: 1.5}"),
     ]))
-    text = "".join(parts).replace("m_Turntable: \n", "m_Turntable:\n")
+    parts.append(mono(505, 500, OVERLAY, [
+        ("m_Manager", "{fileID: 502}"), ("m_Offset", "{x: -0.45, y: 0.25, z: 1.2}"), ("m_CharacterSize", "0.012"),
+    ]))
+    text = "".join(parts)
     with open(OUT, "w", newline="\n") as f:
         f.write(text)
     print("wrote", OUT)

@@ -126,5 +126,39 @@ namespace EnvLight.StubTests
             StringAssert.Contains("as configured", text);
             Assert.IsNotNull(demo);
         }
+    
+        [Test]
+        public void TheSampleSceneUsesNoBuiltInStandardMaterial()
+        {
+            var pkg = Environment.GetEnvironmentVariable("ENVLIGHT_PACKAGE_DIR");
+            if (string.IsNullOrEmpty(pkg)) Assert.Ignore("ENVLIGHT_PACKAGE_DIR not set");
+            var scene = File.ReadAllText(Path.Combine(pkg, "Samples~/Demo/EnvLightDemo.unity"));
+            StringAssert.DoesNotContain("fileID: 10303", scene, "Default-Material (Standard) renders pink in URP");
+            StringAssert.DoesNotContain("MeshRenderer:", scene, "renderers are built at Play time with the pipeline's material");
+            foreach (var script in new[] { "Samples~/Demo/EnvLightDemo.cs", "Samples~/Demo/EnvLightDebugOverlay.cs", "Runtime/EnvLightManager.cs" })
+            {
+                var meta = File.ReadAllText(Path.Combine(pkg, script + ".meta"));
+                var guid = System.Text.RegularExpressions.Regex.Match(meta, "guid: ([0-9a-f]{32})").Groups[1].Value;
+                StringAssert.Contains("guid: " + guid, scene, script + " is in the scene");
+            }
+        }
+
+        [Test]
+        public void ADesktopModelFileThatDoesNotExistIsReportedNotSilentlyReplaced()
+        {
+            StubControl.streamingAssetsPath = Path.Combine(Path.GetTempPath(), "envlight-no-such-dir-" + Guid.NewGuid().ToString("N"));
+            StubScene.MainCamera();
+            var go = new GameObject("EnvLight");
+            go.SetActive(false);
+            var src = go.AddComponent<TextureFrameSource>();
+            src.texture = StubScene.Texture(StubScene.CeilingFrame(W, H, H / 3), W, H);
+            var m = go.AddComponent<EnvLightManager>();
+            m.frameSource = src;
+            m.method = EnvLightManager.EstimatorMethod.Classical;
+            m.modelFile = "room.onnx";
+            go.SetActive(true);
+            Assert.AreEqual(1, StubControl.CountLogs(LogType.Error, "model file not found"));
+            Assert.IsTrue(StubScene.RunUntilEstimate(m));
+        }
     }
 }

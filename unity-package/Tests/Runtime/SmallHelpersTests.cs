@@ -78,4 +78,32 @@ namespace EnvLight.Tests
             StringAssert.Contains("estimation will be off", msg);
         }
     }
+
+    [TestFixture]
+    public class ThirdPartyNoticesTests
+    {
+        [Test]
+        public void NoticesNameTheBundledOnnxRuntimeAndOnlyCratesThatAreInCargoLock()
+        {
+            var pkg = Environment.GetEnvironmentVariable("ENVLIGHT_PACKAGE_DIR");
+            if (string.IsNullOrEmpty(pkg)) Assert.Ignore("ENVLIGHT_PACKAGE_DIR not set (run tests/unity/run.sh)");
+            var root = Path.GetDirectoryName(Path.GetFullPath(pkg.TrimEnd('/')));
+            var notices = File.ReadAllText(Path.Combine(pkg, "Third Party Notices.md"));
+            var fetch = File.ReadAllText(Path.Combine(root, "scripts/fetch_onnxruntime.sh"));
+            var build = File.ReadAllText(Path.Combine(root, "scripts/build_unity_plugins.sh"));
+            var ort = System.Text.RegularExpressions.Regex.Match(fetch, "ORT_VERSION=\"([0-9.]+)\"").Groups[1].Value;
+            Assert.IsNotEmpty(ort);
+            StringAssert.Contains("ORT_VERSION=\"" + ort + "\"", build, "both scripts ship the same ONNX Runtime");
+            StringAssert.Contains("ONNX Runtime " + ort, notices);
+            StringAssert.Contains("Copyright (c) Microsoft Corporation", notices);
+            var lockText = File.ReadAllText(Path.Combine(root, "Cargo.lock"));
+            int rows = 0;
+            foreach (System.Text.RegularExpressions.Match m in System.Text.RegularExpressions.Regex.Matches(notices, @"^\| ([a-z0-9_-]+) \| ([0-9][^ |]*) \| ", System.Text.RegularExpressions.RegexOptions.Multiline))
+            {
+                StringAssert.Contains("name = \"" + m.Groups[1].Value + "\"\nversion = \"" + m.Groups[2].Value + "\"", lockText, "notices list " + m.Groups[1].Value + " " + m.Groups[2].Value);
+                rows++;
+            }
+            Assert.Greater(rows, 50, "the crate table was parsed");
+        }
+    }
 }
