@@ -60,6 +60,9 @@ namespace EnvLight
                 m_Hysteresis.Update(m_Vec);
                 m_Hysteresis.CopyOutput(m_Vec);
 
+                // (Re)capture the authored ambient right before it is first written (again): after Apply Ambient
+                // was off, the app may have changed it, and a later restore must give back what it had then.
+                if (m_ApplyAmbient && !m_Lighting.ambientApplied) m_Lighting.CaptureAmbient();
                 LightingComposer.ComposeInto(m_Vec, m_IntensityMultiplier, m_Lighting.authoredProbe, m_AuthoredBlend, m_Composed);
                 UnityShConversion.Fill(ref m_Probe, m_Composed.AmbientUnitySh);
                 if (m_ApplyAmbient) m_Lighting.ApplyAmbient(m_Probe);

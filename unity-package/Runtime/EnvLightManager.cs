@@ -224,6 +224,7 @@ namespace EnvLight
             if (m_ModelCopy != null) { StopCoroutine(m_ModelCopy); m_ModelCopy = null; }
             for (int i = 0; i < s_Targets.Count; i++) if (s_Targets[i] != null) s_Targets[i].Restore();
             m_Lighting.RestoreAll();
+            m_Lighting.SetLight(null);          // the next activation captures the light's state afresh
             currentEstimate = null;
             m_IsActive = false;
             if (s_Active == this) s_Active = null;

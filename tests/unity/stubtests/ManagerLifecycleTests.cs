@@ -64,6 +64,27 @@ namespace EnvLight.StubTests
         }
 
         [Test]
+        public void WhatTheAppChangedWhileEnvLightWasNotWritingIsWhatGetsRestored()
+        {
+            StubScene.MainCamera();
+            RenderSettings.ambientMode = AmbientMode.Flat;
+            var light = StubScene.DirectionalLight(new Color(1f, 0f, 0f, 1f), 2f);
+            var m = StubScene.Manager(StubScene.Texture(StubScene.CeilingFrame(W, H, H / 3), W, H), light);
+            Assert.IsTrue(StubScene.RunUntilEstimate(m));
+            m.applyAmbient = false;                      // ambient back to Flat...
+            RenderSettings.ambientMode = AmbientMode.Trilight;   // ...then the app changes it
+            m.applyAmbient = true;
+            Assert.IsTrue(StubScene.RunUntilEstimate(m));
+            m.enabled = false;
+            Assert.AreEqual(AmbientMode.Trilight, RenderSettings.ambientMode, "the ambient the app set last, not the first capture");
+            light.color = new Color(0f, 0f, 1f, 1f);      // changed while the manager is off
+            m.enabled = true;
+            Assert.IsTrue(StubScene.RunUntilEstimate(m));
+            m.enabled = false;
+            Assert.AreEqual(new Color(0f, 0f, 1f, 1f), light.color, "re-enabling captures the light afresh");
+        }
+
+        [Test]
         public void ALightAssignedAtRunTimeIsGivenBackItsOwnAuthoredState()
         {
             StubScene.MainCamera();
@@ -156,6 +177,21 @@ namespace EnvLight.StubTests
             Assert.IsTrue(StubScene.RunUntilEstimate(m));
             Assert.AreEqual(1, StubControl.CountLogs(LogType.Warning, "AsyncGPUReadback failed"));
             Assert.AreEqual(0, StubControl.liveTemporaryRenderTextures, "every temporary render texture went back to the pool");
+        }
+
+        [Test]
+        public void SubmittingCpuFramesAllocatesNothingInSteadyState()
+        {
+            // The CPU path of a frame (AR Foundation): copy into a pooled job and hand it to the worker.
+            StubScene.MainCamera();
+            var m = StubScene.Manager(StubScene.Texture(StubScene.CeilingFrame(W, H, H / 3), W, H));
+            var px = new Unity.Collections.NativeArray<byte>(StubScene.CeilingFrame(W, H, H / 3), Unity.Collections.Allocator.None);
+            var sink = (IEnvLightFrameSink)m;
+            var info = new EnvLightFrameInfo { cameraRotation = Quaternion.identity, timestamp = 1 };
+            for (int i = 0; i < 10; i++) { info.timestamp = 1 + i; sink.SubmitPixels(px, W, H, false, info); }
+            long before = GC.GetAllocatedBytesForCurrentThread();
+            for (int i = 0; i < 50; i++) { info.timestamp = 20 + i; sink.SubmitPixels(px, W, H, false, info); }
+            Assert.AreEqual(0, GC.GetAllocatedBytesForCurrentThread() - before, "managed bytes for 50 submitted frames");
         }
 
         [Test]

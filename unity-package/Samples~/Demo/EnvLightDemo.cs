@@ -35,7 +35,7 @@ public class EnvLightDemo : MonoBehaviour
 
     void Start()
     {
-        if (m_Manager == null) m_Manager = FindObjectOfType<EnvLightManager>();
+        if (m_Manager == null) m_Manager = EnvLightManager.active;
         var cam = Camera.main;
         var origin = cam != null ? cam.transform.position + cam.transform.rotation * m_Offset : m_Offset;
         m_Turntable = new GameObject("EnvLight demo objects").transform;

@@ -183,6 +183,25 @@ namespace EnvLight.Tests
         }
 
         [Test]
+        public void PooledJobsAreChosenByBufferSize()
+        {
+            // Full frames and small crops share the pool: each gets back a buffer of its own size.
+            var w = new EstimationWorker(new Recording());
+            try
+            {
+                var big = w.RentJob(100000); var small = w.RentJob(1000);
+                w.ReturnJob(big); w.ReturnJob(small);
+                Assert.AreSame(small, w.RentJob(800), "the smallest buffer that fits");
+                Assert.AreSame(big, w.RentJob(5000));
+                w.ReturnJob(small);
+                var grown = w.RentJob(200000);
+                Assert.AreSame(small, grown, "nothing fits: the largest job is reused, its buffer grown");
+                Assert.GreaterOrEqual(grown.Pixels.Length, 200000);
+            }
+            finally { w.Dispose(); }
+        }
+
+        [Test]
         public void SteadyStateSubmitAndTakeAllocateNothingOnTheMainThread()
         {
             var w = new EstimationWorker(new Recording());

@@ -134,7 +134,7 @@ namespace EnvLight
         readonly Dictionary<int, EstimationOutput> _results = new Dictionary<int, EstimationOutput>();
         readonly List<int> _resultOrder = new List<int>();
         readonly Queue<int> _released = new Queue<int>();
-        readonly Stack<FrameJob> _jobPool = new Stack<FrameJob>();
+        readonly List<FrameJob> _jobPool = new List<FrameJob>();
         readonly Stack<EstimationOutput> _outputPool = new Stack<EstimationOutput>();
         readonly Thread _thread;
         int _runningTag = int.MinValue;
@@ -186,7 +186,19 @@ namespace EnvLight
         {
             if (minBytes <= 0) throw new ArgumentOutOfRangeException("minBytes");
             FrameJob job = null;
-            lock (_lock) if (_jobPool.Count > 0) job = _jobPool.Pop();
+            lock (_lock)
+            {
+                // Best fit: the smallest pooled buffer that is large enough, else the largest (grown below),
+                // so full frames and small crops do not keep trading buffers and reallocating.
+                int best = -1;
+                for (int i = 0; i < _jobPool.Count; i++)
+                {
+                    int len = _jobPool[i].Pixels == null ? 0 : _jobPool[i].Pixels.Length, bestLen = best < 0 ? -1 : (_jobPool[best].Pixels == null ? 0 : _jobPool[best].Pixels.Length);
+                    bool fits = len >= minBytes, bestFits = bestLen >= minBytes;
+                    if (best < 0 || (fits && (!bestFits || len < bestLen)) || (!fits && !bestFits && len > bestLen)) best = i;
+                }
+                if (best >= 0) { job = _jobPool[best]; _jobPool.RemoveAt(best); }
+            }
             if (job == null) job = new FrameJob();
             if (job.Pixels == null || job.Pixels.Length < minBytes) job.Pixels = new byte[minBytes];
             job.Origin = FrameOrigin.BottomLeft; job.Encoding = EnvLightEncoding.Srgb;
@@ -198,7 +210,7 @@ namespace EnvLight
         public void ReturnJob(FrameJob job)
         {
             if (job == null) return;
-            lock (_lock) if (_jobPool.Count < MaxPooled) _jobPool.Push(job);
+            lock (_lock) if (_jobPool.Count < MaxPooled) _jobPool.Add(job);
         }
 
         /// <summary>Queues a job; a job still waiting for the same tag is dropped (and recycled). Never blocks.</summary>
@@ -212,7 +224,7 @@ namespace EnvLight
                 FrameJob old;
                 if (_pending.TryGetValue(job.Tag, out old))
                 {
-                    if (!ReferenceEquals(old, job) && _jobPool.Count < MaxPooled) _jobPool.Push(old);
+                    if (!ReferenceEquals(old, job) && _jobPool.Count < MaxPooled) _jobPool.Add(old);
                     _dropped++;
                 }
                 else
@@ -257,7 +269,7 @@ namespace EnvLight
                 if (_stop) return;
                 _released.Enqueue(tag);
                 FrameJob old;
-                if (_pending.TryGetValue(tag, out old)) { _pending.Remove(tag); if (_jobPool.Count < MaxPooled) _jobPool.Push(old); }
+                if (_pending.TryGetValue(tag, out old)) { _pending.Remove(tag); if (_jobPool.Count < MaxPooled) _jobPool.Add(old); }
                 Monitor.PulseAll(_lock);
             }
         }
@@ -365,7 +377,7 @@ namespace EnvLight
                         _resultOrder.Add(job.Tag);
                     }
                     _results[job.Tag] = output;
-                    if (_jobPool.Count < MaxPooled) _jobPool.Push(job);
+                    if (_jobPool.Count < MaxPooled) _jobPool.Add(job);
                     _running = false;
                     _runningTag = int.MinValue;
                     _processed++;
