@@ -13,7 +13,7 @@ namespace EnvLight.Editor.Tests
         static PluginImporter Importer(string relative)
         {
             var importer = AssetImporter.GetAtPath(Root + relative) as PluginImporter;
-            if (importer == null) Assert.Ignore(Root + relative + " is not in the project (build and copy it with scripts/copy_unity_plugins.sh)");
+            if (importer == null) Assert.Ignore(Root + relative + " is not in the project (build it with scripts/build_unity_plugins.sh, or for Android/iOS scripts/copy_unity_plugins.sh)");
             return importer;
         }
 
@@ -27,6 +27,20 @@ namespace EnvLight.Editor.Tests
             Assert.IsFalse(p.GetCompatibleWithPlatform(BuildTarget.iOS));
             Assert.IsTrue(p.GetCompatibleWithEditor());
             Assert.AreEqual("Linux", p.GetEditorData("OS"));
+        }
+
+        [Test]
+        public void WindowsPluginsAreForTheEditorAndStandaloneWin64Only()
+        {
+            foreach (var name in new[] { "Windows/x86_64/envlight.dll", "Windows/x86_64/onnxruntime.dll" })
+            {
+                var p = Importer(name);
+                Assert.IsTrue(p.GetCompatibleWithPlatform(BuildTarget.StandaloneWindows64), name);
+                Assert.IsFalse(p.GetCompatibleWithPlatform(BuildTarget.StandaloneLinux64), name);
+                Assert.IsFalse(p.GetCompatibleWithPlatform(BuildTarget.Android), name);
+                Assert.IsTrue(p.GetCompatibleWithEditor(), name);
+                Assert.AreEqual("Windows", p.GetEditorData("OS"), name);
+            }
         }
 
         [Test]
