@@ -72,6 +72,8 @@ namespace EnvLight
         public float smoothing_half_life_s;
         public uint dering;
         public uint fallback_to_classical;
+        public float hysteresis_enter;
+        public float hysteresis_exit;
     }
 
     /// <summary>envlight_frame: a frame descriptor; the pixels are borrowed for the call only.</summary>
