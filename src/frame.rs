@@ -26,6 +26,8 @@ use fast_image_resize::images::TypedImage;
 use fast_image_resize::pixels::{InnerPixel, U8x3, U8x4};
 use fast_image_resize::{FilterType, ImageView, ImageViewMut, PixelTrait, ResizeAlg, ResizeOptions, Resizer};
 
+use crate::c_enum::c_enum;
+use crate::colour;
 use crate::error::Error;
 
 /// Smallest accepted frame width/height in pixels.
@@ -33,16 +35,16 @@ pub const MIN_FRAME_SIZE: u32 = 16;
 /// Largest accepted frame width/height in pixels.
 pub const MAX_FRAME_SIZE: u32 = 8192;
 
-/// Memory layout of one pixel.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum PixelFormat {
-    /// Bytes R, G, B, A (alpha ignored).
-    Rgba8 = 0,
-    /// Bytes B, G, R, A (alpha ignored).
-    Bgra8 = 1,
-    /// Bytes R, G, B.
-    Rgb8 = 2,
+c_enum! {
+    /// `envlight_frame.format`: the memory layout of one pixel.
+    pub enum PixelFormat: u32, c_field "envlight_frame.format", prefix "ENVLIGHT_FORMAT_" {
+        /// 4 bytes per pixel: R, G, B, A (alpha ignored).
+        Rgba8 = 0, "RGBA8";
+        /// 4 bytes per pixel: B, G, R, A (alpha ignored).
+        Bgra8 = 1, "BGRA8";
+        /// 3 bytes per pixel: R, G, B.
+        Rgb8 = 2, "RGB8";
+    }
 }
 
 impl PixelFormat {
@@ -61,73 +63,31 @@ impl PixelFormat {
     }
 }
 
-/// Where row 0 of the buffer is on screen.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Origin {
-    /// Row 0 of the buffer is the top of the image (most image files, most cameras).
-    TopLeft = 0,
-    /// Row 0 of the buffer is the bottom of the image (OpenGL / Unity textures).
-    BottomLeft = 1,
-}
-
-/// Transfer function of the 8-bit values.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Encoding {
-    /// sRGB-encoded (gamma) values, as produced by cameras and stored in image files.
-    Srgb = 0,
-    /// Values proportional to linear radiance (e.g. a linear-colour-space render target).
-    Linear = 1,
-}
-
-/// sRGB decoding (IEC 61966-2-1) of a value in [0, 1].
-#[inline]
-pub fn srgb_to_linear(v: f32) -> f32 {
-    if v <= 0.04045 {
-        v / 12.92
-    } else {
-        ((v + 0.055) / 1.055).powf(2.4)
+c_enum! {
+    /// `envlight_frame.origin`: where row 0 of the buffer is on screen.
+    pub enum Origin: u32, c_field "envlight_frame.origin", prefix "ENVLIGHT_ORIGIN_" {
+        /// The first row in memory is the top of the image (most image files, most cameras).
+        TopLeft = 0, "TOP_LEFT";
+        /// The first row in memory is the bottom of the image (OpenGL and Unity textures).
+        BottomLeft = 1, "BOTTOM_LEFT";
     }
 }
 
-/// sRGB encoding (IEC 61966-2-1) of a linear value in [0, 1].
-#[inline]
-pub fn linear_to_srgb(v: f32) -> f32 {
-    if v <= 0.003_130_8 {
-        v * 12.92
-    } else {
-        1.055 * v.powf(1.0 / 2.4) - 0.055
+c_enum! {
+    /// `envlight_frame.encoding`: the transfer function of the 8-bit values.
+    pub enum Encoding: u32, c_field "envlight_frame.encoding", prefix "ENVLIGHT_ENCODING_" {
+        /// sRGB-encoded values, as cameras produce and image files store them.
+        Srgb = 0, "SRGB";
+        /// Values proportional to linear radiance (e.g. a linear-colour-space render target).
+        Linear = 1, "LINEAR";
     }
 }
 
-/// sRGB decoding of every 8-bit code: `table[v] = srgb_to_linear(v / 255)`.
-pub fn srgb_decode_table() -> &'static [f32; 256] {
-    &luts().srgb_to_linear
-}
-
-/// Lookup tables from an 8-bit value to the float the estimators want.
-struct Luts {
-    /// v / 255 (the value as stored).
-    identity: [f32; 256],
-    /// sRGB decoding of v / 255.
-    srgb_to_linear: [f32; 256],
-    /// sRGB encoding of v / 255 (for linear frames fed to the model, which wants sRGB).
-    linear_to_srgb: [f32; 256],
-}
-
-fn luts() -> &'static Luts {
-    static LUTS: std::sync::OnceLock<Luts> = std::sync::OnceLock::new();
-    LUTS.get_or_init(|| {
-        let mut l = Luts { identity: [0.0; 256], srgb_to_linear: [0.0; 256], linear_to_srgb: [0.0; 256] };
-        for v in 0..256 {
-            let x = v as f32 / 255.0;
-            l.identity[v] = x;
-            l.srgb_to_linear[v] = srgb_to_linear(x);
-            l.linear_to_srgb[v] = linear_to_srgb(x);
-        }
-        l
-    })
+/// `v / 255` for every 8-bit value: the values as stored (sRGB frames fed to the model, linear
+/// frames decoded to linear). The transfer-function tables live in [`crate::colour`].
+fn identity_table() -> &'static [f32; 256] {
+    static T: std::sync::OnceLock<[f32; 256]> = std::sync::OnceLock::new();
+    T.get_or_init(|| std::array::from_fn(|v| v as f32 / 255.0))
 }
 
 /// The 8-bit value at which a channel counts as clipped (the sensor or the encoder saturated).
@@ -262,8 +222,8 @@ impl<'a> Frame<'a> {
         let plane = width as usize * height as usize;
         assert_eq!(out.len(), 3 * plane, "model input buffer has the wrong length");
         let lut = match self.encoding {
-            Encoding::Srgb => &luts().identity,
-            Encoding::Linear => &luts().linear_to_srgb,
+            Encoding::Srgb => identity_table(),
+            Encoding::Linear => colour::linear8_to_srgb_table(),
         };
         let offs = self.format.rgb_offsets();
         self.with_resized(width, height, |px, bpp| {
@@ -281,8 +241,8 @@ impl<'a> Frame<'a> {
     pub fn to_linear_rgb(&self, width: u32, height: u32) -> Vec<f32> {
         let (width, height) = (width.max(1), height.max(1));
         let lut = match self.encoding {
-            Encoding::Srgb => &luts().srgb_to_linear,
-            Encoding::Linear => &luts().identity,
+            Encoding::Srgb => colour::srgb8_to_linear_table(),
+            Encoding::Linear => identity_table(),
         };
         self.map_resized(width, height, |v| lut[v as usize])
     }
@@ -336,8 +296,8 @@ impl<'a> Frame<'a> {
             return 0;
         }
         let lut = match self.encoding {
-            Encoding::Srgb => &luts().srgb_to_linear,
-            Encoding::Linear => &luts().identity,
+            Encoding::Srgb => colour::srgb8_to_linear_table(),
+            Encoding::Linear => identity_table(),
         };
         for cy in 0..rows {
             for cx in 0..cols {
@@ -627,7 +587,7 @@ mod tests {
         let mut rgb = vec![100u8; (w * h * 3) as usize];
         // One clipped pixel (only its green channel saturates) at column 10, row 20.
         rgb[((20 * w + 10) * 3) as usize..][..3].copy_from_slice(&[200, 255, 50]);
-        let lut = srgb_decode_table();
+        let lut = colour::srgb8_to_linear_table();
         for format in [PixelFormat::Rgba8, PixelFormat::Bgra8, PixelFormat::Rgb8] {
             for origin in [Origin::TopLeft, Origin::BottomLeft] {
                 let (buf, stride) = relayout(&rgb, w, h, format, 5, origin);
@@ -669,11 +629,7 @@ mod tests {
         assert_eq!(&l[..3], &[1.0, 128.0 / 255.0, 0.0]);
         // Linear frames are sRGB-encoded for the model.
         let m = lin.to_model_input(4, 4);
-        assert!((m[16] - linear_to_srgb(128.0 / 255.0)).abs() < 1e-7);
+        assert!((m[16] - crate::colour::linear_to_srgb(128.0 / 255.0)).abs() < 1e-7);
         assert!((m[16] - 0.736_65).abs() < 1e-4, "{}", m[16]);
-        for i in 0..=255 {
-            let x = i as f32 / 255.0;
-            assert!((linear_to_srgb(srgb_to_linear(x)) - x).abs() < 2e-6);
-        }
     }
 }

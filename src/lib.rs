@@ -4,12 +4,15 @@
 //! that every part of the product follows is stated once, in [`sh`]. The module map and the
 //! interfaces between modules are described in `docs/DESIGN.md`.
 
+pub mod c_enum;
 pub mod classical;
+pub mod colour;
 pub mod error;
 pub mod estimator;
 pub mod ffi;
 pub mod frame;
 pub mod model;
+pub mod pose;
 pub mod probe;
 pub mod runtime;
 pub mod sh;

@@ -25,17 +25,11 @@
 //! on the oracle clipped radiance of the training panoramas' head turns (`envlight eval-turns
 //! --calibrate-clip`, README), never on the validation panoramas.
 
-use crate::sh::LUMA;
+use crate::colour::luminance;
 
 /// Largest restored clipped radiance, in units of full white (about 17 stops above white: the
 /// sun in an auto-exposed frame, 1e4–1e5, is the brightest thing a camera meets).
 pub const R_MAX: f32 = 1.0e5;
-
-/// Rec. 709 luminance of linear RGB (the weights of [`crate::sh::LUMA`]).
-#[inline]
-pub fn luminance(c: [f32; 3]) -> f32 {
-    LUMA[0] * c[0] + LUMA[1] * c[1] + LUMA[2] * c[2]
-}
 
 /// How the probe restores clipped pixels when the caller gives no clipped radiance.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -31,7 +31,7 @@
 
 use glam::Mat3;
 
-use super::clip::luminance;
+use crate::colour::luminance;
 use super::geometry::{CameraRays, CubeMap};
 
 /// A texel with this much weight (half of one full-coverage frame) is fully trusted; below it,

@@ -67,9 +67,10 @@ use std::sync::{Arc, OnceLock};
 use glam::{Mat3, Quat};
 
 use crate::error::Error;
-use crate::frame::{srgb_decode_table, CellSaturation};
+use crate::colour::{luminance, srgb8_to_linear_table};
+use crate::frame::CellSaturation;
 use crate::sh::{self, ShCoefficients};
-use clip::{clipped_radiance, luminance, ClipRestoration, ClippedReading};
+use clip::{clipped_radiance, ClipRestoration, ClippedReading};
 use geometry::{CameraRays, CubeMap};
 use map::{Overlap, RadianceMap, WEIGHT_FULL};
 
@@ -359,7 +360,7 @@ impl WorldProbe {
 
     /// Splats the frame's pixels, clipped cells rebuilt with the clipped radiance `clip_r`.
     fn splat(&mut self, obs: &Observation<'_>, q: Quat, clip_r: [f32; 3]) {
-        let lut = srgb_decode_table();
+        let lut = srgb8_to_linear_table();
         let plane = obs.image.width as usize * obs.image.height as usize;
         let img = obs.image.srgb_planar;
         let decode = |v: f32| lut[((v * 255.0 + 0.5) as usize).min(255)];
@@ -522,7 +523,7 @@ fn clipped_reading(cells: &[CellSaturation]) -> ClippedReading {
 
 /// Checks an observation; returns the normalised orientation.
 fn validate(obs: &Observation<'_>) -> Result<Quat, Error> {
-    let q = crate::estimator::normalized_orientation(obs.orientation)?;
+    let q = crate::pose::orientation(obs.orientation)?;
     let n = obs.image.width as usize * obs.image.height as usize;
     if n == 0 || obs.image.srgb_planar.len() != 3 * n || obs.saturation.len() != n {
         return Err(Error::invalid_size(format!(

@@ -90,7 +90,7 @@ impl Room {
         let (mut sum, mut n) = ([0.0f64; 3], 0usize);
         for ray in &rays.ray {
             let l = self.radiance(q * *ray).map(|v| v * k);
-            let codes = l.map(|v| (crate::frame::linear_to_srgb(v.clamp(0.0, 1.0)) * 255.0 + 0.5) as u8);
+            let codes = l.map(|v| (crate::colour::linear_to_srgb(v.clamp(0.0, 1.0)) * 255.0 + 0.5) as u8);
             if codes.contains(&255) {
                 n += 1;
                 for c in 0..3 {

@@ -14,7 +14,8 @@ use image::{Rgb, RgbImage};
 
 use super::score::TurnScores;
 use super::Turn;
-use crate::dataset::{linear_to_srgb, FRAME_H, FRAME_W};
+use crate::dataset::{FRAME_H, FRAME_W};
+use envlight::colour::linear_to_display;
 use envlight::probe::{ProbeEstimate, WorldProbe};
 use envlight::sh;
 
@@ -43,7 +44,7 @@ pub fn map_tile(probe: &WorldProbe, estimate: &ProbeEstimate) -> Vec<[u8; 3]> {
             let d = sh::equirect_direction((x as f64 + 0.5) / TILE_W as f64, (y as f64 + 0.5) / MAP_H as f64);
             let t = cube.texel_of(d.as_vec3());
             out.push(if map.weight[t] > 0.0 {
-                map.radiance[t].map(|v| (linear_to_srgb((v * estimate.exposure).clamp(0.0, 1.0)) * 255.0).round() as u8)
+                map.radiance[t].map(|v| linear_to_display(v * estimate.exposure))
             } else {
                 UNSEEN
             });

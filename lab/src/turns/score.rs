@@ -17,7 +17,7 @@ use serde::Serialize;
 
 use super::{FusedFrame, Turn};
 use crate::eval::{goes_negative, nrmse, sh_irradiance, si_nrmse, Stats};
-use crate::panorama::luminance;
+use envlight::colour::luminance;
 use envlight::probe::clip::ClipRule;
 use envlight::probe::ExposureSource;
 use envlight::sh::{self, ShCoefficients};
@@ -220,7 +220,7 @@ pub struct ClipSample {
 
 /// The study samples of every frame of `turn` with clipped pixels.
 pub fn clip_samples(turn: &Turn) -> Vec<ClipSample> {
-    let lut = envlight::frame::srgb_decode_table();
+    let lut = envlight::colour::srgb8_to_linear_table();
     let (w, h) = (super::WORK_W as usize, super::WORK_H as usize);
     turn.frames
         .iter()
