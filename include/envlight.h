@@ -252,6 +252,19 @@ typedef struct envlight_config {
    * (Unity's package uses 0.01).
    */
   float hysteresis_exit;
+  /**
+   * 1 = fuse the frames passed to `envlight_estimate` **with an orientation** into a
+   * world-space light probe: a cube map of the room's radiance built from every frame (each
+   * pixel along its world direction through a pinhole camera with `hfov_deg`, square pixels,
+   * principal point at the image centre), clipped light sources restored, every frame brought
+   * to one exposure, the CNN filling the directions not seen yet, changes of scene detected
+   * from disagreeing pixels; the result is then that probe in the current frame's units and
+   * camera (`coverage`, `frames_fused` report it). 0 = every frame is estimated alone. Frames
+   * without an orientation are always estimated alone and leave the probe untouched;
+   * `envlight_estimator_reset` clears it. Other values are `ENVLIGHT_ERR_INVALID_ARGUMENT`.
+   * Default 1.
+   */
+  uint32_t world_probe;
 } envlight_config;
 
 /**
@@ -290,6 +303,15 @@ typedef struct envlight_frame {
    * `ENVLIGHT_ENCODING_*`.
    */
   uint32_t encoding;
+  /**
+   * This frame's relative exposure, when the platform reports one (ARCore/ARKit/Quest camera
+   * metadata: exposure time × gain): linear pixel value = scene radiance × `exposure`, in any
+   * unit that stays the same from frame to frame (only ratios matter). Used by the world probe
+   * to bring frames to one exposure; otherwise the probe estimates the ratio from the overlap
+   * with what it has seen. 0 or NaN = unknown (estimated); negative is
+   * `ENVLIGHT_ERR_INVALID_ARGUMENT`, ±inf `ENVLIGHT_ERR_NON_FINITE`. Set it to 0 when unknown.
+   */
+  float exposure;
 } envlight_frame;
 
 /**
@@ -322,6 +344,16 @@ typedef struct envlight_result {
    * 1 when the classical estimator was used because the CNN / ONNX Runtime was unavailable.
    */
   uint32_t used_fallback;
+  /**
+   * Fraction of the sphere's solid angle the world probe has seen, 0..1 (0 when the frame was
+   * estimated alone: no orientation, or `world_probe` 0).
+   */
+  float coverage;
+  /**
+   * Frames fused into the world probe since it last started: after `envlight_estimator_reset`
+   * or after it detected a new scene (0 when the frame was estimated alone).
+   */
+  uint32_t frames_fused;
 } envlight_result;
 
 #ifdef __cplusplus

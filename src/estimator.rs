@@ -5,6 +5,14 @@
 //! ([`sh::dering`]) → optional temporal smoothing ([`TemporalFilter`]) → rotation to world
 //! space by the camera orientation ([`sh::rotate`]) → dominant light ([`sh::dominant_light`]).
 //!
+//! **World probe.** When an orientation is given and `world_probe` is on (the default), the
+//! frame is also fused into the world-space light probe ([`crate::probe`]): the model input is
+//! computed once into the probe's buffer, the backend's raw SH is the probe's prior for the
+//! directions not seen yet, and the estimate is the probe's world SH (in this frame's units),
+//! deringed, with the camera-space SH its rotation into the camera. Without an orientation, or
+//! with `world_probe` off, every frame is estimated alone, as before. The probe only sees
+//! frames with an orientation; [`Estimator::reset`] clears it with the smoothing state.
+//!
 //! Smoothing happens in **world** space when an orientation is given (the lighting of the
 //! scene is what is stable while the camera turns; smoothing camera-space SH would smear the
 //! light around during a head turn) and in camera space otherwise; the camera-space result is
@@ -29,10 +37,11 @@ use glam::Quat;
 use crate::c_enum::c_enum;
 use crate::classical::{validate_hfov, ClassicalEstimator, DEFAULT_HFOV_DEG};
 use crate::error::{Error, Status};
-use crate::frame::Frame;
+use crate::frame::{CellSaturation, Frame};
 pub use crate::model::ModelSource;
 use crate::model::{check_intra_op_threads, embedded_model, Model, ModelOptions};
 use crate::pose;
+use crate::probe::{Observation, ProbeConfig, WorkingImage, WorldProbe};
 use crate::sh::{self, DominantLight, ShCoefficients};
 use crate::temporal::{Hysteresis, TemporalFilter};
 
@@ -71,6 +80,9 @@ pub struct EstimatorConfig {
     pub dering: bool,
     /// When the CNN cannot be loaded, use the classical estimator and flag it. Default true.
     pub fallback_to_classical: bool,
+    /// Fuse frames that come with an orientation into the world-space probe (module docs).
+    /// Default true.
+    pub world_probe: bool,
 }
 
 impl Default for EstimatorConfig {
@@ -86,6 +98,7 @@ impl Default for EstimatorConfig {
             hysteresis_exit: 0.0,
             dering: true,
             fallback_to_classical: true,
+            world_probe: true,
         }
     }
 }
@@ -124,6 +137,10 @@ pub struct Estimate {
     pub ambient: ShCoefficients,
     /// The classical estimator stood in for the CNN.
     pub used_fallback: bool,
+    /// Fraction of the sphere the world probe has seen, 0..1 (0 when the probe was not used).
+    pub coverage: f32,
+    /// Frames fused into the world probe since it last started (0 when it was not used).
+    pub frames_fused: u32,
 }
 
 enum Backend {
@@ -138,12 +155,20 @@ struct Smoothing {
     world_space: bool,
 }
 
+/// The world probe and its per-frame buffers (allocated for the first frame of a size).
+struct ProbeState {
+    probe: WorldProbe,
+    input: Vec<f32>,
+    cells: Vec<CellSaturation>,
+}
+
 /// Frame → lighting. See the module docs.
 pub struct Estimator {
     config: EstimatorConfig,
     backend: Backend,
     classical: ClassicalEstimator,
     smoothing: Mutex<Smoothing>,
+    probe: Mutex<ProbeState>,
     fallback_reason: Option<Error>,
 }
 
@@ -188,7 +213,19 @@ impl Estimator {
             hysteresis: Hysteresis::new(config.hysteresis_enter, config.hysteresis_exit),
             world_space: false,
         };
-        Ok(Estimator { config, backend, classical, smoothing: Mutex::new(smoothing), fallback_reason })
+        let probe = ProbeState {
+            probe: WorldProbe::new(ProbeConfig { hfov_deg: config.hfov_deg, ..ProbeConfig::default() })?,
+            input: Vec::new(),
+            cells: Vec::new(),
+        };
+        Ok(Estimator {
+            config,
+            backend,
+            classical,
+            smoothing: Mutex::new(smoothing),
+            probe: Mutex::new(probe),
+            fallback_reason,
+        })
     }
 
     /// The configuration this estimator was built with.
@@ -222,11 +259,13 @@ impl Estimator {
         }
     }
 
-    /// Clears the temporal smoothing state.
+    /// Clears the temporal smoothing state and the world probe.
     pub fn reset(&self) {
         let mut s = self.smoothing.lock().unwrap_or_else(|e| e.into_inner());
         s.filter.reset();
         s.hysteresis.reset();
+        drop(s);
+        self.probe.lock().unwrap_or_else(|e| e.into_inner()).probe.reset();
     }
 
     /// The raw camera-space SH of the backend (no deringing, smoothing or rotation).
@@ -241,10 +280,45 @@ impl Estimator {
         Ok(sh)
     }
 
+    /// The world probe's estimate for an oriented frame: `(world SH, coverage, frames fused)`.
+    /// The model input is computed once, into the probe's buffer, for the backend and the probe.
+    fn estimate_probe(&self, frame: &Frame<'_>, q: Quat, timestamp_s: Option<f64>) -> Result<(ShCoefficients, f32, u32), Error> {
+        let mut st = self.probe.lock().unwrap_or_else(|e| e.into_inner());
+        let (w, h) = match &self.backend {
+            Backend::Cnn(m) => m.input_size(),
+            Backend::Classical => crate::classical::work_size(frame.width(), frame.height()),
+        };
+        let n = w as usize * h as usize;
+        let st = &mut *st;
+        st.input.resize(3 * n, 0.0);
+        st.cells.resize(n, CellSaturation::default());
+        frame.write_model_input(w, h, &mut st.input);
+        frame.scan_saturation(w, h, &mut st.cells);
+        let prior = match &self.backend {
+            Backend::Cnn(m) => m.run(&st.input)?,
+            Backend::Classical => self.classical.estimate(frame),
+        };
+        if !prior.is_finite() {
+            return Err(Error::inference("the estimator produced non-finite SH"));
+        }
+        let out = st.probe.update(&Observation {
+            image: WorkingImage { width: w, height: h, srgb_planar: &st.input },
+            saturation: &st.cells,
+            orientation: q,
+            timestamp_s,
+            exposure: frame.exposure(),
+            prior,
+            // The model's optional `clip` output (exponentiated) goes here once it exists.
+            clip_radiance: None,
+        })?;
+        Ok((out.sh_world, out.coverage, out.frames_fused))
+    }
+
     /// Estimates the lighting of `frame`.
     ///
     /// * `orientation`: camera-to-world rotation (normalised here; must be finite and non-zero:
-    ///   `NonFinite` / `InvalidArgument` otherwise).
+    ///   `NonFinite` / `InvalidArgument` otherwise). With `world_probe` on, the frame is fused
+    ///   into the world probe (module docs); its exposure ([`Frame::exposure`]) is used there.
     /// * `timestamp_s`: seconds on any monotonic clock, for smoothing; `None` = no smoothing step
     ///   (the raw estimate is returned and the filter state is untouched). Non-finite timestamps
     ///   are treated like `None`.
@@ -258,13 +332,21 @@ impl Estimator {
             None => None,
             Some(q) => Some(pose::orientation(q)?),
         };
-        let mut cam = self.estimate_raw(frame)?;
-        if self.config.dering {
-            cam = sh::dering(&cam).0;
-        }
-        let world_raw = match q {
-            Some(q) => sh::rotate(&cam, q),
-            None => cam,
+        let (cam, world_raw, coverage, frames_fused) = match q {
+            Some(q) if self.config.world_probe => {
+                let (mut world, coverage, fused) = self.estimate_probe(frame, q, timestamp_s)?;
+                if self.config.dering {
+                    world = sh::dering(&world).0;
+                }
+                (sh::rotate(&world, q.inverse()), world, coverage, fused)
+            }
+            _ => {
+                let mut cam = self.estimate_raw(frame)?;
+                if self.config.dering {
+                    cam = sh::dering(&cam).0;
+                }
+                (cam, q.map_or(cam, |q| sh::rotate(&cam, q)), 0.0, 0)
+            }
         };
         let world = {
             let mut s = self.smoothing.lock().unwrap_or_else(|e| e.into_inner());
@@ -289,8 +371,15 @@ impl Estimator {
             Some(q) => sh::rotate(&world, q.inverse()),
         };
         let (dominant, ambient) = sh::dominant_light(&world);
-        let est =
-            Estimate { sh_camera, sh_world: world, dominant, ambient, used_fallback: self.uses_fallback() };
+        let est = Estimate {
+            sh_camera,
+            sh_world: world,
+            dominant,
+            ambient,
+            used_fallback: self.uses_fallback(),
+            coverage,
+            frames_fused,
+        };
         let finite = est.sh_camera.is_finite()
             && est.sh_world.is_finite()
             && est.ambient.is_finite()
@@ -321,10 +410,12 @@ const _: fn() = || {
 mod tests {
     use super::*;
 
+    /// A classical estimator estimating every frame alone (no world probe).
     fn classical(half_life: f32) -> Estimator {
         Estimator::new(EstimatorConfig {
             method: Method::Classical,
             smoothing_half_life_s: half_life,
+            world_probe: false,
             ..EstimatorConfig::default()
         })
         .unwrap()
@@ -408,5 +499,39 @@ mod tests {
         e.reset();
         let after_reset = e.estimate(&frb, Some(Quat::IDENTITY), Some(0.7)).unwrap();
         assert!(after_reset.sh_world.rgb[0][0].abs() < 1e-6);
+    }
+
+    #[test]
+    fn oriented_frames_are_fused_into_the_world_probe() {
+        let e = Estimator::new(EstimatorConfig { method: Method::Classical, ..EstimatorConfig::default() }).unwrap();
+        assert!(e.config().world_probe, "on by default");
+        let buf = top_bright_frame();
+        let fr = Frame::rgba_tight(&buf, 64, 48).unwrap();
+        let alone = e.estimate(&fr, None, None).unwrap();
+        assert_eq!((alone.coverage, alone.frames_fused), (0.0, 0), "no orientation: estimated alone");
+        let mut last = alone;
+        for i in 0..12 {
+            let q = Quat::from_rotation_y(0.5 * i as f32);
+            let est = e.estimate(&fr.with_exposure(Some(2.0)).unwrap(), Some(q), Some(i as f64 / 30.0)).unwrap();
+            assert_eq!(est.frames_fused, i + 1);
+            assert!(est.coverage > last.coverage || i > 10, "coverage {} after {}", est.coverage, last.coverage);
+            assert!(est.sh_world.is_finite() && sh::min_irradiance(&est.sh_camera).iter().all(|&m| m >= -1e-6));
+            last = est;
+        }
+        assert!(last.coverage > 0.4, "{}", last.coverage);
+        // Frames without an orientation leave the probe alone.
+        assert_eq!(e.estimate(&fr, None, Some(1.0)).unwrap().frames_fused, 0);
+        assert_eq!(e.estimate(&fr, Some(Quat::IDENTITY), Some(1.1)).unwrap().frames_fused, 13);
+        e.reset();
+        assert_eq!(e.estimate(&fr, Some(Quat::IDENTITY), Some(1.2)).unwrap().frames_fused, 1);
+        // Off: the per-frame estimate, rotated.
+        let off = classical(0.0);
+        let q = Quat::from_rotation_y(0.7);
+        let est = off.estimate(&fr, Some(q), None).unwrap();
+        assert_eq!((est.coverage, est.frames_fused), (0.0, 0));
+        assert_eq!(est.sh_camera, alone.sh_camera);
+        // Bad exposures are refused where they enter.
+        assert_eq!(fr.with_exposure(Some(-1.0)).unwrap_err().status, Status::InvalidArgument);
+        assert_eq!(fr.with_exposure(Some(f32::INFINITY)).unwrap_err().status, Status::NonFinite);
     }
 }

@@ -116,6 +116,7 @@ pub struct Frame<'a> {
     format: PixelFormat,
     origin: Origin,
     encoding: Encoding,
+    exposure: Option<f32>,
 }
 
 impl<'a> Frame<'a> {
@@ -166,7 +167,7 @@ impl<'a> Frame<'a> {
                 data.len()
             )));
         }
-        Ok(Frame { data, width, height, stride, format, origin, encoding })
+        Ok(Frame { data, width, height, stride, format, origin, encoding, exposure: None })
     }
 
     /// A tightly packed RGBA8, sRGB, top-left frame (the layout of `envlight_estimate_sh`).
@@ -198,6 +199,28 @@ impl<'a> Frame<'a> {
     }
     pub fn encoding(&self) -> Encoding {
         self.encoding
+    }
+
+    /// The frame with the host's relative exposure: linear pixel value = scene radiance ×
+    /// exposure, in any unit that stays the same across frames (only ratios matter; the world
+    /// probe uses it instead of estimating the ratio). `None` = unknown. A given value must be
+    /// finite (`NonFinite`) and > 0 (`InvalidArgument`).
+    pub fn with_exposure(mut self, exposure: Option<f32>) -> Result<Self, Error> {
+        if let Some(x) = exposure {
+            if !x.is_finite() {
+                return Err(Error::non_finite("frame exposure"));
+            }
+            if x <= 0.0 {
+                return Err(Error::invalid_argument(format!("frame exposure is {x}; must be > 0")));
+            }
+        }
+        self.exposure = exposure;
+        Ok(self)
+    }
+
+    /// The host's relative exposure, if given ([`Frame::with_exposure`]).
+    pub fn exposure(&self) -> Option<f32> {
+        self.exposure
     }
     /// Width / height.
     pub fn aspect(&self) -> f32 {

@@ -65,6 +65,7 @@ proptest! {
         let buf = vec![77u8; alloc.max(1)];
         let frame = envlight_frame {
             data: buf.as_ptr(), data_len: alloc, width, height, stride_bytes: stride, format, origin, encoding,
+            exposure: 0.0,
         };
         let sentinel = unsafe { std::mem::zeroed::<envlight_result>() };
         let mut out = sentinel;

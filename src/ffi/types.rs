@@ -48,6 +48,17 @@ pub struct envlight_config {
     /// See `hysteresis_enter`; finite, 0 ≤ `hysteresis_exit` ≤ `hysteresis_enter`. Default 0
     /// (Unity's package uses 0.01).
     pub hysteresis_exit: f32,
+    /// 1 = fuse the frames passed to `envlight_estimate` **with an orientation** into a
+    /// world-space light probe: a cube map of the room's radiance built from every frame (each
+    /// pixel along its world direction through a pinhole camera with `hfov_deg`, square pixels,
+    /// principal point at the image centre), clipped light sources restored, every frame brought
+    /// to one exposure, the CNN filling the directions not seen yet, changes of scene detected
+    /// from disagreeing pixels; the result is then that probe in the current frame's units and
+    /// camera (`coverage`, `frames_fused` report it). 0 = every frame is estimated alone. Frames
+    /// without an orientation are always estimated alone and leave the probe untouched;
+    /// `envlight_estimator_reset` clears it. Other values are `ENVLIGHT_ERR_INVALID_ARGUMENT`.
+    /// Default 1.
+    pub world_probe: u32,
 }
 
 /// A frame descriptor. The pixels are borrowed for the duration of the call only.
@@ -70,6 +81,13 @@ pub struct envlight_frame {
     pub origin: u32,
     /// `ENVLIGHT_ENCODING_*`.
     pub encoding: u32,
+    /// This frame's relative exposure, when the platform reports one (ARCore/ARKit/Quest camera
+    /// metadata: exposure time × gain): linear pixel value = scene radiance × `exposure`, in any
+    /// unit that stays the same from frame to frame (only ratios matter). Used by the world probe
+    /// to bring frames to one exposure; otherwise the probe estimates the ratio from the overlap
+    /// with what it has seen. 0 or NaN = unknown (estimated); negative is
+    /// `ENVLIGHT_ERR_INVALID_ARGUMENT`, ±inf `ENVLIGHT_ERR_NON_FINITE`. Set it to 0 when unknown.
+    pub exposure: f32,
 }
 
 /// The result of `envlight_estimate`. All SH arrays follow the SH contract (`sh[c*9 + i]`,
@@ -90,6 +108,12 @@ pub struct envlight_result {
     pub ambient_world: [f32; 27],
     /// 1 when the classical estimator was used because the CNN / ONNX Runtime was unavailable.
     pub used_fallback: u32,
+    /// Fraction of the sphere's solid angle the world probe has seen, 0..1 (0 when the frame was
+    /// estimated alone: no orientation, or `world_probe` 0).
+    pub coverage: f32,
+    /// Frames fused into the world probe since it last started: after `envlight_estimator_reset`
+    /// or after it detected a new scene (0 when the frame was estimated alone).
+    pub frames_fused: u32,
 }
 
 fn bool_field(v: u32, what: &str) -> Result<bool, Error> {
@@ -143,6 +167,7 @@ impl envlight_config {
             fallback_to_classical: u32::from(d.fallback_to_classical),
             hysteresis_enter: d.hysteresis_enter,
             hysteresis_exit: d.hysteresis_exit,
+            world_probe: u32::from(d.world_probe),
         }
     }
 
@@ -166,6 +191,7 @@ impl envlight_config {
             fallback_to_classical: bool_field(self.fallback_to_classical, "config.fallback_to_classical")?,
             hysteresis_enter: self.hysteresis_enter,
             hysteresis_exit: self.hysteresis_exit,
+            world_probe: bool_field(self.world_probe, "config.world_probe")?,
         })
     }
 }
@@ -193,7 +219,9 @@ impl envlight_frame {
             self.stride_bytes
         };
         let data = std::slice::from_raw_parts(self.data, self.data_len);
-        Frame::new(data, self.width, self.height, stride, format, origin, encoding)
+        // 0 and NaN mean "unknown"; `with_exposure` rejects the rest of the invalid values.
+        let exposure = (self.exposure != 0.0 && !self.exposure.is_nan()).then_some(self.exposure);
+        Frame::new(data, self.width, self.height, stride, format, origin, encoding)?.with_exposure(exposure)
     }
 }
 
@@ -206,6 +234,8 @@ impl From<&Estimate> for envlight_result {
             light_color: e.dominant.color.to_array(),
             ambient_world: e.ambient.to_packed(),
             used_fallback: u32::from(e.used_fallback),
+            coverage: e.coverage,
+            frames_fused: e.frames_fused,
         }
     }
 }

@@ -86,6 +86,9 @@ pub const CHANGE_MIN_TEXELS: usize = 12;
 /// The weight cap of a stale map (after a gap or a clock going backwards): a quarter of a fresh
 /// full-coverage observation, which then carries 80% of the blend.
 pub const STALE_WEIGHT: f32 = 0.25;
+/// Coverage at which the energy floor reaches its full value ([`ProbeConfig::energy_floor`]):
+/// half of the sphere, what a 360° turn at ±20° pitch sees by its middle.
+pub const FLOOR_RAMP_COVERAGE: f32 = 0.5;
 /// Largest |ln e| accepted from any estimate: 24 stops (ln 2²⁴ = 16.6) either side of the
 /// reference frame, beyond any camera's exposure range and far inside f32's (2^±126), so that
 /// map radiance × exposure cannot overflow.
@@ -121,8 +124,9 @@ pub struct ProbeConfig {
     /// Unseen-texel fill.
     pub fill: PriorFill,
     /// Energy floor from the CNN: when the map has saturated texels and its total luminous
-    /// energy is below `energy_floor ×` the prior's, the difference is added to the saturated
-    /// texels (in proportion to their clipped share). 0 = off.
+    /// energy is below `f ×` the prior's, the difference is added to the saturated texels (in
+    /// proportion to their clipped share); `f` ramps from 1 to `energy_floor` as the coverage
+    /// grows to [`FLOOR_RAMP_COVERAGE`]. 0 = off.
     pub energy_floor: f32,
 }
 
@@ -471,7 +475,15 @@ impl WorldProbe {
             energy += luminance(l) * cube.solid_angle[t];
             saturated += a * self.map.clipped[t] * cube.solid_angle[t];
         }
-        let missing = self.config.energy_floor * prior_energy - energy;
+        let coverage = (covered / (4.0 * std::f32::consts::PI)).clamp(0.0, 1.0);
+        // The floor's excess over 1 grows with the map: a map that has seen little is mostly
+        // the prior already.
+        let floor = if self.config.energy_floor > 0.0 {
+            1.0 + (self.config.energy_floor - 1.0) * (coverage / FLOOR_RAMP_COVERAGE).min(1.0)
+        } else {
+            0.0
+        };
+        let missing = floor * prior_energy - energy;
         if missing > 0.0 && saturated > 0.0 {
             // Spread the missing luminous energy over the saturated texels, in their own colour.
             let per_sr = missing / saturated;
@@ -491,7 +503,7 @@ impl WorldProbe {
                 }
             }
         }
-        (ShCoefficients { rgb: acc }, (covered / (4.0 * std::f32::consts::PI)).clamp(0.0, 1.0))
+        (ShCoefficients { rgb: acc }, coverage)
     }
 }
 

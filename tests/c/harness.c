@@ -956,7 +956,13 @@ static void test_layouts(envlight_estimator *e, const char *label) {
 }
 
 static void test_classical_closed_forms(void) {
-    envlight_estimator *e = new_classical();
+    /* every frame alone (no world probe), so an oriented frame is the same estimate, rotated */
+    envlight_config pc;
+    envlight_config_default(&pc);
+    pc.method = ENVLIGHT_METHOD_CLASSICAL;
+    pc.world_probe = 0;
+    envlight_estimator *e = NULL;
+    EXPECT(ENVLIGHT_OK, envlight_estimator_new(&pc, &e));
     /* uniform frames: the whole sphere gets radiance L; c0 = 2 sqrt(pi) L, others 0 */
     const uint8_t v = 128;
     uint8_t *img = make_uniform_rgba(64, 48, v, v, v);
@@ -1004,6 +1010,8 @@ static void test_classical_closed_forms(void) {
     CHECK(max_abs_diff(r2.sh_world, rot, 27) < 1e-5, "sh_world = rotate(sh_camera, q): err %.3g",
           max_abs_diff(r2.sh_world, rot, 27));
     CHECK(max_abs_diff(r2.sh_camera, r.sh_camera, 27) < 1e-6, "sh_camera independent of orientation");
+    CHECK(r2.coverage == 0.0f && r2.frames_fused == 0, "world_probe 0: coverage %g, frames_fused %u", r2.coverage,
+          r2.frames_fused);
     EXPECT(ENVLIGHT_OK, envlight_sh_dominant_light(r2.sh_world, dir, color, amb));
     CHECK(max_abs_diff(dir, r2.light_direction, 3) < 1e-6 && max_abs_diff(color, r2.light_color, 3) < 1e-6 &&
               max_abs_diff(amb, r2.ambient_world, 27) < 1e-6,
@@ -1060,6 +1068,85 @@ static void test_classical_closed_forms(void) {
     EXPECT(ENVLIGHT_OK, envlight_estimator_free(s));
     free(dark2), free(mid);
     free(dark), free(bright), free(sky), free(rgb), free(bl);
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* World probe                                                                                 */
+
+/* A turn through a uniform world: the probe must reproduce it exactly (c0 = 2 sqrt(pi) L, the
+   rest 0) in each frame's units, count the frames and grow its coverage; host exposures are
+   used as given; bad exposures, orientations and clocks give their documented statuses. */
+static void test_world_probe(void) {
+    envlight_config c;
+    envlight_config_default(&c);
+    CHECK(c.world_probe == 1, "world_probe is on by default (%u)", c.world_probe);
+    c.method = ENVLIGHT_METHOD_CLASSICAL;
+    envlight_estimator *e = NULL;
+    c.world_probe = 2;
+    EXPECT(ENVLIGHT_ERR_INVALID_ARGUMENT, envlight_estimator_new(&c, &e));
+    CHECK(e == NULL, "no handle for world_probe 2");
+    c.world_probe = 1;
+    EXPECT(ENVLIGHT_OK, envlight_estimator_new(&c, &e));
+    /* linear frames of value 60 and 120: exactly twice the radiance x exposure */
+    uint8_t *a = make_uniform_rgba(128, 96, 60, 60, 60), *b = make_uniform_rgba(128, 96, 120, 120, 120);
+    envlight_frame fa = frame_of(a, 128 * 96 * 4, 128, 96, 0, ENVLIGHT_FORMAT_RGBA8, ENVLIGHT_ORIGIN_TOP_LEFT,
+                                 ENVLIGHT_ENCODING_LINEAR);
+    envlight_frame fb = fa;
+    fb.data = b;
+    envlight_result r;
+    EXPECT(ENVLIGHT_OK, envlight_estimate(e, &fa, NULL, NAN, &r));
+    CHECK(r.coverage == 0.0f && r.frames_fused == 0, "no orientation: estimated alone");
+    float last_cov = 0, worst = 0;
+    for (int i = 0; i < 24; i++) {
+        float q[4] = {0, (float)sin(i * 0.13), 0, (float)cos(i * 0.13)}; /* yaw 15 degrees a frame */
+        envlight_frame f = i % 2 ? fb : fa;
+        f.exposure = i % 2 ? 2.0f : 1.0f; /* the host's exposure: b is a at twice the exposure */
+        if (i % 4 == 3) f.exposure = 0; /* unknown now and then: estimated from the overlap */
+        EXPECT(ENVLIGHT_OK, envlight_estimate(e, &f, q, i / 30.0, &r));
+        CHECK(r.frames_fused == (uint32_t)i + 1, "frame %d: frames_fused %u", i, r.frames_fused);
+        CHECK(r.coverage >= last_cov && r.coverage <= 1.0f, "frame %d: coverage %g after %g", i, r.coverage, last_cov);
+        last_cov = r.coverage;
+        double L = (i % 2 ? 120 : 60) / 255.0, c0 = 2 * sqrt(PI) * L;
+        for (int ch = 0; ch < 3; ch++) {
+            float d = (float)fabs(r.sh_camera[ch * 9] / c0 - 1);
+            if (d > worst) worst = d;
+            for (int k = 1; k < 9; k++) CHECK(fabs(r.sh_camera[ch * 9 + k]) < 2e-2 * c0, "frame %d: uniform", i);
+        }
+        CHECK(all_finite(r.sh_world, 27) && all_finite(r.ambient_world, 27), "frame %d finite", i);
+    }
+    CHECK(worst < 0.02, "uniform world through the probe: c0 within %.3g of 2 sqrt(pi) L", worst);
+    CHECK(last_cov > 0.4, "a 345-degree turn covers %.2f of the sphere", last_cov);
+    printf("  world probe: uniform world over a 24-frame turn, c0 error %.3g, coverage %.2f\n", worst, last_cov);
+    /* bad exposures, orientations: documented statuses, result untouched */
+    envlight_result sentinel, rr;
+    memset(&sentinel, 0xA5, sizeof sentinel);
+    const float qid[4] = {0, 0, 0, 1}, qn[4] = {NAN, 0, 0, 1}, q0[4] = {0, 0, 0, 0};
+    envlight_frame f = fa;
+    const struct { float exposure; const float *q; double t; int32_t status; } bad[] = {
+        {-1.0f, qid, 1.0, ENVLIGHT_ERR_INVALID_ARGUMENT}, {INFINITY, qid, 1.0, ENVLIGHT_ERR_NON_FINITE},
+        {-INFINITY, qid, 1.0, ENVLIGHT_ERR_NON_FINITE}, {1.0f, qn, 1.0, ENVLIGHT_ERR_NON_FINITE},
+        {1.0f, q0, 1.0, ENVLIGHT_ERR_INVALID_ARGUMENT}, {1.0f, qid, INFINITY, ENVLIGHT_ERR_NON_FINITE},
+    };
+    for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
+        f.exposure = bad[k].exposure;
+        memcpy(&rr, &sentinel, sizeof rr);
+        EXPECT(bad[k].status, envlight_estimate(e, &f, bad[k].q, bad[k].t, &rr));
+        CHECK(memcmp(&rr, &sentinel, sizeof rr) == 0, "result untouched after a bad input (%zu)", k);
+    }
+    /* NaN exposure = unknown; odd clocks (NaN, backwards, a huge gap) are fine */
+    const double times[] = {NAN, -100.0, 1e9, 1e9 + 0.03};
+    for (size_t k = 0; k < 4; k++) {
+        f.exposure = k == 0 ? NAN : 0.0f;
+        EXPECT(ENVLIGHT_OK, envlight_estimate(e, &f, qid, times[k], &r));
+        CHECK(all_finite(r.sh_camera, 27) && r.frames_fused > 24, "odd clock %zu: finite, still fusing", k);
+    }
+    /* reset clears the probe */
+    EXPECT(ENVLIGHT_OK, envlight_estimator_reset(e));
+    f.exposure = 0;
+    EXPECT(ENVLIGHT_OK, envlight_estimate(e, &f, qid, 2.0, &r));
+    CHECK(r.frames_fused == 1, "after reset frames_fused %u", r.frames_fused);
+    EXPECT(ENVLIGHT_OK, envlight_estimator_free(e));
+    free(a), free(b);
 }
 
 /* ------------------------------------------------------------------------------------------ */
@@ -1200,6 +1287,7 @@ int main(int argc, char **argv) {
         envlight_estimator_free(cn);
     }
     test_classical_closed_forms();
+    test_world_probe();
     test_threads();
     test_create_free_cycles();
     printf("%d passed, %d failed\n", g_passed, g_failed);

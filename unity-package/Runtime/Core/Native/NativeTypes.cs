@@ -74,6 +74,8 @@ namespace EnvLight
         public uint fallback_to_classical;
         public float hysteresis_enter;
         public float hysteresis_exit;
+        /// <summary>1 = fuse oriented frames into the world-space probe (default), 0 = per frame.</summary>
+        public uint world_probe;
     }
 
     /// <summary>envlight_frame: a frame descriptor; the pixels are borrowed for the call only.</summary>
@@ -89,6 +91,8 @@ namespace EnvLight
         public uint format;
         public uint origin;
         public uint encoding;
+        /// <summary>Relative exposure (pixel = radiance × exposure); 0 = unknown, estimated.</summary>
+        public float exposure;
     }
 
     /// <summary>envlight_result: SH arrays follow the SH contract (sh[c*9+i], radiance, Unity axes).</summary>
@@ -101,5 +105,9 @@ namespace EnvLight
         public fixed float light_color[3];
         public fixed float ambient_world[27];
         public uint used_fallback;
+        /// <summary>Fraction of the sphere the world probe has seen (0 when estimated alone).</summary>
+        public float coverage;
+        /// <summary>Frames fused into the world probe since it last started (0 when alone).</summary>
+        public uint frames_fused;
     }
 }
