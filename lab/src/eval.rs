@@ -41,8 +41,8 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::dataset::{
-    self, assign_splits, list_panoramas, read_indoor_flags, render_view, sample_view, IrradianceSource,
-    PreparedPanorama, View, ViewConfig, ViewParams, FRAME_H, FRAME_W, N_NORMALS,
+    self, render_view, render_views, IrradianceSource, PanoramaPool, PreparedPanorama, View, ViewConfig,
+    ViewParams, FRAME_H, FRAME_W, N_NORMALS,
 };
 use envlight::classical::ClassicalEstimator;
 use envlight::colour::{luminance, LUMINANCE};
@@ -206,7 +206,9 @@ pub fn view_metrics(
     }
 }
 
-/// Quantile with linear interpolation between order statistics (numpy's default).
+/// Quantile `q` ∈ [0, 1] of an ascending sample, with linear interpolation between order
+/// statistics (numpy's default, so the Python reports agree). The lab's one quantile rule:
+/// `envlight bench-models` uses it for its timing percentiles too.
 pub fn quantile(sorted: &[f64], q: f64) -> f64 {
     if sorted.is_empty() {
         return f64::NAN;
@@ -304,43 +306,22 @@ pub fn mean_sh<'a>(it: impl IntoIterator<Item = &'a ShCoefficients>) -> ShCoeffi
     ShCoefficients::from_packed(&p)
 }
 
-/// Reads an `[N, 27]` little-endian float32 `.npy` (e.g. a dataset's `train_sh.npy`).
+/// Reads an `[N, 27]` float32 `.npy` (e.g. a dataset's `train_sh.npy`), through `npyz`.
 pub fn read_sh_npy(path: &Path) -> Result<Vec<ShCoefficients>, Error> {
-    let b = std::fs::read(path)
-        .map_err(|e| Error::new(Status::Io, format!("cannot read {}: {e}", path.display())))?;
     let bad =
         |why: &str| Error::invalid_argument(format!("{}: not an [N, 27] <f4 .npy ({why})", path.display()));
-    if b.len() < 10 || &b[..6] != b"\x93NUMPY" {
-        return Err(bad("magic"));
-    }
-    let (hl, start) = match b[6] {
-        1 => (u16::from_le_bytes([b[8], b[9]]) as usize, 10),
-        2 | 3 if b.len() >= 12 => (u32::from_le_bytes([b[8], b[9], b[10], b[11]]) as usize, 12),
-        _ => return Err(bad("version")),
-    };
-    let header = b.get(start..start + hl).ok_or_else(|| bad("header"))?;
-    let h = String::from_utf8_lossy(header);
-    if !h.contains("'<f4'") || h.contains("'fortran_order': True") {
+    let f = std::fs::File::open(path).map_err(|e| Error::io_at("cannot read", path, e))?;
+    let npy = npyz::NpyFile::new(std::io::BufReader::new(f)).map_err(|e| bad(&e.to_string()))?;
+    if npy.dtype().descr() != "'<f4'" || npy.order() != npyz::Order::C {
         return Err(bad("dtype/order"));
     }
-    let shape = h.split("'shape': (").nth(1).and_then(|s| s.split(')').next()).ok_or_else(|| bad("shape"))?;
-    let dims: Vec<usize> = shape.split(',').filter_map(|s| s.trim().parse().ok()).collect();
-    if dims.len() != 2 || dims[1] != 27 {
+    if npy.shape().len() != 2 || npy.shape()[1] != 27 {
         return Err(bad("shape"));
     }
-    let data = &b[start + hl..];
-    if data.len() != dims[0] * 27 * 4 {
-        return Err(bad("length"));
-    }
-    let out: Vec<ShCoefficients> = data
-        .chunks_exact(27 * 4)
-        .map(|row| {
-            let mut p = [0.0f32; 27];
-            for (i, v) in p.iter_mut().enumerate() {
-                *v = f32::from_le_bytes([row[4 * i], row[4 * i + 1], row[4 * i + 2], row[4 * i + 3]]);
-            }
-            ShCoefficients::from_packed(&p)
-        })
+    let values: Vec<f32> = npy.into_vec().map_err(|e| bad(&e.to_string()))?;
+    let out: Vec<ShCoefficients> = values
+        .chunks_exact(27)
+        .map(|row| ShCoefficients::from_packed(row.try_into().expect("chunks of 27")))
         .collect();
     if out.iter().any(|s| !s.is_finite()) {
         return Err(bad("non-finite values"));
@@ -412,14 +393,10 @@ pub fn method_names(subject: &Subject) -> Vec<&'static str> {
     }
 }
 
-fn selected<'a>(names: &'a [String], assignment: &BTreeMap<String, &str>, split: &str) -> Vec<&'a String> {
-    names.iter().filter(|n| split == "all" || assignment[*n] == split).collect()
-}
-
 /// Renders the views of `names` in `dir` (parallel, deterministic order).
 fn render_all(
     dir: &Path,
-    names: &[&String],
+    names: &[String],
     opts: &EvalOptions,
     normals: &[Vec3],
     bar: &indicatif::ProgressBar,
@@ -428,15 +405,7 @@ fn render_all(
         .par_iter()
         .map(|name| {
             let prep = PreparedPanorama::load(&dir.join(name))?;
-            (0..opts.views)
-                .into_par_iter()
-                .map(|j| {
-                    let p = sample_view(&opts.view, opts.seed, name, j);
-                    let v = render_view(&prep, p, normals, opts.view.supersample);
-                    bar.inc(1);
-                    v
-                })
-                .collect()
+            render_views(&prep, &opts.view, opts.seed, opts.views, normals, bar)
         })
         .collect();
     let mut out = Vec::new();
@@ -456,11 +425,7 @@ fn mean_prior(opts: &EvalOptions, normals: &[Vec3]) -> Result<(ShCoefficients, S
         return Ok((mean_sh(&all), format!("{} ({} views)", p.display(), all.len())));
     }
     let dir = opts.prior_panoramas.as_ref().unwrap_or(&opts.panoramas);
-    let paths = list_panoramas(dir)?;
-    let names: Vec<String> =
-        paths.iter().map(|p| p.file_name().unwrap_or_default().to_string_lossy().into_owned()).collect();
-    let assignment = assign_splits(&names, read_indoor_flags(dir).as_ref(), opts.seed, opts.fractions);
-    let train = selected(&names, &assignment, "train");
+    let train = PanoramaPool::load(dir, opts.seed, opts.fractions, 0)?.members("train");
     if train.is_empty() {
         return Err(Error::invalid_argument(format!(
             "the train split of {} is empty; pass --prior-sh or --prior-panoramas",
@@ -496,12 +461,7 @@ pub fn evaluate(opts: &EvalOptions) -> Result<EvalReport, Error> {
         )));
     }
     let normals = sh::fibonacci_sphere(N_NORMALS);
-    let paths = list_panoramas(&opts.panoramas)?;
-    let names: Vec<String> =
-        paths.iter().map(|p| p.file_name().unwrap_or_default().to_string_lossy().into_owned()).collect();
-    let assignment =
-        assign_splits(&names, read_indoor_flags(&opts.panoramas).as_ref(), opts.seed, opts.fractions);
-    let eval_names = selected(&names, &assignment, &opts.split);
+    let eval_names = PanoramaPool::load(&opts.panoramas, opts.seed, opts.fractions, 0)?.members(&opts.split);
     if eval_names.is_empty() {
         return Err(Error::invalid_argument(format!(
             "the {} split of {} is empty",
@@ -531,11 +491,7 @@ pub fn evaluate(opts: &EvalOptions) -> Result<EvalReport, Error> {
     };
 
     let total = eval_names.len() * opts.views;
-    let bar = if opts.progress {
-        indicatif::ProgressBar::new(total as u64)
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
+    let bar = crate::progress::bar(total as u64, "views", opts.progress);
     let views = render_all(&opts.panoramas, &eval_names, opts, &normals, &bar)?;
     bar.finish_and_clear();
 
@@ -578,7 +534,7 @@ pub fn evaluate(opts: &EvalOptions) -> Result<EvalReport, Error> {
         split: opts.split.clone(),
         seed: opts.seed,
         views_per_panorama: opts.views,
-        panoramas: eval_names.iter().map(|s| s.to_string()).collect(),
+        panoramas: eval_names,
         prior_source,
         metric_definitions: METRIC_DEFINITIONS,
         methods: summaries,

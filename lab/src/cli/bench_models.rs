@@ -14,6 +14,7 @@ use serde::Serialize;
 use super::CliResult;
 use envlight::estimator::{Estimator, EstimatorConfig, Method, ModelSource};
 use envlight::frame::Frame;
+use envlight_lab::eval::quantile;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -64,19 +65,14 @@ struct Subject {
     input: (u32, u32),
 }
 
-fn percentile(sorted: &[f64], p: f64) -> f64 {
-    let idx = ((sorted.len() - 1) as f64 * p).round() as usize;
-    sorted[idx.min(sorted.len() - 1)]
-}
-
 fn summarise(mut ms: Vec<f64>, size: (u32, u32)) -> Timing {
     ms.sort_by(f64::total_cmp);
     Timing {
         frame_width: size.0,
         frame_height: size.1,
-        median_ms: percentile(&ms, 0.5),
-        p90_ms: percentile(&ms, 0.9),
-        p99_ms: percentile(&ms, 0.99),
+        median_ms: quantile(&ms, 0.5),
+        p90_ms: quantile(&ms, 0.9),
+        p99_ms: quantile(&ms, 0.99),
         runs: ms.len(),
     }
 }
@@ -134,7 +130,8 @@ pub fn run(args: Args) -> CliResult {
         sizes.iter().map(|sz| sz.map(|(w, h)| make_frame(example.as_ref(), w, h))).collect();
     let mut times: Vec<[Vec<f64>; 2]> = subjects.iter().map(|_| [Vec::new(), Vec::new()]).collect();
 
-    let bar = indicatif::ProgressBar::new(((args.warmup + args.runs) * subjects.len() * 2) as u64);
+    let bar =
+        envlight_lab::progress::bar(((args.warmup + args.runs) * subjects.len() * 2) as u64, "runs", true);
     for round in 0..args.warmup + args.runs {
         for (k, s) in subjects.iter().enumerate() {
             for v in 0..2 {
