@@ -15,7 +15,8 @@
 use glam::Vec3;
 use serde::Serialize;
 
-use super::indoor::{Aabb, Material};
+use super::indoor::Aabb;
+use super::materials::Material;
 use super::sky::Sky;
 use crate::panorama::Panorama;
 use envlight::error::Error;
