@@ -3,7 +3,7 @@ use std::path::PathBuf;
 
 use envlight_lab::dataset::{self, DatasetOptions, ViewConfig};
 
-use super::CliResult;
+use super::{pair, with_threads, CliResult};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -85,20 +85,10 @@ pub struct Args {
     pub quiet: bool,
 }
 
-fn pair(v: &[f32], what: &str) -> Result<(f32, f32), String> {
-    match v {
-        [a, b] => Ok((*a, *b)),
-        _ => Err(format!("--{what} takes two comma-separated numbers")),
-    }
-}
-
 pub fn run(a: Args) -> CliResult {
-    let (hfov_min_deg, hfov_max_deg) = pair(&a.hfov, "hfov")?;
-    let (target_min, target_max) = pair(&a.target, "target")?;
-    let fractions = match a.split_fractions.as_slice() {
-        [t, v] => (*t, *v),
-        _ => return Err("--split-fractions takes TRAIN,VAL".into()),
-    };
+    let (hfov_min_deg, hfov_max_deg) = pair(&a.hfov, "hfov", "two comma-separated numbers")?;
+    let (target_min, target_max) = pair(&a.target, "target", "two comma-separated numbers")?;
+    let fractions = pair(&a.split_fractions, "split-fractions", "TRAIN,VAL")?;
     let view = ViewConfig {
         pitch_range_deg: a.pitch_range,
         roll_range_deg: a.roll_range,
@@ -128,12 +118,7 @@ pub fn run(a: Args) -> CliResult {
         limit: a.limit,
         progress: !a.quiet,
     };
-    let summary = if a.threads > 0 {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads).build()?;
-        pool.install(|| dataset::generate(&opts))?
-    } else {
-        dataset::generate(&opts)?
-    };
+    let summary = with_threads(a.threads, || dataset::generate(&opts))??;
     let counts: Vec<String> = summary.counts.iter().map(|(k, v)| format!("{k} {v}")).collect();
     eprintln!(
         "wrote {} views ({}) to {} in {:.2} s ({:.0} views/s)",

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use envlight_lab::dataset::ViewConfig;
 use envlight_lab::eval::{self, EvalOptions, Subject};
 
-use super::CliResult;
+use super::{pair, CliResult};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -71,10 +71,7 @@ pub fn run(a: Args) -> CliResult {
         ("classical", None) => Subject::Classical,
         (m, _) => return Err(format!("unknown --method '{m}' (classical, cnn)").into()),
     };
-    let fractions = match a.split_fractions.as_slice() {
-        [t, v] => (*t, *v),
-        _ => return Err("--split-fractions takes TRAIN,VAL".into()),
-    };
+    let fractions = pair(&a.split_fractions, "split-fractions", "TRAIN,VAL")?;
     let view = ViewConfig {
         pitch_range_deg: a.pitch_range,
         translation_max: a.translation,

@@ -3,7 +3,7 @@ use std::path::PathBuf;
 
 use envlight_lab::synth::{self, SynthOptions};
 
-use super::CliResult;
+use super::{pair, with_threads, CliResult};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -59,10 +59,7 @@ pub struct Args {
 pub fn run(a: Args) -> CliResult {
     let (pool_dir, pool_files) = match &a.outdoor_pool {
         Some(dir) => {
-            let fractions = match a.pool_split_fractions.as_slice() {
-                [t, v] => (*t, *v),
-                _ => return Err("--pool-split-fractions takes TRAIN,VAL".into()),
-            };
+            let fractions = pair(&a.pool_split_fractions, "pool-split-fractions", "TRAIN,VAL")?;
             let files = synth::outdoor_pool_files(dir, &a.pool_split, a.pool_seed, fractions)?;
             if files.is_empty() {
                 return Err(
@@ -87,12 +84,7 @@ pub fn run(a: Args) -> CliResult {
         progress: !a.quiet,
         thumbnails: a.preview.is_some(),
     };
-    let summary = if a.threads > 0 {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads).build()?;
-        pool.install(|| synth::generate(&opts))?
-    } else {
-        synth::generate(&opts)?
-    };
+    let summary = with_threads(a.threads, || synth::generate(&opts))??;
     if let Some(p) = &a.preview {
         synth::write_contact_sheet(&summary.thumbnails, 4, p)?;
         eprintln!("preview: {}", p.display());
