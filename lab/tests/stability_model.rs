@@ -8,6 +8,7 @@ use envlight::frame::Frame;
 use envlight::sh;
 use envlight_lab::dataset::{self, PreparedPanorama, ViewParams};
 use envlight_lab::eval;
+use envlight_lab::random::Rng;
 use std::path::PathBuf;
 
 /// Validation panoramas of the shipped model (never trained on), indoor and outdoor.
@@ -61,25 +62,36 @@ fn views(target_median: f32) -> Vec<dataset::View> {
     out
 }
 
-#[test]
-fn a_one_level_shift_moves_nrmse_by_less_than_0_01() {
+/// How much the shipped model's `nrmse` moves when a view's frame is perturbed: over the views
+/// at median 0.18, `|nrmse(perturbed) − nrmse(clean)|` for every frame `perturb` makes of each
+/// view's frame. Returns (cases, mean, worst).
+fn nrmse_changes(mut perturb: impl FnMut(&[u8]) -> Vec<Vec<u8>>) -> (usize, f64, f64) {
     let est = cnn();
     let normals = sh::fibonacci_sphere(dataset::N_NORMALS);
+    let nrmse = |frame: &[u8], v: &dataset::View| {
+        eval::nrmse(&eval::sh_irradiance(&predict(&est, frame), &normals), &v.irr)
+    };
     let (mut sum, mut worst, mut n) = (0.0f64, 0.0f64, 0);
     for v in views(0.18) {
-        let clean = eval::nrmse(&eval::sh_irradiance(&predict(&est, &v.frame), &normals), &v.irr);
-        for shifted in [
-            v.frame.iter().map(|b| b.saturating_add(1)).collect::<Vec<u8>>(),
-            v.frame.iter().map(|b| b.saturating_sub(1)).collect::<Vec<u8>>(),
-        ] {
-            let moved = eval::nrmse(&eval::sh_irradiance(&predict(&est, &shifted), &normals), &v.irr);
-            let d = (moved - clean).abs();
+        let clean = nrmse(&v.frame, &v);
+        for frame in perturb(&v.frame) {
+            let d = (nrmse(&frame, &v) - clean).abs();
             sum += d;
             worst = worst.max(d);
             n += 1;
         }
     }
-    let mean = sum / n as f64;
+    (n, sum / n as f64, worst)
+}
+
+#[test]
+fn a_one_level_shift_moves_nrmse_by_less_than_0_01() {
+    let (n, mean, worst) = nrmse_changes(|frame| {
+        vec![
+            frame.iter().map(|b| b.saturating_add(1)).collect(),
+            frame.iter().map(|b| b.saturating_sub(1)).collect(),
+        ]
+    });
     println!(
         "REPORT quantisation_shift cases={n} mean_abs_nrmse_change={mean:.5} max_abs_nrmse_change={worst:.5}"
     );
@@ -88,33 +100,11 @@ fn a_one_level_shift_moves_nrmse_by_less_than_0_01() {
 
 #[test]
 fn one_level_of_noise_moves_nrmse_by_less_than_0_01() {
-    let est = cnn();
-    let normals = sh::fibonacci_sphere(dataset::N_NORMALS);
-    let mut state = 0x853c_49e6_748f_ea9bu64;
-    let (mut sum, mut worst, mut n) = (0.0f64, 0.0f64, 0);
-    for v in views(0.18) {
-        let clean = eval::nrmse(&eval::sh_irradiance(&predict(&est, &v.frame), &normals), &v.irr);
-        let noisy: Vec<u8> = v
-            .frame
-            .iter()
-            .map(|&b| {
-                state ^= state << 13;
-                state ^= state >> 7;
-                state ^= state << 17;
-                match state % 3 {
-                    0 => b.saturating_sub(1),
-                    1 => b,
-                    _ => b.saturating_add(1),
-                }
-            })
-            .collect();
-        let moved = eval::nrmse(&eval::sh_irradiance(&predict(&est, &noisy), &normals), &v.irr);
-        let d = (moved - clean).abs();
-        sum += d;
-        worst = worst.max(d);
-        n += 1;
-    }
-    let mean = sum / n as f64;
+    // −1, 0 or +1 per value, uniformly, from the lab's generator.
+    let mut r = Rng::new(0x853c_49e6_748f_ea9b, 0);
+    let (n, mean, worst) = nrmse_changes(|frame| {
+        vec![frame.iter().map(|&b| (b as i32 + r.int(0..=2) as i32 - 1).clamp(0, 255) as u8).collect()]
+    });
     println!(
         "REPORT quantisation_noise views={n} mean_abs_nrmse_change={mean:.5} max_abs_nrmse_change={worst:.5}"
     );
