@@ -80,14 +80,19 @@ fn probe_updates_do_not_allocate_after_warm_up() {
     }
     let after = ALLOCATIONS.load(Ordering::Relaxed);
     assert!(fused > 10);
-    // write_model_input allocates its resize target (a frame-module cost the estimator pays
-    // with or without the probe); the probe itself must add nothing.
+    // write_model_input allocates inside fast_image_resize (its resize target and the box
+    // filter's coefficient tables, about 120 allocations at 256x192 -> 64x48): a frame-module
+    // cost the estimator pays with or without the probe. The probe and the scan must add nothing
+    // to it.
     let per_frame = (after - before) as f64 / 57.0;
-    assert!(per_frame <= 2.0, "{per_frame} allocations per frame");
     let before = ALLOCATIONS.load(Ordering::Relaxed);
     let frame = Frame::rgba_tight(&frames[0], w as u32, h as u32).unwrap();
     frame.write_model_input(64, 48, &mut input);
     let resize_only = ALLOCATIONS.load(Ordering::Relaxed) - before;
+    assert!(
+        per_frame <= resize_only as f64 + 0.5,
+        "{per_frame} allocations per frame, of which the resize alone makes {resize_only}"
+    );
     let before = ALLOCATIONS.load(Ordering::Relaxed);
     for i in 60..100 {
         frame.scan_saturation(64, 48, &mut cells);
