@@ -13,6 +13,7 @@ pub mod ffi;
 pub mod frame;
 pub mod model;
 pub mod pose;
+pub mod probe;
 pub mod runtime;
 pub mod sh;
 pub mod temporal;

@@ -15,3 +15,4 @@ pub mod panorama;
 pub mod progress;
 pub mod random;
 pub mod synth;
+pub mod turns;
