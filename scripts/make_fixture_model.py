@@ -15,6 +15,9 @@ running it twice gives identical bytes.
 A second fixture, tests/fixtures/mean_color_log_scale.onnx, exercises the `log_scale` output
 encoding: sh [N,28] with sh[:,0] = ln 2 and sh[:,1+c*9] = mean(frame[c]) / 2, so the decoded
 SH (exp(y0) * y[1:]) equals the first fixture's output.
+
+A third, tests/fixtures/mean_color_clip.onnx, is the first plus the optional second output
+`clip` float32 [N, 3] = max over the pixels of frame[c] (a closed form for the two-output path).
 """
 import os
 import sys
@@ -29,7 +32,7 @@ H, W = 48, 64
 LN2 = np.float32(np.log(2.0))
 
 
-def build(log_scale: bool = False) -> onnx.ModelProto:
+def build(log_scale: bool = False, clip: bool = False) -> onnx.ModelProto:
     frame = helper.make_tensor_value_info("frame", TensorProto.FLOAT, ["N", 3, H, W])
     k = 28 if log_scale else 27
     sh = helper.make_tensor_value_info("sh", TensorProto.FLOAT, ["N", k])
@@ -52,7 +55,12 @@ def build(log_scale: bool = False) -> onnx.ModelProto:
     if log_scale:
         nodes.append(helper.make_node("Add", ["sh0", "bias"], ["sh"], name="log_scale"))
         initializers.append(numpy_helper.from_array(bias, name="bias"))
-    graph = helper.make_graph(nodes, "envlight_mean_color_fixture", [frame], [sh], initializer=initializers)
+    outputs = [sh]
+    if clip:
+        # The only place the name occurs, so a test can rename it by patching the bytes.
+        nodes.append(helper.make_node("ReduceMax", ["frame"], ["clip"], axes=[2, 3], keepdims=0, name="max_hw"))
+        outputs.append(helper.make_tensor_value_info("clip", TensorProto.FLOAT, ["N", 3]))
+    graph = helper.make_graph(nodes, "envlight_mean_color_fixture", [frame], outputs, initializer=initializers)
     model = helper.make_model(
         graph,
         opset_imports=[helper.make_opsetid("", 17)],
@@ -73,10 +81,11 @@ def main() -> int:
     for log_scale in (False, True):
         name = "mean_color_log_scale.onnx" if log_scale else "mean_color.onnx"
         check(build(log_scale), os.path.join(out_dir, name), log_scale)
+    check(build(clip=True), os.path.join(out_dir, "mean_color_clip.onnx"), False, clip=True)
     return 0
 
 
-def check(model: onnx.ModelProto, out: str, log_scale: bool) -> None:
+def check(model: onnx.ModelProto, out: str, log_scale: bool, clip: bool = False) -> None:
     onnx.save(model, out)
     # Self-check with onnxruntime when it is installed (it is not needed to build the file).
     try:
@@ -94,6 +103,9 @@ def check(model: onnx.ModelProto, out: str, log_scale: bool) -> None:
         want[:, c * 9] = x[:, c].mean(axis=(1, 2))
     assert y.shape == (2, 27), y.shape
     assert np.allclose(y, want, atol=1e-6), np.abs(y - want).max()
+    if clip:
+        c = sess.run(["clip"], {"frame": x})[0]
+        assert np.array_equal(c, x.max(axis=(2, 3))), c
     print(f"wrote {out} ({os.path.getsize(out)} bytes); onnxruntime {ort.__version__} self-check passed")
 
 

@@ -83,6 +83,18 @@ c_enum! {
     }
 }
 
+/// The 8-bit value at which a channel is clipped (saturated).
+pub const CLIP_CODE: u8 = 255;
+
+/// THE clipping rule, shared by the dataset's `S_clip.npy` targets and by consumers of a
+/// model's `clip` output (docs/DESIGN.md): a pixel is clipped when any of its R, G, B 8-bit
+/// values is [`CLIP_CODE`], in the frame's own encoding and resolution (before any resize).
+/// One saturated channel is enough because it already hides that channel's radiance.
+#[inline]
+pub fn is_clipped(rgb: [u8; 3]) -> bool {
+    rgb.contains(&CLIP_CODE)
+}
+
 /// `v / 255` for every 8-bit value: the values as stored (sRGB frames fed to the model, linear
 /// frames decoded to linear). The transfer-function tables live in [`crate::colour`].
 fn identity_table() -> &'static [f32; 256] {
@@ -219,6 +231,20 @@ impl<'a> Frame<'a> {
                 b[i] = lut[p[offs[2]] as usize];
             }
         });
+    }
+
+    /// Fraction of the frame's pixels that are clipped under [`is_clipped`] (full resolution,
+    /// alpha ignored). A model's `clip` output means nothing for a frame where this is 0.
+    pub fn clipped_fraction(&self) -> f32 {
+        let (bpp, o) = (self.format.bytes_per_pixel(), self.format.rgb_offsets());
+        let row_len = self.width as usize * bpp;
+        let clipped: usize = (0..self.height as usize)
+            .map(|y| {
+                let row = &self.data[y * self.stride..][..row_len];
+                row.chunks_exact(bpp).filter(|p| is_clipped([p[o[0]], p[o[1]], p[o[2]]])).count()
+            })
+            .sum();
+        clipped as f32 / (self.width as f32 * self.height as f32)
     }
 
     /// Linear RGB, HWC float32, row 0 = top: sRGB frames are decoded, linear frames are value/255.
@@ -503,5 +529,20 @@ mod tests {
         let m = lin.to_model_input(4, 4);
         assert!((m[16] - crate::colour::linear_to_srgb(128.0 / 255.0)).abs() < 1e-7);
         assert!((m[16] - 0.736_65).abs() < 1e-4, "{}", m[16]);
+    }
+
+    #[test]
+    fn clipped_fraction_follows_the_rule() {
+        // 16x16 BGRA with a stride gap: one pixel per row has B = 255 (stored first), one has
+        // only alpha = 255 (not clipped), the rest are 254 everywhere.
+        let mut buf = vec![254u8; 16 * 72];
+        for y in 0..16 {
+            buf[y * 72] = 255; // pixel 0: blue channel saturated
+            buf[y * 72 + 4 + 3] = 255; // pixel 1: alpha only
+            buf[y * 72 + 64..y * 72 + 72].fill(255); // the stride padding is not a pixel
+        }
+        let f = Frame::new(&buf, 16, 16, 72, PixelFormat::Bgra8, Origin::BottomLeft, Encoding::Srgb).unwrap();
+        assert_eq!(f.clipped_fraction(), 1.0 / 16.0);
+        assert!(is_clipped([0, 255, 0]) && !is_clipped([254, 254, 254]));
     }
 }

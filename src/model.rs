@@ -3,7 +3,9 @@
 //!
 //! * Input: exactly one, `frame`, float32 `[N, 3, H, W]`, N dynamic or 1, H and W fixed (the
 //!   model's input size). Values are sRGB-encoded / 255 (see [`crate::frame::Frame::to_model_input`]).
-//! * Output: exactly one, `sh`, float32 `[N, K]`.
+//! * Outputs: `sh`, float32 `[N, K]`, and optionally `clip`, float32 `[N, 3]`: per channel the
+//!   log of the mean true linear radiance behind the frame's clipped pixels
+//!   ([`crate::frame::is_clipped`]), meaningless when the frame has none. Nothing else.
 //! * Metadata `envlight.encoding` (`linear` default, or `log_scale`) and `envlight.sh_order`
 //!   (1, 2 default, or 3) fix K: `linear` K = 3n, `log_scale` K = 1 + 3n, n = (order + 1)².
 //!
@@ -93,6 +95,7 @@ pub struct Model {
     encoding: OutputEncoding,
     sh_order: u32,
     output_len: usize,
+    has_clip: bool,
 }
 
 impl std::fmt::Debug for Model {
@@ -102,6 +105,7 @@ impl std::fmt::Debug for Model {
             .field("encoding", &self.encoding)
             .field("sh_order", &self.sh_order)
             .field("output_len", &self.output_len)
+            .field("has_clip", &self.has_clip)
             .finish()
     }
 }
@@ -171,12 +175,27 @@ impl Model {
                 "the model must have exactly one input named `frame`; it has {names:?}"
             )));
         }
-        if outputs.len() != 1 || outputs[0].name() != "sh" {
-            let names: Vec<&str> = outputs.iter().map(|o| o.name()).collect();
+        let names: Vec<&str> = outputs.iter().map(|o| o.name()).collect();
+        let has_clip = names.contains(&"clip");
+        if !names.contains(&"sh") || names.len() != 1 + has_clip as usize {
             return Err(Error::model_invalid(format!(
-                "the model must have exactly one output named `sh`; it has {names:?}"
+                "the model must have an output named `sh` and at most one more, `clip`; it has {names:?}"
             )));
         }
+        if let Some(c) = outputs.iter().find(|o| o.name() == "clip") {
+            let (cty, cshape) = (c.dtype().tensor_type(), c.dtype().tensor_shape());
+            let cshape: Vec<i64> = cshape.map(|s| s.to_vec()).unwrap_or_default();
+            if cty != Some(TensorElementType::Float32)
+                || cshape.len() != 2
+                || !(cshape[0] == -1 || cshape[0] == 1)
+                || cshape[1] != 3
+            {
+                return Err(Error::model_invalid(format!(
+                    "output `clip` must be float32 [N, 3]; it is {cty:?} {cshape:?}"
+                )));
+            }
+        }
+        let sh_out = outputs.iter().find(|o| o.name() == "sh").expect("checked above");
         let (ity, ishape) = (inputs[0].dtype().tensor_type(), inputs[0].dtype().tensor_shape());
         let ishape: Vec<i64> = ishape.map(|s| s.to_vec()).unwrap_or_default();
         if ity != Some(TensorElementType::Float32)
@@ -192,7 +211,7 @@ impl Model {
                 "input `frame` must be float32 [N, 3, H, W] with fixed H, W; it is {ity:?} {ishape:?}"
             )));
         }
-        let (oty, oshape) = (outputs[0].dtype().tensor_type(), outputs[0].dtype().tensor_shape());
+        let (oty, oshape) = (sh_out.dtype().tensor_type(), sh_out.dtype().tensor_shape());
         let oshape: Vec<i64> = oshape.map(|s| s.to_vec()).unwrap_or_default();
         if oty != Some(TensorElementType::Float32)
             || oshape.len() != 2
@@ -243,6 +262,7 @@ impl Model {
             encoding,
             sh_order,
             output_len,
+            has_clip,
         })
     }
 
@@ -260,6 +280,23 @@ impl Model {
     pub fn dynamic_batch(&self) -> bool {
         self.dynamic_batch
     }
+    /// True when the model has the optional `clip` output (docs/DESIGN.md).
+    pub fn has_clip(&self) -> bool {
+        self.has_clip
+    }
+
+    /// Like [`Model::estimate`], plus the `clip` output when the model has one: per channel
+    /// the log of the mean linear radiance behind the frame's clipped pixels, in the SH
+    /// contract's units. Ignore it when [`Frame::clipped_fraction`] is 0.
+    pub fn estimate_with_clip(&self, frame: &Frame<'_>) -> Result<(ShCoefficients, Option<[f32; 3]>), Error> {
+        let input = frame.to_model_input(self.input_width, self.input_height);
+        let (y, clip) = self.run_raw(&input, 1)?;
+        let clip = clip.map(|c| [c[0], c[1], c[2]]);
+        if clip.is_some_and(|c| c.iter().any(|v| !v.is_finite())) {
+            return Err(Error::inference("the model produced a non-finite `clip` value"));
+        }
+        Ok((decode_output(&y, self.encoding, self.sh_order)?, clip))
+    }
 
     /// Preprocesses `frame` and runs the model: camera-space SH27.
     pub fn estimate(&self, frame: &Frame<'_>) -> Result<ShCoefficients, Error> {
@@ -274,6 +311,12 @@ impl Model {
 
     /// Runs `n` preprocessed inputs at once (`n × 3 × H × W` floats); `n > 1` needs a dynamic batch.
     pub fn run_batch(&self, input: &[f32], n: usize) -> Result<Vec<ShCoefficients>, Error> {
+        let (y, _) = self.run_raw(input, n)?;
+        y.chunks_exact(self.output_len).map(|row| decode_output(row, self.encoding, self.sh_order)).collect()
+    }
+
+    /// The raw `sh` rows (`n × K`) and, if the model has it, the `clip` rows (`n × 3`).
+    fn run_raw(&self, input: &[f32], n: usize) -> Result<(Vec<f32>, Option<Vec<f32>>), Error> {
         let per = 3 * self.input_width as usize * self.input_height as usize;
         if n == 0 || input.len() != n * per {
             return Err(Error::invalid_argument(format!(
@@ -286,7 +329,7 @@ impl Model {
         if n > 1 && !self.dynamic_batch {
             return Err(Error::invalid_argument("this model has a fixed batch size of 1"));
         }
-        let y: Vec<f32> = guarded("running the model", || {
+        guarded("running the model", || {
             let shape = [n as i64, 3, self.input_height as i64, self.input_width as i64];
             let tensor = TensorRef::from_array_view((shape, input))
                 .map_err(|e| Error::inference(format!("cannot create the input tensor: {e}")))?;
@@ -294,7 +337,7 @@ impl Model {
             let outputs = session
                 .run(ort::inputs![tensor])
                 .map_err(|e| Error::inference(format!("ONNX Runtime failed: {e}")))?;
-            let (oshape, data) = outputs[0]
+            let (oshape, data) = outputs["sh"]
                 .try_extract_tensor::<f32>()
                 .map_err(|e| Error::inference(format!("cannot read the output `sh`: {e}")))?;
             if oshape.len() != 2 || oshape[0] != n as i64 || oshape[1] != self.output_len as i64 {
@@ -304,9 +347,23 @@ impl Model {
                     self.output_len
                 )));
             }
-            Ok(data.to_vec())
-        })?;
-        y.chunks_exact(self.output_len).map(|row| decode_output(row, self.encoding, self.sh_order)).collect()
+            let clip = match self.has_clip {
+                false => None,
+                true => {
+                    let (cshape, c) = outputs["clip"]
+                        .try_extract_tensor::<f32>()
+                        .map_err(|e| Error::inference(format!("cannot read the output `clip`: {e}")))?;
+                    if cshape.len() != 2 || cshape[0] != n as i64 || cshape[1] != 3 {
+                        return Err(Error::inference(format!(
+                            "output `clip` has shape {:?}; [{n}, 3] expected",
+                            cshape.to_vec()
+                        )));
+                    }
+                    Some(c.to_vec())
+                }
+            };
+            Ok((data.to_vec(), clip))
+        })
     }
 }
 

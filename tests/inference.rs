@@ -212,7 +212,11 @@ fn model_sources_batches_and_log_scale_decoding() {
 }
 
 fn patched(from: &[u8], to: &[u8]) -> Vec<u8> {
-    let mut b = std::fs::read(common::fixture()).unwrap();
+    patched_file(&common::fixture(), from, to)
+}
+
+fn patched_file(path: &std::path::Path, from: &[u8], to: &[u8]) -> Vec<u8> {
+    let mut b = std::fs::read(path).unwrap();
     let mut n = 0;
     let mut i = 0;
     while i + from.len() <= b.len() {
@@ -226,6 +230,39 @@ fn patched(from: &[u8], to: &[u8]) -> Vec<u8> {
     }
     assert!(n > 0, "pattern not in fixture");
     b
+}
+
+#[test]
+fn optional_clip_output_is_detected_by_name() {
+    if !common::ort_available() {
+        return;
+    }
+    let opts = ModelOptions::default();
+    let path = common::fixture().with_file_name("mean_color_clip.onnx");
+    let m = Model::load(&ModelSource::File(path.clone()), &opts).unwrap();
+    assert!(m.has_clip());
+    // 64x48 RGB frame at the model's size: grey 100 with one pixel (200, 255, 30).
+    let mut px = vec![100u8; 64 * 48 * 3];
+    px[..3].copy_from_slice(&[200, 255, 30]);
+    let frame = Frame::rgb_tight(&px, 64, 48).unwrap();
+    assert_eq!(frame.clipped_fraction(), 1.0 / (64.0 * 48.0));
+    let (sh, clip) = m.estimate_with_clip(&frame).unwrap();
+    let clip = clip.expect("clip output");
+    for (got, want) in clip.iter().zip([200.0 / 255.0, 1.0, 100.0 / 255.0]) {
+        assert!((got - want).abs() < 1e-7, "{clip:?}"); // the fixture's clip = max per channel
+    }
+    // The SH output is unchanged by the extra output, and the old entry points still work.
+    assert_eq!(sh, m.estimate(&frame).unwrap());
+    let mean_r = (100.0 * (64.0 * 48.0 - 1.0) + 200.0) / (64.0 * 48.0) / 255.0;
+    assert!((sh.rgb[0][0] as f64 - mean_r).abs() < 1e-6);
+    // A single-output model has no clip.
+    let plain = Model::load(&ModelSource::File(common::fixture()), &opts).unwrap();
+    assert!(!plain.has_clip());
+    assert_eq!(plain.estimate_with_clip(&frame).unwrap().1, None);
+    // Any other extra output is rejected.
+    let e = Model::load(&ModelSource::Bytes(patched_file(&path, b"clip", b"clop")), &opts).unwrap_err();
+    assert_eq!(e.status, Status::ModelInvalid);
+    assert!(e.message.contains("clop"), "{e}");
 }
 
 #[test]
