@@ -562,7 +562,7 @@ fn shards_are_deterministic_disjoint_and_well_formed() {
     assert_eq!(sa.counts, sb.counts);
     let mut files = vec!["manifest.json".to_string()];
     for s in ["train", "val", "test"] {
-        for f in ["frames", "sh", "irr", "luv", "meta"] {
+        for f in ["frames", "sh", "irr", "luv", "meta", "clip"] {
             files.push(format!("{s}_{f}.npy"));
         }
     }
@@ -615,6 +615,7 @@ fn shards_are_deterministic_disjoint_and_well_formed() {
         ("irr", "<f4", vec![n_train, 512, 3], 4),
         ("luv", "<f2", vec![n_train, 48, 64, 3], 2),
         ("meta", "<f4", vec![n_train, 8], 4),
+        ("clip", "<f4", vec![n_train, 4], 4),
     ];
     for (f, descr, shape, size) in expect {
         let (d, s, data) = read_npy(&a.join(format!("train_{f}.npy")));
@@ -664,4 +665,37 @@ fn bad_inputs_are_errors() {
     for x in [d, out, empty] {
         let _ = std::fs::remove_dir_all(x);
     }
+}
+
+#[test]
+fn clip_target_of_a_bright_disc() {
+    // A dim room (0.2) with a disc of radius 5 degrees and radiance (40, 30, 20) ahead (+z).
+    let cos_r = 5f64.to_radians().cos();
+    let pano =
+        Panorama::from_fn(2048, 1024, |d| if d.z > cos_r { [40.0, 30.0, 20.0] } else { [0.2; 3] }).unwrap();
+    let prep = PreparedPanorama::new("disc", pano).unwrap();
+    let normals = sh::fibonacci_sphere(dataset::N_NORMALS);
+    let v = render_view(&prep, ViewParams::pose(0.0, 0.0, 0.0, 60.0), &normals, 2).unwrap();
+    let k = v.params.exposure;
+    assert!((k - 0.18 / 0.2).abs() < 1e-3, "k = {k}");
+    // The disc's image is a circle of radius f·tan(5°), f = 128 / tan(30°) pixels; every
+    // pixel it touches clips (k·40 = 36 >> 1), rim pixels only partly covered by it.
+    let f = 128.0 / 30f64.to_radians().tan();
+    let area = std::f64::consts::PI * (f * 5f64.to_radians().tan()).powi(2) / (256.0 * 192.0);
+    let [frac, r, g, b] = v.clip;
+    assert!((frac as f64 / area - 1.0).abs() < 0.1, "fraction {frac} vs disc {area}");
+    let by_hand = v.frame.chunks_exact(3).filter(|p| p.contains(&255)).count();
+    assert_eq!(frac, by_hand as f32 / (256.0 * 192.0));
+    for (m, l) in [(r, 40.0), (g, 30.0), (b, 20.0)] {
+        let rel = m / (k * l);
+        assert!(rel > 0.85 && rel <= 1.0 + 1e-5, "mean {m} vs k·L {}", k * l);
+    }
+    // Looking away: nothing clipped, all zero.
+    let back = render_view(&prep, ViewParams::pose(180.0, 0.0, 0.0, 60.0), &normals, 2).unwrap();
+    assert_eq!(back.clip, [0.0; 4]);
+    // Blur and noise change the frame, not the truth behind it.
+    let mut p = ViewParams::pose(0.0, 0.0, 0.0, 60.0);
+    p.blur_sigma = 1.0;
+    let blurred = render_view(&prep, p, &normals, 2).unwrap();
+    assert!(blurred.clip[1] <= k * 40.0 * (1.0 + 1e-5) && blurred.clip[1] > 0.5 * k * 40.0);
 }

@@ -4,7 +4,9 @@
 //!
 //! Each model is timed twice: with a frame already at its own input size (preprocessing is
 //! then a format conversion) and with a 256×192 frame (the paper's input size, so the resize is
-//! included). The output is a Markdown table on stdout and, with `--json`, the raw figures for
+//! included). For models, `Model::run` on the 256×192 frame's already preprocessed input is
+//! timed too (`model_run_only`: the CNN alone), to split the per-call cost between the network
+//! and the rest. The output is a Markdown table on stdout and, with `--json`, the raw figures for
 //! `benches/speed_vs_error.py`, which joins them with `envlight eval` metrics and plots.
 use std::path::PathBuf;
 use std::time::Instant;
@@ -56,6 +58,8 @@ struct Row {
     input_height: u32,
     at_input_size: Timing,
     at_256x192: Timing,
+    /// `Model::run` on an already preprocessed input (the CNN alone; None for classical).
+    model_run_only: Option<Timing>,
 }
 
 struct Subject {
@@ -129,6 +133,16 @@ pub fn run(args: Args) -> CliResult {
     let frames: Vec<[Vec<u8>; 2]> =
         sizes.iter().map(|sz| sz.map(|(w, h)| make_frame(example.as_ref(), w, h))).collect();
     let mut times: Vec<[Vec<f64>; 2]> = subjects.iter().map(|_| [Vec::new(), Vec::new()]).collect();
+    // The CNN alone, on the 256x192 frame's preprocessed input, to split the per-call cost.
+    let inputs: Vec<Option<Vec<f32>>> = subjects
+        .iter()
+        .zip(&frames)
+        .map(|(s, f)| {
+            let frame = Frame::rgba_tight(&f[1], 256, 192).ok()?;
+            s.estimator.model().map(|_| frame.to_model_input(s.input.0, s.input.1))
+        })
+        .collect();
+    let mut run_times: Vec<Vec<f64>> = subjects.iter().map(|_| Vec::new()).collect();
 
     let bar =
         envlight_lab::progress::bar(((args.warmup + args.runs) * subjects.len() * 2) as u64, "runs", true);
@@ -146,6 +160,13 @@ pub fn run(args: Args) -> CliResult {
                 }
                 bar.inc(1);
             }
+            if let (Some(m), Some(input)) = (s.estimator.model(), &inputs[k]) {
+                let t = Instant::now();
+                std::hint::black_box(m.run(input)?);
+                if round >= args.warmup {
+                    run_times[k].push(t.elapsed().as_secs_f64() * 1e3);
+                }
+            }
         }
     }
     bar.finish_and_clear();
@@ -154,13 +175,15 @@ pub fn run(args: Args) -> CliResult {
         .iter()
         .zip(times)
         .zip(&sizes)
-        .map(|((s, [a, b]), sz)| Row {
+        .zip(run_times)
+        .map(|(((s, [a, b]), sz), r)| Row {
             name: s.name.clone(),
             path: s.path.as_ref().map(|p| p.display().to_string()),
             input_width: s.input.0,
             input_height: s.input.1,
             at_input_size: summarise(a, sz[0]),
             at_256x192: summarise(b, sz[1]),
+            model_run_only: (!r.is_empty()).then(|| summarise(r, s.input)),
         })
         .collect();
 
@@ -182,6 +205,22 @@ pub fn run(args: Args) -> CliResult {
             r.at_256x192.median_ms,
             r.at_256x192.p90_ms,
             r.at_256x192.p99_ms
+        );
+    }
+    println!(
+        "\nPer call at a 256×192 frame: the CNN alone (`Model::run` on a preprocessed input) and the rest"
+    );
+    println!("(frame conversion + box resize, decoding, deringing, dominant light), medians in ms:\n");
+    println!("| model | end to end | CNN alone | preprocessing + post |");
+    println!("|---|---|---|---|");
+    for r in &rows {
+        let run = r.model_run_only.as_ref().map(|t| t.median_ms);
+        println!(
+            "| {} | {:.3} | {} | {} |",
+            r.name,
+            r.at_256x192.median_ms,
+            run.map(|v| format!("{v:.3}")).unwrap_or_else(|| "–".into()),
+            run.map(|v| format!("{:.3}", r.at_256x192.median_ms - v)).unwrap_or_else(|| "–".into())
         );
     }
     if let Some(p) = &args.json {

@@ -11,7 +11,7 @@ pub struct Args {
     /// files[].{file, indoor} there makes the split stratified by indoor/outdoor.
     #[arg(long)]
     pub panoramas: PathBuf,
-    /// Output folder (created): manifest.json + {split}_{frames,sh,irr,luv,meta}.npy.
+    /// Output folder (created): manifest.json + {split}_{frames,sh,irr,luv,meta,clip}.npy.
     #[arg(long)]
     pub out: PathBuf,
     /// Views rendered per panorama.

@@ -84,7 +84,8 @@
 //! # Output (docs/DESIGN.md)
 //! `OUT/manifest.json` plus per split `S_frames.npy` (u8 [N,192,256,3]), `S_sh.npy` (f32 [N,27]),
 //! `S_irr.npy` (f32 [N,512,3]), `S_luv.npy` (f16 [N,48,64,3]), `S_meta.npy` (f32 [N,8]: yaw,
-//! pitch, roll, hfov, exposure, target median, mirror, gamma with 0 = sRGB curve).
+//! pitch, roll, hfov, exposure, target median, mirror, gamma with 0 = sRGB curve), `S_clip.npy`
+//! (f32 [N,4]: [`clip_target`], the exact radiance behind the frame's clipped pixels).
 //!
 //! # Where it lives
 //! * [`view`]: [`ViewConfig`], [`ViewParams`], the camera rotation and [`sample_view`].
@@ -92,7 +93,7 @@
 //! * [`emitters`]: emitter detection and light-source editing.
 //! * [`world`]: the [`World`] one view sees (mirror, colour cast, translation warp).
 //! * [`camera`]: rendering, auto-exposure, blur / noise / response / JPEG, the CIELUV frame.
-//! * [`truth`]: the exact ground truth ([`ground_truth`]).
+//! * [`truth`]: the exact ground truth ([`ground_truth`], [`clip_target`]).
 //! * [`pool`]: panorama lists, indoor flags and splits ([`PanoramaPool`]).
 //! * [`shards`]: the `.npy` writers.
 //! * here: one view ([`render_view`]), the views of a panorama ([`render_views`]) and the run
@@ -126,7 +127,7 @@ pub use emitters::{
 pub use pool::{assign_splits, list_panoramas, read_indoor_flags, PanoramaPool, SPLITS};
 pub use prepared::{IrradianceSource, PreparedPanorama};
 pub use shards::{f16_bits_to_f32, f32_to_f16_bits, npy_header, NpyWriter};
-pub use truth::ground_truth;
+pub use truth::{clip_target, ground_truth};
 pub use view::{camera_rotation, sample_view, ViewConfig, ViewParams};
 pub use world::{warp, World};
 
@@ -165,6 +166,8 @@ pub struct View {
     pub irr: Vec<[f32; 3]>,
     /// CIELUV, `LUV_H×LUV_W`.
     pub luv: Vec<[f32; 3]>,
+    /// [`clip_target`] of the frame.
+    pub clip: [f32; 4],
 }
 
 /// Renders one view: frame, auto-exposure, robustness, ground truth (sets `params.exposure`
@@ -196,12 +199,15 @@ pub fn render_view(
     params.exposure = k;
     params.median_luminance = median;
     lin.iter_mut().for_each(|v| *v *= k);
+    // The radiance behind clipped pixels is k·L before the camera's blur and noise.
+    let truth = (params.blur_sigma > 0.0 || params.noise != [0.0; 2]).then(|| lin.clone());
     let frame = develop(&mut lin, &params)?;
     let luv = frame_luv(&frame);
+    let clip = clip_target(&frame, truth.as_deref().unwrap_or(&lin));
     let (sh_cam, irr) = truth::ground_truth_edited(prep, &params, normals, &edits, edited.as_deref())?;
     let sh_cam = sh_cam.scale(k);
     let irr = irr.into_iter().map(|e| e.map(|v| v * k)).collect();
-    Ok(View { params, frame, sh: sh_cam, irr, luv })
+    Ok(View { params, frame, sh: sh_cam, irr, luv, clip })
 }
 
 /// Renders views `0..count` of `prep` drawn with `cfg` and `seed` ([`sample_view`]), in

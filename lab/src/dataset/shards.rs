@@ -103,15 +103,16 @@ pub fn f16_bits_to_f32(h: u16) -> f32 {
 }
 
 /// The fields of a split, in the order of docs/DESIGN.md: `S_{field}.npy`.
-const FIELDS: [&str; 5] = ["frames", "sh", "irr", "luv", "meta"];
+const FIELDS: [&str; 6] = ["frames", "sh", "irr", "luv", "meta", "clip"];
 
-/// The five shard writers of one split.
+/// The six shard writers of one split.
 pub(super) struct SplitWriters {
     frames: NpyWriter,
     sh: NpyWriter,
     irr: NpyWriter,
     luv: NpyWriter,
     meta: NpyWriter,
+    clip: NpyWriter,
 }
 
 impl SplitWriters {
@@ -124,6 +125,7 @@ impl SplitWriters {
             irr: NpyWriter::create(&p("irr"), "<f4", 4, &[n, N_NORMALS, 3])?,
             luv: NpyWriter::create(&p("luv"), "<f2", 2, &[n, LUV_H, LUV_W, 3])?,
             meta: NpyWriter::create(&p("meta"), "<f4", 4, &[n, 8])?,
+            clip: NpyWriter::create(&p("clip"), "<f4", 4, &[n, 4])?,
         })
     }
 
@@ -140,7 +142,8 @@ impl SplitWriters {
         self.sh.write_f32(&v.sh.to_packed())?;
         self.irr.write_f32(v.irr.as_flattened())?;
         self.luv.write_f16(v.luv.as_flattened())?;
-        self.meta.write_f32(&v.params.meta_row())
+        self.meta.write_f32(&v.params.meta_row())?;
+        self.clip.write_f32(&v.clip)
     }
 
     pub(super) fn finish(self) -> Result<(), Error> {
@@ -148,7 +151,8 @@ impl SplitWriters {
         self.sh.finish()?;
         self.irr.finish()?;
         self.luv.finish()?;
-        self.meta.finish()
+        self.meta.finish()?;
+        self.clip.finish()
     }
 }
 

@@ -11,6 +11,26 @@ use crate::panorama::Panorama;
 use envlight::error::Error;
 use envlight::sh::{self, ShCoefficients};
 
+/// The `S_clip.npy` row of a view: (fraction of the frame's pixels that are clipped under
+/// [`envlight::frame::is_clipped`], then the mean over those pixels of the true linear radiance
+/// `truth` = k·L behind them, R, G, B; all 0 when no pixel is clipped). `frame` is the final
+/// 8-bit `FRAME_H×FRAME_W×3` view, `truth` the exposed render before noise, blur, clipping and
+/// quantisation, so the mean is the radiance the frame could not show.
+pub fn clip_target(frame: &[u8], truth: &[f32]) -> [f32; 4] {
+    let (mut n, mut acc) = (0usize, [0.0f64; 3]);
+    for (p, t) in frame.chunks_exact(3).zip(truth.chunks_exact(3)) {
+        if envlight::frame::is_clipped([p[0], p[1], p[2]]) {
+            n += 1;
+            acc.iter_mut().zip(t).for_each(|(a, v)| *a += *v as f64);
+        }
+    }
+    if n == 0 {
+        return [0.0; 4];
+    }
+    let mean = acc.map(|a| (a / n as f64) as f32);
+    [n as f32 / (frame.len() / 3) as f32, mean[0], mean[1], mean[2]]
+}
+
 /// The ground truth of `params` without exposure (k = 1): camera-space SH and irradiance at
 /// `normals` (camera space), light edits included.
 pub fn ground_truth(
