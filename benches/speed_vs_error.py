@@ -11,6 +11,9 @@ Usage:
   python3 benches/speed_vs_error.py --out benches/results \
       shipped=model/envlight.onnx:runs/eval16_ship.json replica=runs/replica/model.onnx:runs/eval16_replica.json ...
 The classical estimator is timed in the same run and its metrics come from the first report.
+A model whose report is not at hand (e.g. the paper replica, retrained in an earlier session) can
+be given as NAME=MODEL.onnx and --quoted NAME=MEDIAN,MEAN,SI,CHROMA: it is timed in this run and
+its quoted metrics are marked as such in the table and the plot.
 """
 import argparse
 import json
@@ -54,7 +57,13 @@ def main():
     ap.add_argument("--warmup", type=int, default=50)
     ap.add_argument("--envlight", default="target/release/envlight")
     ap.add_argument("--frame", default="examples/frame.png")
+    ap.add_argument("--quoted", nargs="*", default=[], help="NAME=nrmse_median,nrmse_mean,si_median,chroma_median")
     args = ap.parse_args()
+    quoted = {}
+    for q in args.quoted:
+        n, v = q.split("=", 1)
+        a, b, c, d = (float(x) for x in v.split(","))
+        quoted[n] = {"nrmse": {"median": a, "mean": b}, "si_nrmse": {"median": c}, "chroma_deg": {"median": d}}
     os.makedirs(args.out, exist_ok=True)
     specs = [parse_spec(s) for s in args.models]
     timing_json = os.path.join(args.out, "timings.json")
@@ -71,8 +80,8 @@ def main():
     first_eval = next((e for _, _, e in specs if e), None)
     for name, model, ev in specs:
         t = by_path[model]
-        m = metrics(ev, "cnn") if ev else None
-        rows.append((name, t, m))
+        m = metrics(ev, "cnn") if ev else quoted.get(name)
+        rows.append((name + (" (quoted metrics)" if name in quoted else ""), t, m))
     if first_eval:
         rows.append(("classical (no model)", classical_t, metrics(first_eval, "classical")))
         gw = metrics(first_eval, "gray_world")

@@ -1,7 +1,9 @@
 """Reading `envlight dataset` shards (docs/DESIGN.md) with numpy alone, plus train-time mirroring.
 
 Per split S: S_frames.npy uint8 [N,192,256,3] sRGB, S_sh.npy f32 [N,27], S_irr.npy f32 [N,512,3]
-(directly integrated irradiance at manifest['normals']), S_luv.npy f16 [N,48,64,3], S_meta.npy f32 [N,8].
+(directly integrated irradiance at manifest['normals']), S_luv.npy f16 [N,48,64,3], S_meta.npy f32 [N,8],
+S_clip.npy f32 [N,4] (clipped fraction, mean true radiance R, G, B behind the clipped pixels; older
+shards without it read as "no clipped pixels", so the clip loss ignores them).
 """
 import json
 import os
@@ -91,6 +93,9 @@ class Split:
         self.sh = torch.from_numpy(np.array(sh[:n], dtype=np.float32))
         self.irr = torch.from_numpy(np.array(np.load(p("irr"), mmap_mode="r")[:n], dtype=np.float32))
         self.meta = torch.from_numpy(np.array(np.load(p("meta"), mmap_mode="r")[:n], dtype=np.float32))
+        # Mirroring a frame does not change which pixels clip or the radiance behind them.
+        self.clip = (torch.from_numpy(np.array(np.load(p("clip"), mmap_mode="r")[:n], dtype=np.float32))
+                     if os.path.exists(p("clip")) else torch.zeros(n, 4))
         self.x, self.frame_mean_lin = load_frames_cached(root, split, n, input_hw)
         self.luv = None
         if want_luv:
@@ -107,6 +112,17 @@ class Split:
 
     def __len__(self):
         return self.x.shape[0]
+
+    def every(self, k):
+        """Keep every k-th view (all panoramas, fewer views each): a cheaper validation pass for
+        slow nets. Returns self."""
+        if k > 1:
+            keep = torch.arange(0, len(self), k)
+            for name in ("sh", "irr", "meta", "x", "frame_mean_lin", "clip", "residual"):
+                setattr(self, name, getattr(self, name)[keep])
+            self.panorama = [self.panorama[i] for i in keep.tolist()]
+            self.index = self.index[keep.numpy()]
+        return self
 
     def batch(self, idx: torch.Tensor, mirror: torch.Tensor = None):
         """Batch at indices; `mirror` (bool [B]) flips frames horizontally with exact SH."""
@@ -143,7 +159,7 @@ class ConcatSplit:
         self.normals = parts[0].normals
         self.irr_matrix = parts[0].irr_matrix
         cat = lambda name: torch.cat([getattr(p, name) for p in parts])
-        self.sh, self.irr, self.meta, self.x = cat("sh"), cat("irr"), cat("meta"), cat("x")
+        self.sh, self.irr, self.meta, self.x, self.clip = cat("sh"), cat("irr"), cat("meta"), cat("x"), cat("clip")
         self.frame_mean_lin, self.residual = cat("frame_mean_lin"), cat("residual")
         self.luv = cat("luv") if all(p.luv is not None for p in parts) else None
         self.panorama = [n for p in parts for n in p.panorama]

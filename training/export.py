@@ -2,7 +2,8 @@
 
     python -m training.export --run runs/compact128 [--out model/envlight.onnx]
 
-Input `frame` float32 [N,3,H,W] (sRGB/255), output `sh` float32 [N,K]; metadata_props carry
+Input `frame` float32 [N,3,H,W] (sRGB/255), output `sh` float32 [N,K] and, for runs trained with
+--clip-head, the second output `clip` float32 [N,3] (docs/DESIGN.md); metadata_props carry
 `envlight.encoding` and `envlight.sh_order` (docs/DESIGN.md). The file is checked against
 PyTorch with onnxruntime (max abs difference <= 1e-4) and the result goes to OUT.json.
 """
@@ -30,8 +31,11 @@ def load_run(run_dir, which="best.pt"):
     n = shmod.n_coeffs(cfg["sh_order"])
     encoder = encmod.build(cfg["encoding"], n)
     encoder.load_state_dict(ck["encoder"])
+    # pretrained=False: the weights come from the checkpoint, the ImageNet file is not needed here.
     model = models.build(cfg["arch"], encoder.out_dim(), width=cfg["width"], dropout=cfg["dropout"], luv=False,
-                         prior=int(cfg.get("gray_prior", 0)), skip_scale=cfg["encoding"] == "log_scale")
+                         prior=int(cfg.get("gray_prior", 0)), skip_scale=cfg["encoding"] == "log_scale",
+                         clip=bool(cfg.get("clip_head", 0)), plan=cfg.get("plan", "base"), cut=cfg.get("cut", 16),
+                         pretrained=False, head=cfg.get("head", 256))
     state = {k: v for k, v in ck["model"].items() if not k.startswith("luv.")}
     model.load_state_dict(state)
     model.eval()
@@ -49,17 +53,7 @@ def export_run(run_dir, out_path, which="best.pt"):
     gen = torch.Generator().manual_seed(0)
     dummy = torch.rand(2, 3, h, w, generator=gen)
     tmp = out_path + ".tmp"
-    warnings.filterwarnings("ignore", message="Converting a tensor to a Python integer")
-    torch.onnx.export(net, (dummy,), tmp, input_names=["frame"], output_names=["sh"],
-                      dynamic_axes={"frame": {0: "N"}, "sh": {0: "N"}}, opset_version=OPSET,
-                      do_constant_folding=True, dynamo=False)
-    m = onnx.load(tmp)
-    # Pin the output shape to [N, K]: reshapes in the graph can hide the static K from the
-    # exporter, and the Rust loader checks K against the encoding (verified against torch below).
-    out_shape = m.graph.output[0].type.tensor_type.shape
-    del out_shape.dim[:]
-    out_shape.dim.add().dim_param = "N"
-    out_shape.dim.add().dim_value = encoder.out_dim()
+    m = _to_onnx(net, dummy, tmp, {"sh": encoder.out_dim(), "clip": 3} if model.clip_head is not None else {"sh": encoder.out_dim()})
     meta = {
         "envlight.encoding": encoder.onnx_name,
         "envlight.sh_order": str(cfg["sh_order"]),
@@ -82,6 +76,7 @@ def export_run(run_dir, out_path, which="best.pt"):
         assert init.data_location != onnx.TensorProto.EXTERNAL, "external data in export"
 
     sess = ort.InferenceSession(out_path, providers=["CPUExecutionProvider"])
+    names = [o.name for o in sess.get_outputs()]
     probes = {
         "random_b5": torch.rand(5, 3, h, w, generator=gen),
         "black": torch.zeros(1, 3, h, w),
@@ -91,20 +86,41 @@ def export_run(run_dir, out_path, which="best.pt"):
     max_diff = 0.0
     with torch.no_grad():
         for name, x in probes.items():
-            ref = net(x).numpy()
-            got = sess.run(["sh"], {"frame": x.numpy()})[0]
-            assert got.shape == ref.shape, (name, got.shape, ref.shape)
-            assert np.all(np.isfinite(got)), name
-            max_diff = max(max_diff, float(np.max(np.abs(got - ref))))
+            refs = net(x)
+            refs = refs if isinstance(refs, tuple) else (refs,)
+            for ref, got in zip(refs, sess.run(names, {"frame": x.numpy()})):
+                ref = ref.numpy()
+                assert got.shape == ref.shape, (name, got.shape, ref.shape)
+                assert np.all(np.isfinite(got)), name
+                max_diff = max(max_diff, float(np.max(np.abs(got - ref))))
     ok = max_diff <= TOL
     report = {"onnx": out_path, "bytes": os.path.getsize(out_path), "opset": OPSET, "max_abs_diff_vs_torch": max_diff,
-              "tolerance": TOL, "ok": ok, "metadata": meta, "input": [None, 3, h, w], "output_dim": encoder.out_dim()}
+              "tolerance": TOL, "ok": ok, "metadata": meta, "input": [None, 3, h, w], "output_dim": encoder.out_dim(),
+              "outputs": names}
     with open(out_path + ".json", "w") as f:
         json.dump(report, f, indent=2)
     print(f"[export] {out_path}: {report['bytes']} bytes, max |onnx - torch| = {max_diff:.2e} ({'ok' if ok else 'FAIL'})", flush=True)
     if not ok:
         raise SystemExit(f"export mismatch {max_diff} > {TOL}")
     return report
+
+
+def _to_onnx(net, dummy, path, outputs):
+    """torch -> ONNX with the outputs `outputs` ({name: K}), each pinned to [N, K]: reshapes in the
+    graph can hide the static K from the exporter, and the Rust loader checks it (the values are
+    verified against torch by the callers)."""
+    warnings.filterwarnings("ignore", message="Converting a tensor to a Python integer")
+    names = list(outputs)
+    torch.onnx.export(net, (dummy,), path, input_names=["frame"], output_names=names,
+                      dynamic_axes={"frame": {0: "N"}, **{n: {0: "N"} for n in names}}, opset_version=OPSET,
+                      do_constant_folding=True, dynamo=False)
+    m = onnx.load(path)
+    for out in m.graph.output:
+        shape = out.type.tensor_type.shape
+        del shape.dim[:]
+        shape.dim.add().dim_param = "N"
+        shape.dim.add().dim_value = outputs[out.name]
+    return m
 
 
 def main(argv=None):
@@ -125,17 +141,25 @@ def main(argv=None):
 class Combined(torch.nn.Module):
     """Several trained runs (same input size) averaged in SH space, optionally blended with the
     gray-world estimate: sh = w * mean_k(sh_k) + (1 - w) * sh_gray_world, where sh_gray_world is the
-    frame's mean linear colour as constant radiance (L0 only). Exported with encoding `linear`."""
+    frame's mean linear colour as constant radiance (L0 only). Exported with encoding `linear`.
+    Members with a clip head contribute the mean of their `clip` outputs as the second output."""
 
     def __init__(self, members, gw_weight):
         super().__init__()
         self.members = torch.nn.ModuleList(members)
         self.w = float(gw_weight)
 
+    def has_clip(self):
+        return any(m.model.clip_head is not None for m in self.members)
+
     def forward(self, frame):
-        acc = None
+        acc, clips = None, []
         for m in self.members:
-            s = m.encoder.decode(m(frame))  # [B, 3, n]
+            out = m(frame)
+            if isinstance(out, tuple):
+                out, c = out
+                clips.append(c)
+            s = m.encoder.decode(out)  # [B, 3, n]
             if s.shape[-1] < 9:
                 s = torch.nn.functional.pad(s, (0, 9 - s.shape[-1]))
             acc = s if acc is None else acc + s
@@ -144,6 +168,8 @@ class Combined(torch.nn.Module):
             g = models.srgb_to_linear(frame).mean(dim=(2, 3))  # [B, 3]
             gw = torch.nn.functional.pad((g * (4.0 * np.pi * shmod.C0)).unsqueeze(-1), (0, 8))
             sh = self.w * sh + (1.0 - self.w) * gw
+        if clips:
+            return sh.flatten(1), sum(clips) / len(clips)
         return sh.flatten(1)
 
 
@@ -161,14 +187,7 @@ def export_combined(runs, gw_weight, out_path):
     net = Combined(members, gw_weight).eval()
     gen = torch.Generator().manual_seed(0)
     tmp = out_path + ".tmp"
-    warnings.filterwarnings("ignore", message="Converting a tensor to a Python integer")
-    torch.onnx.export(net, (torch.rand(2, 3, h, w, generator=gen),), tmp, input_names=["frame"], output_names=["sh"],
-                      dynamic_axes={"frame": {0: "N"}, "sh": {0: "N"}}, opset_version=OPSET, do_constant_folding=True, dynamo=False)
-    m = onnx.load(tmp)
-    out_shape = m.graph.output[0].type.tensor_type.shape
-    del out_shape.dim[:]
-    out_shape.dim.add().dim_param = "N"
-    out_shape.dim.add().dim_value = 27
+    m = _to_onnx(net, torch.rand(2, 3, h, w, generator=gen), tmp, {"sh": 27, "clip": 3} if net.has_clip() else {"sh": 27})
     meta = {"envlight.encoding": "linear", "envlight.sh_order": "2", "envlight.arch": "combined",
             "envlight.members": ",".join(names), "envlight.gray_world_blend": str(1.0 - gw_weight),
             "envlight.input_size": f"{w}x{h}"}
@@ -181,16 +200,20 @@ def export_combined(runs, gw_weight, out_path):
     onnx.save_model(m, out_path, save_as_external_data=False)
     os.remove(tmp)
     sess = ort.InferenceSession(out_path, providers=["CPUExecutionProvider"])
+    names = [o.name for o in sess.get_outputs()]
     max_diff = 0.0
     with torch.no_grad():
         for x in [torch.rand(5, 3, h, w, generator=gen), torch.zeros(1, 3, h, w), torch.ones(1, 3, h, w)]:
-            ref = net(x).numpy()
-            got = sess.run(["sh"], {"frame": x.numpy()})[0]
-            assert got.shape == ref.shape and np.all(np.isfinite(got))
-            max_diff = max(max_diff, float(np.max(np.abs(got - ref))))
+            refs = net(x)
+            refs = refs if isinstance(refs, tuple) else (refs,)
+            for ref, got in zip(refs, sess.run(names, {"frame": x.numpy()})):
+                ref = ref.numpy()
+                assert got.shape == ref.shape and np.all(np.isfinite(got))
+                max_diff = max(max_diff, float(np.max(np.abs(got - ref))))
     ok = max_diff <= TOL
     report = {"onnx": out_path, "bytes": os.path.getsize(out_path), "opset": OPSET, "max_abs_diff_vs_torch": max_diff,
-              "tolerance": TOL, "ok": ok, "metadata": meta, "input": [None, 3, h, w], "output_dim": 27, "members": runs}
+              "tolerance": TOL, "ok": ok, "metadata": meta, "input": [None, 3, h, w], "output_dim": 27, "members": runs,
+              "outputs": names}
     with open(out_path + ".json", "w") as f:
         json.dump(report, f, indent=2)
     print(f"[export] combined {out_path}: {report['bytes']} bytes, max |onnx - torch| = {max_diff:.2e} ({'ok' if ok else 'FAIL'})", flush=True)

@@ -6,6 +6,9 @@
 * chroma_deg = angle between the mean RGB irradiance vectors of prediction and truth.
 * sh_mse   = mean over the 27 coefficients of (pred - gt)^2.
 * neg      = prediction's irradiance < 0 at any of the normals (Rust checks a dense sphere).
+* clip_log_err = |log predicted - log true| of the mean radiance behind the frame's clipped pixels
+             (the model's optional `clip` output vs S_clip.npy), mean over RGB, only for views
+             that have clipped pixels.
 """
 import math
 
@@ -45,6 +48,14 @@ def chroma_rad(ep, eg):
     b = eg.mean(1)
     cross = torch.linalg.cross(a, b, dim=1)
     return torch.atan2((cross * cross).sum(1).add(EPS).sqrt(), (a * b).sum(1))
+
+
+def clip_log_error(pred_log, clip_target):
+    """pred_log [B, 3] (the `clip` output), clip_target [B, 4] (S_clip rows) -> (error [B], mask [B]):
+    the mask marks views with clipped pixels; elsewhere the output is unconstrained."""
+    mask = clip_target[:, 0] > 0
+    err = (pred_log - torch.log(clip_target[:, 1:].clamp_min(1e-6))).abs().mean(1)
+    return err, mask
 
 
 def all_metrics(ep, eg, shp=None, shg=None):

@@ -1,6 +1,7 @@
-"""Networks: the paper replica (SqueezeNet 1.1 + FC 2048-1024 head + LUV decoder) and a ladder
-of compact depthwise-separable nets. Every model maps sRGB/255 NCHW -> raw output y [B, K];
-`encoding.py` turns y into SH. Input normalisation is inside the graph.
+"""Networks: the paper replica (SqueezeNet 1.1 + FC 2048-1024 head + LUV decoder), a ladder
+of compact depthwise-separable nets and (training/effnet.py) the EfficientNet-Lite0 teacher.
+Every model maps sRGB/255 NCHW -> raw output y [B, K]; `encoding.py` turns y into SH. Input
+normalisation is inside the graph. Optional second output `clip` (models.ClipHead).
 """
 import torch
 import torch.nn as nn
@@ -21,8 +22,19 @@ class Normalize(nn.Module):
         return (x - self.mean) / self.std
 
 
+# sRGB decoding above the knee, ((x + 0.055) / 1.055)^2.4, as a degree-5 polynomial fitted for
+# relative error on the 8-bit levels 11..255 (max 0.10%, checked in training/tests/test_models.py).
+SRGB_POLY = (0.0009079, 0.0331686, 0.5144092, 0.6872109, -0.3382265, 0.1029703)
+
+
 def srgb_to_linear(x):
-    return torch.where(x <= 0.04045, x / 12.92, torch.pow((x.clamp_min(0.04045) + 0.055) / 1.055, 2.4))
+    """sRGB/255 -> linear for the in-graph frame statistics: exact below the knee (x / 12.92), a
+    polynomial above it (0.1% at most). In ONNX Runtime, Pow over the frame cost about 0.2 ms of
+    the 0.5 ms budget at 64x48 (a 256-entry Gather as much); a dozen elementwise Mul/Add cost ~1/3
+    of that. training/sh.py keeps the exact curve for losses and metrics."""
+    c = SRGB_POLY
+    p = c[0] + x * (c[1] + x * (c[2] + x * (c[3] + x * (c[4] + x * c[5]))))
+    return torch.where(x <= 0.04045, x / 12.92, p)
 
 
 class GrayPrior(nn.Module):
@@ -81,6 +93,12 @@ class AdaptiveAvgPool(nn.Module):
 
     def forward(self, x):
         h, w = int(x.shape[-2]), int(x.shape[-1])
+        if h % self.oh == 0 and w % self.ow == 0:
+            # Same bins as the slices below, as one AveragePool: in ONNX Runtime the 6x8 thumbnail of
+            # GrayPrior as 48 Slice + ReduceMean nodes cost about as much as the whole compact CNN.
+            if (h, w) == (self.oh, self.ow):
+                return x
+            return F.avg_pool2d(x, (h // self.oh, w // self.ow))
         rows = []
         for i in range(self.oh):
             h0, h1 = (i * h) // self.oh, -((-(i + 1) * h) // self.oh)
@@ -150,7 +168,9 @@ class PaperReplica(nn.Module):
             nn.Linear(2048, 1024), nn.ReLU(inplace=True), nn.Dropout(dropout), nn.Linear(1024, out_dim))
         self.luv = LuvDecoder(512) if luv else None
 
-    def forward(self, x, with_luv=False):
+    clip_head = None
+
+    def forward(self, x, with_luv=False, with_aux=False):
         f = self.features(self.norm(x))
         z = torch.flatten(self.pool(f), 1)
         if self.prior is not None:
@@ -158,6 +178,8 @@ class PaperReplica(nn.Module):
             y = self.prior.apply(self.head(torch.cat([z, feats], 1)), stats)
         else:
             y = self.head(z)
+        if with_aux:
+            return y, {"feat": z, "clip": None, "luv": self.luv(f) if (with_luv and self.luv is not None) else None}
         if with_luv and self.luv is not None:
             return y, self.luv(f)
         return y
@@ -190,53 +212,113 @@ def _ch(c, width):
     return max(8, int(round(c * width / 8.0)) * 8)
 
 
-class CompactNet(nn.Module):
-    """Stem conv 3x3/2 + depthwise-separable blocks (stride 32), 3x4 spatial pool, FC head.
+class ClipHead(nn.Module):
+    """Second output `clip` [B, 3]: log of the mean true linear radiance (SH contract units,
+    1 = full white) behind the frame's clipped pixels (docs/DESIGN.md). Unbounded: a pixel clips
+    when any one channel saturates, so the other channels' means can lie below 1."""
 
-    The 3x4 pool (rather than a global one) keeps where in the frame bright regions are,
-    which is what light direction depends on.
+    def __init__(self, cin, mid=64):
+        super().__init__()
+        self.net = nn.Sequential(nn.Linear(cin, mid), nn.ReLU(inplace=True), nn.Linear(mid, 3))
+
+    def forward(self, h):
+        return self.net(h)
+
+
+class LightingNet(nn.Module):
+    """features -> 3x4 spatial average pool -> FC head, with the in-graph frame statistics
+    (GrayPrior), an optional clip head and the training-only LUV decoder.
+
+    The 3x4 pool (rather than a global one) keeps where in the frame bright regions are, which is
+    what light direction depends on. `forward(x)` returns y; `forward(x, with_aux=True)` returns
+    (y, aux) with aux["feat"] (the pooled feature map of `feat_index`, for feature distillation),
+    aux["clip"] and aux["luv"] (None when the model has no such head).
     """
 
-    def __init__(self, out_dim, width=1.0, head=256, dropout=0.2, luv=False, prior=None):
+    def __init__(self, norm, features, channels, out_dim, head=256, dropout=0.2, luv=False, prior=None, clip=False,
+                 luv_mid=32, feat_index=None):
         super().__init__()
-        self.norm = Normalize()
-        c0 = _ch(16, width)
-        layers = [conv_bn(3, c0, 3, 2)]
-        cin = c0
-        for c, s in LADDER_PLAN:
-            cout = _ch(c, width)
-            layers.append(DSBlock(cin, cout, s))
-            cin = cout
-        self.features = nn.Sequential(*layers)
+        self.norm = norm
+        self.features = features
         self.pool = AdaptiveAvgPool((3, 4))
         self.prior = prior
-        self.head = nn.Sequential(nn.Linear(cin * 12 + (prior.extra_dim() if prior else 0), head), nn.ReLU(inplace=True), nn.Dropout(dropout), nn.Linear(head, out_dim))
-        self.luv = LuvDecoder(cin, 32) if luv else None
+        d = channels * 12 + (prior.extra_dim() if prior else 0)
+        self.head = nn.Sequential(nn.Linear(d, head), nn.ReLU(inplace=True), nn.Dropout(dropout), nn.Linear(head, out_dim))
+        self.clip_head = ClipHead(d) if clip else None
+        self.luv = LuvDecoder(channels, luv_mid) if luv else None
+        self.feat_index = feat_index
 
-    def forward(self, x, with_luv=False):
-        f = self.features(self.norm(x))
+    def forward(self, x, with_luv=False, with_aux=False):
+        xn = self.norm(x)
+        if self.feat_index is None:
+            f = self.features(xn)
+            mid = f
+        else:
+            mid = self.features[: self.feat_index](xn)
+            f = self.features[self.feat_index:](mid)
         z = torch.flatten(self.pool(f), 1)
         if self.prior is not None:
             feats, stats = self.prior(x)
-            y = self.prior.apply(self.head(torch.cat([z, feats], 1)), stats)
+            h = torch.cat([z, feats], 1)
+            y = self.prior.apply(self.head(h), stats)
         else:
+            h = z
             y = self.head(z)
+        if with_aux:
+            feat = z if mid is f else torch.flatten(self.pool(mid), 1)
+            return y, {"feat": feat, "clip": self.clip_head(h) if self.clip_head is not None else None,
+                       "luv": self.luv(f) if (with_luv and self.luv is not None) else None}
         if with_luv and self.luv is not None:
             return y, self.luv(f)
         return y
 
 
-def build(arch, out_dim, width=1.0, dropout=None, luv=False, prior=0, skip_scale=False):
+class CompactNet(LightingNet):
+    """Stem conv 3x3/2 + depthwise-separable blocks (stride 32), 3x4 spatial pool, FC head.
+    `plan` overrides LADDER_PLAN (the student ladder); the stride-16 map (for feature
+    distillation) is the output of the last block at stride 16."""
+
+    def __init__(self, out_dim, width=1.0, head=256, dropout=0.2, luv=False, prior=None, clip=False, plan=None):
+        plan = plan or LADDER_PLAN
+        c0 = _ch(16, width)
+        layers = [conv_bn(3, c0, 3, 2)]
+        cin, stride, feat_index = c0, 2, None
+        for c, s in plan:
+            cout = _ch(c, width)
+            layers.append(DSBlock(cin, cout, s))
+            cin, stride = cout, stride * s
+            if stride == 16:
+                feat_index = len(layers)
+        self.feat_channels = layers[feat_index - 1].pw[0].out_channels if feat_index else cin
+        super().__init__(Normalize(), nn.Sequential(*layers), cin, out_dim, head=head, dropout=dropout, luv=luv,
+                         prior=prior, clip=clip, feat_index=feat_index if feat_index != len(layers) else None)
+
+
+# Student ladder: (channels, stride) plans after the stem. `s16` stops at total stride 16 (its 3x4
+# pool at 64x48 is the whole stride-16 map), dropping the two stride-32 blocks that cost most of
+# the compact net's time at 64x48 while seeing a 2x2 map.
+PLANS = {"base": LADDER_PLAN, "s16": [(32, 2), (64, 2), (64, 1), (128, 2), (128, 1)],
+         "s16w": [(32, 2), (64, 2), (64, 1), (160, 2), (160, 1), (160, 1)]}
+
+
+def build(arch, out_dim, width=1.0, dropout=None, luv=False, prior=0, skip_scale=False, clip=False, plan="base",
+          cut=16, pretrained=True, head=256):
     pr = GrayPrior(skip_scale, int(prior)) if prior else None
     if arch == "replica":
         return PaperReplica(out_dim, dropout=0.5 if dropout is None else dropout, luv=luv, prior=pr)
     if arch == "compact":
-        return CompactNet(out_dim, width=width, dropout=0.2 if dropout is None else dropout, luv=luv, prior=pr)
-    raise ValueError(f"unknown arch {arch!r} (replica | compact)")
+        return CompactNet(out_dim, width=width, head=head, dropout=0.2 if dropout is None else dropout, luv=luv, prior=pr,
+                          clip=clip, plan=PLANS[plan])
+    if arch == "lite0":
+        from . import effnet
+        return effnet.Lite0Teacher(out_dim, cut=cut, pretrained=pretrained, head=head,
+                                   dropout=0.2 if dropout is None else dropout, luv=luv, prior=pr, clip=clip)
+    raise ValueError(f"unknown arch {arch!r} (replica | compact | lite0)")
 
 
 class Exported(nn.Module):
-    """What goes into the ONNX file: model (no LUV decoder) + the in-graph part of the encoding."""
+    """What goes into the ONNX file: model (no LUV decoder) + the in-graph part of the encoding;
+    with a clip head, the tuple (sh, clip)."""
 
     def __init__(self, model, encoder):
         super().__init__()
@@ -244,6 +326,9 @@ class Exported(nn.Module):
         self.encoder = encoder
 
     def forward(self, frame):
+        if getattr(self.model, "clip_head", None) is not None:
+            y, aux = self.model(frame, with_aux=True)
+            return self.encoder.graph_output(y), aux["clip"]
         return self.encoder.graph_output(self.model(frame))
 
 

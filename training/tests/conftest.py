@@ -9,9 +9,9 @@ if ROOT not in sys.path:
 
 
 @pytest.fixture(scope="session")
-def synth_dir(tmp_path_factory):
-    from training import synth
+def shards_dir(tmp_path_factory):
+    from training import fake_shards
 
-    d = tmp_path_factory.mktemp("synth")
-    synth.make(str(d), n_train=48, n_val=16, n_test=0, seed=3)
+    d = tmp_path_factory.mktemp("fake_shards")
+    fake_shards.make(str(d), n_train=48, n_val=16, n_test=0, seed=3)
     return str(d)

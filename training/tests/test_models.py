@@ -9,7 +9,7 @@ import torch
 from training import encoding, models, report
 
 
-@pytest.mark.parametrize("hw", [(48, 64), (96, 128), (192, 256), (11, 15), (2, 2)])
+@pytest.mark.parametrize("hw", [(48, 64), (96, 128), (192, 256), (11, 15), (2, 2), (3, 4), (6, 8)])
 def test_adaptive_pool_matches_torch(hw):
     x = torch.randn(2, 5, *hw)
     for out in [(2, 2), (3, 4)]:
@@ -54,3 +54,38 @@ def test_log_scale_clamps_exponent():
     enc = encoding.build("log_scale", 9)
     g = enc.graph_output(torch.tensor([[1e4] + [1.0] * 27]))
     assert torch.isfinite(enc.decode(g)).all()
+
+
+def test_fast_srgb_decoding_is_within_a_tenth_of_a_percent():
+    from training import sh
+
+    x = torch.arange(256, dtype=torch.float32) / 255.0
+    exact = sh.srgb_to_linear(x.double())
+    fast = models.srgb_to_linear(x).double()
+    assert fast[0] == 0 and float(((fast - exact).abs() / exact.clamp_min(1e-12))[1:].max()) < 1.1e-3
+
+
+def test_lite0_checkpoint_loads_strictly_and_is_cut_at_stride_16():
+    from training import effnet
+
+    full = effnet.load_pretrained(effnet.EfficientNetLite0())  # strict=True inside
+    assert full._fc.out_features == 1000
+    bb = effnet.Lite0Backbone(cut=16, pretrained=True)
+    assert torch.equal(bb._blocks[10]._project_conv.weight, full._blocks[10]._project_conv.weight)
+    with torch.no_grad():
+        f = bb(torch.rand(1, 3, 96, 128))
+    assert f.shape == (1, 112, 6, 8)
+    t = models.build("lite0", 28, prior=2, skip_scale=True, clip=True, pretrained=False).eval()
+    with torch.no_grad():
+        y, aux = t(torch.rand(2, 3, 96, 128), with_aux=True)
+    assert y.shape == (2, 28) and aux["clip"].shape == (2, 3) and aux["feat"].shape == (2, 112 * 12)
+
+
+def test_student_plan_s16_exposes_its_stride_16_features():
+    m = models.build("compact", 28, prior=2, skip_scale=True, plan="s16").eval()
+    assert m.feat_index is None  # s16 ends at stride 16: the pooled output is the feature
+    with torch.no_grad():
+        y, aux = m(torch.rand(1, 3, 48, 64), with_aux=True)
+    assert aux["feat"].shape == (1, 128 * 12) and aux["clip"] is None
+    base = models.build("compact", 28, prior=2, skip_scale=True)
+    assert base.feat_index == 6 and base.feat_channels == 128

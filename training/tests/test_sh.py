@@ -177,7 +177,7 @@ def test_chroma_loss_matches_metric_and_has_gradient():
 def test_error_decomposition_separates_scale_and_shape():
     """A prediction twice as bright as the truth is all scale error (shape error 0, log2 +1); a
     correctly-scaled constant (gray-world-like) prediction of a directional light is all shape."""
-    from training.error_decomposition import decompose
+    from training.experiments.error_decomposition import decompose
 
     rng = np.random.default_rng(0)
     gt = rng.normal(size=(4, 27)) * 0.1

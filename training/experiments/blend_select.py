@@ -4,7 +4,7 @@ sh = w * mean(sh_runs) + (1 - w) * sh_gray_world. Selection = lowest mean of (me
 median nrmse, median si_nrmse); the selected ONNX is then built by `training.export --ensemble`.
 This is a small amount of model selection on the validation panoramas (documented in the card).
 
-    python -m training.blend_select --data data/ds1 --runs runs/a runs/b ... [--out runs/blend.md]
+    python -m training.experiments.blend_select --data data/ds1 --runs runs/a runs/b ... [--out runs/blend.md]
 """
 import argparse
 import itertools
@@ -13,10 +13,10 @@ import os
 import numpy as np
 import torch
 
-from . import data as datamod
-from . import metrics as M
-from . import report
-from . import sh as shmod
+from training import data as datamod
+from training import metrics as M
+from training import report
+from training import sh as shmod
 
 
 def main(argv=None):

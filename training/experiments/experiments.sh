@@ -3,9 +3,9 @@
 # jobs; up to three runs in parallel, one torch thread each). Data:
 #   target/release/envlight dataset --panoramas ../shared/hdri --out data/ds1 \
 #       --views-per-panorama 130 --seed 1 --split-fractions 0.85,0.15
-# Usage: training/experiments.sh final|jitter|ablations|replica|ladder|ship
+# Usage: training/experiments/experiments.sh final|jitter|ablations|replica|ladder|ship
 set -euo pipefail
-cd "$(dirname "$0")/.."
+cd "$(dirname "$0")/../.."
 D=data/ds1
 T="python3 -m training.train --data $D --threads 1 --seed 0"
 B="--arch compact --width 1.0 --input-size 64x48 --epochs 4 --max-minutes 6.5"   # short ablation budget
@@ -15,7 +15,7 @@ final)  # the shipped model: compact w1.0 at 64x48, log_scale, irradiance loss, 
 jitter)  # two more members trained with input jitter (+-3 levels, 1.5-level pixel noise), for stability
     for s in 0 1; do $T --out runs/j64_s$s --seed $s --arch compact --width 1.0 --input-size 64x48 --epochs 6 --max-minutes 13 --input-jitter 3 --pixel-noise 1.5; done ;;
 ship)   # what ships: final64 + j64_s0 + j64_s1 averaged in SH space, blended 0.6 / 0.4 with gray-world
-    python3 -m training.blend_select --data $D --runs runs/final64 runs/c64_w1_p2 runs/j64_s0 runs/j64_s1
+    python3 -m training.experiments.blend_select --data $D --runs runs/final64 runs/c64_w1_p2 runs/j64_s0 runs/j64_s1
     python3 -m training.export --run runs/final64 --ensemble runs/j64_s0 runs/j64_s1 --cnn-weight 0.6 --out model/envlight.onnx ;;
 ablations)
     $T --out runs/c64_w1_p2 $B                                         # base (= final config, short budget)

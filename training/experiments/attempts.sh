@@ -11,13 +11,13 @@
 #   out       cast, with 300 outdoor-only synthetic scenes instead (no synthetic rooms)
 #   long/long40/long80   cast, 20 / 40 / 80 epochs
 #   ema20     cast, 20 epochs, weight EMA 0.998
-# Needs the data of training/data_experiment.sh (`data` step). About 3 minutes per 10 epochs per run
+# Needs the data of training/experiments/data_experiment.sh (`data` step). About 3 minutes per 10 epochs per run
 # on this 2-core machine, two runs at a time; all of it is about 1.5 hours.
-# Usage: training/attempts.sh data | train | blend | table | all
+# Usage: training/experiments/attempts.sh data | train | blend | table | all
 # (blend: the best candidates with 0.2 gray-world, and the shipped model's report for
-#  python3 -m training.error_decomposition runs/eval16_shipped.json)
+#  python3 -m training.experiments.error_decomposition runs/eval16_shipped.json)
 set -euo pipefail
-cd "$(dirname "$0")/.."
+cd "$(dirname "$0")/../.."
 E=${ENVLIGHT_BIN:-target/release/envlight}
 RT=third_party/onnxruntime/lib/libonnxruntime.so
 
@@ -89,7 +89,7 @@ blend() {
 }
 
 table() {
-  python3 -m training.attempts_table --runs runs
+  python3 -m training.experiments.attempts_table --runs runs
 }
 
 case "${1:-}" in

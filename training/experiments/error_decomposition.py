@@ -15,16 +15,16 @@ The reference is the ground truth's L2 irradiance, not the evaluator's directly 
 so ``plain`` differs from the report's nrmse by at most the L2 truncation (the report's
 ``oracle_l2`` row, about 0.04). Usage:
 
-    python3 -m training.error_decomposition runs/eval16_NAME.json [--methods cnn,gray_world,classical]
+    python3 -m training.experiments.error_decomposition runs/eval16_NAME.json [--methods cnn,gray_world,classical]
 """
 import argparse
-import json
 
 import numpy as np
 import torch
 
 from training import metrics as M
 from training import sh as shmod
+from training.experiments.reporting import load_report
 
 LUMA = torch.tensor([0.2126, 0.7152, 0.0722], dtype=torch.float64)
 
@@ -51,7 +51,7 @@ def main(argv=None):
     ap.add_argument("report")
     ap.add_argument("--methods", default="cnn,gray_world,classical")
     a = ap.parse_args(argv)
-    r = json.load(open(a.report))
+    r = load_report(a.report)
     normals = shmod.fibonacci_sphere(512).astype(np.float64)
     gt = np.array([v["gt_sh"] for v in r["views"]], dtype=np.float64)
     print(f"{a.report}: {len(gt)} views; irradiance from L2 SH at 512 normals (see module docs)\n")

@@ -1,4 +1,4 @@
-"""Table of the data experiment (training/data_experiment.sh): Rust-evaluator metrics on the real
+"""Table of the data experiment (training/experiments/data_experiment.sh): Rust-evaluator metrics on the real
 validation panoramas per training-data arm, mean over seeds with the seed-to-seed spread, and the
 keep/drop decision of the default recipe.
 
@@ -11,14 +11,15 @@ where s is the sample standard deviation over seeds, so SE is the standard error
 difference of the two means. The stricter variant with the spread taken as the larger
 seed-to-seed range (max - min) of the two arms is reported alongside.
 
-    python -m training.data_experiment_table runs/eval_exp_*.json --out runs/data_experiment.md
+    python -m training.experiments.data_experiment_table runs/eval_exp_*.json --out runs/data_experiment.md
 """
 import argparse
-import json
 import math
 import os
 import re
 from collections import defaultdict
+
+from training.experiments.reporting import load_report, mean_std_range, method_stats
 
 ARMS = [("real", "real panoramas only"), ("aug", "real + exact augmentations"),
         ("synth", "real + synthetic, mixed (600 panoramas)"), ("all", "real + augmentations + synthetic"),
@@ -33,8 +34,8 @@ def load(paths):
         m = re.search(r"eval_exp_([a-z0-9]+)_s(\d+)\.json$", os.path.basename(p))
         if not m:
             continue
-        d = json.load(open(p))
-        by = {x["method"]: x for x in d["methods"]}
+        d = load_report(p)
+        by = method_stats(d)
         runs[m.group(1)][int(m.group(2))] = by["cnn"]
         base = base or by
         n_views = len(d["views"])
@@ -43,12 +44,6 @@ def load(paths):
 
 def values(runs, arm, metric="nrmse", agg="mean"):
     return [r[metric][agg] for _, r in sorted(runs[arm].items())]
-
-
-def mean_std_range(v):
-    mu = sum(v) / len(v)
-    sd = math.sqrt(sum((x - mu) ** 2 for x in v) / (len(v) - 1)) if len(v) > 1 else float("nan")
-    return mu, sd, (max(v) - min(v)) if len(v) > 1 else float("nan")
 
 
 def main(argv=None):

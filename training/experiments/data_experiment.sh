@@ -10,10 +10,10 @@
 #   all    aug + synth
 #   synth3 real + three times as much synthetic data (ds_synth + ds_synth2: 1,800 panoramas)
 # Then every run is evaluated by the Rust evaluator on fresh views of the 18 validation
-# panoramas and summarised by training/data_experiment_table.py.
-# Usage: training/data_experiment.sh data | train | eval | table | all
+# panoramas and summarised by training/experiments/data_experiment_table.py.
+# Usage: training/experiments/data_experiment.sh data | train | eval | table | all
 set -euo pipefail
-cd "$(dirname "$0")/.."
+cd "$(dirname "$0")/../.."
 E=${ENVLIGHT_BIN:-target/release/envlight}
 RT=third_party/onnxruntime/lib/libonnxruntime.so
 SPLIT="--seed 1 --split-fractions 0.85,0.15"
@@ -80,7 +80,7 @@ case "${1:-}" in
   data) data ;;
   train) train ;;
   eval) evaluate ;;
-  table) python3 -m training.data_experiment_table runs/eval_exp_*.json --out runs/data_experiment.md ;;
-  all) data; train; evaluate; python3 -m training.data_experiment_table runs/eval_exp_*.json --out runs/data_experiment.md ;;
+  table) python3 -m training.experiments.data_experiment_table runs/eval_exp_*.json --out runs/data_experiment.md ;;
+  all) data; train; evaluate; python3 -m training.experiments.data_experiment_table runs/eval_exp_*.json --out runs/data_experiment.md ;;
   *) echo "usage: $0 data|train|eval|table|all"; exit 2 ;;
 esac

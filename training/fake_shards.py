@@ -4,7 +4,7 @@ frame is that radiance seen through a 75-degree perspective camera (exposure to 
 ~0.2, clipped, sRGB-encoded, 8-bit), so the mapping is learnable. Irradiance = SH irradiance
 plus a small band-4-like residual so the "directly integrated" arrays differ from SH27.
 
-    python -m training.synth --out data/synth --train 64 --val 16
+    python -m training.fake_shards --out data/fake --train 64 --val 16
 """
 import argparse
 import json
@@ -60,6 +60,7 @@ def make(out, n_train=64, n_val=16, n_test=0, seed=0):
         irrs = np.zeros((count, 512, 3), np.float32)
         luvs = np.zeros((count, 48, 64, 3), np.float16)
         metas = np.zeros((count, 8), np.float32)
+        clips = np.zeros((count, 4), np.float32)
         for i in range(count):
             amb, d, col = _random_env(rng)
             c = _project(amb, d, col, qd, qw)  # radiance SH of the environment
@@ -70,6 +71,9 @@ def make(out, n_train=64, n_val=16, n_test=0, seed=0):
             lin = np.clip(rad * k, 0.0, 1.0)
             srgb = np.where(lin <= 0.0031308, 12.92 * lin, 1.055 * lin ** (1 / 2.4) - 0.055)
             frames[i] = np.round(srgb * 255).astype(np.uint8)
+            hit = (frames[i] == 255).any(-1)  # the clipping rule of docs/DESIGN.md
+            if hit.any():
+                clips[i] = [hit.mean(), *(rad * k)[hit].mean(0)]
             shs[i] = c.reshape(-1)
             irr = c @ m.T  # [3, 512]
             resid = 0.01 * irr.mean() * np.sin(3 * normals[:, 0] + 2 * normals[:, 1])[None]
@@ -82,9 +86,9 @@ def make(out, n_train=64, n_val=16, n_test=0, seed=0):
             views.append({"index": i, "split": split, "panorama": pano, "yaw_deg": 0, "pitch_deg": 0, "roll_deg": 0,
                           "hfov_deg": 75, "translation": [0, 0, 0], "exposure": float(k), "target_median": 0.2,
                           "mirror": False, "color_cast": [1, 1, 1], "gamma": 2.2})
-        for name, arr in (("frames", frames), ("sh", shs), ("irr", irrs), ("luv", luvs), ("meta", metas)):
+        for name, arr in (("frames", frames), ("sh", shs), ("irr", irrs), ("luv", luvs), ("meta", metas), ("clip", clips)):
             np.save(os.path.join(out, f"{split}_{name}.npy"), arr)
-    man = {"seed": seed, "generator_version": "training.synth/1", "splits": splits, "normals": normals.tolist(), "views": views}
+    man = {"seed": seed, "generator_version": "training.fake_shards/1", "splits": splits, "normals": normals.tolist(), "views": views}
     with open(os.path.join(out, "manifest.json"), "w") as fh:
         json.dump(man, fh, indent=1)
     return out

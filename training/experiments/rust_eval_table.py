@@ -1,11 +1,12 @@
 """Summarise `envlight eval --json` reports (Rust evaluator, through the real C/Rust inference
 path incl. deringing) as the judged ratios against gray-world and classical.
 
-    python -m training.rust_eval_table runs/eval_*.json [--out runs/rust_eval.md]
+    python -m training.experiments.rust_eval_table runs/eval_*.json [--out runs/rust_eval.md]
 """
 import argparse
-import json
 import os
+
+from training.experiments.reporting import BASELINES, load_report
 
 
 def main(argv=None):
@@ -15,22 +16,20 @@ def main(argv=None):
     a = p.parse_args(argv)
     rows, base = [], None
     for path in a.reports:
-        d = json.load(open(path))
+        d = load_report(path)
         for m in d["methods"]:
             name = m["method"] if m["method"] != "cnn" else f"cnn ({os.path.basename(path)})"
             if m["method"] in ("gray_world", "classical", "mean_prior", "oracle_l2") and any(r[0] == m["method"] for r in rows):
                 continue
             rows.append((name, m))
         n_views = len(d["views"])
-    gw = dict(rows)["gray_world"]
-    cl = dict(rows)["classical"]
+    base = [dict(rows)[b] for b in BASELINES]
     lines = [f"{n_views} views per report. Ratios: value / min(gray-world, classical) (judged: med nrmse <= 0.6, mean nrmse <= 0.8, med si <= 0.7; chroma med <= 4 deg).", "",
              "| method | nrmse median | nrmse mean | si_nrmse median | chroma_deg median | neg | med nrmse ratio | mean nrmse ratio | med si ratio |",
              "|---|---|---|---|---|---|---|---|---|"]
     for name, m in rows:
-        r1 = m["nrmse"]["median"] / min(gw["nrmse"]["median"], cl["nrmse"]["median"])
-        r2 = m["nrmse"]["mean"] / min(gw["nrmse"]["mean"], cl["nrmse"]["mean"])
-        r3 = m["si_nrmse"]["median"] / min(gw["si_nrmse"]["median"], cl["si_nrmse"]["median"])
+        r1, r2, r3 = (m[k][a] / min(b[k][a] for b in base)
+                      for k, a in (("nrmse", "median"), ("nrmse", "mean"), ("si_nrmse", "median")))
         lines.append(f"| {name} | {m['nrmse']['median']:.4f} | {m['nrmse']['mean']:.4f} | {m['si_nrmse']['median']:.4f} | "
                      f"{m['chroma_deg']['median']:.2f} | {m['neg']:.3f} | {r1:.2f} | {r2:.2f} | {r3:.2f} |")
     md = "\n".join(lines) + "\n"

@@ -2,7 +2,7 @@
 (batch 1, Python) and PyTorch training throughput on this CPU. Used to size the training budget;
 the official end-to-end timings come from `envlight bench-models`.
 
-    python -m training.speed [--train-steps 3]
+    python -m training.experiments.speed [--train-steps 3]
 """
 import argparse
 import os
@@ -13,7 +13,7 @@ import warnings
 import numpy as np
 import torch
 
-from . import encoding, models
+from training import encoding, models
 
 LADDER = [("compact", 0.5, "64x48"), ("compact", 1.0, "64x48"), ("compact", 0.5, "128x96"), ("compact", 0.75, "128x96"),
           ("compact", 1.0, "128x96"), ("compact", 1.5, "128x96"), ("compact", 1.0, "256x192"), ("replica", 1.0, "256x192")]

@@ -2,7 +2,7 @@
 10th validation view: |nrmse(x +- 1) - nrmse(x)| (the issue asks < 0.01), and finiteness on hard
 frames (black, white, saturated channels, noise).
 
-    python -m training.stability --data data/ds1 --onnx model/envlight.onnx [more.onnx ...]
+    python -m training.experiments.stability --data data/ds1 --onnx model/envlight.onnx [more.onnx ...]
 """
 import argparse
 
@@ -11,10 +11,10 @@ import onnx
 import onnxruntime as ort
 import torch
 
-from . import data as datamod
-from . import metrics as M
-from . import report
-from . import sh as shmod
+from training import data as datamod
+from training import metrics as M
+from training import report
+from training import sh as shmod
 
 
 def main(argv=None):
