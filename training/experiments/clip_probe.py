@@ -59,7 +59,7 @@ def run_onnx_both(path, root, split):
 
 # ------------------------------------------------------------------------------- geometry
 def camera_rotation(yaw_deg, pitch_deg, roll_deg):
-    """Camera-to-world R = R_y(yaw) R_x(-pitch) R_z(roll) (src/dataset.rs camera_rotation)."""
+    """Camera-to-world R = R_y(yaw) R_x(-pitch) R_z(roll) (lab/src/dataset/view.rs camera_rotation)."""
     def ry(a):
         return np.array([[math.cos(a), 0, math.sin(a)], [0, 1, 0], [-math.sin(a), 0, math.cos(a)]])
 
@@ -73,7 +73,7 @@ def camera_rotation(yaw_deg, pitch_deg, roll_deg):
 
 
 def pixel_directions(hfov_deg, w=256, h=192):
-    """Camera-space unit rays through the pixel centres, row 0 = top (src/dataset.rs render_linear)."""
+    """Camera-space unit rays through the pixel centres, row 0 = top (lab/src/dataset/camera.rs render_linear)."""
     tx = math.tan(math.radians(hfov_deg) / 2)
     ty = tx * h / w
     xs = -tx + (np.arange(w) + 0.5) * 2 * tx / w

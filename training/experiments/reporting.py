@@ -3,7 +3,7 @@
 model card quotes: per-method summaries, the judged ratios, mean +- sd over seeds, paired
 per-panorama comparisons and Markdown tables.
 
-Report layout (src/eval.rs): ``methods: [{method, nrmse: {mean, median, ...}, si_nrmse,
+Report layout (lab/src/eval.rs): ``methods: [{method, nrmse: {mean, median, ...}, si_nrmse,
 chroma_deg, dir_deg, neg}]`` and ``views: [{params: {panorama, ...}, gt_sh, predictions:
 {method: sh27}, metrics: {method: {nrmse, si_nrmse, ...}}}]``.
 """
