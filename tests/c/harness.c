@@ -24,6 +24,13 @@
 
 #include "envlight.h"
 
+/* A shared library that every system can load but that is not ONNX Runtime (no OrtGetApiBase). */
+#ifdef _WIN32
+#define NOT_ONNX_RUNTIME_LIBRARY "kernel32.dll"
+#else
+#define NOT_ONNX_RUNTIME_LIBRARY "libm.so.6"
+#endif
+
 static int g_passed = 0, g_failed = 0;
 static const char *g_fixture = "tests/fixtures/mean_color.onnx";
 static const char *g_nonfinite = "tests/c/nonfinite.onnx";
@@ -677,7 +684,7 @@ static void test_config_and_new(void) {
     cnn.model_path = g_fixture;
     cnn.runtime_path = "/nonexistent/libonnxruntime.so";
     EXPECT(ENVLIGHT_ERR_RUNTIME_NOT_FOUND, envlight_estimator_new(&cnn, &e));
-    cnn.runtime_path = "libm.so.6"; /* loads, but is not ONNX Runtime */
+    cnn.runtime_path = NOT_ONNX_RUNTIME_LIBRARY; /* loads, but is not ONNX Runtime */
     EXPECT(ENVLIGHT_ERR_RUNTIME_INCOMPATIBLE, envlight_estimator_new(&cnn, &e));
     CHECK(e == SENT, "handle untouched after failed creation");
     cnn.runtime_path = NULL;
