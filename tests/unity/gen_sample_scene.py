@@ -316,7 +316,7 @@ Light:
         ("m_FrameSource", "{fileID: 503}"), ("m_Camera", "{fileID: 102}"),
         ("m_EstimatesPerSecond", "10"), ("m_ReadbackMaxSide", "256"),
         ("m_Method", "0"), ("m_ModelFile", ""), ("m_HorizontalFieldOfView", "60"), ("m_FieldOfViewFromSource", "1"),
-        ("m_SmoothingHalfLife", "0.5"), ("m_HysteresisEnter", "0.04"), ("m_HysteresisExit", "0.01"),
+        ("m_SmoothingHalfLife", "0.5"), ("m_HysteresisEnter", "0.04"), ("m_HysteresisExit", "0.01"), ("m_WorldProbe", "1"),
         ("m_ApplyAmbient", "1"), ("m_IntensityMultiplier", "1"), ("m_AuthoredBlend", "0"),
         ("m_MainLight", "{fileID: 202}"), ("m_TargetEstimatesPerSecond", "5"), ("m_TargetReadbackMaxSide", "128"),
         ("m_CropFieldOfView", "40"),

@@ -42,7 +42,10 @@ namespace EnvLight.Editor
             EditorGUILayout.LabelField("Field of view", manager.effectiveFieldOfView.ToString("F1") + " deg");
             EditorGUILayout.LabelField("Estimator", manager.isUsingClassicalFallback ? "classical fallback (no ONNX Runtime / model)" : "as configured");
             var coverage = manager.worldProbeCoverage;
-            EditorGUILayout.LabelField("World probe coverage", coverage.HasValue ? (coverage.Value * 100f).ToString("F0") + " %" : "n/a (not reported by this library version)");
+            var fused = manager.worldProbeFramesFused;
+            EditorGUILayout.LabelField("World probe", coverage.HasValue
+                ? (coverage.Value * 100f).ToString("F0") + " % of the sphere seen, " + (fused.HasValue ? fused.Value.ToString() : "0") + " frames fused"
+                : (manager.worldProbe ? "no estimate yet" : "off (every frame estimated alone)"));
             var sh = manager.currentUnitySh;
             if (sh == null) { EditorGUILayout.LabelField("No estimate yet."); return; }
 

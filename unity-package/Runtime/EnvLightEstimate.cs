@@ -41,8 +41,12 @@ namespace EnvLight
         /// <summary>True when the native library used its classical estimator (no ONNX Runtime / model).</summary>
         public bool usedClassicalFallback { get; set; }
 
-        /// <summary>Fraction of the sphere the native world probe has seen (0..1); null until the library reports it.</summary>
+        /// <summary>Fraction of the sphere the native world probe has seen (0..1); null with the world probe off.</summary>
         public float? worldProbeCoverage { get; set; }
+
+        /// <summary>Frames fused into the native world probe since it last (re)started (after a reset, or a change
+        /// of scene it detected); null with the world probe off.</summary>
+        public long? worldProbeFramesFused { get; set; }
 
         public bool Equals(EnvLightEstimate o)
         {
@@ -50,7 +54,7 @@ namespace EnvLight
                 && mainLightColor.Equals(o.mainLightColor) && mainLightIntensity.Equals(o.mainLightIntensity)
                 && averageBrightness.Equals(o.averageBrightness) && colorCorrection.Equals(o.colorCorrection)
                 && timestamp.Equals(o.timestamp) && usedClassicalFallback == o.usedClassicalFallback
-                && worldProbeCoverage.Equals(o.worldProbeCoverage);
+                && worldProbeCoverage.Equals(o.worldProbeCoverage) && worldProbeFramesFused.Equals(o.worldProbeFramesFused);
         }
 
         public override bool Equals(object obj) { return obj is EnvLightEstimate && Equals((EnvLightEstimate)obj); }

@@ -26,6 +26,12 @@ namespace EnvLight
         public Vector3? mainLightDirection { get; set; }
         public float? mainLightIntensityLumens { get; set; }
 
+        // Beyond ARLightEstimationData (AR Foundation has no such fields; ToARLightEstimationData drops them):
+        /// <summary>Fraction of the sphere the native world probe has seen (0..1); null with the world probe off.</summary>
+        public float? worldProbeCoverage { get; set; }
+        /// <summary>Frames fused into the native world probe since it last (re)started; null with the world probe off.</summary>
+        public long? worldProbeFramesFused { get; set; }
+
         public static EnvLightLightEstimation From(EnvLightEstimate e)
         {
             var d = new EnvLightLightEstimation
@@ -34,6 +40,8 @@ namespace EnvLight
                 colorCorrection = e.colorCorrection,
                 mainLightDirection = e.mainLightDirection,
                 mainLightColor = e.mainLightColor,
+                worldProbeCoverage = e.worldProbeCoverage,
+                worldProbeFramesFused = e.worldProbeFramesFused,
             };
             if (e.averageBrightness.HasValue)
             {

@@ -45,7 +45,7 @@ namespace EnvLight
                     var t = s_Targets[i];
                     if (t == null || t.jobTag != o.Tag) continue;
                     LightingComposer.TargetSh(o, driveLight, m_IntensityMultiplier, m_Lighting.authoredProbe, m_AuthoredBlend, m_TargetSh);
-                    t.ApplyEstimate(m_TargetSh, m_HysteresisEnter, Mathf.Min(m_HysteresisExit, m_HysteresisEnter));
+                    t.ApplyEstimate(m_TargetSh);   // held still by the stream's native hysteresis
                 }
                 return;
             }
@@ -55,10 +55,8 @@ namespace EnvLight
                 System.Array.Copy(driveLight ? o.UnityAmbientWorld : o.UnityShWorld, 0, m_Vec, 0, 27);
                 System.Array.Copy(o.LightColor, 0, m_Vec, LightingComposer.ColorOffset, 3);
                 System.Array.Copy(o.LightDirectionWorld, 0, m_Vec, LightingComposer.DirectionOffset, 3);
-                m_Hysteresis.EnterThreshold = m_HysteresisEnter;
-                m_Hysteresis.ExitThreshold = Mathf.Min(m_HysteresisExit, m_HysteresisEnter);
-                m_Hysteresis.Update(m_Vec);
-                m_Hysteresis.CopyOutput(m_Vec);
+                // No C# hysteresis: the native one (EstimatorOptions.HysteresisEnter/Exit) holds the world SH,
+                // and the main light and ambient are extracted from the held SH, so all of m_Vec holds with it.
 
                 // (Re)capture the authored ambient right before it is first written (again): after Apply Ambient
                 // was off, the app may have changed it, and a later restore must give back what it had then.
@@ -69,6 +67,7 @@ namespace EnvLight
                 else m_Lighting.RestoreAmbient();
 
                 worldProbeCoverage = o.Coverage;
+                worldProbeFramesFused = o.FramesFused;
                 var estimate = new EnvLightEstimate
                 {
                     ambientSphericalHarmonics = m_Probe,
@@ -76,6 +75,7 @@ namespace EnvLight
                     usedClassicalFallback = o.UsedFallback,
                     averageBrightness = m_Composed.AverageBrightness,
                     worldProbeCoverage = o.Coverage,
+                    worldProbeFramesFused = o.FramesFused,
                 };
                 if (m_Composed.HasColorCorrection)
                     estimate.colorCorrection = new Color(m_Composed.ColorCorrection[0], m_Composed.ColorCorrection[1], m_Composed.ColorCorrection[2], 1f);
@@ -109,7 +109,15 @@ namespace EnvLight
 
         // ---------------------------------------------------------------- per-renderer crops
 
-        /// <summary>The estimator configuration of a target's stream: its own half-life, the crop field of view.</summary>
+        /// <summary>
+        /// The estimator configuration of a target's stream: its own half-life, the crop field of view, the
+        /// manager's hysteresis, and NO world probe. The probe fuses pixels as views of the room along their
+        /// directions from the camera and treats the room as distant; a target's crops are meant to give the
+        /// lighting AT the object (spatially varying, from the local context the CNN sees), so fusing them would
+        /// converge every target to the same room probe as seen from the camera (which the global stream already
+        /// is). Crops also only approximate the probe's pinhole assumption (their actual width can differ from
+        /// the crop field of view, logged as "cropfov"). Each target's frames are estimated alone.
+        /// </summary>
         EstimatorOptions TargetOptions(int tag)
         {
             for (int i = 0; i < s_Targets.Count; i++)
@@ -119,11 +127,13 @@ namespace EnvLight
                 var main = CurrentOptions();
                 var o = t.streamOptions;
                 if (o == null || o.SmoothingHalfLifeSeconds != t.halfLifeSeconds || o.HorizontalFovDegrees != m_CropFieldOfView
-                    || o.ModelPath != main.ModelPath || o.Method != main.Method)
+                    || o.ModelPath != main.ModelPath || o.Method != main.Method
+                    || o.HysteresisEnter != main.HysteresisEnter || o.HysteresisExit != main.HysteresisExit)
                 {
                     o = main.Clone();
                     o.SmoothingHalfLifeSeconds = t.halfLifeSeconds;
                     o.HorizontalFovDegrees = m_CropFieldOfView;
+                    o.WorldProbe = false;
                     t.streamOptions = o;
                 }
                 return o;
@@ -178,6 +188,7 @@ namespace EnvLight
                     tag = t.jobTag,
                     rotation = CapturePose.CropToWorld(camRot, new Vector3(plan.DirX, plan.DirY, plan.DirZ)),
                     timestamp = info.timestamp,
+                    exposure = SanitizedExposure(info.exposure),
                 };
                 if (Mathf.Abs(plan.HorizontalFovDegrees - m_CropFieldOfView) > 0.5f * m_CropFieldOfView)
                     LogOnce("cropfov", "EnvLight: a probe target is larger in the frame than the Crop Field Of View; its crop is " + plan.HorizontalFovDegrees.ToString("F0") + " degrees wide (estimated as " + m_CropFieldOfView.ToString("F0") + ").", LogType.Log);

@@ -14,10 +14,11 @@ namespace EnvLight
     ///
     /// Pipeline per estimate (the main thread never blocks):
     ///   frame source -> GPU box-pyramid downscale (aspect kept) -> AsyncGPUReadback RGBA32
-    ///   -> copy into a pooled job -> worker thread: envlight_estimate WITH the capture orientation and
-    ///   timestamp (the native library rotates to world space, smooths there, extracts the main light)
-    ///   -> envlight_sh_to_unity -> main thread: hysteresis, multiplier, blend toward the authored
-    ///   lighting, apply, raise estimateUpdated.
+    ///   -> copy into a pooled job -> worker thread: envlight_estimate WITH the capture orientation,
+    ///   timestamp and exposure (the native library fuses the frame into its world-space light probe,
+    ///   smooths in world space, applies the hysteresis, extracts the main light)
+    ///   -> envlight_sh_to_unity -> main thread: multiplier, blend toward the authored lighting, apply,
+    ///   raise estimateUpdated.
     /// Only one manager is active at a time (the first enabled); the others wait and log why.
     /// Any failure (no native library, no ONNX Runtime, camera permission denied) is logged once and
     /// the authored lighting stays as it was.
@@ -51,10 +52,12 @@ namespace EnvLight
         [Header("Smoothing")]
         [Tooltip("Half-life (s) of the native world-space smoothing.")]
         [SerializeField] float m_SmoothingHalfLife = 0.5f;
-        [Tooltip("Relative change that wakes up a settled estimate (hysteresis against flicker).")]
+        [Tooltip("Relative change that wakes up a settled estimate (the native library's hysteresis against flicker; 0 = off). Changing it restarts the estimator.")]
         [SerializeField] float m_HysteresisEnter = 0.04f;
-        [Tooltip("Relative change per update under which a moving estimate settles.")]
+        [Tooltip("Relative change per update under which a moving estimate settles (at most Hysteresis Enter).")]
         [SerializeField] float m_HysteresisExit = 0.01f;
+        [Tooltip("Fuse every frame into the native world-space light probe (the estimate improves as the camera looks around). Off = every frame is estimated alone. Changing it restarts the estimator.")]
+        [SerializeField] bool m_WorldProbe = true;
 
         [Header("Apply")]
         [SerializeField] bool m_ApplyAmbient = true;
@@ -86,7 +89,6 @@ namespace EnvLight
         readonly FrameBudget m_Budget = new FrameBudget(10f);
         readonly FrameBudget m_TargetBudget = new FrameBudget(5f);
         readonly GpuFrameDownscaler m_Downscaler = new GpuFrameDownscaler();
-        readonly Hysteresis m_Hysteresis = new Hysteresis(LightingComposer.VectorLength, 27);
         readonly InFlightGuard m_Capture = new InFlightGuard();
         readonly RateMeter m_Rate = new RateMeter();
         readonly SceneLighting m_Lighting = new SceneLighting();
@@ -114,6 +116,8 @@ namespace EnvLight
         public float smoothingHalfLife { get { return m_SmoothingHalfLife; } set { m_SmoothingHalfLife = Mathf.Max(0f, value); } }
         public float hysteresisEnter { get { return m_HysteresisEnter; } set { m_HysteresisEnter = Mathf.Max(0f, value); } }
         public float hysteresisExit { get { return m_HysteresisExit; } set { m_HysteresisExit = Mathf.Max(0f, value); } }
+        /// <summary>Fuse frames into the native world-space light probe (EstimatorOptions.WorldProbe). Changing it restarts the estimator.</summary>
+        public bool worldProbe { get { return m_WorldProbe; } set { m_WorldProbe = value; } }
         public EstimatorMethod method { get { return m_Method; } set { m_Method = value; } }
         public string modelFile { get { return m_ModelFile; } set { m_ModelFile = value ?? ""; } }
         public float horizontalFieldOfView { get { return m_HorizontalFieldOfView; } set { m_HorizontalFieldOfView = value; } }
@@ -156,8 +160,10 @@ namespace EnvLight
         public long droppedFrames { get { return m_Worker != null ? m_Worker.DroppedJobs : 0; } }
         /// <summary>Global estimates applied per second (last two seconds).</summary>
         public float measuredEstimatesPerSecond { get { return m_Rate.PerSecond(Time.realtimeSinceStartupAsDouble); } }
-        /// <summary>Fraction of the sphere the native world probe has seen; null until the library reports it.</summary>
+        /// <summary>Fraction of the sphere the native world probe has seen (0..1); null before the first estimate or with the world probe off.</summary>
         public float? worldProbeCoverage { get; private set; }
+        /// <summary>Frames fused into the native world probe since it last (re)started; null before the first estimate or with the world probe off.</summary>
+        public long? worldProbeFramesFused { get; private set; }
         /// <summary>The horizontal field of view the global estimator uses now (degrees).</summary>
         public float effectiveFieldOfView { get { return m_Options != null ? m_Options.HorizontalFovDegrees : m_HorizontalFieldOfView; } }
 
@@ -201,12 +207,12 @@ namespace EnvLight
             m_IsActive = true;
             m_Fatal = false;
             m_Capture.End();
-            m_Hysteresis.Reset();
             m_Budget.Reset();
             m_TargetBudget.Reset();
             m_SourceFov = float.NaN;
             currentEstimate = null;
             worldProbeCoverage = null;
+            worldProbeFramesFused = null;
             m_Lighting.CaptureAmbient();
             m_Lighting.SetLight(m_MainLight);
             if (!GpuFrameDownscaler.isSupported)
@@ -239,8 +245,15 @@ namespace EnvLight
                 HorizontalFovDegrees = Mathf.Clamp(hfov, 5f, 170f),
                 SmoothingHalfLifeSeconds = Mathf.Max(0f, m_SmoothingHalfLife),
                 FallbackToClassical = true,
+                WorldProbe = m_WorldProbe,
+                HysteresisEnter = HysteresisEnterValue(),
+                HysteresisExit = HysteresisExitValue(),
             };
         }
+
+        // The native config needs finite 0 <= exit <= enter (else envlight_estimator_new fails).
+        float HysteresisEnterValue() { return float.IsNaN(m_HysteresisEnter) || float.IsInfinity(m_HysteresisEnter) ? 0f : Mathf.Max(0f, m_HysteresisEnter); }
+        float HysteresisExitValue() { return float.IsNaN(m_HysteresisExit) || float.IsInfinity(m_HysteresisExit) ? 0f : Mathf.Clamp(m_HysteresisExit, 0f, HysteresisEnterValue()); }
 
         /// <summary>A new options object when a setting changed (the worker then recreates the estimator); else the same one.</summary>
         EstimatorOptions CurrentOptions()
@@ -248,7 +261,8 @@ namespace EnvLight
             float hfov = m_FieldOfViewFromSource && !float.IsNaN(m_SourceFov) ? m_SourceFov : m_HorizontalFieldOfView;
             var o = m_Options;
             if (o == null || Mathf.Abs(o.HorizontalFovDegrees - Mathf.Clamp(hfov, 5f, 170f)) > 0.25f || o.SmoothingHalfLifeSeconds != Mathf.Max(0f, m_SmoothingHalfLife)
-                || o.ModelPath != m_ModelPath)
+                || o.ModelPath != m_ModelPath || o.WorldProbe != m_WorldProbe
+                || o.HysteresisEnter != HysteresisEnterValue() || o.HysteresisExit != HysteresisExitValue())
                 m_Options = BuildOptions(hfov);
             return m_Options;
         }
@@ -362,7 +376,7 @@ namespace EnvLight
         {
             if (m_Worker == null || texture == null) { m_Capture.End(); return; }
             NoteIntrinsics(info);
-            var ctx = new FrameContext { tag = 0, rotation = ImageRotation(info), timestamp = info.timestamp };
+            var ctx = new FrameContext { tag = 0, rotation = ImageRotation(info), timestamp = info.timestamp, exposure = SanitizedExposure(info.exposure) };
             bool ok;
             using (EnvLightProfiling.Downscale.Auto())
                 ok = m_Downscaler.Request(texture, new Rect(0, 0, 1, 1), info.flipHorizontally, info.flipVertically, m_ReadbackMaxSide, ctx, this);
@@ -374,7 +388,7 @@ namespace EnvLight
         {
             m_Capture.End();
             NoteIntrinsics(info);
-            var ctx = new FrameContext { tag = 0, rotation = ImageRotation(info), timestamp = info.timestamp };
+            var ctx = new FrameContext { tag = 0, rotation = ImageRotation(info), timestamp = info.timestamp, exposure = SanitizedExposure(info.exposure) };
             SubmitJob(rgba, width, height, bottomLeftOrigin, ctx);
         }
 
@@ -417,11 +431,15 @@ namespace EnvLight
                 job.Encoding = EnvLightEncoding.Srgb;
                 job.Qx = ctx.rotation.x; job.Qy = ctx.rotation.y; job.Qz = ctx.rotation.z; job.Qw = ctx.rotation.w;
                 job.Timestamp = ctx.timestamp;
+                job.Exposure = ctx.exposure;
                 job.Tag = ctx.tag;
                 job.Options = options;
                 m_Worker.Submit(job);
             }
         }
+
+        /// <summary>A frame source's exposure as envlight_frame.exposure takes it: finite and positive, else 0 (unknown).</summary>
+        static float SanitizedExposure(float e) { return e > 0f && !float.IsInfinity(e) ? e : 0f; }
 
         /// <summary>The capture pose when the source gives none: the manager's camera at acquisition.</summary>
         Quaternion CameraRotation(EnvLightFrameInfo info)

@@ -149,6 +149,21 @@ namespace EnvLight.StubTests
         }
 
         [Test]
+        public void ArExposureDurationIsPassedOnlyWhenAskedFor()
+        {
+            var cam = new GameObject("cam").AddComponent<ARCameraManager>();
+            var src = new GameObject("src").AddComponent<ARFoundationFrameSource>();
+            src.cameraManager = cam;
+            cam.StubRaiseFrameReceived(new ARCameraFrameEventArgs { timestampNs = 5, exposureDuration = 1.0 / 120.0, exposureOffset = 0.5f });
+            Assert.IsFalse(src.useExposureDuration, "off by default: AR Foundation reports no gain (ISO)");
+            Assert.AreEqual(0f, src.frameExposure, "0 = unknown: the world probe measures exposure ratios itself");
+            src.useExposureDuration = true;
+            Assert.AreEqual(1f / 120f, src.frameExposure, 1e-9f, "the duration, the offset is not used");
+            cam.StubRaiseFrameReceived(new ARCameraFrameEventArgs { timestampNs = 6 });
+            Assert.AreEqual(0f, src.frameExposure, "a platform without the duration (ARCore) passes 0");
+        }
+
+        [Test]
         public void ArIntrinsicsAreConvertedFromTopLeftPixels()
         {
             var k = ARFoundationFrameSource.IntrinsicsFromTopLeft(new Vector2(500, 500), new Vector2(320, 100), new Vector2Int(640, 480));

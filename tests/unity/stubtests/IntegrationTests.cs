@@ -121,7 +121,10 @@ namespace EnvLight.StubTests
             Assert.IsNotNull(UnityEngine.Object.FindObjectOfType<EnvLightProbeTarget>(), "the cube has its own SH");
             Assert.IsTrue(StubScene.RunUntilEstimate(m));
             var text = EnvLightDebugOverlay.Describe(m);
-            StringAssert.Contains("world probe coverage  n/a", text, "no coverage until the native library reports it");
+            StringAssert.Contains("world probe coverage  ", text);
+            StringAssert.Contains("frames fused ", text, "the native world probe reports coverage and frames fused");
+            Assert.IsTrue(m.worldProbeCoverage.HasValue && m.worldProbeCoverage.Value > 0f && m.worldProbeCoverage.Value <= 1f, "coverage " + m.worldProbeCoverage);
+            Assert.GreaterOrEqual(m.worldProbeFramesFused ?? 0, 1L);
             StringAssert.Contains("estimates/s", text);
             StringAssert.Contains("as configured", text);
             Assert.IsNotNull(demo);

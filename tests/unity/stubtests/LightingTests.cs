@@ -59,6 +59,12 @@ namespace EnvLight.StubTests
             Assert.Greater(shar.w, 0f, "the target's own SH constants are set");
             Assert.Greater(shar.y, 0f, "light from the ceiling in the crop: positive y term");
             Assert.AreEqual(2f, block.GetVector(Shader.PropertyToID("_AppTint")).y, "the app's own properties survive");
+            // The target's own stream: no world probe (crops are estimated alone), the manager's hysteresis.
+            var opts = (EstimatorOptions)typeof(EnvLightProbeTarget).GetField("streamOptions", System.Reflection.BindingFlags.NonPublic | System.Reflection.BindingFlags.Instance).GetValue(target);
+            Assert.IsFalse(opts.WorldProbe, "per-target streams do not fuse a world probe");
+            Assert.AreEqual(0.04f, opts.HysteresisEnter);
+            Assert.AreEqual(0.01f, opts.HysteresisExit);
+            Assert.AreEqual(m.cropFieldOfView, opts.HorizontalFovDegrees);
 
             m.enabled = false;                              // the finding: targets stayed CustomProvided with frozen SH
             Assert.IsFalse(target.isOverriding);
@@ -66,6 +72,26 @@ namespace EnvLight.StubTests
             r.GetPropertyBlock(block);
             Assert.AreEqual(0f, block.GetVector(Shader.PropertyToID("unity_SHAr")).w, "our SH constants are gone");
             Assert.AreEqual(2f, block.GetVector(Shader.PropertyToID("_AppTint")).y, "the authored block is given back");
+        }
+
+        [Test]
+        public void TheManagersHysteresisIsTheNativeOneWithExitClampedToEnter()
+        {
+            // One hysteresis rule, the native one: the manager's thresholds reach envlight_config (an exit above
+            // enter would make envlight_estimator_new fail, so it is clamped), and a small change of the room is
+            // held back by the library: the applied ambient stays bit-identical.
+            StubScene.MainCamera();
+            var m = StubScene.Manager(StubScene.Texture(StubScene.CeilingFrame(W, H, H / 3, 255, 30), W, H));
+            m.hysteresisEnter = 0.5f;
+            m.hysteresisExit = 0.9f;
+            Assert.IsTrue(StubScene.RunUntilEstimate(m), m.status);
+            Assert.AreEqual("running", m.status);
+            var before = m.currentUnitySh;
+            ((TextureFrameSource)m.frameSource).texture = StubScene.Texture(StubScene.CeilingFrame(W, H, H / 3, 240, 34), W, H);
+            for (int i = 0; i < 3; i++) Assert.IsTrue(StubScene.RunUntilEstimate(m), m.status);
+            CollectionAssert.AreEqual(before, m.currentUnitySh, "held still by the native hysteresis");
+            Assert.AreEqual(0, StubControl.CountLogs(LogType.Error, null), "no errors (exit clamped to enter)");
+            Assert.IsTrue(m.worldProbeCoverage > 0f, "the main stream fuses a world probe");
         }
 
         static float TargetDirectionality(bool drive)

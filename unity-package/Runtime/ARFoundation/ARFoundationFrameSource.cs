@@ -24,12 +24,24 @@ namespace EnvLight
                  "landscape orientation on ARCore and ARKit, so portrait needs 90.")]
         [SerializeField] bool m_RotateForScreenOrientation = true;
 
+        [Tooltip("Pass the camera's exposure duration (ARCameraFrameEventArgs.exposureDuration, ARKit) to the native world probe as the " +
+                 "frame's relative exposure. Only right when the sensor gain (ISO) stays fixed: AR Foundation does not report the gain, " +
+                 "and a wrong exposure is worse than none (without one the probe measures exposure ratios from overlapping frames).")]
+        [SerializeField] bool m_UseExposureDuration = false;
+
         bool m_NewFrame;
         double m_FrameTimestamp;
+        double? m_FrameExposureDuration;
         Quaternion m_FrameRotation = Quaternion.identity;
         Vector3 m_FramePosition;
         bool m_Converting;
         ARCameraManager m_Subscribed;
+
+        /// <summary>Pass exposureDuration as the frame's exposure (see the field's tooltip and CameraExposure); default off.</summary>
+        public bool useExposureDuration { get { return m_UseExposureDuration; } set { m_UseExposureDuration = value; } }
+
+        /// <summary>The relative exposure this source passes for the latest frame (EnvLightFrameInfo.exposure; 0 = unknown).</summary>
+        public float frameExposure { get { return m_UseExposureDuration ? CameraExposure.FromExposureDuration(m_FrameExposureDuration) : CameraExposure.Unknown; } }
 
         /// <summary>Changing it at run time moves the frameReceived subscription to the new manager.</summary>
         public ARCameraManager cameraManager
@@ -85,6 +97,8 @@ namespace EnvLight
             m_FrameRotation = m_CameraManager.transform.rotation;
             m_FramePosition = m_CameraManager.transform.position;
             m_FrameTimestamp = args.timestampNs.HasValue ? args.timestampNs.Value * 1e-9 : Time.realtimeSinceStartupAsDouble;
+            // exposureOffset is not used: its relation to pixel values is not documented (CameraExposure).
+            m_FrameExposureDuration = args.exposureDuration;
         }
 
         public bool TryAcquireFrame(IEnvLightFrameSink sink)
@@ -102,6 +116,7 @@ namespace EnvLight
                 cameraRotation = m_FrameRotation,
                 cameraPosition = m_FramePosition,
                 timestamp = m_FrameTimestamp,
+                exposure = frameExposure,
                 clockwiseRotationDegrees = m_RotateForScreenOrientation ? ClockwiseRotationFor(Screen.orientation) : 0,
             };
             XRCameraIntrinsics k;

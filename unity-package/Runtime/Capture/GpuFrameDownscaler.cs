@@ -14,6 +14,8 @@ namespace EnvLight
         /// <summary>Camera-to-world rotation of the image (or crop) axes.</summary>
         public Quaternion rotation;
         public double timestamp;
+        /// <summary>Relative exposure of the frame (EnvLightFrameInfo.exposure); 0 = unknown.</summary>
+        public float exposure;
     }
 
     /// <summary>Receives finished readbacks on the main thread; <paramref name="data"/> is valid only during the call.</summary>

@@ -41,6 +41,14 @@ namespace EnvLight
         public bool flipVertically;
         /// <summary>The camera's intrinsics, when the source knows them (null = a centred pinhole with the manager's field of view).</summary>
         public EnvLightViewportIntrinsics? intrinsics;
+        /// <summary>
+        /// The frame's relative exposure, when the platform reports it (camera metadata: exposure time x gain):
+        /// linear pixel value = scene radiance x exposure, in any unit that stays the same from frame to frame
+        /// (only ratios matter). 0 = unknown (the default): the native world probe then estimates the ratio
+        /// between frames from the parts of the room they both see, which is accurate once frames overlap.
+        /// Pass a value only when it is the whole exposure (a duration without the gain is not).
+        /// </summary>
+        public float exposure;
     }
 
     /// <summary>Where a frame source delivers a frame. Main thread only.</summary>

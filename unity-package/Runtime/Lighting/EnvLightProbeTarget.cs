@@ -9,7 +9,8 @@ namespace EnvLight
     /// SH (unity_SHAr ... unity_SHC, packed as Unity packs them) through a MaterialPropertyBlock.
     /// While overriding, the renderer's lightProbeUsage is LightProbeUsage.CustomProvided, so Unity
     /// does not overwrite those constants with light probes or the ambient probe. Each target is its
-    /// own native estimator stream (own world-space smoothing with this target's half-life).
+    /// own native estimator stream (own world-space smoothing with this target's half-life, the
+    /// manager's hysteresis thresholds, no world probe: see EnvLightManager.TargetOptions).
     /// </summary>
     [RequireComponent(typeof(Renderer))]
     [DisallowMultipleComponent]
@@ -28,7 +29,6 @@ namespace EnvLight
         MaterialPropertyBlock m_AuthoredBlock;
         LightProbeUsage m_AuthoredUsage;
         bool m_Overriding;
-        readonly Hysteresis m_Hysteresis = new Hysteresis(27, 27);
         readonly float[] m_Current = new float[27];
         internal EstimatorOptions streamOptions;      // the manager's cache of this target's estimator configuration
 
@@ -54,14 +54,15 @@ namespace EnvLight
             Restore();
         }
 
-        /// <summary>Applies a world-space Unity-form SH estimate (already scaled and blended by the manager).</summary>
-        internal void ApplyEstimate(float[] unitySh, float hysteresisEnter, float hysteresisExit)
+        /// <summary>
+        /// Applies a world-space Unity-form SH estimate (already scaled and blended by the manager; held still
+        /// by the native hysteresis of this target's stream). An unchanged estimate is not written again.
+        /// </summary>
+        internal void ApplyEstimate(float[] unitySh)
         {
             if (!ShPacking.IsFinite(unitySh)) return;
-            m_Hysteresis.EnterThreshold = hysteresisEnter;
-            m_Hysteresis.ExitThreshold = hysteresisExit;
-            if (!m_Hysteresis.Update(unitySh) && m_Overriding) return;
-            m_Hysteresis.CopyOutput(m_Current);
+            if (m_Overriding && SameValues(unitySh, m_Current)) return;
+            System.Array.Copy(unitySh, m_Current, 27);
             using (EnvLightProfiling.PerRenderer.Auto())
             {
                 var r = targetRenderer;
@@ -92,7 +93,12 @@ namespace EnvLight
                 r.SetPropertyBlock(m_AuthoredBlock == null || m_AuthoredBlock.isEmpty ? null : m_AuthoredBlock);
             }
             m_Overriding = false;
-            m_Hysteresis.Reset();
+        }
+
+        static bool SameValues(float[] a, float[] b)
+        {
+            for (int i = 0; i < 27; i++) if (a[i] != b[i]) return false;
+            return true;
         }
     }
 }

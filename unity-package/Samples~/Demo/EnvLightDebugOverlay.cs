@@ -4,7 +4,7 @@ using UnityEngine;
 /// <summary>
 /// A small debug panel in WORLD space (a TextMesh that floats in front of the camera, so it is also
 /// visible in a headset, where screen-space GUI is not): estimate rate, native time, estimator state
-/// (CNN or classical fallback), world-probe coverage ("n/a" until the native library reports it),
+/// (CNN or classical fallback), world-probe coverage and frames fused ("off" without the world probe),
 /// dropped frames and the manager's status.
 /// </summary>
 public class EnvLightDebugOverlay : MonoBehaviour
@@ -56,7 +56,7 @@ public class EnvLightDebugOverlay : MonoBehaviour
         return "EnvLight  " + m.status
             + "\nestimates/s  " + m.measuredEstimatesPerSecond.ToString("F1") + "   native " + m.lastProcessingMilliseconds.ToString("F1") + " ms"
             + "\nestimator  " + (m.isUsingClassicalFallback ? "CLASSICAL FALLBACK (no ONNX Runtime/model)" : "as configured")
-            + "\nworld probe coverage  " + (coverage.HasValue ? (coverage.Value * 100f).ToString("F0") + " %" : "n/a")
+            + "\nworld probe coverage  " + (coverage.HasValue ? (coverage.Value * 100f).ToString("F0") + " %   frames fused " + (m.worldProbeFramesFused ?? 0) : (m.worldProbe ? "n/a" : "off"))
             + "\ndropped frames  " + m.droppedFrames
             + "\nfield of view  " + m.effectiveFieldOfView.ToString("F0") + " deg";
     }

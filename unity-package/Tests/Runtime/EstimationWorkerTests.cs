@@ -243,7 +243,7 @@ namespace EnvLight.Tests
                 var q = TestUtil.AngleAxis(90f, 1, 0, 0);
                 job.Width = W; job.Height = H; job.Origin = FrameOrigin.BottomLeft;
                 job.Qx = q[0]; job.Qy = q[1]; job.Qz = q[2]; job.Qw = q[3]; job.Timestamp = 1;
-                job.Options = new EstimatorOptions { Method = EnvLightMethod.Classical };
+                job.Options = new EstimatorOptions { Method = EnvLightMethod.Classical, WorldProbe = false };   // the single-frame geometry
                 w.Submit(job);
                 Assert.IsTrue(w.WaitIdle(10000));
                 EstimationOutput o;
@@ -253,15 +253,31 @@ namespace EnvLight.Tests
                 // camera up (0,1,0) rotated by +90 deg about x -> world (0,0,1): the light comes from world +z.
                 Assert.Greater(o.LightDirectionWorld[2], 0.5f);
                 Assert.Greater(o.UnityShWorld[2], 0f, "z coefficient carries the light");
-                Assert.IsNull(o.Coverage, "no world-probe coverage until envlight_result reports it");
                 Console.WriteLine("native estimate on worker: {0:F2} ms", o.ProcessingMilliseconds);
+                Assert.IsNull(o.Coverage, "world probe off: no coverage");
+                w.Recycle(o);
+                // The same frame on a stream with the world probe (the library default): fused, coverage reported.
+                var job2 = w.RentJob(W * H * 4);
+                Buffer.BlockCopy(src, 0, job2.Pixels, 0, src.Length);
+                job2.Width = W; job2.Height = H; job2.Origin = FrameOrigin.BottomLeft;
+                job2.Qx = q[0]; job2.Qy = q[1]; job2.Qz = q[2]; job2.Qw = q[3]; job2.Timestamp = 1; job2.Tag = 5;
+                job2.Options = new EstimatorOptions { Method = EnvLightMethod.Classical };
+                w.Submit(job2);
+                Assert.IsTrue(w.WaitIdle(10000));
+                EstimationOutput p;
+                Assert.IsTrue(w.TryTakeResult(out p));
+                Assert.IsTrue(p.Succeeded, p.Error);
+                Assert.IsTrue(p.Coverage > 0f && p.Coverage <= 1f, "the native world probe reports its coverage: " + p.Coverage);
+                Assert.AreEqual(1L, p.FramesFused, "one frame fused");
+                Assert.IsTrue(ShPacking.IsFinite(p.UnityShWorld));
+                w.Recycle(p);
             }
             finally
             {
                 w.Dispose();
                 Assert.IsTrue(w.WaitForExit(10000));
-                Assert.AreEqual(1, pool.HandlesCreated);
-                Assert.AreEqual(1, pool.HandlesFreed, "the worker frees the handle it created");
+                Assert.AreEqual(2, pool.HandlesCreated);
+                Assert.AreEqual(2, pool.HandlesFreed, "the worker frees the handles it created");
             }
         }
     }

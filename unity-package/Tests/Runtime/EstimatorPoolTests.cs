@@ -18,7 +18,8 @@ namespace EnvLight.Tests
         [Test]
         public void StreamsHaveTheirOwnSmoothingSoCropsNeverDisturbTheGlobalEstimate()
         {
-            var main = new EstimatorOptions { Method = EnvLightMethod.Classical, SmoothingHalfLifeSeconds = 0.5f };
+            // Single-frame streams (no world probe), so a repeated frame is the filter's fixed point.
+            var main = new EstimatorOptions { Method = EnvLightMethod.Classical, SmoothingHalfLifeSeconds = 0.5f, WorldProbe = false };
             var bright = TestUtil.TwoToneFrame(W, H, H / 2, new byte[] { 255, 255, 255 }, new byte[] { 60, 60, 60 });
             var black = new byte[W * H * 4];
             var pool = new EstimatorPool();

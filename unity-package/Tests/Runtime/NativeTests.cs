@@ -117,9 +117,106 @@ namespace EnvLight.Tests
     {
         const int W = 64, H = 48;
 
+        /// <summary>Classical, every frame estimated alone (no world probe): the single-frame contract.</summary>
         static EstimatorHandle NewClassical()
         {
-            return EstimatorHandle.Create(new EstimatorOptions { Method = EnvLightMethod.Classical, HorizontalFovDegrees = 75f });
+            return EstimatorHandle.Create(new EstimatorOptions { Method = EnvLightMethod.Classical, HorizontalFovDegrees = 75f, WorldProbe = false });
+        }
+
+        static EstimationOutput RunJob(EstimatorHandle h, byte[] px, float[] q, double t, float exposure = 0f)
+        {
+            return NativeEstimator.Process(h, new FrameJob
+            {
+                Pixels = px, Width = W, Height = H, Origin = FrameOrigin.TopLeft, Qx = q[0], Qy = q[1], Qz = q[2], Qw = q[3], Timestamp = t, Exposure = exposure,
+            });
+        }
+
+        [Test]
+        public void HysteresisThresholdsReachTheNativeConfig()
+        {
+            // The one hysteresis rule is the native one: the thresholds must arrive in envlight_config.
+            // (1) The native validation sees them: exit > enter is rejected by envlight_estimator_new.
+            var ex = Assert.Throws<EnvLightException>(() => EstimatorHandle.Create(new EstimatorOptions
+            {
+                Method = EnvLightMethod.Classical, WorldProbe = false, HysteresisEnter = 0.01f, HysteresisExit = 0.02f,
+            }));
+            Assert.AreEqual(EnvLightStatus.InvalidArgument, ex.Status);
+            StringAssert.Contains("hysteresis", ex.NativeMessage);
+            // (2) Behaviour: a small change is held back natively with Enter = 0.5, passes with hysteresis off,
+            // and a large change wakes the held estimate.
+            var a = TestUtil.TwoToneFrame(W, H, H / 2, new byte[] { 255, 255, 255 }, new byte[] { 60, 60, 60 });
+            var small = TestUtil.TwoToneFrame(W, H, H / 2, new byte[] { 245, 245, 245 }, new byte[] { 66, 66, 66 });
+            var large = TestUtil.TwoToneFrame(W, H, H / 2, new byte[] { 40, 40, 40 }, new byte[] { 10, 10, 10 });
+            var q = TestUtil.AngleAxis(20f, 0, 1, 0);
+            using (var held = EstimatorHandle.Create(new EstimatorOptions { Method = EnvLightMethod.Classical, WorldProbe = false, HysteresisEnter = 0.5f, HysteresisExit = 0.1f }))
+            using (var off = NewClassical())
+            {
+                var first = RunJob(held, a, q, 0.0);
+                var afterSmall = RunJob(held, small, q, 0.1);
+                var offFirst = RunJob(off, a, q, 0.0);
+                var offSmall = RunJob(off, small, q, 0.1);
+                for (int i = 0; i < 27; i++)
+                {
+                    Assert.AreEqual(first.UnityShWorld[i], afterSmall.UnityShWorld[i], "held natively: sh " + i);
+                    Assert.AreEqual(first.UnityShWorld[i], offFirst.UnityShWorld[i], 1e-6f * (1 + Math.Abs(first.UnityShWorld[i])), "same first estimate " + i);
+                }
+                Assert.AreEqual(first.LightColor[0], afterSmall.LightColor[0], "the main light is extracted from the held SH");
+                Assert.Greater(Math.Abs(offSmall.UnityShWorld[0] - offFirst.UnityShWorld[0]), 1e-4f, "without hysteresis the small change passes");
+                var afterLarge = RunJob(held, large, q, 0.2);
+                Assert.Less(afterLarge.UnityShWorld[0], 0.5f * first.UnityShWorld[0], "a large change is followed");
+            }
+        }
+
+        [Test]
+        public void OptionsWithOtherWorldProbeOrHysteresisAreAnotherConfig()
+        {
+            var o = new EstimatorOptions();
+            Assert.IsTrue(o.WorldProbe, "world probe on by default, as in envlight_config_default");
+            Assert.AreEqual(0f, o.HysteresisEnter);
+            Assert.AreEqual(0f, o.HysteresisExit);
+            Assert.IsTrue(o.SameConfig(o.Clone()));
+            var p = o.Clone(); p.WorldProbe = false; Assert.IsFalse(o.SameConfig(p), "WorldProbe");
+            p = o.Clone(); p.HysteresisEnter = 0.04f; Assert.IsFalse(o.SameConfig(p), "HysteresisEnter");
+            p = o.Clone(); p.HysteresisExit = 0.01f; Assert.IsFalse(o.SameConfig(p), "HysteresisExit");
+        }
+
+        [Test]
+        public void WorldProbeOptionReachesTheNativeConfig()
+        {
+            var px = TestUtil.TwoToneFrame(W, H, H / 2, new byte[] { 255, 250, 240 }, new byte[] { 50, 50, 50 });
+            using (var probe = EstimatorHandle.Create(new EstimatorOptions { Method = EnvLightMethod.Classical }))
+            using (var alone = NewClassical())
+            {
+                var a = RunJob(probe, px, TestUtil.AngleAxis(0f, 0, 1, 0), 0.0);
+                var b = RunJob(probe, px, TestUtil.AngleAxis(60f, 0, 1, 0), 0.1);
+                Assert.AreEqual(1L, a.FramesFused);
+                Assert.AreEqual(2L, b.FramesFused);
+                Assert.IsTrue(a.Coverage > 0f && a.Coverage < 1f, "coverage " + a.Coverage);
+                Assert.Greater(b.Coverage.Value, a.Coverage.Value, "turning the camera shows more of the sphere");
+                Assert.IsTrue(ShPacking.IsFinite(b.UnityShWorld));
+                var c = RunJob(alone, px, TestUtil.AngleAxis(60f, 0, 1, 0), 0.1);
+                Assert.IsNull(c.Coverage, "world probe off: not estimated");
+                Assert.IsNull(c.FramesFused);
+                var raw = NativeEstimator.Estimate(alone, px, W, H, EnvLightOrigin.TopLeft, EnvLightEncoding.Srgb, TestUtil.AngleAxis(60f, 0, 1, 0), 0.2);
+                Assert.AreEqual(0f, raw.Coverage);
+                Assert.AreEqual(0u, raw.FramesFused);
+            }
+        }
+
+        [Test]
+        public void FrameExposureReachesTheNativeFrame()
+        {
+            var px = TestUtil.TwoToneFrame(W, H, H / 2, new byte[] { 255, 255, 255 }, new byte[] { 50, 50, 50 });
+            var q = TestUtil.AngleAxis(0f, 0, 1, 0);
+            using (var h = EstimatorHandle.Create(new EstimatorOptions { Method = EnvLightMethod.Classical }))
+            {
+                // Negative exposure is rejected by envlight_estimate, so the field is the one the library reads.
+                var ex = Assert.Throws<EnvLightException>(() => RunJob(h, px, q, 0.0, -1f));
+                Assert.AreEqual(EnvLightStatus.InvalidArgument, ex.Status);
+                StringAssert.Contains("exposure", ex.NativeMessage);
+                Assert.IsTrue(RunJob(h, px, q, 0.1, 0.008f).Succeeded, "a known exposure");
+                Assert.IsTrue(RunJob(h, px, q, 0.2, 0f).Succeeded, "0 = unknown");
+            }
         }
 
         [Test]
@@ -217,7 +314,7 @@ namespace EnvLight.Tests
             var bright = TestUtil.TwoToneFrame(W, H, H / 2, new byte[] { 255, 255, 255 }, new byte[] { 60, 60, 60 });
             var black = new byte[W * H * 4];
             var q = TestUtil.AngleAxis(30f, 0, 1, 0);
-            using (var h = EstimatorHandle.Create(new EstimatorOptions { Method = EnvLightMethod.Classical, SmoothingHalfLifeSeconds = 0.5f }))
+            using (var h = EstimatorHandle.Create(new EstimatorOptions { Method = EnvLightMethod.Classical, SmoothingHalfLifeSeconds = 0.5f, WorldProbe = false }))
             {
                 Func<byte[], double, EstimationOutput> run = (px, t) => NativeEstimator.Process(h, new FrameJob
                 {

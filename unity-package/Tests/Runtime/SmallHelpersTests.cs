@@ -106,4 +106,21 @@ namespace EnvLight.Tests
             Assert.Greater(rows, 50, "the crate table was parsed");
         }
     }
+
+    [TestFixture]
+    public class CameraExposureTests
+    {
+        [Test]
+        public void ADurationIsARelativeExposureAndAnythingElseIsUnknown()
+        {
+            Assert.AreEqual(1f / 60f, CameraExposure.FromExposureDuration(1.0 / 60.0), 1e-9f);
+            Assert.AreEqual(0f, CameraExposure.FromExposureDuration(null));
+            Assert.AreEqual(0f, CameraExposure.FromExposureDuration(0.0));
+            Assert.AreEqual(0f, CameraExposure.FromExposureDuration(-0.01));
+            Assert.AreEqual(0f, CameraExposure.FromExposureDuration(double.NaN));
+            Assert.AreEqual(0f, CameraExposure.FromExposureDuration(double.PositiveInfinity));
+            Assert.AreEqual(0f, CameraExposure.FromExposureDuration(1e300), "beyond float: unknown, never inf");
+            Assert.AreEqual(0f, CameraExposure.FromExposureDuration(1e-300), "underflows to 0: unknown");
+        }
+    }
 }

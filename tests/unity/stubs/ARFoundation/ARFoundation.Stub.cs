@@ -42,6 +42,8 @@ namespace UnityEngine.XR.ARFoundation
     public struct ARCameraFrameEventArgs
     {
         public long? timestampNs { get; set; }
+        public double? exposureDuration { get; set; }
+        public float? exposureOffset { get; set; }
     }
 
     public struct ARLightEstimationData

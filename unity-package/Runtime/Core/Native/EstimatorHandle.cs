@@ -29,6 +29,20 @@ namespace EnvLight
         public float SmoothingHalfLifeSeconds = 0f;
         public bool Dering = true;
         public bool FallbackToClassical = true;
+        /// <summary>
+        /// envlight_config.world_probe: frames passed WITH an orientation are fused into the native
+        /// world-space light probe (coverage grows as the camera looks around). Turn it off for a stream
+        /// whose frames are not views of the room from the camera (e.g. per-object crops). Default on.
+        /// </summary>
+        public bool WorldProbe = true;
+        /// <summary>
+        /// envlight_config.hysteresis_enter / _exit: the native hysteresis of the (smoothed, world-space)
+        /// estimate. A settled estimate holds still until it would change by more than Enter (relative
+        /// L2 of the 27 SH), then follows until its change per frame is under Exit. Finite,
+        /// 0 &lt;= Exit &lt;= Enter (else envlight_estimator_new fails with InvalidArgument); 0 = off.
+        /// Applies to frames with a timestamp. Defaults 0 (the library's); EnvLightManager uses 0.04 / 0.01.
+        /// </summary>
+        public float HysteresisEnter, HysteresisExit;
 
         public bool SameConfig(EstimatorOptions o)
         {
@@ -36,7 +50,8 @@ namespace EnvLight
             if (o == null) return false;
             return Method == o.Method && ModelPath == o.ModelPath && RuntimePath == o.RuntimePath && IntraOpThreads == o.IntraOpThreads
                 && HorizontalFovDegrees.Equals(o.HorizontalFovDegrees) && SmoothingHalfLifeSeconds.Equals(o.SmoothingHalfLifeSeconds)
-                && Dering == o.Dering && FallbackToClassical == o.FallbackToClassical;
+                && Dering == o.Dering && FallbackToClassical == o.FallbackToClassical
+                && WorldProbe == o.WorldProbe && HysteresisEnter.Equals(o.HysteresisEnter) && HysteresisExit.Equals(o.HysteresisExit);
         }
 
         public EstimatorOptions Clone() { return (EstimatorOptions)MemberwiseClone(); }
@@ -49,6 +64,9 @@ namespace EnvLight
 
         /// <summary>The status envlight_estimator_new returned (Ok, or OkFallback when the classical estimator replaced the CNN).</summary>
         public EnvLightStatus CreationStatus { get; internal set; }
+
+        /// <summary>Whether this estimator was created with the world probe on (EstimatorOptions.WorldProbe).</summary>
+        public bool WorldProbe { get; internal set; }
 
         protected override bool ReleaseHandle()
         {
@@ -70,6 +88,9 @@ namespace EnvLight
             cfg.smoothing_half_life_s = options.SmoothingHalfLifeSeconds;
             cfg.dering = options.Dering ? 1u : 0u;
             cfg.fallback_to_classical = options.FallbackToClassical ? 1u : 0u;
+            cfg.world_probe = options.WorldProbe ? 1u : 0u;
+            cfg.hysteresis_enter = options.HysteresisEnter;
+            cfg.hysteresis_exit = options.HysteresisExit;
             IntPtr model = Utf8Alloc(options.ModelPath), runtime = Utf8Alloc(options.RuntimePath);
             try
             {
@@ -83,6 +104,7 @@ namespace EnvLight
                     Native.Check(status, "envlight_estimator_new");
                 }
                 h.CreationStatus = (EnvLightStatus)status;
+                h.WorldProbe = options.WorldProbe;
                 return h;
             }
             finally
@@ -130,14 +152,12 @@ namespace EnvLight
         public readonly float[] LightColor = new float[3];
         public readonly float[] AmbientWorld = new float[27];
         public bool UsedFallback;
-        /// <summary>
-        /// Fraction of the sphere the native world probe has seen, and frames fused into it. Always
-        /// null today: envlight_result has no such fields yet. When the library adds
-        /// `float coverage` / `uint32_t frames_fused` (appended to envlight_result), append them to
-        /// the C# struct and set these two from res.coverage / res.frames_fused in EstimateInto.
-        /// </summary>
-        public float? Coverage;
-        public long? FramesFused;
+        /// <summary>envlight_result.coverage: fraction of the sphere the native world probe has seen, 0..1
+        /// (0 when the frame was estimated alone: no orientation, or WorldProbe off).</summary>
+        public float Coverage;
+        /// <summary>envlight_result.frames_fused: frames fused into the world probe since it last (re)started
+        /// (reset, or a scene change it detected); 0 when the frame was estimated alone.</summary>
+        public uint FramesFused;
     }
 
     public static class NativeEstimator
@@ -156,8 +176,19 @@ namespace EnvLight
         }
 
         /// <summary>As <see cref="Estimate"/>, writing into <paramref name="into"/>: no managed allocation on success.</summary>
-        public static unsafe void EstimateInto(EstimatorHandle estimator, byte[] rgba, int width, int height,
+        public static void EstimateInto(EstimatorHandle estimator, byte[] rgba, int width, int height,
             EnvLightOrigin origin, EnvLightEncoding encoding, float[] orientationXyzw, double timestampSeconds, NativeEstimate into)
+        {
+            EstimateInto(estimator, rgba, width, height, origin, encoding, orientationXyzw, timestampSeconds, 0f, into);
+        }
+
+        /// <summary>
+        /// As above, with the frame's relative exposure (envlight_frame.exposure: linear pixel value =
+        /// radiance x exposure, any unit constant from frame to frame; 0 = unknown, the world probe then
+        /// estimates exposure ratios from the overlap with what it has seen; negative = InvalidArgument).
+        /// </summary>
+        public static unsafe void EstimateInto(EstimatorHandle estimator, byte[] rgba, int width, int height,
+            EnvLightOrigin origin, EnvLightEncoding encoding, float[] orientationXyzw, double timestampSeconds, float exposure, NativeEstimate into)
         {
             if (estimator == null) throw new ArgumentNullException("estimator");
             if (rgba == null) throw new ArgumentNullException("rgba");
@@ -177,6 +208,7 @@ namespace EnvLight
                     format = (uint)EnvLightPixelFormat.Rgba8,
                     origin = (uint)origin,
                     encoding = (uint)encoding,
+                    exposure = exposure,
                 };
                 if (orientationXyzw != null)
                 {
@@ -201,13 +233,15 @@ namespace EnvLight
                 into.LightColor[i] = res.light_color[i];
             }
             into.UsedFallback = res.used_fallback != 0;
-            into.Coverage = null;      // see NativeEstimate.Coverage
-            into.FramesFused = null;
+            into.Coverage = res.coverage;
+            into.FramesFused = res.frames_fused;
         }
 
         /// <summary>
-        /// The worker's per-frame call: envlight_estimate WITH the capture orientation and timestamp,
-        /// so the library rotates to world space, smooths there and extracts the dominant light; then
+        /// The worker's per-frame call: envlight_estimate WITH the capture orientation, timestamp and
+        /// exposure, so the library fuses the frame into its world probe (when the stream's options have
+        /// WorldProbe on), rotates to world space, smooths, applies its hysteresis and extracts the
+        /// dominant light; then
         /// the world-space SH are converted to Unity's SphericalHarmonicsL2 form (envlight_sh_to_unity).
         /// <paramref name="scratch"/> and <paramref name="orientation"/> (4 floats) are caller-owned
         /// buffers so the steady state allocates nothing.
@@ -219,15 +253,16 @@ namespace EnvLight
             orientation[0] = job.Qx; orientation[1] = job.Qy; orientation[2] = job.Qz; orientation[3] = job.Qw;
             EstimateInto(estimator, job.Pixels, job.Width, job.Height,
                 job.Origin == FrameOrigin.BottomLeft ? EnvLightOrigin.BottomLeft : EnvLightOrigin.TopLeft,
-                job.Encoding, orientation, job.Timestamp, scratch);
+                job.Encoding, orientation, job.Timestamp, job.Exposure, scratch);
             output.Status = (int)scratch.Status;
             output.UsedFallback = scratch.UsedFallback || scratch.Status == EnvLightStatus.OkFallback;
             Native.Check(Native.envlight_sh_to_unity(scratch.ShWorld, output.UnityShWorld), "envlight_sh_to_unity");
             Native.Check(Native.envlight_sh_to_unity(scratch.AmbientWorld, output.UnityAmbientWorld), "envlight_sh_to_unity");
             Array.Copy(scratch.LightDirection, output.LightDirectionWorld, 3);
             Array.Copy(scratch.LightColor, output.LightColor, 3);
-            output.Coverage = scratch.Coverage;
-            output.FramesFused = scratch.FramesFused;
+            // null = "not estimated" (the stream does not fuse a world probe), as in EnvLightEstimate.
+            output.Coverage = estimator.WorldProbe ? scratch.Coverage : (float?)null;
+            output.FramesFused = estimator.WorldProbe ? scratch.FramesFused : (long?)null;
         }
 
         /// <summary>Allocating convenience around <see cref="Process(EstimatorHandle, FrameJob, EstimationOutput, NativeEstimate, float[])"/> (tests).</summary>

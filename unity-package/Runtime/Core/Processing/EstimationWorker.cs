@@ -45,6 +45,12 @@ namespace EnvLight
         public float Qx, Qy, Qz, Qw = 1f;
         /// <summary>Capture time in seconds on the frame source's clock; drives the native smoothing. NaN = no smoothing step.</summary>
         public double Timestamp;
+        /// <summary>
+        /// Relative exposure of the frame (envlight_frame.exposure): linear pixel value = scene radiance x
+        /// Exposure, in any unit that stays the same from frame to frame (only ratios matter). 0 = unknown:
+        /// the native world probe then estimates the ratio from the overlap with what it has seen.
+        /// </summary>
+        public float Exposure;
         /// <summary>Which stream this is: 0 = the global ambient estimate, others = per-renderer targets.</summary>
         public int Tag;
         /// <summary>The estimator configuration this stream wants; the processor recreates the stream's estimator when it changes.</summary>
@@ -71,9 +77,11 @@ namespace EnvLight
         public readonly float[] LightDirectionWorld = new float[3];
         /// <summary>RGB irradiance of the dominant light at normal incidence (radiance x solid angle).</summary>
         public readonly float[] LightColor = new float[3];
-        /// <summary>Fraction of the sphere the native world probe has seen; null until the library reports it (envlight_result.coverage).</summary>
+        /// <summary>Fraction of the sphere the native world probe has seen (envlight_result.coverage); null when
+        /// the stream does not use the world probe (EstimatorOptions.WorldProbe off).</summary>
         public float? Coverage;
-        /// <summary>Frames fused into the native world probe; null until the library reports it (envlight_result.frames_fused).</summary>
+        /// <summary>Frames fused into the native world probe since it last (re)started (envlight_result.frames_fused);
+        /// null when the stream does not use the world probe.</summary>
         public long? FramesFused;
         /// <summary>Wall time spent in the processor, milliseconds.</summary>
         public double ProcessingMilliseconds;
@@ -202,7 +210,7 @@ namespace EnvLight
             if (job == null) job = new FrameJob();
             if (job.Pixels == null || job.Pixels.Length < minBytes) job.Pixels = new byte[minBytes];
             job.Origin = FrameOrigin.BottomLeft; job.Encoding = EnvLightEncoding.Srgb;
-            job.Qx = job.Qy = job.Qz = 0f; job.Qw = 1f; job.Timestamp = 0; job.Tag = 0; job.Options = null;
+            job.Qx = job.Qy = job.Qz = 0f; job.Qw = 1f; job.Timestamp = 0; job.Exposure = 0f; job.Tag = 0; job.Options = null;
             return job;
         }
 
