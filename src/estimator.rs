@@ -55,8 +55,10 @@ pub struct EstimatorConfig {
     pub model: ModelSource,
     /// ONNX Runtime intra-op threads, 1..=64 ([`crate::model::MAX_INTRA_OP_THREADS`]). Default 1.
     pub intra_op_threads: usize,
-    /// Explicit `libonnxruntime.so`, first in the runtime lookup order. Default none.
+    /// Explicit `libonnxruntime.so`, first in the runtime lookup order; must be absolute. Default none.
     pub runtime_path: Option<PathBuf>,
+    /// End the runtime lookup with the platform's library search ([`crate::runtime`]). Default false.
+    pub runtime_search_system: bool,
     /// Horizontal field of view (degrees) for the classical estimator, in (1, 179). Default 75.
     pub hfov_deg: f32,
     /// Temporal smoothing half-life in seconds, ≥ 0; 0 = off (default).
@@ -80,6 +82,7 @@ impl Default for EstimatorConfig {
             model: ModelSource::Embedded,
             intra_op_threads: 1,
             runtime_path: None,
+            runtime_search_system: false,
             hfov_deg: DEFAULT_HFOV_DEG,
             smoothing_half_life_s: 0.0,
             hysteresis_enter: 0.0,
@@ -94,6 +97,9 @@ impl EstimatorConfig {
     /// Checks the numeric fields (`InvalidArgument` with the field's name).
     pub fn validate(&self) -> Result<(), Error> {
         check_intra_op_threads(self.intra_op_threads)?;
+        if let Some(p) = &self.runtime_path {
+            crate::runtime::check_absolute_config_path(p)?;
+        }
         validate_hfov(self.hfov_deg)?;
         if !self.smoothing_half_life_s.is_finite() || self.smoothing_half_life_s < 0.0 {
             return Err(Error::invalid_argument(format!(
@@ -172,6 +178,7 @@ impl Estimator {
                 let options = ModelOptions {
                     intra_op_threads: config.intra_op_threads,
                     runtime_path: config.runtime_path.clone(),
+                    runtime_search_system: config.runtime_search_system,
                 };
                 match Model::load(&config.model, &options) {
                     Ok(m) => Backend::Cnn(m),

@@ -12,6 +12,7 @@ pub mod estimator;
 pub mod ffi;
 pub mod frame;
 pub mod model;
+pub mod model_limits;
 pub mod pose;
 pub mod runtime;
 pub mod sh;

@@ -74,19 +74,24 @@ pub fn check_intra_op_threads(n: usize) -> Result<usize, Error> {
 pub struct ModelOptions {
     /// ONNX Runtime intra-op threads (1..=[`MAX_INTRA_OP_THREADS`]; default 1).
     pub intra_op_threads: usize,
-    /// Explicit `libonnxruntime.so`, first in the runtime lookup order.
+    /// Explicit `libonnxruntime.so` (absolute), first in the runtime lookup order.
     pub runtime_path: Option<PathBuf>,
+    /// Let the runtime lookup end with the platform's library search ([`crate::runtime`]).
+    pub runtime_search_system: bool,
 }
 
 impl Default for ModelOptions {
     fn default() -> Self {
-        ModelOptions { intra_op_threads: 1, runtime_path: None }
+        ModelOptions { intra_op_threads: 1, runtime_path: None, runtime_search_system: false }
     }
 }
 
 /// A loaded, validated model.
 pub struct Model {
     session: Mutex<Session>,
+    /// The one preprocessed-input buffer of [`Model::estimate`], reused under this lock so that
+    /// concurrent callers wait for it rather than each allocating `3 × H × W` floats.
+    input: Mutex<Vec<f32>>,
     input_width: u32,
     input_height: u32,
     dynamic_batch: bool,
@@ -132,10 +137,10 @@ impl Model {
         }
     }
 
-    /// Loads an `.onnx` file.
+    /// Loads an `.onnx` file: a regular file of at most 64 MiB (`InvalidArgument` otherwise,
+    /// promptly — see [`crate::model_limits`]); unreadable is `Io`.
     pub fn from_file(path: &Path, options: &ModelOptions) -> Result<Model, Error> {
-        let bytes = std::fs::read(path)
-            .map_err(|e| Error::io(format!("cannot read model file {}: {e}", path.display())))?;
+        let bytes = crate::model_limits::read_model_file(path)?;
         Self::from_bytes(&bytes, options)
             .map_err(|e| Error::new(e.status, format!("{}: {}", path.display(), e.message)))
     }
@@ -146,7 +151,8 @@ impl Model {
         if bytes.is_empty() {
             return Err(Error::model_invalid("model bytes are empty"));
         }
-        let rt = crate::runtime::runtime(options.runtime_path.as_deref())?;
+        crate::model_limits::check_model_size(bytes.len() as u64, "the model")?;
+        let rt = crate::runtime::runtime(options.runtime_path.as_deref(), options.runtime_search_system)?;
         let session = guarded("creating the ONNX Runtime session", || {
             let builder = Session::builder(rt.environment())
                 .map_err(|e| Error::model_invalid(format!("cannot create a session builder: {e}")))?;
@@ -185,13 +191,12 @@ impl Model {
             || ishape[1] != 3
             || ishape[2] <= 0
             || ishape[3] <= 0
-            || ishape[2] > 8192
-            || ishape[3] > 8192
         {
             return Err(Error::model_invalid(format!(
                 "input `frame` must be float32 [N, 3, H, W] with fixed H, W; it is {ity:?} {ishape:?}"
             )));
         }
+        crate::model_limits::check_input_size(ishape[2], ishape[3])?;
         let (oty, oshape) = (outputs[0].dtype().tensor_type(), outputs[0].dtype().tensor_shape());
         let oshape: Vec<i64> = oshape.map(|s| s.to_vec()).unwrap_or_default();
         if oty != Some(TensorElementType::Float32)
@@ -237,6 +242,7 @@ impl Model {
         }
         Ok(Model {
             session: Mutex::new(session),
+            input: Mutex::new(vec![0.0; 3 * ishape[2] as usize * ishape[3] as usize]),
             input_width: ishape[3] as u32,
             input_height: ishape[2] as u32,
             dynamic_batch: ishape[0] == -1 && oshape[0] == -1,
@@ -263,7 +269,9 @@ impl Model {
 
     /// Preprocesses `frame` and runs the model: camera-space SH27.
     pub fn estimate(&self, frame: &Frame<'_>) -> Result<ShCoefficients, Error> {
-        let input = frame.to_model_input(self.input_width, self.input_height);
+        // Held across `run`, which then takes the session lock: always in this order.
+        let mut input = self.input.lock().unwrap_or_else(|e| e.into_inner());
+        frame.write_model_input(self.input_width, self.input_height, &mut input);
         self.run(&input)
     }
 

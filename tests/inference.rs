@@ -294,12 +294,12 @@ fn explicit_runtime_path_after_init() {
         return;
     }
     // Once ONNX Runtime is up, a bad explicit path is still reported, not silently ignored.
-    let e =
-        envlight::runtime::runtime(Some(std::path::Path::new("/nonexistent/libonnxruntime.so"))).unwrap_err();
+    let e = envlight::runtime::runtime(Some(std::path::Path::new("/nonexistent/libonnxruntime.so")), false)
+        .unwrap_err();
     assert_eq!(e.status, Status::RuntimeNotFound);
     let rt = envlight::runtime::loaded().unwrap();
     assert!(rt.version().starts_with("1."), "{}", rt.version());
-    assert!(envlight::runtime::runtime(Some(rt.path())).is_ok());
+    assert!(envlight::runtime::runtime(Some(rt.path()), false).is_ok());
 }
 
 #[test]

@@ -25,7 +25,7 @@ fn cnn_config(runtime: &str, fallback: bool) -> EstimatorConfig {
 
 #[test]
 fn missing_runtime_is_a_status() {
-    let e = envlight::runtime::runtime(Some(Path::new(BOGUS))).unwrap_err();
+    let e = envlight::runtime::runtime(Some(Path::new(BOGUS)), false).unwrap_err();
     assert_eq!(e.status, Status::RuntimeNotFound);
     assert!(e.message.contains(BOGUS), "{e}");
     let e = Estimator::new(cnn_config(BOGUS, false)).unwrap_err();
@@ -34,8 +34,20 @@ fn missing_runtime_is_a_status() {
 
 #[test]
 fn non_ort_library_is_incompatible() {
-    let e = Estimator::new(cnn_config("libc.so.6", false)).unwrap_err();
-    assert_eq!(e.status, Status::RuntimeIncompatible, "{e}");
+    // Any real shared library that is not ONNX Runtime, by its absolute path.
+    #[cfg(target_os = "linux")]
+    for lib in ["/lib/x86_64-linux-gnu/libm.so.6", "/usr/lib/x86_64-linux-gnu/libm.so.6", "/lib64/libm.so.6"]
+    {
+        if Path::new(lib).exists() {
+            let e = Estimator::new(cnn_config(lib, false)).unwrap_err();
+            assert_eq!(e.status, Status::RuntimeIncompatible, "{e}");
+        }
+    }
+    // A bare name is never searched for: it is a configuration error, with or without fallback.
+    for fallback in [false, true] {
+        let e = Estimator::new(cnn_config("libc.so.6", fallback)).unwrap_err();
+        assert_eq!(e.status, Status::InvalidArgument, "{e}");
+    }
 }
 
 #[test]

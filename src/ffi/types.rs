@@ -22,10 +22,27 @@ pub struct envlight_config {
     /// `envlight_estimator_new`; UTF-8 on Windows), or NULL for the model embedded in the library.
     /// Default NULL.
     pub model_path: *const c_char,
-    /// Path of ONNX Runtime (`libonnxruntime.so`, `.dylib` on Apple, `onnxruntime.dll` on Windows;
-    /// NUL-terminated, borrowed only during `envlight_estimator_new`; UTF-8 on Windows), tried
-    /// first; NULL = lookup order `ENVLIGHT_ORT_PATH`, next to the envlight library, system.
-    /// Default NULL.
+    /// Absolute path of ONNX Runtime (`libonnxruntime.so`, `.dylib` on Apple, `onnxruntime.dll` on
+    /// Windows; NUL-terminated, borrowed only during `envlight_estimator_new`; UTF-8 on Windows).
+    /// Default NULL. A relative path is `ENVLIGHT_ERR_INVALID_ARGUMENT`. Only absolute paths are
+    /// loaded, each resolved once (symbolic links followed) to the file that is opened, in this
+    /// order, the first that exists winning:
+    ///   1. `runtime_path`, when not NULL (if it does not load, that is the error);
+    ///   2. the environment variable `ENVLIGHT_ORT_PATH`, when set and non-empty: the absolute path
+    ///      of the library or of a directory holding it (relative: `ENVLIGHT_ERR_RUNTIME_NOT_FOUND`;
+    ///      if it does not load, that is the error);
+    ///   3. the library file name in the directory of the file holding envlight's code (the
+    ///      envlight `.so` / `.dll` / `.dylib`, or the executable when envlight is linked
+    ///      statically);
+    ///   4. only when `runtime_search_system` is 1: the platform loader's search for the file name
+    ///      (`dlopen` search on Unix; on Windows `LoadLibraryExW` with
+    ///      `LOAD_LIBRARY_SEARCH_DEFAULT_DIRS`: application directory, System32, `AddDllDirectory`
+    ///      directories).
+    /// The working directory, the executable's directory (unless it holds envlight's code) and
+    /// `PATH` are never searched. The loaded module is checked to be the chosen file and to offer
+    /// the ONNX Runtime API version envlight needs. One runtime serves the whole process: once one
+    /// is loaded, a `runtime_path` naming another file is `ENVLIGHT_ERR_RUNTIME_INCOMPATIBLE` (or the
+    /// classical fallback) and that file is not loaded.
     pub runtime_path: *const c_char,
     /// ONNX Runtime intra-op threads, 1..=64 (`ENVLIGHT_ERR_INVALID_ARGUMENT` outside). Default 1.
     pub intra_op_threads: u32,
@@ -48,6 +65,9 @@ pub struct envlight_config {
     /// See `hysteresis_enter`; finite, 0 ≤ `hysteresis_exit` ≤ `hysteresis_enter`. Default 0
     /// (Unity's package uses 0.01).
     pub hysteresis_exit: f32,
+    /// 1 = end the ONNX Runtime search (see `runtime_path`) with the platform loader's own library
+    /// search; 0 = never use it. Other values are invalid. Default 0.
+    pub runtime_search_system: u32,
 }
 
 /// A frame descriptor. The pixels are borrowed for the duration of the call only.
@@ -143,6 +163,7 @@ impl envlight_config {
             fallback_to_classical: u32::from(d.fallback_to_classical),
             hysteresis_enter: d.hysteresis_enter,
             hysteresis_exit: d.hysteresis_exit,
+            runtime_search_system: u32::from(d.runtime_search_system),
         }
     }
 
@@ -166,6 +187,7 @@ impl envlight_config {
             fallback_to_classical: bool_field(self.fallback_to_classical, "config.fallback_to_classical")?,
             hysteresis_enter: self.hysteresis_enter,
             hysteresis_exit: self.hysteresis_exit,
+            runtime_search_system: bool_field(self.runtime_search_system, "config.runtime_search_system")?,
         })
     }
 }

@@ -27,6 +27,7 @@
 static int g_passed = 0, g_failed = 0;
 static const char *g_fixture = "tests/fixtures/mean_color.onnx";
 static const char *g_nonfinite = "tests/c/nonfinite.onnx";
+static const char *g_non_ort_lib = NULL; /* absolute path of a real shared library that is not ONNX Runtime */
 static int g_uaf = 1;
 static int g_have_ort = 0;
 
@@ -677,8 +678,12 @@ static void test_config_and_new(void) {
     cnn.model_path = g_fixture;
     cnn.runtime_path = "/nonexistent/libonnxruntime.so";
     EXPECT(ENVLIGHT_ERR_RUNTIME_NOT_FOUND, envlight_estimator_new(&cnn, &e));
-    cnn.runtime_path = "libm.so.6"; /* loads, but is not ONNX Runtime */
-    EXPECT(ENVLIGHT_ERR_RUNTIME_INCOMPATIBLE, envlight_estimator_new(&cnn, &e));
+    if (g_non_ort_lib) { /* loads, but is not ONNX Runtime */
+        cnn.runtime_path = g_non_ort_lib;
+        EXPECT(ENVLIGHT_ERR_RUNTIME_INCOMPATIBLE, envlight_estimator_new(&cnn, &e));
+    }
+    cnn.runtime_path = "libm.so.6"; /* a bare name is never searched for: a configuration error */
+    EXPECT(ENVLIGHT_ERR_INVALID_ARGUMENT, envlight_estimator_new(&cnn, &e));
     CHECK(e == SENT, "handle untouched after failed creation");
     cnn.runtime_path = NULL;
     cnn.model_path = NULL;
@@ -704,10 +709,16 @@ static void test_config_and_new(void) {
         free(img);
         EXPECT(ENVLIGHT_OK, envlight_estimator_free(e));
     }
-    cnn.runtime_path = "libm.so.6";
-    e = NULL;
-    EXPECT(ENVLIGHT_OK_FALLBACK, envlight_estimator_new(&cnn, &e));
-    envlight_estimator_free(e);
+    if (g_non_ort_lib) {
+        cnn.runtime_path = g_non_ort_lib;
+        e = NULL;
+        EXPECT(ENVLIGHT_OK_FALLBACK, envlight_estimator_new(&cnn, &e));
+        envlight_estimator_free(e);
+    }
+    cnn.runtime_path = "libm.so.6"; /* configuration errors do not fall back */
+    e = SENT;
+    EXPECT(ENVLIGHT_ERR_INVALID_ARGUMENT, envlight_estimator_new(&cnn, &e));
+    CHECK(e == SENT, "handle untouched after a relative runtime_path");
     EXPECT(ENVLIGHT_OK, envlight_estimator_free(NULL));
 
     /* classical: not a fallback */
@@ -1169,9 +1180,11 @@ int main(int argc, char **argv) {
     for (int i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--fixture") == 0 && i + 1 < argc) g_fixture = argv[++i];
         else if (strcmp(argv[i], "--nonfinite-model") == 0 && i + 1 < argc) g_nonfinite = argv[++i];
+        else if (strcmp(argv[i], "--non-ort-lib") == 0 && i + 1 < argc) g_non_ort_lib = argv[++i];
         else if (strcmp(argv[i], "--no-uaf") == 0) g_uaf = 0;
         else {
-            fprintf(stderr, "usage: %s [--fixture PATH] [--nonfinite-model PATH] [--no-uaf]\n", argv[0]);
+            fprintf(stderr, "usage: %s [--fixture PATH] [--nonfinite-model PATH] [--non-ort-lib ABS_PATH] [--no-uaf]\n",
+                    argv[0]);
             return 2;
         }
     }

@@ -42,7 +42,9 @@ EXE="${LIB_DIR}/envlight_c_harness"
 "${CC}" -std=c11 -Wall -Wextra -Werror -pedantic -O1 -g -I"${ROOT}/include" "${ROOT}/tests/c/harness.c" \
     -L"${LIB_DIR}" -Wl,-rpath,"${LIB_DIR}" -lenvlight -lpthread -lm -o "${EXE}"
 
-ARGS=(--fixture "${ROOT}/tests/fixtures/mean_color.onnx" --nonfinite-model "${ROOT}/tests/c/nonfinite.onnx")
+# libenvlight.so itself serves as a real shared library that is not ONNX Runtime (by absolute path).
+ARGS=(--fixture "${ROOT}/tests/fixtures/mean_color.onnx" --nonfinite-model "${ROOT}/tests/c/nonfinite.onnx"
+      --non-ort-lib "${LIB_DIR}/libenvlight.so")
 if [[ "${VALGRIND}" == 1 ]]; then
     ARGS+=(--no-uaf)
     exec valgrind --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite \

@@ -10,7 +10,7 @@ pub fn fixture() -> PathBuf {
 /// True when the ORT-dependent tests should run. When ONNX Runtime cannot be loaded this
 /// panics with instructions, unless `ENVLIGHT_SKIP_ORT=1` (then the caller skips, saying so).
 pub fn ort_available() -> bool {
-    match envlight::runtime::runtime(None) {
+    match envlight::runtime::runtime(None, false) {
         Ok(rt) => {
             eprintln!("using ONNX Runtime {} from {}", rt.version(), rt.path().display());
             true
