@@ -211,10 +211,27 @@ typedef struct envlight_config {
    */
   const char *model_path;
   /**
-   * Path of ONNX Runtime (`libonnxruntime.so`, `.dylib` on Apple, `onnxruntime.dll` on Windows;
-   * NUL-terminated, borrowed only during `envlight_estimator_new`; UTF-8 on Windows), tried
-   * first; NULL = lookup order `ENVLIGHT_ORT_PATH`, next to the envlight library, system.
-   * Default NULL.
+   * Absolute path of ONNX Runtime (`libonnxruntime.so`, `.dylib` on Apple, `onnxruntime.dll` on
+   * Windows; NUL-terminated, borrowed only during `envlight_estimator_new`; UTF-8 on Windows).
+   * Default NULL. A relative path is `ENVLIGHT_ERR_INVALID_ARGUMENT`. Only absolute paths are
+   * loaded, each resolved once (symbolic links followed) to the file that is opened, in this
+   * order, the first that exists winning:
+   *   1. `runtime_path`, when not NULL (if it does not load, that is the error);
+   *   2. the environment variable `ENVLIGHT_ORT_PATH`, when set and non-empty: the absolute path
+   *      of the library or of a directory holding it (relative: `ENVLIGHT_ERR_RUNTIME_NOT_FOUND`;
+   *      if it does not load, that is the error);
+   *   3. the library file name in the directory of the file holding envlight's code (the
+   *      envlight `.so` / `.dll` / `.dylib`, or the executable when envlight is linked
+   *      statically);
+   *   4. only when `runtime_search_system` is 1: the platform loader's search for the file name
+   *      (`dlopen` search on Unix; on Windows `LoadLibraryExW` with
+   *      `LOAD_LIBRARY_SEARCH_DEFAULT_DIRS`: application directory, System32, `AddDllDirectory`
+   *      directories).
+   * The working directory, the executable's directory (unless it holds envlight's code) and
+   * `PATH` are never searched. The loaded module is checked to be the chosen file and to offer
+   * the ONNX Runtime API version envlight needs. One runtime serves the whole process: once one
+   * is loaded, a `runtime_path` naming another file is `ENVLIGHT_ERR_RUNTIME_INCOMPATIBLE` (or the
+   * classical fallback) and that file is not loaded.
    */
   const char *runtime_path;
   /**
@@ -252,6 +269,11 @@ typedef struct envlight_config {
    * (Unity's package uses 0.01).
    */
   float hysteresis_exit;
+  /**
+   * 1 = end the ONNX Runtime search (see `runtime_path`) with the platform loader's own library
+   * search; 0 = never use it. Other values are invalid. Default 0.
+   */
+  uint32_t runtime_search_system;
 } envlight_config;
 
 /**

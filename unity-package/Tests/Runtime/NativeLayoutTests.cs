@@ -30,7 +30,7 @@ namespace EnvLight.Tests
                 Assert.AreEqual(expected, actual, parts[0]);
                 checkedCount++;
             }
-            Assert.AreEqual(3 + 10 + 8 + 6, checkedCount, "every struct and field was compared");
+            Assert.AreEqual(3 + 11 + 8 + 6, checkedCount, "every struct and field was compared");
         }
     }
 }

@@ -144,6 +144,48 @@ namespace EnvLight.Tests
         }
 
         [Test]
+        public void ThreadCountOutsideTheBoundIsRejectedBeforeTheNativeCall()
+        {
+            var sw = System.Diagnostics.Stopwatch.StartNew();
+            foreach (uint n in new uint[] { 0, EstimatorOptions.MaxIntraOpThreads + 1, 100000, uint.MaxValue })
+            {
+                var ex = Assert.Throws<EnvLightException>(() => EstimatorHandle.Create(
+                    new EstimatorOptions { Method = EnvLightMethod.Cnn, IntraOpThreads = n, FallbackToClassical = false }));
+                Assert.AreEqual(EnvLightStatus.InvalidArgument, ex.Status, n.ToString());
+                Assert.AreEqual("EstimatorHandle.Create", ex.Function, "the managed check, not ONNX Runtime, refused " + n);
+                StringAssert.Contains(n.ToString(), ex.NativeMessage);
+            }
+            Assert.Less(sw.Elapsed.TotalSeconds, 1.0, "rejected promptly");
+        }
+
+        [Test]
+        public void ManagedThreadBoundIsTheLibrarysAndTheHeaders()
+        {
+            uint max = EstimatorOptions.MaxIntraOpThreads;
+            using (var h = EstimatorHandle.Create(new EstimatorOptions { Method = EnvLightMethod.Classical, IntraOpThreads = max }))
+                Assert.IsFalse(h.IsInvalid);
+            // The raw native call, past the managed check: the library's own bound is the same number.
+            foreach (uint n in new[] { max, max + 1 })
+            {
+                envlight_config cfg;
+                Native.Check(Native.envlight_config_default(out cfg), "envlight_config_default");
+                cfg.method = (uint)EnvLightMethod.Classical;
+                cfg.intra_op_threads = n;
+                EstimatorHandle h;
+                int status = Native.envlight_estimator_new(ref cfg, out h);
+                using (h)
+                    Assert.AreEqual(n == max ? (int)EnvLightStatus.Ok : (int)EnvLightStatus.InvalidArgument, status, "native, threads " + n);
+            }
+            var header = Environment.GetEnvironmentVariable("ENVLIGHT_HEADER");
+            if (!string.IsNullOrEmpty(header))
+            {
+                var m = System.Text.RegularExpressions.Regex.Match(System.IO.File.ReadAllText(header), @"intra-op threads, 1\.\.=(\d+)");
+                Assert.IsTrue(m.Success, "the header documents the thread bound");
+                Assert.AreEqual(max.ToString(), m.Groups[1].Value, "header bound");
+            }
+        }
+
+        [Test]
         public void BrightCeilingGivesLightFromAbove()
         {
             // Top half white, bottom half dark grey, top row first: the SH's y (index 1) term must be

@@ -16,9 +16,19 @@ namespace EnvLight
         public EnvLightMethod? Method;
         /// <summary>.onnx model file, or null for the model embedded in the library.</summary>
         public string ModelPath;
-        /// <summary>Explicit path of the ONNX Runtime library, tried first; null = default lookup (next to libenvlight first).</summary>
+        /// <summary>Absolute path of the ONNX Runtime library, tried first; null = default lookup (ENVLIGHT_ORT_PATH, then
+        /// next to libenvlight). A relative path is rejected by the library (InvalidArgument): nothing is searched
+        /// relative to the working directory.</summary>
         public string RuntimePath;
+        /// <summary>true = end the ONNX Runtime lookup with the platform's own library search (envlight_config.runtime_search_system).
+        /// Off by default: the library then loads ONNX Runtime only from the absolute places it documents.</summary>
+        public bool RuntimeSearchSystem;
+        /// <summary>ONNX Runtime intra-op threads, 1..<see cref="MaxIntraOpThreads"/>; checked here before the native call.</summary>
         public uint IntraOpThreads = 1;
+
+        /// <summary>The library's bound on intra_op_threads (src/model.rs MAX_INTRA_OP_THREADS; the header documents
+        /// 1..=64). NativeTests checks that it equals the header's and the library's.</summary>
+        public const uint MaxIntraOpThreads = 64;
         /// <summary>Horizontal field of view of the camera (degrees), used by the classical estimator.</summary>
         public float HorizontalFovDegrees = 75f;
         /// <summary>
@@ -34,7 +44,8 @@ namespace EnvLight
         {
             if (ReferenceEquals(this, o)) return true;
             if (o == null) return false;
-            return Method == o.Method && ModelPath == o.ModelPath && RuntimePath == o.RuntimePath && IntraOpThreads == o.IntraOpThreads
+            return Method == o.Method && ModelPath == o.ModelPath && RuntimePath == o.RuntimePath
+                && RuntimeSearchSystem == o.RuntimeSearchSystem && IntraOpThreads == o.IntraOpThreads
                 && HorizontalFovDegrees.Equals(o.HorizontalFovDegrees) && SmoothingHalfLifeSeconds.Equals(o.SmoothingHalfLifeSeconds)
                 && Dering == o.Dering && FallbackToClassical == o.FallbackToClassical;
         }
@@ -62,6 +73,11 @@ namespace EnvLight
         public static EstimatorHandle Create(EstimatorOptions options)
         {
             if (options == null) options = new EstimatorOptions();
+            // Rejected here as the library would (ENVLIGHT_ERR_INVALID_ARGUMENT), before anything native runs:
+            // an unbounded thread count is a denial of service inside ONNX Runtime.
+            if (options.IntraOpThreads < 1 || options.IntraOpThreads > EstimatorOptions.MaxIntraOpThreads)
+                throw new EnvLightException(EnvLightStatus.InvalidArgument, "ENVLIGHT_ERR_INVALID_ARGUMENT", "EstimatorHandle.Create",
+                    "IntraOpThreads is " + options.IntraOpThreads + "; must be 1.." + EstimatorOptions.MaxIntraOpThreads);
             envlight_config cfg;
             Native.Check(Native.envlight_config_default(out cfg), "envlight_config_default");
             if (options.Method.HasValue) cfg.method = (uint)options.Method.Value;
@@ -70,6 +86,7 @@ namespace EnvLight
             cfg.smoothing_half_life_s = options.SmoothingHalfLifeSeconds;
             cfg.dering = options.Dering ? 1u : 0u;
             cfg.fallback_to_classical = options.FallbackToClassical ? 1u : 0u;
+            cfg.runtime_search_system = options.RuntimeSearchSystem ? 1u : 0u;
             IntPtr model = Utf8Alloc(options.ModelPath), runtime = Utf8Alloc(options.RuntimePath);
             try
             {

@@ -74,6 +74,7 @@ namespace EnvLight
         public uint fallback_to_classical;
         public float hysteresis_enter;
         public float hysteresis_exit;
+        public uint runtime_search_system;
     }
 
     /// <summary>envlight_frame: a frame descriptor; the pixels are borrowed for the call only.</summary>
