@@ -152,6 +152,7 @@ impl Model {
             return Err(Error::model_invalid("model bytes are empty"));
         }
         crate::model_limits::check_model_size(bytes.len() as u64, "the model")?;
+        crate::model_limits::check_self_contained(bytes)?;
         let rt = crate::runtime::runtime(options.runtime_path.as_deref(), options.runtime_search_system)?;
         let session = guarded("creating the ONNX Runtime session", || {
             let builder = Session::builder(rt.environment())

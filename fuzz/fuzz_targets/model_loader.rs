@@ -1,16 +1,3 @@
-//! Mutated ONNX bytes through the model loader (seeded with tests/fixtures/*.onnx and the
-//! shipped model): every outcome is `Ok` or a `ModelInvalid`-style error, never a panic.
+//! libFuzzer entry point; the body (and what it checks) is `envlight_fuzz::model_loader`.
 #![no_main]
-use envlight::model::{Model, ModelOptions};
-use libfuzzer_sys::fuzz_target;
-
-fuzz_target!(|data: &[u8]| {
-    let options = ModelOptions::default();
-    if let Ok(model) = Model::from_bytes(data, &options) {
-        let (w, h) = model.input_size();
-        let input = vec![0.5f32; (w * h * 3) as usize];
-        if let Ok(sh) = model.run(&input) {
-            assert!(sh.is_finite());
-        }
-    }
-});
+libfuzzer_sys::fuzz_target!(|data: &[u8]| envlight_fuzz::model_loader::run(data));

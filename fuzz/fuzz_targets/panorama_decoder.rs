@@ -1,14 +1,3 @@
-//! Arbitrary bytes through the panorama decoder (.hdr / .exr) and, when they decode, through
-//! the SH projection: a clear error or a sanitised, finite result.
+//! libFuzzer entry point; the body (and what it checks) is `envlight_fuzz::panorama_decoder`.
 #![no_main]
-use envlight_lab::panorama::Panorama;
-use libfuzzer_sys::fuzz_target;
-
-fuzz_target!(|data: &[u8]| {
-    if let Ok(p) = Panorama::decode(data) {
-        if p.width * p.height <= 1 << 20 {
-            let sh = envlight::sh::project_equirect(&p.data, p.width, p.height);
-            assert!(sh.is_finite());
-        }
-    }
-});
+libfuzzer_sys::fuzz_target!(|data: &[u8]| envlight_fuzz::panorama_decoder::run(data));
