@@ -189,6 +189,22 @@ typedef int32_t envlight_status;
 #define ENVLIGHT_SH_FLOATS 27
 
 /**
+ * The smallest thread stack, in bytes, on which every function of this API may be called
+ * (256 KiB). The CNN path runs ONNX Runtime's session creation and inference on the calling
+ * thread (with `intra_op_threads` 1 no other thread is used), and a thread with too small a stack
+ * crashes inside ONNX Runtime, where envlight cannot turn it into a status. Measured on Linux
+ * x86-64 with ONNX Runtime 1.31.1 (tests/c/stack_probe.c, glibc threads whose static TLS shares
+ * the stack mapping): 33.5 KiB is the least on which creation, `envlight_estimate` and
+ * `envlight_estimate_sh` with the embedded model succeed (33 KiB crashes); this value keeps a
+ * margin of about 7× for other platforms and runtime versions. Every platform's default
+ * thread stack is larger (Linux 8 MiB, Windows 1 MiB, macOS / iOS secondary threads 512 KiB,
+ * Android 1 MiB); a host that creates threads with an explicit small stack (job systems) must
+ * give at least this much. Tested: the C harness and `tests/thread_stack.rs` run a CNN estimate
+ * on a thread with exactly this stack.
+ */
+#define ENVLIGHT_MIN_THREAD_STACK_BYTES (256 * 1024)
+
+/**
  * An estimator (opaque). Create with `envlight_estimator_new`, free with
  * `envlight_estimator_free`. One handle may be used from several threads at once.
  */
@@ -200,14 +216,16 @@ typedef struct envlight_estimator envlight_estimator;
  */
 typedef struct envlight_config {
   /**
-   * `ENVLIGHT_METHOD_CNN` or `ENVLIGHT_METHOD_CLASSICAL`. Default: CNN when the library embeds a
-   * model, else classical.
+   * `ENVLIGHT_METHOD_CNN` or `ENVLIGHT_METHOD_CLASSICAL`. Default: CNN (the library embeds the
+   * shipped model; a build made without `model/envlight.onnx` defaults to classical).
    */
   uint32_t method;
   /**
    * Path of an `.onnx` model file (NUL-terminated, borrowed only during
    * `envlight_estimator_new`; UTF-8 on Windows), or NULL for the model embedded in the library.
-   * Default NULL.
+   * Default NULL. The file must be a regular file of at most 64 MiB, self-contained (no ONNX
+   * external data), with an input of at most 1024×1024 (`ENVLIGHT_ERR_INVALID_ARGUMENT` /
+   * `ENVLIGHT_ERR_MODEL_INVALID`, see `envlight_estimator_new`).
    */
   const char *model_path;
   /**
@@ -386,17 +404,17 @@ const char *envlight_status_name(int32_t status);
  *
  * The frame is RGBA8, sRGB-encoded, top row first, tightly packed (`width × 4` bytes per row,
  * alpha ignored). A process-wide estimator with the default configuration is created on first
- * use: the CNN with the model embedded in the library when there is one, else the classical
- * estimator. The library embeds the shipped model
- * (`model/envlight.onnx`), so this is the CNN, through ONNX Runtime found by the lookup order of
- * `envlight_estimator_new`; when the runtime cannot be loaded the classical estimator stands in
- * and the status is `ENVLIGHT_OK_FALLBACK`. No temporal smoothing, no world probe; deringing on.
+ * use. The library embeds the shipped model (`model/envlight.onnx`), so this is the CNN, through
+ * ONNX Runtime found by the lookup order of `envlight_estimator_new`. When ONNX Runtime or the
+ * model cannot be loaded the classical estimator stands in and the status is
+ * `ENVLIGHT_OK_FALLBACK`, never `ENVLIGHT_OK`: `ENVLIGHT_OK` always means the CNN produced the
+ * result. No temporal smoothing, no world probe; deringing on.
  *
  * * Ownership: `rgba` (`width × height × 4` bytes) is borrowed for the call; `out27` is written
  *   only on success.
  * * Nullability: `rgba` and `out27` must not be NULL.
- * * Threading: any thread; concurrent calls are safe (the shared estimator is created once,
- *   under a lock, and is thread-safe).
+ * * Threading: any thread with a stack of at least `ENVLIGHT_MIN_THREAD_STACK_BYTES`; concurrent
+ *   calls are safe (the shared estimator is created once, under a lock, and is thread-safe).
  * * Returns `ENVLIGHT_OK`; `ENVLIGHT_OK_FALLBACK` when the CNN was wanted but ONNX Runtime or the
  *   model could not be loaded, so the classical estimator was used; `ENVLIGHT_ERR_NULL_POINTER`;
  *   `ENVLIGHT_ERR_INVALID_SIZE` (width or height outside 16..=8192);
@@ -433,13 +451,19 @@ int32_t envlight_config_default(struct envlight_config *out);
  *   new handle owned by the caller, to be released with `envlight_estimator_free`; on error
  *   `*out` is untouched.
  * * Nullability: `config` may be NULL (= `envlight_config_default`); `out` must not be NULL.
- * * Threading: any thread; creating several estimators concurrently is safe.
+ * * Threading: any thread with a stack of at least `ENVLIGHT_MIN_THREAD_STACK_BYTES`; creating
+ *   several estimators concurrently is safe.
  * * Returns `ENVLIGHT_OK`; `ENVLIGHT_OK_FALLBACK` (the CNN could not be loaded and
  *   `fallback_to_classical` is 1, so the estimator is classical); `ENVLIGHT_ERR_NULL_POINTER`;
- *   `ENVLIGHT_ERR_INVALID_ARGUMENT` (method, dering or fallback flag out of range, threads 0,
- *   non-finite or out-of-range hfov / half-life, empty path string);
+ *   `ENVLIGHT_ERR_INVALID_ARGUMENT`, also with `fallback_to_classical` 1 (configuration errors
+ *   do not fall back): method, dering, fallback or system-search flag out of range,
+ *   `intra_op_threads` outside 1..=64, non-finite or out-of-range hfov / half-life /
+ *   hysteresis, an empty path string, a relative `runtime_path`, a `model_path` that is not a
+ *   regular file (a FIFO, device or directory is refused without being read) or is over 64 MiB,
+ *   a model whose input is larger than 1024×1024;
  *   `ENVLIGHT_ERR_RUNTIME_NOT_FOUND`, `ENVLIGHT_ERR_RUNTIME_INCOMPATIBLE`,
- *   `ENVLIGHT_ERR_MODEL_INVALID`, `ENVLIGHT_ERR_IO` (model file unreadable) — these four only with
+ *   `ENVLIGHT_ERR_MODEL_INVALID` (also a model that stores tensors outside the file, ONNX
+ *   external data), `ENVLIGHT_ERR_IO` (model file missing or unreadable) — these four only with
  *   method CNN and `fallback_to_classical` 0; `ENVLIGHT_ERR_PANIC`.
  *
  * # Safety
@@ -461,270 +485,8 @@ int32_t envlight_estimator_new(const struct envlight_config *config,
  *   `*out` is written only on success.
  * * Nullability: `estimator` non-NULL (else `ENVLIGHT_ERR_INVALID_HANDLE`); `frame`,
  *   `frame->data` and `out` non-NULL; `orientation_xyzw` may be NULL (= identity, world = camera).
- * * Threading: any thread; one handle may be used by several threads at once (the session and
- *   the smoothing state are each behind a lock; with smoothing on, concurrent callers share one
- *   filter, so give it frames in timestamp order). Must not race with
- *   `envlight_estimator_free` of the same handle.
- * * Returns `ENVLIGHT_OK`; `ENVLIGHT_OK_FALLBACK` (classical fallback in use);
- *   `ENVLIGHT_ERR_INVALID_HANDLE` (NULL, freed where detectable, or foreign handle);
- *   `ENVLIGHT_ERR_NULL_POINTER`; `ENVLIGHT_ERR_INVALID_ARGUMENT` (format, origin or encoding out
- *   of range, zero-length orientation, `data_len` > PTRDIFF_MAX); `ENVLIGHT_ERR_NON_FINITE`
- *   (orientation or timestamp ±inf); `ENVLIGHT_ERR_INVALID_SIZE`; `ENVLIGHT_ERR_INVALID_STRIDE`;
- *   `ENVLIGHT_ERR_SIZE_OVERFLOW`; `ENVLIGHT_ERR_BUFFER_TOO_SMALL`; `ENVLIGHT_ERR_INFERENCE`;
- *   `ENVLIGHT_ERR_PANIC`.
- *
- * # Safety
- * `estimator` is NULL or a pointer obtained from `envlight_estimator_new` (a freed one is
- * detected where cheap; see `envlight_estimator_free`); `frame` points to a valid
- * `envlight_frame` whose `data` has `data_len` readable bytes; `orientation_xyzw` is NULL or
- * points to 4 floats; `out` points to a writable `envlight_result`.
- */
-int32_t envlight_estimate(const struct envlight_estimator *estimator,
-                          const struct envlight_frame *frame,
-                          const float *orientation_xyzw,
-                          double timestamp_s,
-                          struct envlight_result *out);
-
-/**
- * Clears the temporal smoothing state (e.g. after a scene cut).
- *
- * * Ownership: the handle is borrowed.
- * * Nullability: `estimator` non-NULL (else `ENVLIGHT_ERR_INVALID_HANDLE`).
- * * Threading: any thread, concurrently with `envlight_estimate` on the same handle; must not
- *   race with `envlight_estimator_free`.
- * * Returns `ENVLIGHT_OK`; `ENVLIGHT_ERR_INVALID_HANDLE`; `ENVLIGHT_ERR_PANIC`.
- *
- * # Safety
- * `estimator` is NULL or a pointer obtained from `envlight_estimator_new` (a freed one is
- * detected where cheap; see `envlight_estimator_free`).
- */
-int32_t envlight_estimator_reset(const struct envlight_estimator *estimator);
-
-/**
- * Writes 1 to `*out` when the estimator runs the classical fallback instead of the CNN it was
- * configured with, else 0.
- *
- * * Ownership: the handle is borrowed; `*out` is written only on success.
- * * Nullability: `estimator` non-NULL (else `ENVLIGHT_ERR_INVALID_HANDLE`), `out` non-NULL.
- * * Threading: any thread; must not race with `envlight_estimator_free`.
- * * Returns `ENVLIGHT_OK`; `ENVLIGHT_ERR_INVALID_HANDLE`; `ENVLIGHT_ERR_NULL_POINTER`;
- *   `ENVLIGHT_ERR_PANIC`.
- *
- * # Safety
- * `estimator` is NULL or a pointer obtained from `envlight_estimator_new` (a freed one is
- * detected where cheap; see `envlight_estimator_free`); `out` points to a writable `uint32_t`.
- */
-int32_t envlight_estimator_uses_fallback(const struct envlight_estimator *estimator,
-                                         uint32_t *out);
-
-/**
- * Frees an estimator. NULL is a no-op.
- *
- * Before releasing the memory the handle's magic field is overwritten, so a later use of the
- * freed pointer is reported as `ENVLIGHT_ERR_INVALID_HANDLE` where that memory still reads back
- * as not-ours (typical, not guaranteed). **Freeing the same handle twice is undefined
- * behaviour**, as is freeing while another thread uses the handle.
- *
- * * Ownership: takes ownership of the handle; the pointer is dangling afterwards.
- * * Nullability: `estimator` may be NULL.
- * * Threading: any thread, but no other call may be using the same handle.
- * * Returns `ENVLIGHT_OK` (also for NULL); `ENVLIGHT_ERR_INVALID_HANDLE` (bad magic: nothing is
- *   freed); `ENVLIGHT_ERR_PANIC`.
- *
- * # Safety
- * `estimator` is NULL or a pointer from `envlight_estimator_new` not yet freed.
- */
-int32_t envlight_estimator_free(struct envlight_estimator *estimator);
-
-/**
- * Rotates SH27 by a quaternion: `result(w) = f(q⁻¹ w)` (a light at direction d moves to q·d).
- * `quat_xyzw` is normalised here (any non-zero length is accepted).
- *
- * * Ownership: all arrays are the caller's; `out27` is written only on success. `in27` and
- *   `out27` may be the same buffer.
- * * Nullability: no argument may be NULL.
- * * Threading: any thread, concurrently.
- * * Returns `ENVLIGHT_OK`; `ENVLIGHT_ERR_NULL_POINTER`; `ENVLIGHT_ERR_NON_FINITE` (NaN/inf in
- *   `in27` or `quat_xyzw`, or a result beyond float32); `ENVLIGHT_ERR_INVALID_ARGUMENT`
- *   (zero-length quaternion); `ENVLIGHT_ERR_PANIC`.
- *
- * # Safety
- * `in27`/`out27` point to 27 floats, `quat_xyzw` to 4.
- */
-int32_t envlight_sh_rotate(const float *in27,
-                           const float *quat_xyzw,
-                           float *out27);
-
-/**
- * Converts SH27 (contract layout) to Unity's `SphericalHarmonicsL2` storage:
- * `out[c*9 + i] = in[c*9 + i] × K_i`, K = (0.282095, 0.325735 ×3, 0.273137, 0.273137, 0.078848,
- * 0.273137, 0.136569). Rotate to world space first (`envlight_sh_rotate`).
- *
- * * Ownership: caller's arrays; `out27` is written only on success; `in27` and `out27` may be
- *   the same buffer.
- * * Nullability: no argument may be NULL.
- * * Threading: any thread, concurrently.
- * * Returns `ENVLIGHT_OK`; `ENVLIGHT_ERR_NULL_POINTER`; `ENVLIGHT_ERR_NON_FINITE`;
- *   `ENVLIGHT_ERR_PANIC`.
- *
- * # Safety
- * `in27`/`out27` point to 27 floats.
- */
-int32_t envlight_sh_to_unity(const float *in27,
-                             float *out27);
-
-/**
- * The inverse of `envlight_sh_to_unity`: Unity `SphericalHarmonicsL2` storage to SH27.
- *
- * * Ownership: caller's arrays; `out27` is written only on success; `in27` and `out27` may be
- *   the same buffer.
- * * Nullability: no argument may be NULL.
- * * Threading: any thread, concurrently.
- * * Returns `ENVLIGHT_OK`; `ENVLIGHT_ERR_NULL_POINTER`; `ENVLIGHT_ERR_NON_FINITE` (also when a
- *   huge input would overflow); `ENVLIGHT_ERR_PANIC`.
- *
- * # Safety
- * `in27`/`out27` point to 27 floats.
- */
-int32_t envlight_sh_from_unity(const float *in27,
-                               float *out27);
-
-/**
- * Irradiance at a surface with normal `normal` (normalised here):
- * `E(n) = Σ Â_l c_i Y_i(n)`, Â = π, 2π/3, π/4. Divide by π for the outgoing radiance of a white
- * Lambertian surface.
- *
- * * Ownership: caller's arrays; `out_rgb` is written only on success.
- * * Nullability: no argument may be NULL.
- * * Threading: any thread, concurrently.
- * * Returns `ENVLIGHT_OK`; `ENVLIGHT_ERR_NULL_POINTER`; `ENVLIGHT_ERR_NON_FINITE` (NaN/inf in
- *   `sh27` or `normal`, or a result beyond float32); `ENVLIGHT_ERR_INVALID_ARGUMENT` (zero-length
- *   normal); `ENVLIGHT_ERR_PANIC`.
- *
- * # Safety
- * `sh27` points to 27 floats, `normal` and `out_rgb` to 3.
- */
-int32_t envlight_sh_irradiance(const float *sh27,
-                               const float *normal,
-                               float *out_rgb);
-
-/**
- * Applies the smallest Filament-style deringing window that makes the irradiance non-negative
- * everywhere (the input is copied unchanged when it already is).
- *
- * * Ownership: caller's arrays; `out27` is written only on success; `in27` and `out27` may be
- *   the same buffer.
- * * Nullability: no argument may be NULL.
- * * Threading: any thread, concurrently.
- * * Returns `ENVLIGHT_OK`; `ENVLIGHT_ERR_NULL_POINTER`; `ENVLIGHT_ERR_NON_FINITE`;
- *   `ENVLIGHT_ERR_PANIC`.
- *
- * # Safety
- * `in27`/`out27` point to 27 floats.
- */
-int32_t envlight_sh_dering(const float *in27,
-                           float *out27);
-
-/**
- * Extracts the dominant directional light of SH27: the unit direction toward it, its RGB
- * intensity, and (optionally) the SH27 remainder without it.
- *
- * * Ownership: caller's arrays; outputs are written only on success; `sh27` may alias
- *   `ambient27`.
- * * Nullability: `sh27`, `direction3`, `color3` non-NULL; `ambient27` may be NULL (not wanted).
- * * Threading: any thread, concurrently.
- * * Returns `ENVLIGHT_OK`; `ENVLIGHT_ERR_NULL_POINTER`; `ENVLIGHT_ERR_NON_FINITE`;
- *   `ENVLIGHT_ERR_PANIC`.
- *
- * # Safety
- * `sh27` and `ambient27` (if not NULL) point to 27 floats, `direction3`/`color3` to 3.
- */
-int32_t envlight_sh_dominant_light(const float *sh27,
-                                   float *direction3,
-                                   float *color3,
-                                   float *ambient27);
-
-/**
- * Estimates the lighting of one frame as camera-space radiance SH27 (SH contract layout).
- *
- * The frame is RGBA8, sRGB-encoded, top row first, tightly packed (`width × 4` bytes per row,
- * alpha ignored). A process-wide estimator with the default configuration is created on first
- * use: the CNN with the model embedded in the library when there is one, else the classical
- * estimator. The library embeds the shipped model
- * (`model/envlight.onnx`), so this is the CNN, through ONNX Runtime found by the lookup order of
- * `envlight_estimator_new`; when the runtime cannot be loaded the classical estimator stands in
- * and the status is `ENVLIGHT_OK_FALLBACK`. No temporal smoothing, no world probe; deringing on.
- *
- * * Ownership: `rgba` (`width × height × 4` bytes) is borrowed for the call; `out27` is written
- *   only on success.
- * * Nullability: `rgba` and `out27` must not be NULL.
- * * Threading: any thread; concurrent calls are safe (the shared estimator is created once,
- *   under a lock, and is thread-safe).
- * * Returns `ENVLIGHT_OK`; `ENVLIGHT_OK_FALLBACK` when the CNN was wanted but ONNX Runtime or the
- *   model could not be loaded, so the classical estimator was used; `ENVLIGHT_ERR_NULL_POINTER`;
- *   `ENVLIGHT_ERR_INVALID_SIZE` (width or height outside 16..=8192);
- *   `ENVLIGHT_ERR_INFERENCE`; `ENVLIGHT_ERR_RUNTIME_NOT_FOUND`, `ENVLIGHT_ERR_RUNTIME_INCOMPATIBLE`,
- *   `ENVLIGHT_ERR_MODEL_INVALID` (only if the fallback also failed); `ENVLIGHT_ERR_PANIC`.
- *
- * # Safety
- * `rgba` points to `width × height × 4` readable bytes; `out27` to 27 writable floats.
- */
-int32_t envlight_estimate_sh(const uint8_t *rgba,
-                             uint32_t width,
-                             uint32_t height,
-                             float *out27);
-
-/**
- * Fills `*out` with the default configuration (see the field docs of `envlight_config`).
- *
- * * Ownership: `*out` is caller-owned; its string fields are set to NULL.
- * * Nullability: `out` must not be NULL.
- * * Threading: any thread.
- * * Returns `ENVLIGHT_OK`; `ENVLIGHT_ERR_NULL_POINTER`; `ENVLIGHT_ERR_PANIC`.
- *
- * # Safety
- * `out` points to a writable `envlight_config`.
- */
-int32_t envlight_config_default(struct envlight_config *out);
-
-/**
- * Creates an estimator. Loading the CNN initialises ONNX Runtime (lookup order: `runtime_path`,
- * `ENVLIGHT_ORT_PATH`, next to the envlight library, the system) and the model; this is the slow
- * call, do it once.
- *
- * * Ownership: `config` and its strings are borrowed for the call. On success `*out` receives a
- *   new handle owned by the caller, to be released with `envlight_estimator_free`; on error
- *   `*out` is untouched.
- * * Nullability: `config` may be NULL (= `envlight_config_default`); `out` must not be NULL.
- * * Threading: any thread; creating several estimators concurrently is safe.
- * * Returns `ENVLIGHT_OK`; `ENVLIGHT_OK_FALLBACK` (the CNN could not be loaded and
- *   `fallback_to_classical` is 1, so the estimator is classical); `ENVLIGHT_ERR_NULL_POINTER`;
- *   `ENVLIGHT_ERR_INVALID_ARGUMENT` (method, dering or fallback flag out of range, threads 0,
- *   non-finite or out-of-range hfov / half-life, empty path string);
- *   `ENVLIGHT_ERR_RUNTIME_NOT_FOUND`, `ENVLIGHT_ERR_RUNTIME_INCOMPATIBLE`,
- *   `ENVLIGHT_ERR_MODEL_INVALID`, `ENVLIGHT_ERR_IO` (model file unreadable) — these four only with
- *   method CNN and `fallback_to_classical` 0; `ENVLIGHT_ERR_PANIC`.
- *
- * # Safety
- * `config` is NULL or a valid `envlight_config` whose string fields are NULL or NUL-terminated;
- * `out` points to a writable `envlight_estimator*`.
- */
-int32_t envlight_estimator_new(const struct envlight_config *config,
-                               struct envlight_estimator **out);
-
-/**
- * Estimates the lighting of one frame.
- *
- * `orientation_xyzw` is the camera-to-world rotation (normalised here); the world-space fields
- * of the result are rotated by it. `timestamp_s` (seconds, any origin, increasing) drives the
- * temporal smoothing when the half-life is > 0; NaN = no smoothing step (the raw estimate is
- * returned and the smoothing state is left alone).
- *
- * * Ownership: the handle, `frame`, its pixels and the orientation are borrowed for the call;
- *   `*out` is written only on success.
- * * Nullability: `estimator` non-NULL (else `ENVLIGHT_ERR_INVALID_HANDLE`); `frame`,
- *   `frame->data` and `out` non-NULL; `orientation_xyzw` may be NULL (= identity, world = camera).
- * * Threading: any thread; one handle may be used by several threads at once (the session and
+ * * Threading: any thread (with a CNN handle: with a stack of at least
+ *   `ENVLIGHT_MIN_THREAD_STACK_BYTES`); one handle may be used by several threads at once (the session and
  *   the smoothing state are each behind a lock; with smoothing on, concurrent callers share one
  *   filter, so give it frames in timestamp order). Must not race with
  *   `envlight_estimator_free` of the same handle.

@@ -8,10 +8,9 @@ fn generate() -> String {
     let mut config = cbindgen::Config::from_file(root.join("cbindgen.toml")).expect("cbindgen.toml");
     // cbindgen does not expand macros: the constants of the C enums come from their declaration.
     config.after_includes = Some(envlight::c_enum::header_block());
-    let mut builder = cbindgen::Builder::new().with_config(config);
-    for file in ["mod.rs", "types.rs", "estimator.rs", "sh.rs"] {
-        builder = builder.with_src(root.join("src/ffi").join(file));
-    }
+    // cbindgen follows `pub mod` from mod.rs to types.rs, estimator.rs and sh.rs; naming those
+    // files again would declare every item twice.
+    let builder = cbindgen::Builder::new().with_config(config).with_src(root.join("src/ffi/mod.rs"));
     let bindings = builder.generate().expect("cbindgen failed on src/ffi/");
     let mut out = Vec::new();
     bindings.write(&mut out);

@@ -69,17 +69,17 @@ fn fallback_status(used_fallback: bool) -> Status {
 ///
 /// The frame is RGBA8, sRGB-encoded, top row first, tightly packed (`width × 4` bytes per row,
 /// alpha ignored). A process-wide estimator with the default configuration is created on first
-/// use: the CNN with the model embedded in the library when there is one, else the classical
-/// estimator. The library embeds the shipped model
-/// (`model/envlight.onnx`), so this is the CNN, through ONNX Runtime found by the lookup order of
-/// `envlight_estimator_new`; when the runtime cannot be loaded the classical estimator stands in
-/// and the status is `ENVLIGHT_OK_FALLBACK`. No temporal smoothing, no world probe; deringing on.
+/// use. The library embeds the shipped model (`model/envlight.onnx`), so this is the CNN, through
+/// ONNX Runtime found by the lookup order of `envlight_estimator_new`. When ONNX Runtime or the
+/// model cannot be loaded the classical estimator stands in and the status is
+/// `ENVLIGHT_OK_FALLBACK`, never `ENVLIGHT_OK`: `ENVLIGHT_OK` always means the CNN produced the
+/// result. No temporal smoothing, no world probe; deringing on.
 ///
 /// * Ownership: `rgba` (`width × height × 4` bytes) is borrowed for the call; `out27` is written
 ///   only on success.
 /// * Nullability: `rgba` and `out27` must not be NULL.
-/// * Threading: any thread; concurrent calls are safe (the shared estimator is created once,
-///   under a lock, and is thread-safe).
+/// * Threading: any thread with a stack of at least `ENVLIGHT_MIN_THREAD_STACK_BYTES`; concurrent
+///   calls are safe (the shared estimator is created once, under a lock, and is thread-safe).
 /// * Returns `ENVLIGHT_OK`; `ENVLIGHT_OK_FALLBACK` when the CNN was wanted but ONNX Runtime or the
 ///   model could not be loaded, so the classical estimator was used; `ENVLIGHT_ERR_NULL_POINTER`;
 ///   `ENVLIGHT_ERR_INVALID_SIZE` (width or height outside 16..=8192);
@@ -141,13 +141,19 @@ pub unsafe extern "C" fn envlight_config_default(out: *mut envlight_config) -> i
 ///   new handle owned by the caller, to be released with `envlight_estimator_free`; on error
 ///   `*out` is untouched.
 /// * Nullability: `config` may be NULL (= `envlight_config_default`); `out` must not be NULL.
-/// * Threading: any thread; creating several estimators concurrently is safe.
+/// * Threading: any thread with a stack of at least `ENVLIGHT_MIN_THREAD_STACK_BYTES`; creating
+///   several estimators concurrently is safe.
 /// * Returns `ENVLIGHT_OK`; `ENVLIGHT_OK_FALLBACK` (the CNN could not be loaded and
 ///   `fallback_to_classical` is 1, so the estimator is classical); `ENVLIGHT_ERR_NULL_POINTER`;
-///   `ENVLIGHT_ERR_INVALID_ARGUMENT` (method, dering or fallback flag out of range, threads 0,
-///   non-finite or out-of-range hfov / half-life, empty path string);
+///   `ENVLIGHT_ERR_INVALID_ARGUMENT`, also with `fallback_to_classical` 1 (configuration errors
+///   do not fall back): method, dering, fallback or system-search flag out of range,
+///   `intra_op_threads` outside 1..=64, non-finite or out-of-range hfov / half-life /
+///   hysteresis, an empty path string, a relative `runtime_path`, a `model_path` that is not a
+///   regular file (a FIFO, device or directory is refused without being read) or is over 64 MiB,
+///   a model whose input is larger than 1024×1024;
 ///   `ENVLIGHT_ERR_RUNTIME_NOT_FOUND`, `ENVLIGHT_ERR_RUNTIME_INCOMPATIBLE`,
-///   `ENVLIGHT_ERR_MODEL_INVALID`, `ENVLIGHT_ERR_IO` (model file unreadable) — these four only with
+///   `ENVLIGHT_ERR_MODEL_INVALID` (also a model that stores tensors outside the file, ONNX
+///   external data), `ENVLIGHT_ERR_IO` (model file missing or unreadable) — these four only with
 ///   method CNN and `fallback_to_classical` 0; `ENVLIGHT_ERR_PANIC`.
 ///
 /// # Safety
@@ -184,7 +190,8 @@ pub unsafe extern "C" fn envlight_estimator_new(
 ///   `*out` is written only on success.
 /// * Nullability: `estimator` non-NULL (else `ENVLIGHT_ERR_INVALID_HANDLE`); `frame`,
 ///   `frame->data` and `out` non-NULL; `orientation_xyzw` may be NULL (= identity, world = camera).
-/// * Threading: any thread; one handle may be used by several threads at once (the session and
+/// * Threading: any thread (with a CNN handle: with a stack of at least
+///   `ENVLIGHT_MIN_THREAD_STACK_BYTES`); one handle may be used by several threads at once (the session and
 ///   the smoothing state are each behind a lock; with smoothing on, concurrent callers share one
 ///   filter, so give it frames in timestamp order). Must not race with
 ///   `envlight_estimator_free` of the same handle.

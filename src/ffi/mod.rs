@@ -32,6 +32,20 @@ use crate::sh::ShCoefficients;
 /// Number of floats in a packed SH27 array: `sh[c*9 + i]`, channel c ∈ {R,G,B}, basis i ∈ 0..9.
 pub const ENVLIGHT_SH_FLOATS: u32 = 27;
 
+/// The smallest thread stack, in bytes, on which every function of this API may be called
+/// (256 KiB). The CNN path runs ONNX Runtime's session creation and inference on the calling
+/// thread (with `intra_op_threads` 1 no other thread is used), and a thread with too small a stack
+/// crashes inside ONNX Runtime, where envlight cannot turn it into a status. Measured on Linux
+/// x86-64 with ONNX Runtime 1.31.1 (tests/c/stack_probe.c, glibc threads whose static TLS shares
+/// the stack mapping): 33.5 KiB is the least on which creation, `envlight_estimate` and
+/// `envlight_estimate_sh` with the embedded model succeed (33 KiB crashes); this value keeps a
+/// margin of about 7× for other platforms and runtime versions. Every platform's default
+/// thread stack is larger (Linux 8 MiB, Windows 1 MiB, macOS / iOS secondary threads 512 KiB,
+/// Android 1 MiB); a host that creates threads with an explicit small stack (job systems) must
+/// give at least this much. Tested: the C harness and `tests/thread_stack.rs` run a CNN estimate
+/// on a thread with exactly this stack.
+pub const ENVLIGHT_MIN_THREAD_STACK_BYTES: u32 = 256 * 1024;
+
 // ---------------------------------------------------------------------------------------------
 // Boundary machinery: last error, panic boundary, null checks, checked reads and writes.
 // ---------------------------------------------------------------------------------------------

@@ -15,12 +15,14 @@ use crate::frame::{Encoding, Frame, Origin, PixelFormat};
 #[repr(C)]
 #[derive(Clone, Copy, Debug)]
 pub struct envlight_config {
-    /// `ENVLIGHT_METHOD_CNN` or `ENVLIGHT_METHOD_CLASSICAL`. Default: CNN when the library embeds a
-    /// model, else classical.
+    /// `ENVLIGHT_METHOD_CNN` or `ENVLIGHT_METHOD_CLASSICAL`. Default: CNN (the library embeds the
+    /// shipped model; a build made without `model/envlight.onnx` defaults to classical).
     pub method: u32,
     /// Path of an `.onnx` model file (NUL-terminated, borrowed only during
     /// `envlight_estimator_new`; UTF-8 on Windows), or NULL for the model embedded in the library.
-    /// Default NULL.
+    /// Default NULL. The file must be a regular file of at most 64 MiB, self-contained (no ONNX
+    /// external data), with an input of at most 1024×1024 (`ENVLIGHT_ERR_INVALID_ARGUMENT` /
+    /// `ENVLIGHT_ERR_MODEL_INVALID`, see `envlight_estimator_new`).
     pub model_path: *const c_char,
     /// Absolute path of ONNX Runtime (`libonnxruntime.so`, `.dylib` on Apple, `onnxruntime.dll` on
     /// Windows; NUL-terminated, borrowed only during `envlight_estimator_new`; UTF-8 on Windows).

@@ -8,7 +8,9 @@
  * written here in C (basis, rotation by evaluation, irradiance, Unity scale).
  *
  * Usage: harness [--fixture tests/fixtures/mean_color.onnx] [--nonfinite-model tests/c/nonfinite.onnx]
- *                [--no-uaf]
+ *                [--non-ort-lib ABS_PATH] [--bound-models DIR] [--ort-copy ABS_PATH] [--no-uaf]
+ *   --bound-models  tests/c/models: model-size bounds and external data (needs ORT)
+ *   --ort-copy      a copy of ONNX Runtime at another path: a second runtime must be refused
  *   --no-uaf  skip the use-after-free probe (run.sh passes it under valgrind, which would rightly
  *             flag the deliberate read of freed memory).
  * Last line of output: "N passed, N failed"; exit status 0 only when nothing failed.
@@ -21,6 +23,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
 
 #include "envlight.h"
 
@@ -28,6 +33,8 @@ static int g_passed = 0, g_failed = 0;
 static const char *g_fixture = "tests/fixtures/mean_color.onnx";
 static const char *g_nonfinite = "tests/c/nonfinite.onnx";
 static const char *g_non_ort_lib = NULL; /* absolute path of a real shared library that is not ONNX Runtime */
+static const char *g_bound_models = NULL; /* tests/c/models (make_bound_models.py) */
+static const char *g_ort_copy = NULL;     /* a second, different file holding ONNX Runtime */
 static int g_uaf = 1;
 static int g_have_ort = 0;
 
@@ -1176,14 +1183,150 @@ static void test_create_free_cycles(void) {
     free(img);
 }
 
+/* ------------------------------------------------------------------------------------------ */
+/* Hardening: resource bounds a host may hit by mistake, answered promptly with a status.      */
+
+static double now_s(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+/* envlight_estimator_new(cfg) with fallback 0 and 1: both `expected`, within `limit_s`. */
+static void expect_new_refused(envlight_config cfg, int32_t expected, double limit_s, const char *what) {
+    for (uint32_t fb = 0; fb <= 1; fb++) {
+        cfg.fallback_to_classical = fb;
+        envlight_estimator *const SENT = (envlight_estimator *)(uintptr_t)0x1234;
+        envlight_estimator *e = SENT;
+        double t0 = now_s();
+        int32_t st = envlight_estimator_new(&cfg, &e);
+        double dt = now_s() - t0;
+        CHECK(st == expected && e == SENT && dt < limit_s,
+              "%s (fallback %u) -> %s in %.3f s (expected %s within %.1f s), handle %s; last error: %s", what, fb,
+              envlight_status_name(st), dt, envlight_status_name(expected), limit_s,
+              e == SENT ? "untouched" : "WRITTEN", envlight_last_error_message());
+        if (e != SENT) envlight_estimator_free(e);
+    }
+}
+
+static int32_t t_stack_new = 99, t_stack_est = 99;
+static void *small_stack_worker(void *p) {
+    (void)p;
+    envlight_config c;
+    envlight_config_default(&c);
+    c.method = ENVLIGHT_METHOD_CNN; /* the embedded model: the deepest path */
+    c.fallback_to_classical = 0;
+    envlight_estimator *e = NULL;
+    t_stack_new = envlight_estimator_new(&c, &e);
+    if (t_stack_new != ENVLIGHT_OK) return NULL;
+    uint8_t *img = make_uniform_rgba(320, 240, 90, 120, 150);
+    envlight_frame f = frame_of(img, 320 * 240 * 4, 320, 240, 0, ENVLIGHT_FORMAT_RGBA8, ENVLIGHT_ORIGIN_TOP_LEFT,
+                                ENVLIGHT_ENCODING_SRGB);
+    envlight_result r;
+    t_stack_est = envlight_estimate(e, &f, NULL, 0.0, &r);
+    free(img);
+    envlight_estimator_free(e);
+    return NULL;
+}
+
+static void test_hardening(void) {
+    envlight_config cnn;
+    envlight_config_default(&cnn);
+    cnn.method = ENVLIGHT_METHOD_CNN;
+    cnn.model_path = g_fixture;
+
+    /* intra_op_threads beyond the bound: refused before ONNX Runtime sees it (the audit's 100000
+     * crashed inside session creation, 1000 stalled for 55 s). */
+    uint32_t threads[] = {0, 65, 1000, 100000, UINT32_MAX};
+    for (size_t i = 0; i < sizeof threads / sizeof threads[0]; i++) {
+        envlight_config c = cnn;
+        c.intra_op_threads = threads[i];
+        char what[64];
+        snprintf(what, sizeof what, "CNN, intra_op_threads = %u", threads[i]);
+        expect_new_refused(c, ENVLIGHT_ERR_INVALID_ARGUMENT, 1.0, what);
+        c.model_path = NULL; /* the embedded model */
+        expect_new_refused(c, ENVLIGHT_ERR_INVALID_ARGUMENT, 1.0, what);
+    }
+
+    /* Special files as model_path: never read (a FIFO without a writer would block forever). */
+    char dir[] = "/tmp/envlight_harness_dir_XXXXXX";
+    if (mkdtemp(dir)) {
+        char fifo[sizeof dir + 16];
+        snprintf(fifo, sizeof fifo, "%s/model.fifo", dir);
+        CHECK(mkfifo(fifo, 0600) == 0, "mkfifo %s", fifo);
+        envlight_config c = cnn;
+        c.model_path = fifo;
+        expect_new_refused(c, ENVLIGHT_ERR_INVALID_ARGUMENT, 3.0, "model_path = a FIFO");
+        c.model_path = "/dev/zero";
+        expect_new_refused(c, ENVLIGHT_ERR_INVALID_ARGUMENT, 3.0, "model_path = /dev/zero");
+        c.model_path = dir;
+        expect_new_refused(c, ENVLIGHT_ERR_INVALID_ARGUMENT, 3.0, "model_path = a directory");
+        unlink(fifo);
+        rmdir(dir);
+    }
+
+    if (!g_have_ort) {
+        printf("  hardening: ORT not available -> model-bound, second-runtime and stack checks skipped\n");
+        return;
+    }
+    /* Model bounds (tests/c/models, made by make_bound_models.py). */
+    if (g_bound_models) {
+        char path[4096];
+        envlight_config c = cnn;
+        c.model_path = path;
+        snprintf(path, sizeof path, "%s/input_1025.onnx", g_bound_models);
+        expect_new_refused(c, ENVLIGHT_ERR_INVALID_ARGUMENT, 30.0, "model input 1025x1025");
+        snprintf(path, sizeof path, "%s/input_8192.onnx", g_bound_models);
+        expect_new_refused(c, ENVLIGHT_ERR_INVALID_ARGUMENT, 30.0, "model input 8192x8192");
+        snprintf(path, sizeof path, "%s/external_data.onnx", g_bound_models);
+        c.fallback_to_classical = 0;
+        envlight_estimator *e = NULL;
+        EXPECT(ENVLIGHT_ERR_MODEL_INVALID, envlight_estimator_new(&c, &e));
+        snprintf(path, sizeof path, "%s/input_1024.onnx", g_bound_models);
+        e = NULL;
+        EXPECT(ENVLIGHT_OK, envlight_estimator_new(&c, &e));
+        envlight_estimator_free(e);
+    }
+    /* One runtime per process: a second, different ONNX Runtime file is refused, never loaded. */
+    if (g_ort_copy) {
+        envlight_config c = cnn;
+        c.runtime_path = g_ort_copy;
+        c.fallback_to_classical = 0;
+        envlight_estimator *e = NULL;
+        EXPECT(ENVLIGHT_ERR_RUNTIME_INCOMPATIBLE, envlight_estimator_new(&c, &e));
+        CHECK(e == NULL, "no handle for a second runtime");
+        c.fallback_to_classical = 1;
+        EXPECT(ENVLIGHT_OK_FALLBACK, envlight_estimator_new(&c, &e));
+        envlight_estimator_free(e);
+    }
+    /* The documented minimum stack: a CNN estimator made and used on a thread with exactly it. */
+    pthread_attr_t a;
+    pthread_attr_init(&a);
+    CHECK(pthread_attr_setstacksize(&a, ENVLIGHT_MIN_THREAD_STACK_BYTES) == 0, "setstacksize %u",
+          (unsigned)ENVLIGHT_MIN_THREAD_STACK_BYTES);
+    pthread_t t;
+    if (pthread_create(&t, &a, small_stack_worker, NULL) == 0) {
+        pthread_join(t, NULL);
+        CHECK(t_stack_new == ENVLIGHT_OK && t_stack_est == ENVLIGHT_OK,
+              "CNN on a %u-byte stack: new %s, estimate %s", (unsigned)ENVLIGHT_MIN_THREAD_STACK_BYTES,
+              envlight_status_name(t_stack_new), envlight_status_name(t_stack_est));
+    } else {
+        CHECK(0, "pthread_create with a %u-byte stack", (unsigned)ENVLIGHT_MIN_THREAD_STACK_BYTES);
+    }
+    pthread_attr_destroy(&a);
+}
+
 int main(int argc, char **argv) {
     for (int i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--fixture") == 0 && i + 1 < argc) g_fixture = argv[++i];
         else if (strcmp(argv[i], "--nonfinite-model") == 0 && i + 1 < argc) g_nonfinite = argv[++i];
         else if (strcmp(argv[i], "--non-ort-lib") == 0 && i + 1 < argc) g_non_ort_lib = argv[++i];
+        else if (strcmp(argv[i], "--bound-models") == 0 && i + 1 < argc) g_bound_models = argv[++i];
+        else if (strcmp(argv[i], "--ort-copy") == 0 && i + 1 < argc) g_ort_copy = argv[++i];
         else if (strcmp(argv[i], "--no-uaf") == 0) g_uaf = 0;
         else {
-            fprintf(stderr, "usage: %s [--fixture PATH] [--nonfinite-model PATH] [--non-ort-lib ABS_PATH] [--no-uaf]\n",
+            fprintf(stderr, "usage: %s [--fixture PATH] [--nonfinite-model PATH] [--non-ort-lib ABS_PATH]\n"
+                    "       [--bound-models DIR] [--ort-copy ABS_PATH] [--no-uaf]\n",
                     argv[0]);
             return 2;
         }
@@ -1198,6 +1341,7 @@ int main(int argc, char **argv) {
     test_config_and_new();
     test_ort_path();
     test_estimate_errors();
+    test_hardening();
     envlight_estimator *cl = new_classical();
     test_layouts(cl, "classical");
     envlight_estimator_free(cl);

@@ -44,7 +44,16 @@ EXE="${LIB_DIR}/envlight_c_harness"
 
 # libenvlight.so itself serves as a real shared library that is not ONNX Runtime (by absolute path).
 ARGS=(--fixture "${ROOT}/tests/fixtures/mean_color.onnx" --nonfinite-model "${ROOT}/tests/c/nonfinite.onnx"
-      --non-ort-lib "${LIB_DIR}/libenvlight.so")
+      --non-ort-lib "${LIB_DIR}/libenvlight.so" --bound-models "${ROOT}/tests/c/models")
+# A second file holding ONNX Runtime (a copy of the one the harness loads, at another path): once a
+# runtime is loaded, a runtime_path naming another file must be refused.
+ORT_FILE="${ENVLIGHT_ORT_PATH:-${LIB_DIR}/libonnxruntime.so}"
+[[ -d "${ORT_FILE}" ]] && ORT_FILE="${ORT_FILE}/libonnxruntime.so"
+if [[ -f "${ORT_FILE}" ]]; then
+    mkdir -p "${LIB_DIR}/ort-copy"
+    cp -L "${ORT_FILE}" "${LIB_DIR}/ort-copy/libonnxruntime.so"
+    ARGS+=(--ort-copy "${LIB_DIR}/ort-copy/libonnxruntime.so")
+fi
 if [[ "${VALGRIND}" == 1 ]]; then
     ARGS+=(--no-uaf)
     exec valgrind --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite \
