@@ -1,7 +1,7 @@
-//! The bodies of the fuzz targets. `fuzz_targets/*.rs` hand libFuzzer's input to these functions,
-//! and `tests/replay.rs` feeds every file of every committed corpus through the very same
-//! functions in ordinary CI (`scripts/fuzz_replay.sh`), so a corpus entry that once found a bug
-//! stays a regression test without nightly Rust or libFuzzer.
+//! The bodies of the fuzz targets. `fuzz_targets/*.rs` hand libFuzzer's input to these functions.
+//! CI (`scripts/fuzz_replay.sh`, from `.ci/run`) builds the targets and replays every file of every
+//! committed corpus (`fuzz/corpus/<target>/`, `-runs=0`), so a corpus entry that once found a bug
+//! stays a regression test. Campaigns: `scripts/fuzz_campaign.sh`; results in docs/robustness.md.
 //!
 //! Each body asserts the library's contract for its input: no panic crosses the API, every error
 //! is a documented status, outputs are finite, and on error nothing was written.

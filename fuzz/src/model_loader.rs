@@ -1,8 +1,8 @@
 //! Arbitrary bytes as an ONNX model through `Model::from_bytes` (ONNX Runtime's parser and session
 //! creation, then envlight's contract checks: names, shapes, metadata, the size and input bounds)
 //! and, when a model loads, one run on a fixed input and one estimate on a frame (through the
-//! reused input buffer). Seeds: the test fixtures and small hand-made variants
-//! (`scripts/fuzz_seeds.py`). The shipped 4 MB model is mutated by `model_shipped`.
+//! reused input buffer). Seeds (`scripts/fuzz_campaign.sh`): the test fixtures
+//! (`tests/fixtures/*.onnx`, `tests/c/*.onnx`) and the bound models (`tests/c/models/*.onnx`). The shipped 4 MB model is mutated by `model_shipped`.
 use envlight::frame::Frame;
 use envlight::model::{Model, ModelOptions};
 use envlight::model_limits::MAX_INPUT_SIDE;
