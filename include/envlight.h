@@ -245,6 +245,7 @@ typedef struct envlight_config {
    *      (`dlopen` search on Unix; on Windows `LoadLibraryExW` with
    *      `LOAD_LIBRARY_SEARCH_DEFAULT_DIRS`: application directory, System32, `AddDllDirectory`
    *      directories).
+   *
    * The working directory, the executable's directory (unless it holds envlight's code) and
    * `PATH` are never searched. The loaded module is checked to be the chosen file and to offer
    * the ONNX Runtime API version envlight needs. One runtime serves the whole process: once one

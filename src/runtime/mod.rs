@@ -481,14 +481,15 @@ mod tests {
     #[test]
     fn search_order_is_config_env_own_directory_then_opt_in_system() {
         let own = || Some(PathBuf::from("/opt/app/plugins/libenvlight.so"));
-        let env = Some(PathBuf::from("/opt/ort/lib/libonnxruntime.so"));
+        let env_path = PathBuf::from("/opt/ort/lib/libonnxruntime.so");
+        let env = Some(env_path.clone());
         // The configured path wins over everything and is the only candidate.
         let c = search_order(Some(Path::new("/a/libonnxruntime.so")), env.clone(), own, true).unwrap();
         assert_eq!(c.iter().map(|c| c.source).collect::<Vec<_>>(), [Source::ConfigPath]);
         // Then the environment variable, alone and authoritative.
         let c = search_order(None, env.clone(), own, true).unwrap();
         assert_eq!((c.len(), c[0].source, c[0].authoritative), (1, Source::EnvironmentVariable, true));
-        assert_eq!(c[0].path, env.unwrap());
+        assert_eq!(c[0].path, env_path);
         let e = search_order(None, Some(PathBuf::from("lib/libonnxruntime.so")), own, true).unwrap_err();
         assert_eq!(e.status, Status::RuntimeNotFound, "{e}");
         // A directory in the variable means the library inside it.
