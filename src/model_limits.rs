@@ -137,7 +137,10 @@ fn scan(b: &[u8], msg: Message, depth: u32) -> Result<(), Error> {
                 }
             }
             1 | 5 => {
-                i = i.checked_add(if wire == 1 { 8 } else { 4 }).filter(|e| *e <= b.len()).ok_or_else(malformed)?;
+                i = i
+                    .checked_add(if wire == 1 { 8 } else { 4 })
+                    .filter(|e| *e <= b.len())
+                    .ok_or_else(malformed)?;
             }
             2 => {
                 let len = varint(b, &mut i).ok_or_else(malformed)?;

@@ -64,7 +64,8 @@ fn a_model_over_64_mib_is_refused_without_reading_it() {
     // Sparse, so the test writes nothing close to 64 MiB.
     std::fs::File::create(&f).unwrap().set_len(MAX_MODEL_BYTES + 1).unwrap();
     refused(&f, Status::InvalidArgument, Duration::from_secs(2));
-    let e = Model::from_bytes(&vec![0u8; MAX_MODEL_BYTES as usize + 1], &ModelOptions::default()).unwrap_err();
+    let e =
+        Model::from_bytes(&vec![0u8; MAX_MODEL_BYTES as usize + 1], &ModelOptions::default()).unwrap_err();
     assert_eq!(e.status, Status::InvalidArgument, "{e}");
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -57,7 +57,11 @@ fn contents(dir: &Path) -> Vec<PathBuf> {
 
 /// Runs `mode` in a child; returns the paths it left in (HOME, XDG_CACHE_HOME, working dir).
 fn run_child(mode: &str, with_xdg: bool) -> Vec<PathBuf> {
-    let (home, xdg, cwd) = (empty_dir(&format!("{mode}-home")), empty_dir(&format!("{mode}-xdg")), empty_dir(&format!("{mode}-cwd")));
+    let (home, xdg, cwd) = (
+        empty_dir(&format!("{mode}-home")),
+        empty_dir(&format!("{mode}-xdg")),
+        empty_dir(&format!("{mode}-cwd")),
+    );
     let mut cmd = Command::new(std::env::current_exe().unwrap());
     cmd.args(["--exact", "child_entry", "--nocapture", "--test-threads=1"])
         .env(CHILD, mode)
@@ -112,13 +116,16 @@ fn child_entry() {
             })
             .expect("the CNN with the embedded model");
             let px: Vec<u8> = (0..256 * 192 * 4).map(|i| (i % 251) as u8).collect();
-            let e = est.estimate(&envlight::frame::Frame::rgba_tight(&px, 256, 192).unwrap(), None, None).unwrap();
+            let e = est
+                .estimate(&envlight::frame::Frame::rgba_tight(&px, 256, 192).unwrap(), None, None)
+                .unwrap();
             assert!(!e.used_fallback);
             assert_eq!(std::env::var("ORT_DISABLE_TELEMETRY").as_deref(), Ok("1"), "envlight set the switch");
         }
         Some("ort_only") => {
             let path = envlight::runtime::candidates(None, false).unwrap()[0].path.clone();
-            let env = ort::init_from(&path).unwrap().with_name("control").with_telemetry(false).build().unwrap();
+            let env =
+                ort::init_from(&path).unwrap().with_name("control").with_telemetry(false).build().unwrap();
             drop(env);
         }
         other => panic!("unknown child mode {other:?}"),

@@ -189,7 +189,8 @@ pub fn run(data: &[u8]) {
             *d = *p;
         }
     }
-    let (width, height) = if f.small { (16 + f.width % 113, 16 + f.height % 113) } else { (f.width, f.height) };
+    let (width, height) =
+        if f.small { (16 + f.width % 113, 16 + f.height % 113) } else { (f.width, f.height) };
     let frame = envlight_frame {
         data: if f.data_null { std::ptr::null() } else { buf[off..].as_ptr() },
         data_len: if huge { f.data_len as usize } else { len },

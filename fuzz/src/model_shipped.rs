@@ -34,7 +34,8 @@ struct Shipped {
 fn shipped() -> &'static Shipped {
     static S: OnceLock<Shipped> = OnceLock::new();
     S.get_or_init(|| {
-        let bytes = std::fs::read(crate::repo_root().join("model/envlight.onnx")).expect("model/envlight.onnx");
+        let bytes =
+            std::fs::read(crate::repo_root().join("model/envlight.onnx")).expect("model/envlight.onnx");
         let mut positions = Vec::new();
         assert!(walk(&bytes, 0, &mut positions, 0), "the shipped model parses as protobuf");
         positions.sort_unstable();
@@ -69,7 +70,8 @@ fn walk(b: &[u8], base: usize, out: &mut Vec<u32>, depth: u32) -> bool {
     }
     let mark = out.len();
     let mut i = 0;
-    let push = |out: &mut Vec<u32>, from: usize, to: usize| out.extend((base + from..base + to).map(|p| p as u32));
+    let push =
+        |out: &mut Vec<u32>, from: usize, to: usize| out.extend((base + from..base + to).map(|p| p as u32));
     while i < b.len() {
         let Some((key, after_key)) = varint(b, i) else {
             out.truncate(mark);
