@@ -15,17 +15,37 @@ use crate::frame::{Encoding, Frame, Origin, PixelFormat};
 #[repr(C)]
 #[derive(Clone, Copy, Debug)]
 pub struct envlight_config {
-    /// `ENVLIGHT_METHOD_CNN` or `ENVLIGHT_METHOD_CLASSICAL`. Default: CNN when the library embeds a
-    /// model, else classical.
+    /// `ENVLIGHT_METHOD_CNN` or `ENVLIGHT_METHOD_CLASSICAL`. Default: CNN (the library embeds the
+    /// shipped model; a build made without `model/envlight.onnx` defaults to classical).
     pub method: u32,
     /// Path of an `.onnx` model file (NUL-terminated, borrowed only during
     /// `envlight_estimator_new`; UTF-8 on Windows), or NULL for the model embedded in the library.
-    /// Default NULL.
+    /// Default NULL. The file must be a regular file of at most 64 MiB, self-contained (no ONNX
+    /// external data), with an input of at most 1024×1024 (`ENVLIGHT_ERR_INVALID_ARGUMENT` /
+    /// `ENVLIGHT_ERR_MODEL_INVALID`, see `envlight_estimator_new`).
     pub model_path: *const c_char,
-    /// Path of ONNX Runtime (`libonnxruntime.so`, `.dylib` on Apple, `onnxruntime.dll` on Windows;
-    /// NUL-terminated, borrowed only during `envlight_estimator_new`; UTF-8 on Windows), tried
-    /// first; NULL = lookup order `ENVLIGHT_ORT_PATH`, next to the envlight library, system.
-    /// Default NULL.
+    /// Absolute path of ONNX Runtime (`libonnxruntime.so`, `.dylib` on Apple, `onnxruntime.dll` on
+    /// Windows; NUL-terminated, borrowed only during `envlight_estimator_new`; UTF-8 on Windows).
+    /// Default NULL. A relative path is `ENVLIGHT_ERR_INVALID_ARGUMENT`. Only absolute paths are
+    /// loaded, each resolved once (symbolic links followed) to the file that is opened, in this
+    /// order, the first that exists winning:
+    ///   1. `runtime_path`, when not NULL (if it does not load, that is the error);
+    ///   2. the environment variable `ENVLIGHT_ORT_PATH`, when set and non-empty: the absolute path
+    ///      of the library or of a directory holding it (relative: `ENVLIGHT_ERR_RUNTIME_NOT_FOUND`;
+    ///      if it does not load, that is the error);
+    ///   3. the library file name in the directory of the file holding envlight's code (the
+    ///      envlight `.so` / `.dll` / `.dylib`, or the executable when envlight is linked
+    ///      statically);
+    ///   4. only when `runtime_search_system` is 1: the platform loader's search for the file name
+    ///      (`dlopen` search on Unix; on Windows `LoadLibraryExW` with
+    ///      `LOAD_LIBRARY_SEARCH_DEFAULT_DIRS`: application directory, System32, `AddDllDirectory`
+    ///      directories).
+    ///
+    /// The working directory, the executable's directory (unless it holds envlight's code) and
+    /// `PATH` are never searched. The loaded module is checked to be the chosen file and to offer
+    /// the ONNX Runtime API version envlight needs. One runtime serves the whole process: once one
+    /// is loaded, a `runtime_path` naming another file is `ENVLIGHT_ERR_RUNTIME_INCOMPATIBLE` (or the
+    /// classical fallback) and that file is not loaded.
     pub runtime_path: *const c_char,
     /// ONNX Runtime intra-op threads, 1..=64 (`ENVLIGHT_ERR_INVALID_ARGUMENT` outside). Default 1.
     pub intra_op_threads: u32,
@@ -59,6 +79,9 @@ pub struct envlight_config {
     /// `envlight_estimator_reset` clears it. Other values are `ENVLIGHT_ERR_INVALID_ARGUMENT`.
     /// Default 1.
     pub world_probe: u32,
+    /// 1 = end the ONNX Runtime search (see `runtime_path`) with the platform loader's own library
+    /// search; 0 = never use it. Other values are invalid. Default 0.
+    pub runtime_search_system: u32,
 }
 
 /// A frame descriptor. The pixels are borrowed for the duration of the call only.
@@ -168,6 +191,7 @@ impl envlight_config {
             hysteresis_enter: d.hysteresis_enter,
             hysteresis_exit: d.hysteresis_exit,
             world_probe: u32::from(d.world_probe),
+            runtime_search_system: u32::from(d.runtime_search_system),
         }
     }
 
@@ -192,6 +216,7 @@ impl envlight_config {
             hysteresis_enter: self.hysteresis_enter,
             hysteresis_exit: self.hysteresis_exit,
             world_probe: bool_field(self.world_probe, "config.world_probe")?,
+            runtime_search_system: bool_field(self.runtime_search_system, "config.runtime_search_system")?,
         })
     }
 }

@@ -76,6 +76,7 @@ namespace EnvLight
         public float hysteresis_exit;
         /// <summary>1 = fuse oriented frames into the world-space probe (default), 0 = per frame.</summary>
         public uint world_probe;
+        public uint runtime_search_system;
     }
 
     /// <summary>envlight_frame: a frame descriptor; the pixels are borrowed for the call only.</summary>
