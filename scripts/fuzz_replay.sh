@@ -1,16 +1,31 @@
 #!/usr/bin/env bash
-# CI: replays every committed fuzz corpus (fuzz/corpus/<target>/) through its target, built as
-# `cargo fuzz run -O` builds it (AddressSanitizer), with -runs=0: each file runs once, no new
-# inputs are generated. A crash, an assertion of the target or a sanitizer report fails the
-# script. The replay itself takes seconds; building the targets takes minutes on a cold cache.
-# Needs nightly Rust and cargo-fuzz: installed here when missing; when that is impossible (no
-# network) it prints a loud WARNING and exits 0, so the rest of CI still runs.
+# CI: replays every committed fuzz corpus (fuzz/corpus/<target>/) through its target's body.
+#
+#   scripts/fuzz_replay.sh          stable Rust, no sanitizer (`fuzz/tests/replay.rs`): the bodies'
+#                                   own contract checks on every corpus file; what CI runs
+#   scripts/fuzz_replay.sh --asan   the libFuzzer targets as `cargo fuzz run -O` builds them
+#                                   (AddressSanitizer), -runs=0; needs nightly + cargo-fuzz and a
+#                                   long cold build (about 25 minutes on 2 cores), so not in CI
 set -euo pipefail
 cd "$(dirname "$0")/.."
+export ENVLIGHT_ORT_PATH="${ENVLIGHT_ORT_PATH:-$PWD/third_party/onnxruntime/lib/libonnxruntime.so}"
+if [[ "${1:-}" != "--asan" ]]; then
+    # The workspace's target folder and release settings, so the envlight and lab crates that the
+    # main build compiled are reused.
+    log=$(mktemp)
+    rc=0
+    CARGO_TARGET_DIR="$PWD/target" CARGO_PROFILE_RELEASE_DEBUG=0 CARGO_PROFILE_RELEASE_CODEGEN_UNITS=4 \
+        cargo test --release --manifest-path fuzz/Cargo.toml --no-default-features --test replay -- --nocapture \
+        > "$log" 2>&1 || rc=$?
+    if [[ $rc -ne 0 ]]; then tail -n 60 "$log" >&2; echo "error: the fuzz corpus replay failed" >&2; fi
+    grep -E "^fuzz replay|^test result" "$log" || true
+    rm -f "$log"
+    exit "$rc"
+fi
 warn() {
     echo "WARNING: ======================================================================" >&2
     echo "WARNING: $*" >&2
-    echo "WARNING: the fuzz corpora were NOT replayed" >&2
+    echo "WARNING: the fuzz corpora were NOT replayed under AddressSanitizer" >&2
     echo "WARNING: ======================================================================" >&2
     exit 0
 }

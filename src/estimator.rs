@@ -289,7 +289,12 @@ impl Estimator {
 
     /// The world probe's estimate for an oriented frame: `(world SH, coverage, frames fused)`.
     /// The model input is computed once, into the probe's buffer, for the backend and the probe.
-    fn estimate_probe(&self, frame: &Frame<'_>, q: Quat, timestamp_s: Option<f64>) -> Result<(ShCoefficients, f32, u32), Error> {
+    fn estimate_probe(
+        &self,
+        frame: &Frame<'_>,
+        q: Quat,
+        timestamp_s: Option<f64>,
+    ) -> Result<(ShCoefficients, f32, u32), Error> {
         let mut st = self.probe.lock().unwrap_or_else(|e| e.into_inner());
         let (w, h) = match &self.backend {
             Backend::Cnn(m) => m.input_size(),
@@ -301,9 +306,14 @@ impl Estimator {
         st.cells.resize(n, CellSaturation::default());
         frame.write_model_input(w, h, &mut st.input);
         frame.scan_saturation(w, h, &mut st.cells);
-        let prior = match &self.backend {
-            Backend::Cnn(m) => m.run(&st.input)?,
-            Backend::Classical => self.classical.estimate(frame),
+        // A model with the `clip` output (docs/DESIGN.md) tells the probe the radiance behind
+        // the clipped pixels (its log, in frame units); without it the probe uses its own rule.
+        let (prior, clip_radiance) = match &self.backend {
+            Backend::Cnn(m) => {
+                let (sh, clip) = m.run_with_clip(&st.input)?;
+                (sh, clip.map(|c| c.map(f32::exp)))
+            }
+            Backend::Classical => (self.classical.estimate(frame), None),
         };
         if !prior.is_finite() {
             return Err(Error::inference("the estimator produced non-finite SH"));
@@ -315,8 +325,7 @@ impl Estimator {
             timestamp_s,
             exposure: frame.exposure(),
             prior,
-            // The model's optional `clip` output (exponentiated) goes here once it exists.
-            clip_radiance: None,
+            clip_radiance,
         })?;
         Ok((out.sh_world, out.coverage, out.frames_fused))
     }
@@ -510,7 +519,8 @@ mod tests {
 
     #[test]
     fn oriented_frames_are_fused_into_the_world_probe() {
-        let e = Estimator::new(EstimatorConfig { method: Method::Classical, ..EstimatorConfig::default() }).unwrap();
+        let e = Estimator::new(EstimatorConfig { method: Method::Classical, ..EstimatorConfig::default() })
+            .unwrap();
         assert!(e.config().world_probe, "on by default");
         let buf = top_bright_frame();
         let fr = Frame::rgba_tight(&buf, 64, 48).unwrap();
@@ -519,10 +529,18 @@ mod tests {
         let mut last = alone;
         for i in 0..12 {
             let q = Quat::from_rotation_y(0.5 * i as f32);
-            let est = e.estimate(&fr.with_exposure(Some(2.0)).unwrap(), Some(q), Some(i as f64 / 30.0)).unwrap();
+            let est =
+                e.estimate(&fr.with_exposure(Some(2.0)).unwrap(), Some(q), Some(i as f64 / 30.0)).unwrap();
             assert_eq!(est.frames_fused, i + 1);
-            assert!(est.coverage > last.coverage || i > 10, "coverage {} after {}", est.coverage, last.coverage);
-            assert!(est.sh_world.is_finite() && sh::min_irradiance(&est.sh_camera).iter().all(|&m| m >= -1e-6));
+            assert!(
+                est.coverage > last.coverage || i > 10,
+                "coverage {} after {}",
+                est.coverage,
+                last.coverage
+            );
+            assert!(
+                est.sh_world.is_finite() && sh::min_irradiance(&est.sh_camera).iter().all(|&m| m >= -1e-6)
+            );
             last = est;
         }
         assert!(last.coverage > 0.4, "{}", last.coverage);

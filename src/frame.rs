@@ -83,16 +83,16 @@ c_enum! {
     }
 }
 
-/// The 8-bit value at which a channel is clipped (saturated).
-pub const CLIP_CODE: u8 = 255;
+/// The 8-bit value at which a channel counts as clipped (the sensor or the encoder saturated).
+pub const CLIPPED_CODE: u8 = 255;
 
 /// THE clipping rule, shared by the dataset's `S_clip.npy` targets and by consumers of a
 /// model's `clip` output (docs/DESIGN.md): a pixel is clipped when any of its R, G, B 8-bit
-/// values is [`CLIP_CODE`], in the frame's own encoding and resolution (before any resize).
+/// values is [`CLIPPED_CODE`], in the frame's own encoding and resolution (before any resize).
 /// One saturated channel is enough because it already hides that channel's radiance.
 #[inline]
 pub fn is_clipped(rgb: [u8; 3]) -> bool {
-    rgb.contains(&CLIP_CODE)
+    rgb.contains(&CLIPPED_CODE)
 }
 
 /// `v / 255` for every 8-bit value: the values as stored (sRGB frames fed to the model, linear
@@ -101,9 +101,6 @@ fn identity_table() -> &'static [f32; 256] {
     static T: std::sync::OnceLock<[f32; 256]> = std::sync::OnceLock::new();
     T.get_or_init(|| std::array::from_fn(|v| v as f32 / 255.0))
 }
-
-/// The 8-bit value at which a channel counts as clipped (the sensor or the encoder saturated).
-pub const CLIPPED_CODE: u8 = 255;
 
 /// Clipping statistics of one cell of a grid over a frame ([`Frame::scan_saturation`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -324,7 +321,7 @@ impl<'a> Frame<'a> {
         let step = ((w / cols).min(h / rows) / 4).max(1);
         let bpp = self.format.bytes_per_pixel();
         let [o0, o1, o2] = self.format.rgb_offsets();
-        let clipped = |p: &[u8]| p[o0] == CLIPPED_CODE || p[o1] == CLIPPED_CODE || p[o2] == CLIPPED_CODE;
+        let clipped = |p: &[u8]| is_clipped([p[o0], p[o1], p[o2]]);
         let span = |cell: usize, n: usize, len: usize| (cell * len / n)..((cell + 1) * len / n);
         let mut total = 0u32;
         for cy in 0..rows {

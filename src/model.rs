@@ -297,7 +297,13 @@ impl Model {
     /// contract's units. Ignore it when [`Frame::clipped_fraction`] is 0.
     pub fn estimate_with_clip(&self, frame: &Frame<'_>) -> Result<(ShCoefficients, Option<[f32; 3]>), Error> {
         let input = frame.to_model_input(self.input_width, self.input_height);
-        let (y, clip) = self.run_raw(&input, 1)?;
+        self.run_with_clip(&input)
+    }
+
+    /// Like [`Model::run`], plus the `clip` output when the model has one (see
+    /// [`Model::estimate_with_clip`]).
+    pub fn run_with_clip(&self, input: &[f32]) -> Result<(ShCoefficients, Option<[f32; 3]>), Error> {
+        let (y, clip) = self.run_raw(input, 1)?;
         let clip = clip.map(|c| [c[0], c[1], c[2]]);
         if clip.is_some_and(|c| c.iter().any(|v| !v.is_finite())) {
             return Err(Error::inference("the model produced a non-finite `clip` value"));

@@ -61,7 +61,8 @@ fn probe_updates_do_not_allocate_after_warm_up() {
         let obs = Observation {
             image: WorkingImage { width: 64, height: 48, srgb_planar: input },
             saturation: cells,
-            orientation: Quat::from_rotation_y(0.13 * i as f32) * Quat::from_rotation_x(0.05 * (i % 5) as f32),
+            orientation: Quat::from_rotation_y(0.13 * i as f32)
+                * Quat::from_rotation_x(0.05 * (i % 5) as f32),
             timestamp_s: Some(i as f64 / 30.0),
             exposure: None,
             prior,
@@ -107,5 +108,9 @@ fn probe_updates_do_not_allocate_after_warm_up() {
         };
         probe.update(&obs).unwrap();
     }
-    assert_eq!(ALLOCATIONS.load(Ordering::Relaxed) - before, 0, "probe + scan allocated (resize alone: {resize_only})");
+    assert_eq!(
+        ALLOCATIONS.load(Ordering::Relaxed) - before,
+        0,
+        "probe + scan allocated (resize alone: {resize_only})"
+    );
 }

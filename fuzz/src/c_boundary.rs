@@ -48,6 +48,7 @@ struct RawConfig {
     hysteresis_enter_bits: u32,
     hysteresis_exit_bits: u32,
     runtime_search_system: u32,
+    world_probe: u32,
 }
 
 #[derive(Arbitrary, Debug, Clone, Copy)]
@@ -74,6 +75,7 @@ struct RawFrame {
     format: u32,
     origin: u32,
     encoding: u32,
+    exposure_bits: u32,
 }
 
 #[derive(Arbitrary, Debug)]
@@ -200,6 +202,7 @@ pub fn run(data: &[u8]) {
         format: f.format,
         origin: f.origin,
         encoding: f.encoding,
+        exposure: f32::from_bits(f.exposure_bits),
     };
 
     // SAFETY: every pointer passed below is null or points to memory this function owns for the
@@ -222,6 +225,7 @@ pub fn run(data: &[u8]) {
                     hysteresis_enter: f32::from_bits(c.hysteresis_enter_bits),
                     hysteresis_exit: f32::from_bits(c.hysteresis_exit_bits),
                     runtime_search_system: c.runtime_search_system,
+                    world_probe: c.world_probe,
                 };
                 let sentinel = 0x5EA1usize as *mut envlight_estimator;
                 created = sentinel;

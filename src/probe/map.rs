@@ -31,8 +31,8 @@
 
 use glam::Mat3;
 
-use crate::colour::luminance;
 use super::geometry::{CameraRays, CubeMap};
+use crate::colour::luminance;
 
 /// A texel with this much weight (half of one full-coverage frame) is fully trusted; below it,
 /// its radiance is blended with the prior in proportion.

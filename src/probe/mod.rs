@@ -66,8 +66,8 @@ use std::sync::{Arc, OnceLock};
 
 use glam::{Mat3, Quat};
 
-use crate::error::Error;
 use crate::colour::{luminance, srgb8_to_linear_table};
+use crate::error::Error;
 use crate::frame::CellSaturation;
 use crate::sh::{self, ShCoefficients};
 use clip::{clipped_radiance, ClipRestoration, ClippedReading};
@@ -458,7 +458,9 @@ impl WorldProbe {
             prior_energy += omega * luminance(pr);
         }
         let fill = match self.config.fill {
-            PriorFill::MatchSeen if seen_prior > 0.0 && seen_map > 0.0 => (seen_map / seen_prior).clamp(0.25, 4.0),
+            PriorFill::MatchSeen if seen_prior > 0.0 && seen_map > 0.0 => {
+                (seen_map / seen_prior).clamp(0.25, 4.0)
+            }
             _ => 1.0,
         };
         let mut acc = [[0.0f32; 9]; 3];

@@ -41,7 +41,7 @@ pub struct Args {
     #[arg(long, value_delimiter = ',')]
     pub specs: Vec<String>,
     /// Probe variants: probe (library defaults), as-read, oracle, host-exposure, match-seen,
-    /// rule:SCALE:EXPONENT.
+    /// rule:SCALE:EXPONENT, no-model-clip (ignore the model's `clip` output), `+`-joined.
     #[arg(long, value_delimiter = ',', default_value = "probe,as-read,oracle,host-exposure")]
     pub variants: Vec<String>,
     /// ONNX model (default: the embedded one).
@@ -82,7 +82,8 @@ pub fn run(a: Args) -> CliResult {
             return Err(format!("no turn named {:?}", a.specs).into());
         }
     }
-    let variants = a.variants.iter().map(|v| Variant::named(v.trim(), a.hfov)).collect::<Result<Vec<_>, _>>()?;
+    let variants =
+        a.variants.iter().map(|v| Variant::named(v.trim(), a.hfov)).collect::<Result<Vec<_>, _>>()?;
     let opts = TurnOptions {
         panoramas: a.panoramas.clone(),
         split: a.split.clone(),
@@ -127,7 +128,8 @@ pub fn run(a: Args) -> CliResult {
     let mut summaries = Vec::new();
     for v in &opts.variants {
         for spec in &opts.specs {
-            let group: Vec<&TurnScores> = scores.iter().filter(|s| s.variant == v.name && s.spec == spec.name).collect();
+            let group: Vec<&TurnScores> =
+                scores.iter().filter(|s| s.variant == v.name && s.spec == spec.name).collect();
             summaries.extend(score::summarise(&group));
         }
     }
@@ -157,7 +159,8 @@ pub fn run(a: Args) -> CliResult {
         }
     }
     if let Some(p) = &a.json {
-        let doc = serde_json::json!({ "summaries": summaries, "turns": scores, "clip_samples": clip_samples_out });
+        let doc =
+            serde_json::json!({ "summaries": summaries, "turns": scores, "clip_samples": clip_samples_out });
         std::fs::write(p, serde_json::to_string_pretty(&doc)? + "\n")?;
         eprintln!("wrote {}", p.display());
     }
@@ -176,7 +179,8 @@ fn write_figure(
     a: &Args,
     out: &std::path::Path,
 ) -> CliResult {
-    let spec = standard_specs().into_iter().find(|s| s.name == a.figure_spec).ok_or("unknown --figure-spec")?;
+    let spec =
+        standard_specs().into_iter().find(|s| s.name == a.figure_spec).ok_or("unknown --figure-spec")?;
     let i = match &a.figure_panorama {
         Some(name) => panoramas
             .iter()

@@ -82,6 +82,9 @@ pub struct Variant {
     pub probe: ProbeConfig,
     /// Give the probe the oracle clipped radiance.
     pub oracle_clip: bool,
+    /// Give the probe the model's `clip` output when the model has one (the library's
+    /// default; `no-model-clip` turns it off to measure what it is worth).
+    pub model_clip: bool,
     /// Give the probe the true exposure as the host's.
     pub host_exposure: bool,
 }
@@ -89,21 +92,25 @@ pub struct Variant {
 impl Variant {
     /// `probe` (library defaults) or `+`-joined modifiers of the defaults: `as-read`, `oracle`,
     /// `host` (the true exposure as the host's), `match-seen`, `rule:SCALE:EXPONENT`,
-    /// `floor:X` (energy floor), `share:X` / `spread:X` (change evidence), e.g.
+    /// `floor:X` (energy floor), `share:X` / `spread:X` (change evidence), `no-model-clip` (ignore
+    /// the model's `clip` output), e.g.
     /// `as-read+floor:1`.
     pub fn named(name: &str, hfov_deg: f32) -> Result<Variant, Error> {
         let mut v = Variant {
             name: name.to_string(),
             probe: ProbeConfig { hfov_deg, ..ProbeConfig::default() },
             oracle_clip: false,
+            model_clip: true,
             host_exposure: false,
         };
-        let number = |s: &str| s.parse::<f32>().map_err(|_| invalid(format!("bad number in variant '{name}'")));
+        let number =
+            |s: &str| s.parse::<f32>().map_err(|_| invalid(format!("bad number in variant '{name}'")));
         for token in name.split('+').filter(|t| *t != "probe") {
             let parts: Vec<&str> = token.split(':').collect();
             match parts.as_slice() {
                 ["as-read"] => v.probe.clip = ClipRestoration::AsRead,
                 ["oracle"] => v.oracle_clip = true,
+                ["no-model-clip"] => v.model_clip = false,
                 ["host"] | ["host-exposure"] => v.host_exposure = true,
                 ["match-seen"] => v.probe.fill = envlight::probe::PriorFill::MatchSeen,
                 ["rule", a, b] => {
@@ -185,6 +192,8 @@ pub struct TurnFrame {
     pub input: Vec<f32>,
     pub cells: Vec<CellSaturation>,
     pub oracle_clip: Option<[f32; 3]>,
+    /// The model's `clip` output, exponentiated (frame units), when the model has one.
+    pub model_clip: Option<[f32; 3]>,
     /// Share of the frame's pixels whose largest 8-bit channel is at least 128, 186 and 225
     /// (linear 0.22, 0.5, 0.75): the bright tail below the clip, for the clip-rule study.
     pub tail: [f32; 3],
@@ -206,7 +215,8 @@ pub struct Turn {
 pub fn split_panoramas(opts: &TurnOptions) -> Result<Vec<PathBuf>, Error> {
     let paths = list_panoramas(&opts.panoramas)?;
     let names: Vec<String> = paths.iter().map(|p| file_name(p)).collect();
-    let assignment = assign_splits(&names, read_indoor_flags(&opts.panoramas).as_ref(), opts.seed, opts.fractions);
+    let assignment =
+        assign_splits(&names, read_indoor_flags(&opts.panoramas).as_ref(), opts.seed, opts.fractions);
     let mut out: Vec<PathBuf> = paths
         .into_iter()
         .filter(|p| opts.split == "all" || assignment[&file_name(p)] == opts.split)
@@ -263,13 +273,18 @@ pub fn render_turn(
     let yaw0 = rng.uniform(-180.0, 180.0);
     let yaw0_second = rng.uniform(-180.0, 180.0);
     let n = opts.frames.max(1);
-    let step = if spec.sweep_deg >= 360.0 { spec.sweep_deg / n as f32 } else { spec.sweep_deg / (n.max(2) - 1) as f32 };
+    let step = if spec.sweep_deg >= 360.0 {
+        spec.sweep_deg / n as f32
+    } else {
+        spec.sweep_deg / (n.max(2) - 1) as f32
+    };
     let mut locked_k = None;
     let mut frames = Vec::with_capacity(n);
     let (fw, fh) = (FRAME_W as u32, FRAME_H as u32);
     for i in 0..n {
         let room = if spec.change && i >= n / 2 { second } else { prep };
-        let yaw = if std::ptr::eq(room, second) && spec.change { yaw0_second } else { yaw0 } + step * i as f32;
+        let yaw =
+            if std::ptr::eq(room, second) && spec.change { yaw0_second } else { yaw0 } + step * i as f32;
         let pitch = rng.uniform(-opts.pitch_jitter_deg, opts.pitch_jitter_deg);
         let roll = rng.uniform(-opts.roll_jitter_deg, opts.roll_jitter_deg);
         let q = camera_rotation(yaw, pitch, roll);
@@ -289,7 +304,7 @@ pub fn render_turn(
         let pixels: Vec<u8> = lin.iter().map(|v| quant.code(v * k)).collect();
         let (mut sum, mut clipped) = ([0.0f64; 3], 0usize);
         for (px, l) in pixels.chunks_exact(3).zip(lin.chunks_exact(3)) {
-            if px.contains(&255) {
+            if envlight::frame::is_clipped([px[0], px[1], px[2]]) {
                 clipped += 1;
                 for c in 0..3 {
                     sum[c] += (l[c] * k) as f64;
@@ -313,7 +328,8 @@ pub fn render_turn(
         frame.write_model_input(WORK_W, WORK_H, &mut input);
         let mut cells = vec![CellSaturation::default(); (WORK_W * WORK_H) as usize];
         frame.scan_saturation(WORK_W, WORK_H, &mut cells);
-        let cnn_raw = model.run(&input)?;
+        let (cnn_raw, model_clip) = model.run_with_clip(&input)?;
+        let model_clip = model_clip.map(|c| c.map(f32::exp));
         frames.push(TurnFrame {
             q,
             t: i as f64 / opts.fps,
@@ -323,6 +339,7 @@ pub fn render_turn(
             input,
             cells,
             oracle_clip,
+            model_clip,
             tail,
             gt_irr: irr.into_iter().map(|e| e.map(|v| v * k)).collect(),
             cnn_raw,
@@ -357,7 +374,13 @@ pub fn run_probe(
             timestamp_s: Some(f.t),
             exposure: variant.host_exposure.then_some(f.exposure),
             prior: f.cnn_raw,
-            clip_radiance: if variant.oracle_clip { f.oracle_clip } else { None },
+            clip_radiance: if variant.oracle_clip {
+                f.oracle_clip
+            } else if variant.model_clip {
+                f.model_clip
+            } else {
+                None
+            },
         };
         let estimate = probe.update(&obs)?;
         let camera = sh::dering(&sh::rotate(&estimate.sh_world, f.q.inverse())).0;
@@ -380,7 +403,8 @@ pub fn for_each_turn(
     (0..paths.len()).into_par_iter().try_for_each(|i| {
         let prep = PreparedPanorama::load(&paths[i])?;
         let needs_second = opts.specs.iter().any(|s| s.change);
-        let second = if needs_second { Some(PreparedPanorama::load(&paths[(i + 1) % paths.len()])?) } else { None };
+        let second =
+            if needs_second { Some(PreparedPanorama::load(&paths[(i + 1) % paths.len()])?) } else { None };
         for spec in &opts.specs {
             let turn = render_turn(&prep, second.as_ref().unwrap_or(&prep), spec, opts, model, false)?;
             visit(turn)?;

@@ -97,11 +97,13 @@ pub fn score_turn(turn: &Turn, variant: &str, fused: &[FusedFrame]) -> TurnScore
 fn world_jitter(turn: &Turn, fused: &[FusedFrame], normals: &[Vec3]) -> Jitter {
     let half = turn.frames.len() / 2;
     let world = |pick: &dyn Fn(usize) -> ShCoefficients| -> (f64, f64) {
-        let e: Vec<Vec<[f32; 3]>> =
-            (half..turn.frames.len()).map(|i| sh_irradiance(&sh::rotate(&pick(i), turn.frames[i].q), normals)).collect();
+        let e: Vec<Vec<[f32; 3]>> = (half..turn.frames.len())
+            .map(|i| sh_irradiance(&sh::rotate(&pick(i), turn.frames[i].q), normals))
+            .collect();
         let n = e.len().max(1) as f32;
-        let mean: Vec<[f32; 3]> =
-            (0..normals.len()).map(|j| std::array::from_fn(|c| e.iter().map(|x| x[j][c]).sum::<f32>() / n)).collect();
+        let mean: Vec<[f32; 3]> = (0..normals.len())
+            .map(|j| std::array::from_fn(|c| e.iter().map(|x| x[j][c]).sum::<f32>() / n))
+            .collect();
         let a = Stats::of(e.iter().map(|x| nrmse(x, &mean))).median;
         let b = Stats::of(e.iter().map(|x| si_nrmse(x, &mean))).median;
         (a, b)
@@ -154,10 +156,14 @@ pub fn summarise(scores: &[&TurnScores]) -> Option<SpecSummary> {
             single_si: med(&|s| s.jitter.single_si),
         },
         coverage_last: med(&|s| s.coverage[frames - 1] as f64),
-        restarts_per_turn: scores.iter().map(|s| s.restarts.len()).sum::<usize>() as f64 / scores.len() as f64,
+        restarts_per_turn: scores.iter().map(|s| s.restarts.len()).sum::<usize>() as f64
+            / scores.len() as f64,
         held_per_turn: scores.iter().map(|s| s.held).sum::<usize>() as f64 / scores.len() as f64,
         negative: scores.iter().map(|s| s.negative).sum(),
-        exposure_error_median: Stats::of(scores.iter().flat_map(|s| s.exposure_error.iter().map(|&e| e as f64))).median,
+        exposure_error_median: Stats::of(
+            scores.iter().flat_map(|s| s.exposure_error.iter().map(|&e| e as f64)),
+        )
+        .median,
     })
 }
 
@@ -226,15 +232,21 @@ pub fn clip_samples(turn: &Turn) -> Vec<ClipSample> {
         .iter()
         .enumerate()
         .filter_map(|(i, f)| {
-            let (n, c) = f.cells.iter().fold((0u32, 0u32), |(n, c), cell| (n + cell.samples, c + cell.clipped));
+            let (n, c) =
+                f.cells.iter().fold((0u32, 0u32), |(n, c), cell| (n + cell.samples, c + cell.clipped));
             let r = f.oracle_clip?;
             if c == 0 || n == 0 {
                 return None;
             }
-            let (blobs, largest) = components(&f.cells.iter().map(|c| c.clipped > 0).collect::<Vec<_>>(), w, h);
+            let (blobs, largest) =
+                components(&f.cells.iter().map(|c| c.clipped > 0).collect::<Vec<_>>(), w, h);
             let plane = w * h;
             let mean = (0..plane)
-                .map(|p| luminance(std::array::from_fn(|ch| lut[((f.input[ch * plane + p] * 255.0).round() as usize).min(255)])))
+                .map(|p| {
+                    luminance(std::array::from_fn(|ch| {
+                        lut[((f.input[ch * plane + p] * 255.0).round() as usize).min(255)]
+                    }))
+                })
                 .sum::<f32>()
                 / plane as f32;
             Some(ClipSample {
