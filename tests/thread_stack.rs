@@ -37,12 +37,17 @@ fn a_cnn_estimate_runs_on_a_thread_with_exactly_the_documented_minimum_stack() {
                     format: 0,
                     origin: 0,
                     encoding: 0,
+                    exposure: 0.0,
                 };
                 let mut out = std::mem::MaybeUninit::<envlight_result>::uninit();
                 assert_eq!(envlight_estimate(h, &frame, std::ptr::null(), 0.0, out.as_mut_ptr()), 0);
                 let r = out.assume_init();
                 assert_eq!(r.used_fallback, 0);
                 assert!(r.sh_camera.iter().all(|v| v.is_finite()));
+                // With an orientation the frame also goes through the world probe.
+                let q = [0.0f32, 0.0, 0.0, 1.0];
+                assert_eq!(envlight_estimate(h, &frame, q.as_ptr(), 0.0, out.as_mut_ptr()), 0);
+                assert_eq!(out.assume_init().frames_fused, 1);
                 let mut sh = [0f32; 27];
                 assert_eq!(envlight_estimate_sh(px.as_ptr(), 320, 240, sh.as_mut_ptr()), 0);
                 assert_eq!(envlight_estimator_free(h), 0);
