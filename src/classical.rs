@@ -26,6 +26,7 @@ use glam::DVec3;
 
 use crate::error::Error;
 use crate::frame::Frame;
+use crate::probe::geometry::pinhole_pixels;
 use crate::sh::{eval_basis_f64, ShCoefficients};
 
 /// Default horizontal field of view, degrees.
@@ -73,27 +74,15 @@ impl ProjectionTable {
     /// Tabulates the geometry (`hfov_deg` must satisfy [`validate_hfov`]).
     pub fn new(width: u32, height: u32, hfov_deg: f32) -> Self {
         let (w, h) = (width.max(1) as usize, height.max(1) as usize);
-        // Image plane at z = 1: x spans ±tan(hfov/2); square pixels fix the vertical extent.
-        let half_w = ((hfov_deg as f64).to_radians() * 0.5).tan();
-        let px = 2.0 * half_w / w as f64;
-        let half_h = px * h as f64 / 2.0;
-        let f = |x: f64, y: f64| (x * y / (1.0 + x * x + y * y).sqrt()).atan();
         let mut weights = Vec::with_capacity(w * h);
         let mut visible = [0.0f64; 9];
-        for r in 0..h {
-            // Row 0 is the top of the image: +y.
-            let (y1, y0) = (half_h - r as f64 * px, half_h - (r + 1) as f64 * px);
-            for c in 0..w {
-                let (x0, x1) = (-half_w + c as f64 * px, -half_w + (c + 1) as f64 * px);
-                let omega = f(x1, y1) - f(x0, y1) - f(x1, y0) + f(x0, y0);
-                let d = DVec3::new(0.5 * (x0 + x1), 0.5 * (y0 + y1), 1.0).normalize();
-                let y = eval_basis_f64(d);
-                let wts: [f64; 9] = std::array::from_fn(|i| y[i] * omega);
-                for i in 0..9 {
-                    visible[i] += wts[i];
-                }
-                weights.push(wts);
+        for (d, omega) in pinhole_pixels(width, height, hfov_deg) {
+            let y = eval_basis_f64(d);
+            let wts: [f64; 9] = std::array::from_fn(|i| y[i] * omega);
+            for i in 0..9 {
+                visible[i] += wts[i];
             }
+            weights.push(wts);
         }
         let mut unseen = visible.map(|v| -v);
         unseen[0] += DC_SPHERE_INTEGRAL;

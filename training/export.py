@@ -64,14 +64,7 @@ def export_run(run_dir, out_path, which="best.pt"):
         "envlight.run": os.path.basename(os.path.normpath(run_dir)),
         "envlight.epoch": str(epoch),
     }
-    del m.metadata_props[:]
-    for k, v in meta.items():
-        p = m.metadata_props.add()
-        p.key, p.value = k, v
-    m.producer_name = "envlight-training"
-    onnx.checker.check_model(m)
-    onnx.save_model(m, out_path, save_as_external_data=False)
-    os.remove(tmp)
+    _save_onnx(m, meta, tmp, out_path)
     for init in m.graph.initializer:
         assert init.data_location != onnx.TensorProto.EXTERNAL, "external data in export"
 
@@ -83,26 +76,8 @@ def export_run(run_dir, out_path, which="best.pt"):
         "white": torch.ones(1, 3, h, w),
         "red": torch.cat([torch.ones(1, 1, h, w), torch.zeros(1, 2, h, w)], 1),
     }
-    max_diff = 0.0
-    with torch.no_grad():
-        for name, x in probes.items():
-            refs = net(x)
-            refs = refs if isinstance(refs, tuple) else (refs,)
-            for ref, got in zip(refs, sess.run(names, {"frame": x.numpy()})):
-                ref = ref.numpy()
-                assert got.shape == ref.shape, (name, got.shape, ref.shape)
-                assert np.all(np.isfinite(got)), name
-                max_diff = max(max_diff, float(np.max(np.abs(got - ref))))
-    ok = max_diff <= TOL
-    report = {"onnx": out_path, "bytes": os.path.getsize(out_path), "opset": OPSET, "max_abs_diff_vs_torch": max_diff,
-              "tolerance": TOL, "ok": ok, "metadata": meta, "input": [None, 3, h, w], "output_dim": encoder.out_dim(),
-              "outputs": names}
-    with open(out_path + ".json", "w") as f:
-        json.dump(report, f, indent=2)
-    print(f"[export] {out_path}: {report['bytes']} bytes, max |onnx - torch| = {max_diff:.2e} ({'ok' if ok else 'FAIL'})", flush=True)
-    if not ok:
-        raise SystemExit(f"export mismatch {max_diff} > {TOL}")
-    return report
+    max_diff = _max_abs_diff(net, sess, names, probes)
+    return _write_report(out_path, max_diff, meta, h, w, names, output_dim=encoder.out_dim())
 
 
 def _to_onnx(net, dummy, path, outputs):
@@ -121,6 +96,49 @@ def _to_onnx(net, dummy, path, outputs):
         shape.dim.add().dim_param = "N"
         shape.dim.add().dim_value = outputs[out.name]
     return m
+
+
+def _save_onnx(m, meta, tmp, out_path):
+    """Sets the metadata_props `meta` ({key: value}) and the producer of the exported model `m`,
+    checks it and saves it as one self-contained file at `out_path`; removes the exporter's `tmp`."""
+    del m.metadata_props[:]
+    for k, v in meta.items():
+        p = m.metadata_props.add()
+        p.key, p.value = k, v
+    m.producer_name = "envlight-training"
+    onnx.checker.check_model(m)
+    onnx.save_model(m, out_path, save_as_external_data=False)
+    os.remove(tmp)
+
+
+def _max_abs_diff(net, sess, names, probes):
+    """Max |onnxruntime - torch| over all outputs `names` of the probe inputs `probes` ({name:
+    frame}); asserts each output's shape matches and its values are finite."""
+    max_diff = 0.0
+    with torch.no_grad():
+        for name, x in probes.items():
+            refs = net(x)
+            refs = refs if isinstance(refs, tuple) else (refs,)
+            for ref, got in zip(refs, sess.run(names, {"frame": x.numpy()})):
+                ref = ref.numpy()
+                assert got.shape == ref.shape, (name, got.shape, ref.shape)
+                assert np.all(np.isfinite(got)), name
+                max_diff = max(max_diff, float(np.max(np.abs(got - ref))))
+    return max_diff
+
+
+def _write_report(out_path, max_diff, meta, h, w, names, label="", **extra):
+    """Writes the export's check to OUT.json (the `extra` entries after "input", in order), prints
+    it and exits when the ONNX outputs differ from torch by more than TOL; returns the report."""
+    ok = max_diff <= TOL
+    report = {"onnx": out_path, "bytes": os.path.getsize(out_path), "opset": OPSET, "max_abs_diff_vs_torch": max_diff,
+              "tolerance": TOL, "ok": ok, "metadata": meta, "input": [None, 3, h, w], **extra, "outputs": names}
+    with open(out_path + ".json", "w") as f:
+        json.dump(report, f, indent=2)
+    print(f"[export] {label}{out_path}: {report['bytes']} bytes, max |onnx - torch| = {max_diff:.2e} ({'ok' if ok else 'FAIL'})", flush=True)
+    if not ok:
+        raise SystemExit(f"export mismatch {max_diff} > {TOL}")
+    return report
 
 
 def main(argv=None):
@@ -191,35 +209,13 @@ def export_combined(runs, gw_weight, out_path):
     meta = {"envlight.encoding": "linear", "envlight.sh_order": "2", "envlight.arch": "combined",
             "envlight.members": ",".join(names), "envlight.gray_world_blend": str(1.0 - gw_weight),
             "envlight.input_size": f"{w}x{h}"}
-    del m.metadata_props[:]
-    for k, v in meta.items():
-        p = m.metadata_props.add()
-        p.key, p.value = k, v
-    m.producer_name = "envlight-training"
-    onnx.checker.check_model(m)
-    onnx.save_model(m, out_path, save_as_external_data=False)
-    os.remove(tmp)
+    _save_onnx(m, meta, tmp, out_path)
     sess = ort.InferenceSession(out_path, providers=["CPUExecutionProvider"])
     names = [o.name for o in sess.get_outputs()]
-    max_diff = 0.0
-    with torch.no_grad():
-        for x in [torch.rand(5, 3, h, w, generator=gen), torch.zeros(1, 3, h, w), torch.ones(1, 3, h, w)]:
-            refs = net(x)
-            refs = refs if isinstance(refs, tuple) else (refs,)
-            for ref, got in zip(refs, sess.run(names, {"frame": x.numpy()})):
-                ref = ref.numpy()
-                assert got.shape == ref.shape and np.all(np.isfinite(got))
-                max_diff = max(max_diff, float(np.max(np.abs(got - ref))))
-    ok = max_diff <= TOL
-    report = {"onnx": out_path, "bytes": os.path.getsize(out_path), "opset": OPSET, "max_abs_diff_vs_torch": max_diff,
-              "tolerance": TOL, "ok": ok, "metadata": meta, "input": [None, 3, h, w], "output_dim": 27, "members": runs,
-              "outputs": names}
-    with open(out_path + ".json", "w") as f:
-        json.dump(report, f, indent=2)
-    print(f"[export] combined {out_path}: {report['bytes']} bytes, max |onnx - torch| = {max_diff:.2e} ({'ok' if ok else 'FAIL'})", flush=True)
-    if not ok:
-        raise SystemExit(f"export mismatch {max_diff} > {TOL}")
-    return report
+    probes = {"random_b5": torch.rand(5, 3, h, w, generator=gen), "black": torch.zeros(1, 3, h, w),
+              "white": torch.ones(1, 3, h, w)}
+    max_diff = _max_abs_diff(net, sess, names, probes)
+    return _write_report(out_path, max_diff, meta, h, w, names, "combined ", output_dim=27, members=runs)
 
 
 if __name__ == "__main__":

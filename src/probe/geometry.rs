@@ -36,6 +36,25 @@ pub fn plane_rect_solid_angle(x0: f64, x1: f64, y0: f64, y1: f64) -> f64 {
     f(x1, y1) - f(x0, y1) - f(x1, y0) + f(x0, y0)
 }
 
+/// The pinhole camera of the whole library (the classical estimator and the world probe): image
+/// plane at z = 1 with x spanning ±tan(hfov/2), square pixels (which fix the vertical extent),
+/// principal point at the centre, row 0 at the top (+y). Yields each pixel's unit centre ray and
+/// exact solid angle ([`plane_rect_solid_angle`]), row-major from the top row.
+pub fn pinhole_pixels(width: u32, height: u32, hfov_deg: f32) -> impl Iterator<Item = (DVec3, f64)> {
+    let (w, h) = (width.max(1) as usize, height.max(1) as usize);
+    let half_w = ((hfov_deg as f64).to_radians() * 0.5).tan();
+    let px = 2.0 * half_w / w as f64;
+    let half_h = px * h as f64 / 2.0;
+    (0..h).flat_map(move |r| {
+        let (y1, y0) = (half_h - r as f64 * px, half_h - (r + 1) as f64 * px);
+        (0..w).map(move |c| {
+            let (x0, x1) = (-half_w + c as f64 * px, -half_w + (c + 1) as f64 * px);
+            let ray = DVec3::new(0.5 * (x0 + x1), 0.5 * (y0 + y1), 1.0).normalize();
+            (ray, plane_rect_solid_angle(x0, x1, y0, y1))
+        })
+    })
+}
+
 /// `(major, u, v)` axes of the six faces, in face order +x, −x, +y, −y, +z, −z. Each triple is
 /// right-handed up to the sign of the major axis; any fixed choice works, since directions and
 /// texels are mapped both ways through the same table.
@@ -168,18 +187,10 @@ impl CameraRays {
     /// (callers validate it: finite, in (1, 179)).
     pub fn new(width: u32, height: u32, hfov_deg: f32) -> Self {
         let (w, h) = (width.max(1) as usize, height.max(1) as usize);
-        let half_w = ((hfov_deg as f64).to_radians() * 0.5).tan();
-        let px = 2.0 * half_w / w as f64;
-        let half_h = px * h as f64 / 2.0;
-        let mut ray = Vec::with_capacity(w * h);
-        let mut solid_angle = Vec::with_capacity(w * h);
-        for r in 0..h {
-            let (y1, y0) = (half_h - r as f64 * px, half_h - (r + 1) as f64 * px);
-            for c in 0..w {
-                let (x0, x1) = (-half_w + c as f64 * px, -half_w + (c + 1) as f64 * px);
-                solid_angle.push(plane_rect_solid_angle(x0, x1, y0, y1) as f32);
-                ray.push(DVec3::new(0.5 * (x0 + x1), 0.5 * (y0 + y1), 1.0).normalize().as_vec3());
-            }
+        let (mut ray, mut solid_angle) = (Vec::with_capacity(w * h), Vec::with_capacity(w * h));
+        for (d, omega) in pinhole_pixels(width, height, hfov_deg) {
+            ray.push(d.as_vec3());
+            solid_angle.push(omega as f32);
         }
         CameraRays { width: w as u32, height: h as u32, hfov_deg, ray, solid_angle }
     }

@@ -19,15 +19,23 @@ TARGET = guid_for("Runtime/Lighting/EnvLightProbeTarget.cs")
 DEMO = guid_for("Samples~/Demo/EnvLightDemo.cs")
 OVERLAY = guid_for("Samples~/Demo/EnvLightDebugOverlay.cs")
 
-def game_object(fid, name, components):
-    comps = "\n".join("  - component: {fileID: %d}" % c for c in components)
-    return f"""--- !u!1 &{fid}
-GameObject:
+
+def header(cls, fid, type_name, go=None):
+    """The lines every serialized object starts with: its class and file id, its type, the
+    prefab links (none here) and, for a component, the GameObject it belongs to."""
+    s = f"""--- !u!{cls} &{fid}
+{type_name}:
   m_ObjectHideFlags: 0
   m_CorrespondingSourceObject: {{fileID: 0}}
   m_PrefabInstance: {{fileID: 0}}
   m_PrefabAsset: {{fileID: 0}}
-  serializedVersion: 6
+"""
+    return s if go is None else s + f"  m_GameObject: {{fileID: {go}}}\n"
+
+
+def game_object(fid, name, components):
+    comps = "\n".join("  - component: {fileID: %d}" % c for c in components)
+    return header(1, fid, "GameObject") + f"""  serializedVersion: 6
   m_Component:
 {comps}
   m_Layer: 0
@@ -41,14 +49,7 @@ GameObject:
 
 
 def transform(fid, go, pos, rot=(0, 0, 0, 1), scale=(1, 1, 1), order=0):
-    return f"""--- !u!4 &{fid}
-Transform:
-  m_ObjectHideFlags: 0
-  m_CorrespondingSourceObject: {{fileID: 0}}
-  m_PrefabInstance: {{fileID: 0}}
-  m_PrefabAsset: {{fileID: 0}}
-  m_GameObject: {{fileID: {go}}}
-  serializedVersion: 2
+    return header(4, fid, "Transform", go) + f"""  serializedVersion: 2
   m_LocalRotation: {{x: {rot[0]}, y: {rot[1]}, z: {rot[2]}, w: {rot[3]}}}
   m_LocalPosition: {{x: {pos[0]}, y: {pos[1]}, z: {pos[2]}}}
   m_LocalScale: {{x: {scale[0]}, y: {scale[1]}, z: {scale[2]}}}
@@ -62,14 +63,7 @@ Transform:
 
 def mono(fid, go, guid, fields):
     body = "".join("  %s: %s\n" % kv for kv in fields)
-    return f"""--- !u!114 &{fid}
-MonoBehaviour:
-  m_ObjectHideFlags: 0
-  m_CorrespondingSourceObject: {{fileID: 0}}
-  m_PrefabInstance: {{fileID: 0}}
-  m_PrefabAsset: {{fileID: 0}}
-  m_GameObject: {{fileID: {go}}}
-  m_Enabled: 1
+    return header(114, fid, "MonoBehaviour", go) + f"""  m_Enabled: 1
   m_EditorHideFlags: 0
   m_Script: {{fileID: 11500000, guid: {guid}, type: 3}}
   m_Name: 
@@ -210,14 +204,7 @@ def main():
     # Main Camera
     parts.append(game_object(100, "Main Camera", [101, 102, 103]))
     parts.append(transform(101, 100, (0, 1, -3), order=0))
-    parts.append("""--- !u!20 &102
-Camera:
-  m_ObjectHideFlags: 0
-  m_CorrespondingSourceObject: {fileID: 0}
-  m_PrefabInstance: {fileID: 0}
-  m_PrefabAsset: {fileID: 0}
-  m_GameObject: {fileID: 100}
-  m_Enabled: 1
+    parts.append(header(20, 102, "Camera", 100) + """  m_Enabled: 1
   serializedVersion: 2
   m_ClearFlags: 1
   m_BackGroundColor: {r: 0.19215687, g: 0.3019608, b: 0.4745098, a: 0}
@@ -253,26 +240,12 @@ Camera:
   m_OcclusionCulling: 1
   m_StereoConvergence: 10
   m_StereoSeparation: 0.022
---- !u!81 &103
-AudioListener:
-  m_ObjectHideFlags: 0
-  m_CorrespondingSourceObject: {fileID: 0}
-  m_PrefabInstance: {fileID: 0}
-  m_PrefabAsset: {fileID: 0}
-  m_GameObject: {fileID: 100}
-  m_Enabled: 1
+""" + header(81, 103, "AudioListener", 100) + """  m_Enabled: 1
 """)
     # Directional light
     parts.append(game_object(200, "Directional Light", [201, 202]))
     parts.append(transform(201, 200, (0, 3, 0), rot=(0.40821788, -0.23456968, 0.10938163, 0.8754261), order=1))
-    parts.append("""--- !u!108 &202
-Light:
-  m_ObjectHideFlags: 0
-  m_CorrespondingSourceObject: {fileID: 0}
-  m_PrefabInstance: {fileID: 0}
-  m_PrefabAsset: {fileID: 0}
-  m_GameObject: {fileID: 200}
-  m_Enabled: 1
+    parts.append(header(108, 202, "Light", 200) + """  m_Enabled: 1
   serializedVersion: 10
   m_Type: 1
   m_Shape: 0

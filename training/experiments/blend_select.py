@@ -17,6 +17,7 @@ from training import data as datamod
 from training import metrics as M
 from training import report
 from training import sh as shmod
+from training.experiments.reporting import write_markdown
 
 
 def main(argv=None):
@@ -48,10 +49,7 @@ def main(argv=None):
     for score, combo, w, s in rows[:15]:
         lines.append(f"| {' + '.join(os.path.basename(c) for c in combo)} | {w:.1f} | {s['nrmse_mean']:.4f} | {s['nrmse_median']:.4f} | "
                      f"{s['si_nrmse_median']:.4f} | {s['chroma_deg_median']:.2f} | {score:.4f} |")
-    md = "\n".join(lines) + "\n"
-    if a.out:
-        open(a.out, "w").write(md)
-    print(md)
+    write_markdown(lines, a.out)
 
 
 if __name__ == "__main__":

@@ -19,7 +19,7 @@ import os
 import re
 from collections import defaultdict
 
-from training.experiments.reporting import load_report, mean_std_range, method_stats
+from training.experiments.reporting import load_report, mean_std_range, method_stats, write_markdown
 
 ARMS = [("real", "real panoramas only"), ("aug", "real + exact augmentations"),
         ("synth", "real + synthetic, mixed (600 panoramas)"), ("all", "real + augmentations + synthetic"),
@@ -94,10 +94,7 @@ def main(argv=None):
             lines.append(f"Baseline {b}: nrmse mean {m['nrmse']['mean']:.4f}, median {m['nrmse']['median']:.4f}, "
                          f"si_nrmse median {m['si_nrmse']['median']:.4f}, chroma median {m['chroma_deg']['median']:.2f}°, "
                          f"dir median {m['dir_deg']['median']:.2f}°.")
-    md = "\n".join(lines) + "\n"
-    if a.out:
-        open(a.out, "w").write(md)
-    print(md)
+    write_markdown(lines, a.out)
 
 
 if __name__ == "__main__":

@@ -88,3 +88,12 @@ def markdown_table(header, rows):
     out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     out += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
     return "\n".join(out) + "\n"
+
+
+def write_markdown(lines, out=None):
+    """Joins the lines of a Markdown report, writes it to `out` when given and prints it."""
+    md = "\n".join(lines) + "\n"
+    if out:
+        with open(out, "w") as f:
+            f.write(md)
+    print(md)

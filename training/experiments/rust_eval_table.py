@@ -6,7 +6,7 @@ path incl. deringing) as the judged ratios against gray-world and classical.
 import argparse
 import os
 
-from training.experiments.reporting import BASELINES, load_report
+from training.experiments.reporting import BASELINES, load_report, write_markdown
 
 
 def main(argv=None):
@@ -32,10 +32,7 @@ def main(argv=None):
                       for k, a in (("nrmse", "median"), ("nrmse", "mean"), ("si_nrmse", "median")))
         lines.append(f"| {name} | {m['nrmse']['median']:.4f} | {m['nrmse']['mean']:.4f} | {m['si_nrmse']['median']:.4f} | "
                      f"{m['chroma_deg']['median']:.2f} | {m['neg']:.3f} | {r1:.2f} | {r2:.2f} | {r3:.2f} |")
-    md = "\n".join(lines) + "\n"
-    if a.out:
-        open(a.out, "w").write(md)
-    print(md)
+    write_markdown(lines, a.out)
 
 
 if __name__ == "__main__":
