@@ -10,6 +10,9 @@
 //! Run: `cargo bench --bench probe` (the embedded model through ONNX Runtime; without ONNX
 //! Runtime the classical estimator is the backend, said so on stderr).
 
+#[path = "../tests/common/mod.rs"]
+mod common;
+
 use std::hint::black_box;
 use std::time::Duration;
 
@@ -21,22 +24,6 @@ use glam::Quat;
 
 const W: usize = 256;
 const H: usize = 192;
-
-/// A camera-like frame: a gradient with noise and a saturated lamp.
-fn test_frame() -> Vec<u8> {
-    let mut s = 7u32;
-    (0..W * H * 4)
-        .map(|i| {
-            s = s.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-            let (x, y) = ((i / 4) % W, (i / 4) / W);
-            if (x as i32 - 180).pow(2) + (y as i32 - 40).pow(2) < 100 {
-                255
-            } else {
-                ((x * 200 / W) as u8) ^ ((s >> 29) as u8)
-            }
-        })
-        .collect()
-}
 
 fn estimator(world_probe: bool) -> Estimator {
     let cfg = EstimatorConfig { world_probe, fallback_to_classical: false, ..EstimatorConfig::default() };
@@ -51,7 +38,7 @@ fn estimator(world_probe: bool) -> Estimator {
 
 fn probe(c: &mut Criterion) {
     let mut g = c.benchmark_group("probe");
-    let buf = test_frame();
+    let buf = common::lamp_frame(W, H, 7, 180, 40);
     let frame = Frame::rgba_tight(&buf, W as u32, H as u32).unwrap();
     let (off, on) = (estimator(false), estimator(true));
     let pose = Quat::from_rotation_y(0.4);

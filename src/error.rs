@@ -93,55 +93,46 @@ pub struct Error {
     pub message: String,
 }
 
+/// One constructor per status whose message is the caller's: `Error::io("...")` etc.
+macro_rules! constructors {
+    ($($name:ident => $status:ident),* $(,)?) => {
+        $(
+            #[doc = concat!("An `", stringify!($status), "` error with `message`.")]
+            pub fn $name(message: impl Into<String>) -> Self {
+                Self::new(Status::$status, message)
+            }
+        )*
+    };
+}
+
 impl Error {
+    constructors! {
+        invalid_argument => InvalidArgument,
+        invalid_size => InvalidSize,
+        invalid_stride => InvalidStride,
+        size_overflow => SizeOverflow,
+        buffer_too_small => BufferTooSmall,
+        runtime_not_found => RuntimeNotFound,
+        runtime_incompatible => RuntimeIncompatible,
+        model_invalid => ModelInvalid,
+        inference => Inference,
+        invalid_handle => InvalidHandle,
+        io => Io,
+        panic => Panic,
+    }
+
     pub fn new(status: Status, message: impl Into<String>) -> Self {
         Error { status, message: message.into() }
     }
     pub fn null_pointer(what: &str) -> Self {
         Self::new(Status::NullPointer, format!("{what} is null"))
     }
-    pub fn invalid_argument(message: impl Into<String>) -> Self {
-        Self::new(Status::InvalidArgument, message)
-    }
-    pub fn invalid_size(message: impl Into<String>) -> Self {
-        Self::new(Status::InvalidSize, message)
-    }
-    pub fn invalid_stride(message: impl Into<String>) -> Self {
-        Self::new(Status::InvalidStride, message)
-    }
-    pub fn size_overflow(message: impl Into<String>) -> Self {
-        Self::new(Status::SizeOverflow, message)
-    }
-    pub fn buffer_too_small(message: impl Into<String>) -> Self {
-        Self::new(Status::BufferTooSmall, message)
-    }
     pub fn non_finite(what: &str) -> Self {
         Self::new(Status::NonFinite, format!("{what} contains NaN or infinity"))
-    }
-    pub fn runtime_not_found(message: impl Into<String>) -> Self {
-        Self::new(Status::RuntimeNotFound, message)
-    }
-    pub fn runtime_incompatible(message: impl Into<String>) -> Self {
-        Self::new(Status::RuntimeIncompatible, message)
-    }
-    pub fn model_invalid(message: impl Into<String>) -> Self {
-        Self::new(Status::ModelInvalid, message)
-    }
-    pub fn inference(message: impl Into<String>) -> Self {
-        Self::new(Status::Inference, message)
-    }
-    pub fn invalid_handle(message: impl Into<String>) -> Self {
-        Self::new(Status::InvalidHandle, message)
-    }
-    pub fn io(message: impl Into<String>) -> Self {
-        Self::new(Status::Io, message)
     }
     /// An I/O failure on a named file: "`what` `path`: `e`" (e.g. "cannot read model.onnx: ...").
     pub fn io_at(what: &str, path: &std::path::Path, e: std::io::Error) -> Self {
         Self::io(format!("{what} {}: {e}", path.display()))
-    }
-    pub fn panic(message: impl Into<String>) -> Self {
-        Self::new(Status::Panic, message)
     }
     /// An error from a caught panic payload (`catch_unwind`'s `Err`).
     pub fn from_panic(payload: &(dyn std::any::Any + Send)) -> Self {

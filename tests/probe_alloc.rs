@@ -1,5 +1,7 @@
 //! The world-space probe allocates nothing per frame once warmed up: a counting global
 //! allocator watches `WorldProbe::update` and the saturation scan over a head turn.
+mod common;
+
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -29,26 +31,10 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-fn frame_bytes(w: usize, h: usize, seed: u32) -> Vec<u8> {
-    let mut s = seed;
-    (0..w * h * 4)
-        .map(|i| {
-            s = s.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-            // A gradient with noise and a saturated blob (a lamp) so every path of the probe runs.
-            let (x, y) = ((i / 4) % w, (i / 4) / w);
-            if (x as i32 - 40).pow(2) + (y as i32 - 30).pow(2) < 40 {
-                255
-            } else {
-                ((x * 160 / w) as u8).wrapping_add((s >> 28) as u8)
-            }
-        })
-        .collect()
-}
-
 #[test]
 fn probe_updates_do_not_allocate_after_warm_up() {
     let (w, h) = (256usize, 192usize);
-    let frames: Vec<Vec<u8>> = (0..4).map(|k| frame_bytes(w, h, 17 + k)).collect();
+    let frames: Vec<Vec<u8>> = (0..4).map(|k| common::lamp_frame(w, h, 17 + k, 40, 30)).collect();
     let mut probe = WorldProbe::new(ProbeConfig::default()).unwrap();
     let mut input = vec![0.0f32; 3 * 64 * 48];
     let mut cells = vec![CellSaturation::default(); 64 * 48];

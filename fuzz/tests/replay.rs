@@ -23,27 +23,18 @@ fn replay(target: &str, run: fn(&[u8])) {
     eprintln!("fuzz replay: {target}: {} corpus files, no failure", files.len());
 }
 
-#[test]
-fn c_boundary() {
-    replay("c_boundary", envlight_fuzz::c_boundary::run);
-}
+/// Every target with its body; a target without a corpus folder fails the test.
+const TARGETS: [(&str, fn(&[u8])); 5] = [
+    ("c_boundary", envlight_fuzz::c_boundary::run),
+    ("frame_descriptor", envlight_fuzz::frame_descriptor::run),
+    ("model_loader", envlight_fuzz::model_loader::run),
+    ("model_shipped", envlight_fuzz::model_shipped::run),
+    ("panorama_decoder", envlight_fuzz::panorama_decoder::run),
+];
 
 #[test]
-fn frame_descriptor() {
-    replay("frame_descriptor", envlight_fuzz::frame_descriptor::run);
-}
-
-#[test]
-fn model_loader() {
-    replay("model_loader", envlight_fuzz::model_loader::run);
-}
-
-#[test]
-fn model_shipped() {
-    replay("model_shipped", envlight_fuzz::model_shipped::run);
-}
-
-#[test]
-fn panorama_decoder() {
-    replay("panorama_decoder", envlight_fuzz::panorama_decoder::run);
+fn every_corpus_replays() {
+    for (target, run) in TARGETS {
+        replay(target, run);
+    }
 }

@@ -81,11 +81,7 @@ pub struct ClippedReading {
 impl ClippedReading {
     /// Share of the frame that is clipped.
     pub fn fraction(&self) -> f32 {
-        if self.samples == 0 {
-            0.0
-        } else {
-            self.clipped as f32 / self.samples as f32
-        }
+        super::share(self.clipped as usize, self.samples as usize)
     }
 }
 

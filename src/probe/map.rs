@@ -95,11 +95,7 @@ pub struct Overlap {
 impl Overlap {
     /// Share of the compared texels that disagree (0 when none were compared).
     pub fn disagreement(&self) -> f32 {
-        if self.compared == 0 {
-            0.0
-        } else {
-            self.disagreeing as f32 / self.compared as f32
-        }
+        super::share(self.disagreeing, self.compared)
     }
 }
 

@@ -200,6 +200,15 @@ pub struct ProbeEstimate {
     pub clipped_share: f32,
 }
 
+/// `part / whole`, 0 when `whole` is 0 (a share of nothing is no evidence).
+fn share(part: usize, whole: usize) -> f32 {
+    if whole == 0 {
+        0.0
+    } else {
+        part as f32 / whole as f32
+    }
+}
+
 /// Where a frame's exposure came from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ExposureSource {

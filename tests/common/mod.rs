@@ -29,3 +29,21 @@ pub fn ort_available() -> bool {
         }
     }
 }
+
+/// A camera-like RGBA8 test frame: a horizontal gradient with noise and a saturated disc (a lamp,
+/// radius √40 around (`lamp_x`, `lamp_y`)), so every path of the world probe runs (the probe's
+/// allocation test and its criterion bench).
+pub fn lamp_frame(w: usize, h: usize, seed: u32, lamp_x: i32, lamp_y: i32) -> Vec<u8> {
+    let mut s = seed;
+    (0..w * h * 4)
+        .map(|i| {
+            s = s.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            let (x, y) = ((i / 4) % w, (i / 4) / w);
+            if (x as i32 - lamp_x).pow(2) + (y as i32 - lamp_y).pow(2) < 40 {
+                255
+            } else {
+                ((x * 160 / w) as u8).wrapping_add((s >> 28) as u8)
+            }
+        })
+        .collect()
+}

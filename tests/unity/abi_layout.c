@@ -14,7 +14,6 @@ int main(void) {
     F(envlight_config, intra_op_threads); F(envlight_config, hfov_deg); F(envlight_config, smoothing_half_life_s);
     F(envlight_config, dering); F(envlight_config, fallback_to_classical);
     F(envlight_config, hysteresis_enter); F(envlight_config, hysteresis_exit); F(envlight_config, world_probe);
-    F(envlight_config, hysteresis_enter); F(envlight_config, hysteresis_exit);
     F(envlight_config, runtime_search_system);
     S(envlight_frame);
     F(envlight_frame, data); F(envlight_frame, data_len); F(envlight_frame, width); F(envlight_frame, height);
