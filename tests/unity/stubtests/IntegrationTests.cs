@@ -50,15 +50,10 @@ namespace EnvLight.StubTests
                 StubControl.temporaryCachePath = cache;
                 StubControl.ArchiveFiles["jar:file:///data/app/com.example/base.apk!/assets/models/room.onnx"] = File.ReadAllBytes(fixture);
                 StubScene.MainCamera();
-                var go = new GameObject("EnvLight");
-                go.SetActive(false);
-                var src = go.AddComponent<TextureFrameSource>();
-                src.texture = StubScene.Texture(StubScene.CeilingFrame(W, H, H), W, H);
-                var m = go.AddComponent<EnvLightManager>();
-                m.frameSource = src;
+                var m = StubScene.InactiveManager(StubScene.Texture(StubScene.CeilingFrame(W, H, H), W, H));
                 m.method = EnvLightManager.EstimatorMethod.Cnn;
                 m.modelFile = "models/room.onnx";
-                go.SetActive(true);
+                m.gameObject.SetActive(true);
                 Assert.IsTrue(StubScene.RunUntilEstimate(m), m.status);
                 var copy = Path.Combine(Path.Combine(cache, "envlight"), Path.Combine("models", "room.onnx"));
                 Assert.IsTrue(File.Exists(copy), "copied to the cache folder");
@@ -76,15 +71,9 @@ namespace EnvLight.StubTests
             StubControl.streamingAssetsPath = "jar:file:///data/app/com.example/base.apk!/assets";
             StubControl.temporaryCachePath = Path.Combine(Path.GetTempPath(), "envlight-unused-" + Guid.NewGuid().ToString("N"));
             StubScene.MainCamera();
-            var go = new GameObject("EnvLight");
-            go.SetActive(false);
-            var src = go.AddComponent<TextureFrameSource>();
-            src.texture = StubScene.Texture(StubScene.CeilingFrame(W, H, H / 3), W, H);
-            var m = go.AddComponent<EnvLightManager>();
-            m.frameSource = src;
-            m.method = EnvLightManager.EstimatorMethod.Classical;
+            var m = StubScene.InactiveManager(StubScene.Texture(StubScene.CeilingFrame(W, H, H / 3), W, H));
             m.modelFile = "missing.onnx";
-            go.SetActive(true);
+            m.gameObject.SetActive(true);
             Assert.IsTrue(StubScene.RunUntilEstimate(m));
             Assert.AreEqual(1, StubControl.CountLogs(LogType.Error, "could not copy the model"));
             Assert.IsFalse(Directory.Exists(StubControl.temporaryCachePath), "nothing written on failure");
@@ -151,15 +140,9 @@ namespace EnvLight.StubTests
         {
             StubControl.streamingAssetsPath = Path.Combine(Path.GetTempPath(), "envlight-no-such-dir-" + Guid.NewGuid().ToString("N"));
             StubScene.MainCamera();
-            var go = new GameObject("EnvLight");
-            go.SetActive(false);
-            var src = go.AddComponent<TextureFrameSource>();
-            src.texture = StubScene.Texture(StubScene.CeilingFrame(W, H, H / 3), W, H);
-            var m = go.AddComponent<EnvLightManager>();
-            m.frameSource = src;
-            m.method = EnvLightManager.EstimatorMethod.Classical;
+            var m = StubScene.InactiveManager(StubScene.Texture(StubScene.CeilingFrame(W, H, H / 3), W, H));
             m.modelFile = "room.onnx";
-            go.SetActive(true);
+            m.gameObject.SetActive(true);
             Assert.AreEqual(1, StubControl.CountLogs(LogType.Error, "model file not found"));
             Assert.IsTrue(StubScene.RunUntilEstimate(m));
         }

@@ -16,9 +16,7 @@ namespace EnvLight.StubTests
         public void DisablingRestoresTheAuthoredAmbientAndLight()
         {
             StubScene.MainCamera();
-            RenderSettings.ambientMode = AmbientMode.Flat;
-            var authoredProbe = StubScene.Probe(0.3f);
-            RenderSettings.ambientProbe = authoredProbe;
+            var authoredProbe = StubScene.AuthoredAmbient(AmbientMode.Flat, 0.3f);
             var light = StubScene.DirectionalLight(new Color(1f, 0f, 0f, 1f), 2f);
             var authoredRotation = light.transform.rotation;
             var m = StubScene.Manager(StubScene.Texture(StubScene.CeilingFrame(W, H, H / 3), W, H), light);
@@ -43,9 +41,7 @@ namespace EnvLight.StubTests
         public void SwitchingApplyAmbientOffAtRunTimeRestoresTheAmbientAtOnce()
         {
             StubScene.MainCamera();
-            RenderSettings.ambientMode = AmbientMode.Trilight;
-            var authoredProbe = StubScene.Probe(0.7f);
-            RenderSettings.ambientProbe = authoredProbe;
+            var authoredProbe = StubScene.AuthoredAmbient(AmbientMode.Trilight, 0.7f);
             var m = StubScene.Manager(StubScene.Texture(StubScene.CeilingFrame(W, H, H / 3), W, H));
             Assert.IsTrue(StubScene.RunUntilEstimate(m));
             Assert.AreEqual(AmbientMode.Skybox, RenderSettings.ambientMode);

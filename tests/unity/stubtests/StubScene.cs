@@ -85,8 +85,11 @@ namespace EnvLight.StubTests
             return l;
         }
 
-        /// <summary>A manager with a TextureFrameSource on <paramref name="texture"/>, classical estimator, enabled.</summary>
-        public static EnvLightManager Manager(Texture texture, Light light = null, string name = "EnvLight")
+        /// <summary>
+        /// A manager with a TextureFrameSource on <paramref name="texture"/>, classical estimator, on an
+        /// INACTIVE GameObject: configure it, then <c>m.gameObject.SetActive(true)</c> (OnEnable), as a scene would.
+        /// </summary>
+        public static EnvLightManager InactiveManager(Texture texture, string name = "EnvLight")
         {
             var go = new GameObject(name);
             go.SetActive(false);                                   // configure before OnEnable, as a scene would
@@ -95,10 +98,26 @@ namespace EnvLight.StubTests
             var m = go.AddComponent<EnvLightManager>();
             m.frameSource = src;
             m.method = EnvLightManager.EstimatorMethod.Classical;
+            return m;
+        }
+
+        /// <summary>A manager with a TextureFrameSource on <paramref name="texture"/>, classical estimator, enabled.</summary>
+        public static EnvLightManager Manager(Texture texture, Light light = null, string name = "EnvLight")
+        {
+            var m = InactiveManager(texture, name);
             m.mainLight = light;
             m.smoothingHalfLife = 0f;
-            go.SetActive(true);
+            m.gameObject.SetActive(true);
             return m;
+        }
+
+        /// <summary>Authored ambient lighting (<paramref name="mode"/>, a probe of DC <paramref name="dc"/>) for a test to restore; returns the probe.</summary>
+        public static SphericalHarmonicsL2 AuthoredAmbient(AmbientMode mode, float dc)
+        {
+            RenderSettings.ambientMode = mode;
+            var probe = Probe(dc);
+            RenderSettings.ambientProbe = probe;
+            return probe;
         }
 
         public static bool RunUntilEstimate(EnvLightManager m, int timeoutMs = 15000)

@@ -43,15 +43,31 @@ namespace EnvLight.Tests
             return j;
         }
 
+        /// <summary>Runs <paramref name="body"/> with a worker over <paramref name="processor"/>, then disposes the worker.</summary>
+        static void WithWorker(IEstimationProcessor processor, Action<EstimationWorker> body)
+        {
+            var w = new EstimationWorker(processor);
+            try { body(w); }
+            finally { w.Dispose(); }
+        }
+
+        /// <summary>Submits one job (<paramref name="t"/>, <paramref name="tag"/>) to a worker over a fresh Recording, waits until it is idle, then runs <paramref name="check"/>.</summary>
+        static void AfterOneJob(double t, int tag, Action<Recording, EstimationWorker> check)
+        {
+            var p = new Recording();
+            WithWorker(p, w =>
+            {
+                w.Submit(Job(w, t, tag));
+                Assert.IsTrue(w.WaitIdle(5000));
+                check(p, w);
+            });
+        }
+
         [Test]
         public void RunsOnItsOwnThreadAndDeliversResultsOnce()
         {
-            var p = new Recording();
-            var w = new EstimationWorker(p);
-            try
+            AfterOneJob(3.25, 7, (p, w) =>
             {
-                w.Submit(Job(w, 3.25, 7));
-                Assert.IsTrue(w.WaitIdle(5000));
                 EstimationOutput o;
                 Assert.IsTrue(w.TryTakeResult(out o));
                 Assert.AreEqual(7, o.Tag);
@@ -59,8 +75,7 @@ namespace EnvLight.Tests
                 Assert.AreNotEqual(Thread.CurrentThread.ManagedThreadId, p.ProcessThread);
                 Assert.AreEqual(w.ManagedThreadId, p.ProcessThread);
                 Assert.IsFalse(w.TryTakeResult(out o), "each result is delivered once");
-            }
-            finally { w.Dispose(); }
+            });
         }
 
         [Test]
@@ -68,8 +83,7 @@ namespace EnvLight.Tests
         {
             var p = new Recording();
             p.Gate.Reset();
-            var w = new EstimationWorker(p);
-            try
+            WithWorker(p, w =>
             {
                 w.Submit(Job(w, 1));                       // starts running, blocks on the gate
                 Assert.IsTrue(p.Entered.WaitOne(5000));
@@ -82,8 +96,7 @@ namespace EnvLight.Tests
                 EstimationOutput o;
                 Assert.IsTrue(w.TryTakeResult(out o));
                 Assert.AreEqual(6.0, o.Timestamp, "the main thread sees the newest result");
-            }
-            finally { w.Dispose(); }
+            });
         }
 
         [Test]
@@ -116,18 +129,13 @@ namespace EnvLight.Tests
         [Test]
         public void ReleasedTagsReachTheProcessorOnTheWorker()
         {
-            var p = new Recording();
-            var w = new EstimationWorker(p);
-            try
+            AfterOneJob(1, 42, (p, w) =>
             {
-                w.Submit(Job(w, 1, 42));
-                Assert.IsTrue(w.WaitIdle(5000));
                 w.ReleaseTag(42);
                 Assert.IsTrue(w.WaitIdle(5000));
                 Assert.AreEqual(42, p.Released);
                 Assert.AreEqual(w.ManagedThreadId, p.ReleaseThread);
-            }
-            finally { w.Dispose(); }
+            });
         }
 
         [Test]
@@ -160,8 +168,7 @@ namespace EnvLight.Tests
         [Test]
         public void JobsBuffersAndOutputsAreRecycled()
         {
-            var w = new EstimationWorker(new Recording());
-            try
+            WithWorker(new Recording(), w =>
             {
                 var a = w.RentJob(1024);
                 var pixels = a.Pixels;
@@ -178,16 +185,14 @@ namespace EnvLight.Tests
                 EstimationOutput o2;
                 Assert.IsTrue(w.TryTakeResult(out o2));
                 Assert.AreSame(o1, o2, "outputs come from a pool");
-            }
-            finally { w.Dispose(); }
+            });
         }
 
         [Test]
         public void PooledJobsAreChosenByBufferSize()
         {
             // Full frames and small crops share the pool: each gets back a buffer of its own size.
-            var w = new EstimationWorker(new Recording());
-            try
+            WithWorker(new Recording(), w =>
             {
                 var big = w.RentJob(100000); var small = w.RentJob(1000);
                 w.ReturnJob(big); w.ReturnJob(small);
@@ -197,15 +202,13 @@ namespace EnvLight.Tests
                 var grown = w.RentJob(200000);
                 Assert.AreSame(small, grown, "nothing fits: the largest job is reused, its buffer grown");
                 Assert.GreaterOrEqual(grown.Pixels.Length, 200000);
-            }
-            finally { w.Dispose(); }
+            });
         }
 
         [Test]
         public void SteadyStateSubmitAndTakeAllocateNothingOnTheMainThread()
         {
-            var w = new EstimationWorker(new Recording());
-            try
+            WithWorker(new Recording(), w =>
             {
                 EstimationOutput o;
                 for (int i = 0; i < 5; i++)                              // warm the pools
@@ -224,8 +227,7 @@ namespace EnvLight.Tests
                 }
                 long perEstimate = (GC.GetAllocatedBytesForCurrentThread() - before) / 50;
                 Assert.AreEqual(0, perEstimate, "bytes allocated per estimate on the submitting thread");
-            }
-            finally { w.Dispose(); }
+            });
         }
 
         [Test]

@@ -14,8 +14,7 @@ namespace EnvLight.Tests
         [Test]
         public void StructLayoutsMatchTheCHeader()
         {
-            var path = Environment.GetEnvironmentVariable("ENVLIGHT_ABI_LAYOUT");
-            if (string.IsNullOrEmpty(path)) Assert.Ignore("ENVLIGHT_ABI_LAYOUT not set (run tests/unity/run.sh to check the ABI)");
+            var path = TestUtil.EnvOrIgnore("ENVLIGHT_ABI_LAYOUT", "run tests/unity/run.sh to check the ABI");
             var types = new[] { typeof(envlight_config), typeof(envlight_frame), typeof(envlight_result) };
             int checkedCount = 0;
             foreach (var line in File.ReadAllLines(path))
@@ -50,8 +49,7 @@ namespace EnvLight.Tests
     {
         static string Header()
         {
-            var path = Environment.GetEnvironmentVariable("ENVLIGHT_HEADER");
-            if (string.IsNullOrEmpty(path)) Assert.Ignore("ENVLIGHT_HEADER not set (run tests/unity/run.sh)");
+            var path = TestUtil.EnvOrIgnore("ENVLIGHT_HEADER", "run tests/unity/run.sh");
             return File.ReadAllText(path);
         }
 

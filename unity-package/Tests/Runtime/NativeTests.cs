@@ -433,8 +433,7 @@ namespace EnvLight.Tests
         [Test]
         public void FixtureModelRunsThroughOnnxRuntimeWithoutFallback()
         {
-            var model = Environment.GetEnvironmentVariable("ENVLIGHT_TEST_MODEL");
-            if (string.IsNullOrEmpty(model)) Assert.Ignore("ENVLIGHT_TEST_MODEL not set");
+            var model = TestUtil.EnvOrIgnore("ENVLIGHT_TEST_MODEL");
             using (var h = EstimatorHandle.Create(new EstimatorOptions { Method = EnvLightMethod.Cnn, ModelPath = model, FallbackToClassical = false }))
             {
                 Assert.AreEqual(EnvLightStatus.Ok, h.CreationStatus);

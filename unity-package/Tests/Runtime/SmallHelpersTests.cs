@@ -48,8 +48,7 @@ namespace EnvLight.Tests
         [Test]
         public void EveryPluginSlotHasACommittedMeta()
         {
-            var pkg = Environment.GetEnvironmentVariable("ENVLIGHT_PACKAGE_DIR");
-            if (string.IsNullOrEmpty(pkg)) Assert.Ignore("ENVLIGHT_PACKAGE_DIR not set (run tests/unity/run.sh)");
+            var pkg = TestUtil.EnvOrIgnore("ENVLIGHT_PACKAGE_DIR", "run tests/unity/run.sh");
             int n = 0;
             foreach (PluginPlatform p in Enum.GetValues(typeof(PluginPlatform)))
                 foreach (var f in PluginLayout.FilesFor(p))
@@ -85,8 +84,7 @@ namespace EnvLight.Tests
         [Test]
         public void NoticesNameTheBundledOnnxRuntimeAndOnlyCratesThatAreInCargoLock()
         {
-            var pkg = Environment.GetEnvironmentVariable("ENVLIGHT_PACKAGE_DIR");
-            if (string.IsNullOrEmpty(pkg)) Assert.Ignore("ENVLIGHT_PACKAGE_DIR not set (run tests/unity/run.sh)");
+            var pkg = TestUtil.EnvOrIgnore("ENVLIGHT_PACKAGE_DIR", "run tests/unity/run.sh");
             var root = Path.GetDirectoryName(Path.GetFullPath(pkg.TrimEnd('/')));
             var notices = File.ReadAllText(Path.Combine(pkg, "Third Party Notices.md"));
             var fetch = File.ReadAllText(Path.Combine(root, "scripts/fetch_onnxruntime.sh"));

@@ -1,11 +1,23 @@
 // Helpers shared by the tests that run both under mono (tests/unity/run.sh) and in the Unity Test
 // Framework. No UnityEngine dependency.
 using System;
+using NUnit.Framework;
 
 namespace EnvLight.Tests
 {
     internal static class TestUtil
     {
+        /// <summary>
+        /// The environment variable <paramref name="name"/> (set by tests/unity/run.sh); when it is unset or
+        /// empty the test is ignored with "NAME not set" (and " (<paramref name="why"/>)" when given).
+        /// </summary>
+        public static string EnvOrIgnore(string name, string why = null)
+        {
+            var value = Environment.GetEnvironmentVariable(name);
+            if (string.IsNullOrEmpty(value)) Assert.Ignore(name + " not set" + (why == null ? "" : " (" + why + ")"));
+            return value;
+        }
+
         /// <summary>
         /// ShadeSH9 as written in UnityCG.cginc (SHEvalLinearL0L1 + SHEvalLinearL2), transcribed
         /// independently of ShPacking so the test checks the packing against Unity's shader formula:

@@ -152,20 +152,10 @@ namespace UnityEngine
         public void BroadcastMessage(string methodName) { throw Stub.NotUnity(); }
 
         // Deprecated accessors Unity 2022.3 still declares (as error-obsolete); a package member with one
-        // of these names hides it, which Unity reports as CS0108.
-        [Obsolete("deprecated", true)] public Component animation { get { throw Stub.NotUnity(); } }
-        [Obsolete("deprecated", true)] public Component audio { get { throw Stub.NotUnity(); } }
-        [Obsolete("deprecated", true)] public Component camera { get { throw Stub.NotUnity(); } }
-        [Obsolete("deprecated", true)] public Component collider { get { throw Stub.NotUnity(); } }
-        [Obsolete("deprecated", true)] public Component collider2D { get { throw Stub.NotUnity(); } }
-        [Obsolete("deprecated", true)] public Component constantForce { get { throw Stub.NotUnity(); } }
-        [Obsolete("deprecated", true)] public Component hingeJoint { get { throw Stub.NotUnity(); } }
-        [Obsolete("deprecated", true)] public Component light { get { throw Stub.NotUnity(); } }
-        [Obsolete("deprecated", true)] public Component networkView { get { throw Stub.NotUnity(); } }
-        [Obsolete("deprecated", true)] public Component particleSystem { get { throw Stub.NotUnity(); } }
-        [Obsolete("deprecated", true)] public Component renderer { get { throw Stub.NotUnity(); } }
-        [Obsolete("deprecated", true)] public Component rigidbody { get { throw Stub.NotUnity(); } }
-        [Obsolete("deprecated", true)] public Component rigidbody2D { get { throw Stub.NotUnity(); } }
+        // of these names hides it, which Unity reports as CS0108. Unity declares them as properties; as
+        // error-obsolete fields of one declaration here they are hidden, and refuse every use, the same way.
+        [Obsolete("deprecated", true)]
+        public Component animation, audio, camera, collider, collider2D, constantForce, hingeJoint, light, networkView, particleSystem, renderer, rigidbody, rigidbody2D;
     }
 
     public class Behaviour : Component
