@@ -184,9 +184,16 @@ namespace EnvLight.StubTests
             var px = new Unity.Collections.NativeArray<byte>(StubScene.CeilingFrame(W, H, H / 3), Unity.Collections.Allocator.None);
             var sink = (IEnvLightFrameSink)m;
             var info = new EnvLightFrameInfo { cameraRotation = Quaternion.identity, timestamp = 1 };
-            for (int i = 0; i < 10; i++) { info.timestamp = 1 + i; sink.SubmitPixels(px, W, H, false, info); }
+            // Warm-up reaches the pool's largest steady state (one job estimating, one pending, one being
+            // filled): bursts after a pause, so the worker is busy while later frames arrive, however the
+            // worker thread happens to be scheduled on a loaded machine.
+            for (int r = 0; r < 6; r++)
+            {
+                System.Threading.Thread.Sleep(10);
+                for (int i = 0; i < 4; i++) { info.timestamp += 1; sink.SubmitPixels(px, W, H, false, info); }
+            }
             long before = GC.GetAllocatedBytesForCurrentThread();
-            for (int i = 0; i < 50; i++) { info.timestamp = 20 + i; sink.SubmitPixels(px, W, H, false, info); }
+            for (int i = 0; i < 50; i++) { info.timestamp += 1; sink.SubmitPixels(px, W, H, false, info); }
             Assert.AreEqual(0, GC.GetAllocatedBytesForCurrentThread() - before, "managed bytes for 50 submitted frames");
         }
 
