@@ -120,6 +120,19 @@ fn rotated_sh_equals_direct_projection_in_camera_frame() {
     assert!(worst < 3e-5, "{worst}");
 }
 
+/// Relative L2 difference between the rotated ground-truth SH of `p` (prepared as `name`) at
+/// the pose `(yaw, pitch, roll)` and `direct`, an independent route to the camera-frame SH.
+fn rotated_sh_error(
+    name: &str,
+    p: &Panorama,
+    (yaw, pitch, roll): (f32, f32, f32),
+    direct: &ShCoefficients,
+) -> f64 {
+    let prep = PreparedPanorama::new(name, p.clone()).unwrap();
+    let (gt, _) = ground_truth(&prep, &pose(yaw, pitch, roll), &[]).unwrap();
+    rel(&gt, direct)
+}
+
 /// A panorama of the shared pool (`../shared/hdri`), or None (with a note) when it is absent.
 fn shared_panorama(name: &str) -> Option<Panorama> {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/hdri").join(name);
@@ -134,10 +147,8 @@ fn shared_panorama(name: &str) -> Option<Panorama> {
 fn rotated_sh_on_a_real_panorama() {
     // The same check on a real HDR file of the shared pool (skipped when it is absent).
     let Some(p) = shared_panorama("aircraft_workshop_01.hdr") else { return };
-    let prep = PreparedPanorama::new("real", p.clone()).unwrap();
     let (yaw, pitch, roll) = (-121.0, 14.0, -3.5);
-    let (gt, _) = ground_truth(&prep, &pose(yaw, pitch, roll), &[]).unwrap();
-    let r = rel(&gt, &direct_camera_sh(&p, yaw, pitch, roll));
+    let r = rotated_sh_error("real", &p, (yaw, pitch, roll), &direct_camera_sh(&p, yaw, pitch, roll));
     eprintln!("real panorama: rotated vs direct SH {r:.3e}");
     assert!(r < 1e-4, "{r}");
 }
@@ -147,13 +158,11 @@ fn rotated_sh_equals_projection_of_resampled_camera_panorama() {
     // The other independent route: re-render the world as an equirect image in the camera
     // frame (bilinear, 2x the resolution) and project that.
     let p = synthetic(512);
-    let prep = PreparedPanorama::new("s", p.clone()).unwrap();
     let (yaw, pitch, roll) = (63.0, -17.0, 3.0);
     let q = camera_rotation(yaw, pitch, roll);
     let cam = Panorama::from_fn(1024, 512, |d| p.sample_dir((q * d.as_vec3()).normalize())).unwrap();
     let direct = sh::project_equirect(&cam.data, cam.width, cam.height);
-    let (gt, _) = ground_truth(&prep, &pose(yaw, pitch, roll), &[]).unwrap();
-    let r = rel(&gt, &direct);
+    let r = rotated_sh_error("s", &p, (yaw, pitch, roll), &direct);
     eprintln!("rotated vs resampled-direct SH: {r:.3e}");
     assert!(r < 2e-3, "{r}");
 }

@@ -6,7 +6,7 @@ use std::sync::Mutex;
 use envlight_lab::turns::score::{self, TurnScores};
 use envlight_lab::turns::{self, figure, standard_specs, TurnOptions, Variant};
 
-use super::CliResult;
+use super::{pair, CliResult};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -71,10 +71,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> CliResult {
-    let fractions = match a.split_fractions.as_slice() {
-        [t, v] => (*t, *v),
-        _ => return Err("--split-fractions takes TRAIN,VAL".into()),
-    };
+    let fractions = pair(&a.split_fractions, "split-fractions", "TRAIN,VAL")?;
     let mut specs = standard_specs();
     if !a.specs.is_empty() {
         specs.retain(|s| a.specs.iter().any(|n| n.trim() == s.name));
