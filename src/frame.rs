@@ -320,44 +320,50 @@ impl<'a> Frame<'a> {
         let (cols, rows) = (cols as usize, rows as usize);
         let step = ((w / cols).min(h / rows) / 4).max(1);
         let bpp = self.format.bytes_per_pixel();
-        let [o0, o1, o2] = self.format.rgb_offsets();
-        let clipped = |p: &[u8]| is_clipped([p[o0], p[o1], p[o2]]);
-        let span = |cell: usize, n: usize, len: usize| (cell * len / n)..((cell + 1) * len / n);
-        let mut total = 0u32;
-        for cy in 0..rows {
-            for cx in 0..cols {
-                let cell = &mut out[cy * cols + cx];
-                *cell = CellSaturation::default();
-                for y in span(cy, rows, h).step_by(step) {
-                    let row = self.row_bytes(y);
-                    for x in span(cx, cols, w).step_by(step) {
+        let offs = self.format.rgb_offsets();
+        let clipped = |p: &[u8]| is_clipped([p[offs[0]], p[offs[1]], p[offs[2]]]);
+        // Pass 1: samples and clipped samples per cell, row by row. Most rows hold no clipped
+        // pixel: one branch-free pass over the whole row (a superset of its samples) settles
+        // them, and their cells only count samples.
+        out.fill(CellSaturation::default());
+        for (cy, ys) in cell_spans(rows, h).enumerate() {
+            let cells = &mut out[cy * cols..(cy + 1) * cols];
+            for y in ys.step_by(step) {
+                let row = self.row_bytes(y);
+                let any = row_has_clipped(row, bpp, offs);
+                for (cell, xs) in cells.iter_mut().zip(cell_spans(cols, w)) {
+                    if !any {
+                        cell.samples += if step == 1 { xs.len() } else { xs.len().div_ceil(step) } as u32;
+                        continue;
+                    }
+                    for p in row[xs.start * bpp..xs.end * bpp].chunks_exact(bpp).step_by(step) {
                         cell.samples += 1;
-                        cell.clipped += u32::from(clipped(&row[x * bpp..x * bpp + bpp]));
+                        cell.clipped += u32::from(clipped(p));
                     }
                 }
-                total += cell.clipped;
             }
         }
+        let total: u32 = out.iter().map(|c| c.clipped).sum();
         if total == 0 {
             return 0;
         }
+        // Pass 2: the linear sums, for the cells with a clipped sample only.
         let lut = match self.encoding {
             Encoding::Srgb => colour::srgb8_to_linear_table(),
             Encoding::Linear => identity_table(),
         };
-        for cy in 0..rows {
-            for cx in 0..cols {
-                let cell = &mut out[cy * cols + cx];
-                if cell.clipped == 0 {
-                    continue;
-                }
-                for y in span(cy, rows, h).step_by(step) {
-                    let row = self.row_bytes(y);
-                    for x in span(cx, cols, w).step_by(step) {
-                        let p = &row[x * bpp..x * bpp + bpp];
+        for (cy, ys) in cell_spans(rows, h).enumerate() {
+            let cells = &mut out[cy * cols..(cy + 1) * cols];
+            for y in ys.step_by(step) {
+                let row = self.row_bytes(y);
+                for (cell, xs) in cells.iter_mut().zip(cell_spans(cols, w)) {
+                    if cell.clipped == 0 {
+                        continue;
+                    }
+                    for p in row[xs.start * bpp..xs.end * bpp].chunks_exact(bpp).step_by(step) {
                         let sum =
                             if clipped(p) { &mut cell.clipped_linear } else { &mut cell.unclipped_linear };
-                        for (s, o) in sum.iter_mut().zip([o0, o1, o2]) {
+                        for (s, o) in sum.iter_mut().zip(offs) {
                             *s += lut[p[o] as usize];
                         }
                     }
@@ -429,6 +435,43 @@ impl<'a> Frame<'a> {
         }
         dst
     }
+}
+
+/// The `n` cells of a `len`-pixel axis: cell `i` is `⌊i·len/n⌋ .. ⌊(i+1)·len/n⌋`, computed
+/// incrementally (no division per cell: the saturation scan visits 12k segments a frame).
+fn cell_spans(n: usize, len: usize) -> impl Iterator<Item = std::ops::Range<usize>> {
+    let (q, r) = (len / n, len % n);
+    let (mut start, mut acc) = (0, 0);
+    (0..n).map(move |_| {
+        acc += r;
+        let mut end = start + q;
+        if acc >= n {
+            acc -= n;
+            end += 1;
+        }
+        let span = start..end;
+        start = end;
+        span
+    })
+}
+
+/// True when any pixel of `row` (`bpp` bytes each) has one of its `offs` channels at
+/// [`CLIPPED_CODE`]. Four-byte pixels are tested as words, branch-free, so the loop vectorises:
+/// with the other byte forced to 0xFF, a pixel is clipped when `!word` has a zero byte.
+fn row_has_clipped(row: &[u8], bpp: usize, offs: [usize; 3]) -> bool {
+    debug_assert_eq!(CLIPPED_CODE, 0xFF, "the word test below assumes a clipped code of 0xFF");
+    if bpp == 4 {
+        let other = (0..4).find(|i| !offs.contains(i)).unwrap_or(3);
+        let keep = 0xFFu32 << (8 * other);
+        let hit = row.chunks_exact(4).fold(0u32, |acc, p| {
+            let u = !u32::from_le_bytes([p[0], p[1], p[2], p[3]]) | keep;
+            acc | (u.wrapping_sub(0x0101_0101) & !u & 0x8080_8080)
+        });
+        return hit != 0;
+    }
+    let hit =
+        |p: &[u8]| (p[offs[0]] == CLIPPED_CODE) | (p[offs[1]] == CLIPPED_CODE) | (p[offs[2]] == CLIPPED_CODE);
+    row.chunks_exact(bpp).fold(false, |acc, p| acc | hit(p))
 }
 
 fn as_bytes<P: InnerPixel>(px: &[P]) -> &[u8] {
