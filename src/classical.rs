@@ -27,15 +27,12 @@ use glam::DVec3;
 use crate::error::Error;
 use crate::frame::Frame;
 use crate::probe::geometry::pinhole_pixels;
-use crate::sh::{eval_basis_f64, ShCoefficients};
+use crate::sh::{eval_basis_f64, ShCoefficients, DC_SPHERE_INTEGRAL};
 
 /// Default horizontal field of view, degrees.
 pub const DEFAULT_HFOV_DEG: f32 = 75.0;
 /// Long side of the working image, pixels.
 pub const WORK_SIZE: u32 = 64;
-
-/// `∫_{S²} Y_0 dω = Y_0 · 4π = 2√π` (Y_0 = 1 / (2√π)).
-const DC_SPHERE_INTEGRAL: f64 = 3.544_907_701_811_032;
 
 /// Checks a horizontal field of view in degrees: finite and in (1, 179).
 pub fn validate_hfov(hfov_deg: f32) -> Result<(), Error> {

@@ -72,6 +72,9 @@ const K22: f64 = 0.546_274_215_296_039_6;
 /// The normalisation constant of each basis function, in contract order.
 pub const BASIS_K: [f64; 9] = [K0, K1, K1, K1, K2, K2, K20, K2, K22];
 
+/// `∫_{S²} Y_0 dω = Y_0 · 4π = 2√π` (Y_0 = 1 / (2√π)): the DC coefficient of unit radiance.
+pub const DC_SPHERE_INTEGRAL: f64 = 3.544_907_701_811_032;
+
 /// `Â_l`: the clamped-cosine kernel's SH coefficients divided by `sqrt(4π/(2l+1))`, i.e. the
 /// factors that turn radiance SH into irradiance SH: π, 2π/3, π/4 (Ramamoorthi & Hanrahan, Eq. 8).
 pub const IRRADIANCE_BAND_FACTORS: [f32; 3] =

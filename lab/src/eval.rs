@@ -52,9 +52,6 @@ use envlight::frame::Frame;
 use envlight::model::ModelSource;
 use envlight::sh::{self, ShCoefficients};
 
-/// `∫ Y₀ dω = 0.282095 · 4π = 2√π`.
-pub const DC_SPHERE_INTEGRAL: f32 = 3.544_907_7;
-
 /// Fraction of the GT luminance-SH energy band 1 must hold for `dir_deg` to be reported.
 pub const DIR_MIN_BAND1_ENERGY: f64 = 0.2;
 
@@ -284,7 +281,7 @@ pub fn gray_world(frame: &[u8]) -> ShCoefficients {
     let m = frame_mean_linear(frame);
     let mut sh = ShCoefficients::zero();
     for (ch, mc) in sh.rgb.iter_mut().zip(m) {
-        ch[0] = mc * DC_SPHERE_INTEGRAL;
+        ch[0] = mc * sh::DC_SPHERE_INTEGRAL as f32;
     }
     sh
 }

@@ -30,9 +30,8 @@ pub mod score;
 
 use std::path::{Path, PathBuf};
 
+use crate::random::Rng;
 use glam::{Quat, Vec3};
-use rand_chacha::rand_core::{RngCore, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
 use crate::dataset::{
@@ -246,19 +245,6 @@ pub fn load_model(opts: &TurnOptions) -> Result<Estimator, Error> {
     })
 }
 
-/// Deterministic per-turn randomness.
-struct TurnRng(ChaCha8Rng);
-
-impl TurnRng {
-    fn new(seed: u64, panorama: &str, spec: &str) -> Self {
-        TurnRng(ChaCha8Rng::seed_from_u64(splitmix64(seed ^ fnv1a64(panorama) ^ splitmix64(fnv1a64(spec)))))
-    }
-    fn uniform(&mut self, lo: f32, hi: f32) -> f32 {
-        let u = (self.0.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
-        (lo as f64 + (hi as f64 - lo as f64) * u) as f32
-    }
-}
-
 /// Renders one turn of `prep` (`second` is the room after a scene change).
 pub fn render_turn(
     prep: &PreparedPanorama,
@@ -269,7 +255,8 @@ pub fn render_turn(
     keep_pixels: bool,
 ) -> Result<Turn, Error> {
     let normals = sh::fibonacci_sphere(N_NORMALS);
-    let mut rng = TurnRng::new(opts.seed, &prep.name, &spec.name);
+    // Deterministic per-turn randomness (panorama and turn name hashed into the seed).
+    let mut rng = Rng::new(splitmix64(opts.seed ^ fnv1a64(&prep.name) ^ splitmix64(fnv1a64(&spec.name))), 0);
     let yaw0 = rng.uniform(-180.0, 180.0);
     let yaw0_second = rng.uniform(-180.0, 180.0);
     let n = opts.frames.max(1);
