@@ -31,7 +31,7 @@ static void *body(void *arg) {
     static uint8_t px[256 * 192 * 4];
     for (size_t i = 0; i < sizeof px; i++) px[i] = (uint8_t)(i * 7 % 251);
     envlight_frame f = {px, sizeof px, 256, 192, 0, ENVLIGHT_FORMAT_RGBA8, ENVLIGHT_ORIGIN_TOP_LEFT,
-                        ENVLIGHT_ENCODING_SRGB};
+                        ENVLIGHT_ENCODING_SRGB, 0.0f};
     envlight_result r;
     st_est = envlight_estimate(e, &f, NULL, 0.0, &r);
     float sh[27];

@@ -59,7 +59,7 @@ static int finite27(const float *v) {
 
 static int estimate_handle(envlight_estimator *e, int k, float out[27]) {
     envlight_frame f = {frames[k], sizeof frames[k], W, H, 0, ENVLIGHT_FORMAT_RGBA8,
-                        ENVLIGHT_ORIGIN_TOP_LEFT, ENVLIGHT_ENCODING_SRGB};
+                        ENVLIGHT_ORIGIN_TOP_LEFT, ENVLIGHT_ENCODING_SRGB, 0.0f /* exposure: unknown */};
     envlight_result r;
     int32_t st = envlight_estimate(e, &f, NULL, NAN, &r);
     if (st < 0) return st;
