@@ -168,6 +168,16 @@ struct ProbeState {
     cells: Vec<CellSaturation>,
 }
 
+/// The one check on a backend's raw SH (camera-only and probe paths alike): never pass
+/// non-finite numbers on.
+fn finite_backend_sh(sh: ShCoefficients) -> Result<ShCoefficients, Error> {
+    if sh.is_finite() {
+        Ok(sh)
+    } else {
+        Err(Error::inference("the estimator produced non-finite SH"))
+    }
+}
+
 /// Frame → lighting. See the module docs.
 pub struct Estimator {
     config: EstimatorConfig,
@@ -277,14 +287,10 @@ impl Estimator {
 
     /// The raw camera-space SH of the backend (no deringing, smoothing or rotation).
     pub fn estimate_raw(&self, frame: &Frame<'_>) -> Result<ShCoefficients, Error> {
-        let sh = match &self.backend {
+        finite_backend_sh(match &self.backend {
             Backend::Cnn(m) => m.estimate(frame)?,
             Backend::Classical => self.classical.estimate(frame),
-        };
-        if !sh.is_finite() {
-            return Err(Error::inference("the estimator produced non-finite SH"));
-        }
-        Ok(sh)
+        })
     }
 
     /// The world probe's estimate for an oriented frame: `(world SH, coverage, frames fused)`.
@@ -315,9 +321,7 @@ impl Estimator {
             }
             Backend::Classical => (self.classical.estimate(frame), None),
         };
-        if !prior.is_finite() {
-            return Err(Error::inference("the estimator produced non-finite SH"));
-        }
+        let prior = finite_backend_sh(prior)?;
         let out = st.probe.update(&Observation {
             image: WorkingImage { width: w, height: h, srgb_planar: &st.input },
             saturation: &st.cells,
