@@ -16,7 +16,7 @@ use glam::Vec3;
 use serde::Serialize;
 
 use super::{FusedFrame, Turn};
-use crate::eval::{goes_negative, nrmse, sh_irradiance, si_nrmse, Stats};
+use crate::eval::{best_scale, goes_negative, nrmse, sh_irradiance, si_nrmse, Stats};
 use envlight::colour::luminance;
 use envlight::probe::clip::ClipRule;
 use envlight::probe::ExposureSource;
@@ -44,7 +44,14 @@ pub struct TurnScores {
     pub fused_si: Vec<f64>,
     pub single: Vec<f64>,
     pub single_si: Vec<f64>,
+    /// ln of the best scale of the estimate onto the truth: > 0 when the estimate is too dark.
+    pub fused_ln_scale: Vec<f64>,
+    pub single_ln_scale: Vec<f64>,
     pub coverage: Vec<f32>,
+    /// Per frame: texels compared with the map and the median |ln ratio| over them (the
+    /// scene-change evidence, [`envlight::probe::map::Overlap`]).
+    pub compared: Vec<usize>,
+    pub spread: Vec<f32>,
     pub restarts: Vec<usize>,
     pub held: usize,
     /// Frames whose fused estimate has negative irradiance somewhere.
@@ -64,7 +71,11 @@ pub fn score_turn(turn: &Turn, variant: &str, fused: &[FusedFrame]) -> TurnScore
         fused_si: Vec::new(),
         single: Vec::new(),
         single_si: Vec::new(),
+        fused_ln_scale: Vec::new(),
+        single_ln_scale: Vec::new(),
         coverage: Vec::new(),
+        compared: Vec::new(),
+        spread: Vec::new(),
         restarts: Vec::new(),
         held: 0,
         negative: 0,
@@ -78,7 +89,11 @@ pub fn score_turn(turn: &Turn, variant: &str, fused: &[FusedFrame]) -> TurnScore
         s.fused_si.push(si_nrmse(&ef, &f.gt_irr));
         s.single.push(nrmse(&es, &f.gt_irr));
         s.single_si.push(si_nrmse(&es, &f.gt_irr));
+        s.fused_ln_scale.push(best_scale(&ef, &f.gt_irr).ln());
+        s.single_ln_scale.push(best_scale(&es, &f.gt_irr).ln());
         s.coverage.push(out.estimate.coverage);
+        s.compared.push(out.estimate.overlap.compared);
+        s.spread.push(out.estimate.overlap.spread);
         s.negative += usize::from(goes_negative(&out.camera));
         s.held += usize::from(out.estimate.held);
         if out.estimate.restarted {
