@@ -13,7 +13,10 @@
 //! 1. the caller ([`crate::probe::Observation::clip_radiance`]): a learned estimate — the
 //!    model's optional `clip` output is exactly this quantity (as a natural log) — or, in the
 //!    lab, the oracle value from the HDR render;
-//! 2. otherwise [`ClipRule`], a model-free rule from the clipped share of the frame alone.
+//! 2. otherwise [`ClipRule`], a model-free rule from the clipped share of the frame alone. Its
+//!    scale is then set once per estimate by the probe's energy match (`crate::probe` module
+//!    docs, step 6): the rule decides how the hidden light is shared between the saturated
+//!    texels, the CNN's estimate of the total light how much there is.
 //!
 //! # The area rule
 //! `R = clamp(a · f^b, 1, R_MAX)` in luminance, with `f` the clipped share of the frame's

@@ -104,6 +104,8 @@ impl Overlap {
 pub struct RadianceMap {
     pub weight: Vec<f32>,
     pub radiance: Vec<[f32; 3]>,
+    /// The same mean with clipped pixels at their reading (a lower bound of `radiance`).
+    pub read: Vec<[f32; 3]>,
     pub clipped: Vec<f32>,
     pub last_seen: Vec<u32>,
     splat: Vec<Splat>,
@@ -119,6 +121,7 @@ impl RadianceMap {
         RadianceMap {
             weight: vec![0.0; texels],
             radiance: vec![[0.0; 3]; texels],
+            read: vec![[0.0; 3]; texels],
             clipped: vec![0.0; texels],
             last_seen: vec![0; texels],
             splat: vec![Splat::default(); texels],
@@ -131,6 +134,7 @@ impl RadianceMap {
     pub fn clear(&mut self) {
         self.weight.fill(0.0);
         self.radiance.fill([0.0; 3]);
+        self.read.fill([0.0; 3]);
         self.clipped.fill(0.0);
         self.last_seen.fill(0);
     }
@@ -212,8 +216,14 @@ impl RadianceMap {
     }
 
     /// Compares the frame with the map at exposure `e` (frame units per map unit) over texels
-    /// seen well and unclipped in both, luminances floored at `DARK` in frame units: `(compared,
-    /// disagreeing by more than DISAGREE_LN, median |ln ratio|)`.
+    /// seen well in both and measured (unclipped) in the map, luminances floored at `DARK` in
+    /// frame units: `(compared, disagreeing by more than DISAGREE_LN, median |ln ratio|)`.
+    ///
+    /// A texel the frame sees clipped is compared through its lower bound (the reading): it
+    /// disagrees when the map's value is more than `DISAGREE_LN` below the bound, and agrees
+    /// otherwise (ratio 0), since a measured texel brighter than a clipped reading explains it.
+    /// Without this, a frame of a new, brighter room at a locked exposure — mostly clipped —
+    /// would have nothing to compare, be merged, and make the next frame agree with it.
     pub fn disagreement(&mut self, cube: &CubeMap, e: f32) -> (usize, usize, f32) {
         self.ratios.clear();
         let mut disagreeing = 0;
@@ -222,13 +232,16 @@ impl RadianceMap {
             if self.weight[t] < COMPARE_WEIGHT || self.clipped[t] > C_LOW {
                 continue;
             }
-            let (o, _, kappa, c) = self.observation(cube, t);
-            if kappa < COMPARE_COVERAGE || c > C_LOW {
+            let (o, read, kappa, c) = self.observation(cube, t);
+            if kappa < COMPARE_COVERAGE {
                 continue;
             }
-            let lo = luminance(o).max(DARK);
             let lm = (luminance(self.radiance[t]) * e).max(DARK);
-            let r = (lo.ln() - lm.ln()).abs();
+            let r = if c > C_LOW {
+                (luminance(read).max(DARK).ln() - lm.ln()).max(0.0)
+            } else {
+                (luminance(o).max(DARK).ln() - lm.ln()).abs()
+            };
             disagreeing += usize::from(r > DISAGREE_LN);
             self.ratios.push(r);
         }
@@ -247,6 +260,7 @@ impl RadianceMap {
             let t = self.touched[i] as usize;
             let (o, read, kappa, c) = self.observation(cube, t);
             let o = o.map(|v| v * inv_e);
+            let o_read = read.map(|v| v * inv_e);
             let (w, m) = (self.weight[t], self.radiance[t]);
             let (lo, lm) = (luminance(o), luminance(m));
             let floor = DARK * inv_e;
@@ -277,10 +291,40 @@ impl RadianceMap {
             let w_new = w_old + kappa;
             let (a, b) = (w_old / w_new, kappa / w_new);
             self.radiance[t] = std::array::from_fn(|ch| a * m[ch] + b * o[ch]);
+            let m_read = self.read[t];
+            self.read[t] = std::array::from_fn(|ch| a * m_read[ch] + b * o_read[ch]);
             self.clipped[t] = a * self.clipped[t] + b * c;
             self.weight[t] = w_new.min(WEIGHT_MAX);
             self.last_seen[t] = frame;
         }
+    }
+
+    /// True when the current frame touches a texel the map holds a comparable observation of
+    /// (weight ≥ [`COMPARE_WEIGHT`]); false for a frame that looks where the map has not (a
+    /// jump of the pose, a cut in the stream).
+    pub fn overlaps_measured(&self) -> bool {
+        self.touched.iter().any(|&t| self.weight[t as usize] >= COMPARE_WEIGHT)
+    }
+
+    /// Forgets the texels last seen before frame stamp `since`; returns how many frames' worth
+    /// of stamps remain (the newest stamp − `since` + 1, 0 when no texel is kept).
+    pub fn forget_before(&mut self, since: u32) -> u32 {
+        let mut newest = None;
+        for t in 0..self.weight.len() {
+            if self.weight[t] == 0.0 {
+                continue;
+            }
+            if self.last_seen[t] < since {
+                self.weight[t] = 0.0;
+                self.radiance[t] = [0.0; 3];
+                self.read[t] = [0.0; 3];
+                self.clipped[t] = 0.0;
+                self.last_seen[t] = 0;
+            } else {
+                newest = newest.max(Some(self.last_seen[t]));
+            }
+        }
+        newest.map_or(0, |n| n - since + 1)
     }
 
     /// The texels the current frame touched.
@@ -392,5 +436,38 @@ mod tests {
         let keep = DISAGREE_KEEP * WEIGHT_MAX;
         let want = (keep * blended + k * 0.04) / (keep + k);
         assert!((map.radiance[t][0] - want).abs() < 1e-3, "{} vs {want}", map.radiance[t][0]);
+    }
+
+    #[test]
+    fn a_clipped_reading_disagrees_only_with_a_map_below_its_bound() {
+        let (cube, rays, mut map) = setup();
+        splat_uniform(&mut map, &cube, &rays, Quat::IDENTITY, 0.1, 0.0);
+        map.merge(&cube, 1.0, 1);
+        // Clipped at full white where the map measured 0.1: a factor 10 under the bound.
+        splat_uniform(&mut map, &cube, &rays, Quat::IDENTITY, 4.0, 1.0);
+        let (compared, disagreeing, spread) = map.disagreement(&cube, 1.0);
+        assert!(compared > 20 && disagreeing == compared, "{compared} {disagreeing}");
+        assert!((spread - 10f32.ln()).abs() < 1e-4, "{spread}");
+        // At exposure 16 the map's 0.1 is 1.6 in frame units, above the bound: it explains it.
+        let (compared, disagreeing, spread) = map.disagreement(&cube, 16.0);
+        assert!(compared > 20 && disagreeing == 0 && spread == 0.0, "{compared} {disagreeing} {spread}");
+    }
+
+    #[test]
+    fn forgetting_keeps_the_texels_seen_since() {
+        let (cube, rays, mut map) = setup();
+        splat_uniform(&mut map, &cube, &rays, Quat::IDENTITY, 0.1, 0.0);
+        map.merge(&cube, 1.0, 1);
+        let q = Quat::from_rotation_y(std::f32::consts::PI);
+        splat_uniform(&mut map, &cube, &rays, q, 0.2, 0.0);
+        assert!(!map.overlaps_measured(), "facing away: a jump of the pose");
+        map.merge(&cube, 1.0, 2);
+        splat_uniform(&mut map, &cube, &rays, Quat::IDENTITY, 0.1, 0.0);
+        assert!(map.overlaps_measured());
+        assert_eq!(map.forget_before(2), 1);
+        assert_eq!(map.weight[cube.texel_of(Vec3::Z)], 0.0);
+        assert!(map.weight[cube.texel_of(-Vec3::Z)] > 0.0);
+        assert_eq!(map.forget_before(3), 0, "nothing seen since: all forgotten");
+        assert!(map.is_empty());
     }
 }

@@ -31,10 +31,16 @@
 //!    than a factor 2 ([`map::DISAGREE_LN`]). When more than [`ProbeConfig::change_share`] of at
 //!    least [`CHANGE_MIN_TEXELS`] compared texels disagree, the frame is evidence of a new
 //!    scene and is held back (not merged, so one odd frame cannot corrupt the map); after
-//!    [`ProbeConfig::change_frames`] such frames in a row the probe restarts from the current
-//!    frame. Isolated disagreeing texels (a lamp switched off) are replaced in place by the merge
-//!    rules. Both are decided by evidence in the pixels, never by elapsed time, so they behave
-//!    the same at 10 or 90 fps.
+//!    [`ProbeConfig::change_frames`] such frames in a row the probe restarts. Isolated
+//!    disagreeing texels (a lamp switched off) are replaced in place by the merge rules. A texel
+//!    the frame sees clipped is compared through its lower bound ([`map::RadianceMap::disagreement`]),
+//!    so a new, brighter room at a locked exposure is evidence too. Both are decided by evidence
+//!    in the pixels, never by elapsed time, so they behave the same at 10 or 90 fps.
+//!    A frame that looks only where the map has nothing (the pose jumped: a relocalisation, a
+//!    cut in the stream) cannot be compared; it opens an **epoch**, and a restart forgets only
+//!    what was seen before the last epoch, so a new room that was first seen where the map was
+//!    empty keeps its frames when it is finally compared with the old one. Without an epoch a
+//!    restart starts from the current frame.
 //! 5. **Merge** ([`map`] module docs: saturation-aware rules) and prior update: the prior is
 //!    the running mean of `rotate(cnn_t, q_t) / e_t` over the last [`ProbeConfig::prior_frames`]
 //!    frames.
@@ -43,7 +49,16 @@
 //!    `Σ_j radiance_j ∫_j Y_i dω`, multiplied by `e_t` so that it is in the current frame's units,
 //!    as the SH contract wants. The caller rotates it into the camera (`rotate(sh, q⁻¹)`).
 //!    Coverage = `Σ_j α_j Ω_j / 4π`.
-//!
+//!    **Energy match.** How much light clipping hides varies by orders of magnitude between
+//!    scenes, and nothing in a frame's clipped area predicts it well (the area rule's residual
+//!    is ln sd 1.3 on the training turns), while the CNN, trained on HDR panoramas, estimates
+//!    the total light within about ±50%. So the area rule only says *where* the hidden light
+//!    is: its excess over the reading, `α_j·(L_j − read_j)`, is scaled by one factor so that the
+//!    estimate's luminous energy is [`ENERGY_MATCH`] × the prior's (ramping from 1× as the
+//!    coverage grows to [`MATCH_RAMP_COVERAGE`]); the factor is at least 0 — the estimate
+//!    never drops below what the frames read — and at most 50. A caller's clipped radiance (a
+//!    learned `clip` output) is taken as given.
+
 //! # Time
 //! Timestamps only detect interruptions: time going backwards (a new clock, a replayed stream)
 //! or a gap longer than [`ProbeConfig::gap_s`] (the app was paused; the user may have moved)
@@ -86,13 +101,23 @@ pub const CHANGE_MIN_TEXELS: usize = 12;
 /// The weight cap of a stale map (after a gap or a clock going backwards): a quarter of a fresh
 /// full-coverage observation, which then carries 80% of the blend.
 pub const STALE_WEIGHT: f32 = 0.25;
-/// Coverage at which the energy floor reaches its full value ([`ProbeConfig::energy_floor`]):
-/// half of the sphere, what a 360° turn at ±20° pitch sees by its middle.
-pub const FLOOR_RAMP_COVERAGE: f32 = 0.5;
+/// Coverage at which the energy match reaches its full target: half of the sphere, what a 360°
+/// turn at ±20° pitch sees by its middle. Below it the target ramps from 1× the prior, since a
+/// map that has seen little is mostly the prior already.
+pub const MATCH_RAMP_COVERAGE: f32 = 0.5;
+/// The energy match's target, in units of the prior's luminous energy. The shipped CNN's
+/// single-frame estimates are darker than the truth (median ln scale +0.36 on the turns); 1.2
+/// was the best of 1.0, 1.1, 1.2, 1.3, 1.4, 1.7 for 360° and 120° turns, auto and locked
+/// exposure, over all 118 panoramas of `../shared/hdri` (`envlight eval-turns --split all
+/// --variants probe+match:X`, README "World-space probe").
+pub const ENERGY_MATCH: f32 = 1.2;
 /// Largest |ln e| accepted from any estimate: 24 stops (ln 2²⁴ = 16.6) either side of the
 /// reference frame, beyond any camera's exposure range and far inside f32's (2^±126), so that
 /// map radiance × exposure cannot overflow.
 const LN_EXPOSURE_LIMIT: f32 = 16.6;
+/// Largest multiplier of the hidden light under the energy match: 50× the area rule, about the
+/// rule's spread (ln sd 1.3, so ±3σ ≈ 50×) on the training turns.
+const MATCH_SCALE_MAX: f32 = 50.0;
 
 /// How the probe fills the texels it has not seen.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -123,11 +148,10 @@ pub struct ProbeConfig {
     pub gap_s: f64,
     /// Unseen-texel fill.
     pub fill: PriorFill,
-    /// Energy floor from the CNN: when the map has saturated texels and its total luminous
-    /// energy is below `f ×` the prior's, the difference is added to the saturated texels (in
-    /// proportion to their clipped share); `f` ramps from 1 to `energy_floor` as the coverage
-    /// grows to [`FLOOR_RAMP_COVERAGE`]. 0 = off.
-    pub energy_floor: f32,
+    /// The energy match (module docs, step 6): the light hidden in saturated texels is scaled
+    /// so that the estimate's luminous energy is `energy_match ×` the prior's once half of the
+    /// sphere is seen. 0 = off (the restoration as it is).
+    pub energy_match: f32,
 }
 
 impl Default for ProbeConfig {
@@ -141,7 +165,7 @@ impl Default for ProbeConfig {
             change_spread: 0.25,
             gap_s: 2.0,
             fill: PriorFill::Plain,
-            energy_floor: 0.0,
+            energy_match: ENERGY_MATCH,
         }
     }
 }
@@ -230,17 +254,22 @@ pub struct WorldProbe {
     cube: Arc<CubeMap>,
     map: RadianceMap,
     rays: Option<CameraRays>,
-    /// Per texel: the prior's radiance (scratch of the estimate).
-    prior_radiance: Vec<[f32; 3]>,
     /// World-space prior in map units and the number of frames in its mean.
     prior: ShCoefficients,
     prior_count: u32,
     /// Map exposure per host exposure unit, once known.
     host_scale: Option<f64>,
     last_time: Option<f64>,
-    /// Frames merged since the last restart (also the texels' age stamp).
+    /// Frames merged since the last restart.
     fused: u32,
+    /// Frames merged since the last reset: the texels' age stamp (`last_seen`).
+    stamp: u32,
+    /// The stamp of the first frame after the last discontinuity (module docs, step 4).
+    epoch: Option<u32>,
     evidence: u32,
+    /// A frame since the last restart came with the caller's clipped radiance: the restoration
+    /// is the caller's knowledge, not the area rule's guess, and the energy match leaves it be.
+    clip_given: bool,
 }
 
 /// The shared default cube map (its basis integrals take a few milliseconds to build).
@@ -266,13 +295,15 @@ impl WorldProbe {
             map: RadianceMap::new(n),
             cube,
             rays: None,
-            prior_radiance: vec![[0.0; 3]; n],
             prior: ShCoefficients::zero(),
             prior_count: 0,
             host_scale: None,
             last_time: None,
             fused: 0,
+            stamp: 0,
+            epoch: None,
             evidence: 0,
+            clip_given: false,
         })
     }
 
@@ -296,7 +327,10 @@ impl WorldProbe {
         self.host_scale = None;
         self.last_time = None;
         self.fused = 0;
+        self.stamp = 0;
+        self.epoch = None;
         self.evidence = 0;
+        self.clip_given = false;
     }
 
     /// Fuses one frame and returns the estimate (module docs). Errors: `NonFinite` /
@@ -319,6 +353,9 @@ impl WorldProbe {
             Overlap { exposure_texels: ln_overlap.1, ln_exposure: ln_overlap.0, ..Overlap::default() };
         let (mut held, mut restarted) = (false, false);
         if self.fused > 0 {
+            if !self.map.overlaps_measured() {
+                self.epoch = Some(self.stamp + 1);
+            }
             let (compared, disagreeing, spread) = self.map.disagreement(&self.cube, e);
             overlap.compared = compared;
             overlap.disagreeing = disagreeing;
@@ -328,16 +365,17 @@ impl WorldProbe {
                     || spread > self.config.change_spread);
             self.evidence = if evidence { self.evidence + 1 } else { 0 };
             if self.evidence >= self.config.change_frames.max(1) {
-                self.restart();
-                (e, source) = self.reference_exposure(obs.exposure);
+                (e, source) = self.restart(obs);
                 restarted = true;
             } else {
                 held = evidence;
             }
         }
         if !held {
+            self.clip_given |= obs.clip_radiance.is_some();
             self.fused += 1;
-            self.map.merge(&self.cube, e, self.fused);
+            self.stamp += 1;
+            self.map.merge(&self.cube, e, self.stamp);
             self.merge_prior(&obs.prior, q, e);
         }
         let (sh_map, coverage) = self.estimate_map_units();
@@ -442,79 +480,134 @@ impl WorldProbe {
         self.prior = self.prior.lerp(&world, 1.0 / self.prior_count as f32);
     }
 
-    fn restart(&mut self) {
-        self.map.clear();
+    /// A new scene (module docs, step 4): forgets the map — all of it, or, after a
+    /// discontinuity, what was seen before it — and the prior; returns the frame's exposure
+    /// in the units of what is kept.
+    fn restart(&mut self, obs: &Observation<'_>) -> (f32, ExposureSource) {
+        self.evidence = 0;
+        self.clip_given = false;
+        let kept = self.epoch.take().map_or(0, |since| self.map.forget_before(since));
+        let exposure = if kept > 0 {
+            self.fused = kept;
+            let (e, source, _) = self.exposure(obs);
+            (e, source)
+        } else {
+            self.map.clear();
+            self.fused = 0;
+            self.reference_exposure(obs.exposure)
+        };
         self.prior = ShCoefficients::zero();
         self.prior_count = 0;
-        self.fused = 0;
-        self.evidence = 0;
+        exposure
     }
 
-    /// The fused SH in map units and the coverage (module docs, step 6).
+    /// The fused SH in map units and the coverage (module docs, step 6), in one pass over the
+    /// texels: the SH is linear in the restoration's multiplier and the fill, so it is kept as
+    /// four sums — read radiance, hidden light, prior fill, saturated share — and combined once
+    /// the energies that set the multipliers are known.
     fn estimate_map_units(&mut self) -> (ShCoefficients, f32) {
         let cube = &*self.cube;
         let p = &self.prior.rgb;
-        let (mut seen_map, mut seen_prior, mut covered, mut prior_energy) = (0.0f32, 0.0f32, 0.0f32, 0.0f32);
+        let mut sums = EstimateSums::default();
         for t in 0..cube.len() {
             let y = &cube.basis[t];
             let pr: [f32; 3] = std::array::from_fn(|c| (0..9).map(|i| p[c][i] * y[i]).sum::<f32>().max(0.0));
-            self.prior_radiance[t] = pr;
             let a = (self.map.weight[t] / WEIGHT_FULL).min(1.0);
-            let omega = cube.solid_angle[t];
-            covered += a * omega;
-            seen_map += a * omega * luminance(self.map.radiance[t]);
-            seen_prior += a * omega * luminance(pr);
-            prior_energy += omega * luminance(pr);
+            let (omega, b) = (cube.solid_angle[t], &cube.basis_integral[t]);
+            let lp = luminance(pr);
+            sums.prior_energy += omega * lp;
+            if a < 1.0 {
+                sums.fill_energy += omega * (1.0 - a) * lp;
+                add_projection(&mut sums.fill, &pr, 1.0 - a, b);
+            }
+            if a <= 0.0 {
+                continue;
+            }
+            let (m, rd) = (&self.map.radiance[t], &self.map.read[t]);
+            sums.covered += a * omega;
+            sums.seen_map += a * omega * luminance(*m);
+            sums.seen_prior += a * omega * lp;
+            sums.read_energy += a * omega * luminance(*rd);
+            add_projection(&mut sums.read, rd, a, b);
+            let share = a * self.map.clipped[t];
+            if share > 0.0 {
+                let hidden: [f32; 3] = std::array::from_fn(|c| (m[c] - rd[c]).max(0.0));
+                sums.hidden_energy += a * omega * luminance(hidden);
+                add_projection(&mut sums.hidden, &hidden, a, b);
+                sums.saturated += share * omega;
+                // Energy added to a map with nothing restored goes to the saturated texels, in
+                // their own colour.
+                let ym = luminance(*m);
+                let colour = if ym > 0.0 { m.map(|v| v / ym) } else { [1.0; 3] };
+                add_projection(&mut sums.spread, &colour, share, b);
+            }
         }
+        let coverage = (sums.covered / (4.0 * std::f32::consts::PI)).clamp(0.0, 1.0);
         let fill = match self.config.fill {
-            PriorFill::MatchSeen if seen_prior > 0.0 && seen_map > 0.0 => {
-                (seen_map / seen_prior).clamp(0.25, 4.0)
+            PriorFill::MatchSeen if sums.seen_prior > 0.0 && sums.seen_map > 0.0 => {
+                (sums.seen_map / sums.seen_prior).clamp(0.25, 4.0)
             }
             _ => 1.0,
         };
-        let mut acc = [[0.0f32; 9]; 3];
-        let (mut energy, mut saturated) = (0.0f32, 0.0f32);
-        for t in 0..cube.len() {
-            let a = (self.map.weight[t] / WEIGHT_FULL).min(1.0);
-            let (m, pr, b) = (&self.map.radiance[t], &self.prior_radiance[t], &cube.basis_integral[t]);
-            let l: [f32; 3] = std::array::from_fn(|c| a * m[c] + (1.0 - a) * fill * pr[c]);
-            for c in 0..3 {
-                for i in 0..9 {
-                    acc[c][i] += l[c] * b[i];
-                }
-            }
-            energy += luminance(l) * cube.solid_angle[t];
-            saturated += a * self.map.clipped[t] * cube.solid_angle[t];
+        let (hidden_scale, per_sr) = self.energy_match(&sums, fill, coverage);
+        let rgb = std::array::from_fn(|c| {
+            std::array::from_fn(|i| {
+                sums.read[c][i]
+                    + hidden_scale * sums.hidden[c][i]
+                    + fill * sums.fill[c][i]
+                    + per_sr * sums.spread[c][i]
+            })
+        });
+        (ShCoefficients { rgb }, coverage)
+    }
+
+    /// The energy match (module docs, step 6): the multiplier of the hidden light and, for a map
+    /// with saturated texels but nothing restored (clipped pixels taken as read), the energy per
+    /// steradian of saturated share to add. `(1, 0)` when off.
+    fn energy_match(&self, sums: &EstimateSums, fill: f32, coverage: f32) -> (f32, f32) {
+        let beta = self.config.energy_match;
+        if beta <= 0.0 || self.clip_given || sums.saturated <= 0.0 || sums.prior_energy <= 0.0 {
+            return (1.0, 0.0);
         }
-        let coverage = (covered / (4.0 * std::f32::consts::PI)).clamp(0.0, 1.0);
-        // The floor's excess over 1 grows with the map: a map that has seen little is mostly
-        // the prior already.
-        let floor = if self.config.energy_floor > 0.0 {
-            1.0 + (self.config.energy_floor - 1.0) * (coverage / FLOOR_RAMP_COVERAGE).min(1.0)
+        let target = 1.0 + (beta - 1.0) * (coverage / MATCH_RAMP_COVERAGE).min(1.0);
+        let missing = target * sums.prior_energy - sums.read_energy - fill * sums.fill_energy;
+        if sums.hidden_energy > 0.0 {
+            ((missing / sums.hidden_energy).clamp(0.0, MATCH_SCALE_MAX), 0.0)
         } else {
-            0.0
-        };
-        let missing = floor * prior_energy - energy;
-        if missing > 0.0 && saturated > 0.0 {
-            // Spread the missing luminous energy over the saturated texels, in their own colour.
-            let per_sr = missing / saturated;
-            for t in 0..cube.len() {
-                let share = (self.map.weight[t] / WEIGHT_FULL).min(1.0) * self.map.clipped[t];
-                if share <= 0.0 {
-                    continue;
-                }
-                let m = self.map.radiance[t];
-                let y = luminance(m);
-                let colour = if y > 0.0 { m.map(|v| v / y) } else { [1.0; 3] };
-                let b = &cube.basis_integral[t];
-                for c in 0..3 {
-                    for i in 0..9 {
-                        acc[c][i] += per_sr * share * colour[c] * b[i];
-                    }
-                }
-            }
+            (1.0, missing.max(0.0) / sums.saturated)
         }
-        (ShCoefficients { rgb: acc }, coverage)
+    }
+}
+
+/// The running sums of one estimate (map units): SH projections `Σ_j weight_j · value_j ·
+/// ∫_j Y_i dω` and luminous energies `Σ_j weight_j · lum(value_j) · Ω_j`.
+#[derive(Default)]
+struct EstimateSums {
+    /// Seen texels at their reading, `α_j · read_j`.
+    read: [[f32; 9]; 3],
+    read_energy: f32,
+    /// What the restoration adds above the reading, `α_j · (L_j − read_j)`.
+    hidden: [[f32; 9]; 3],
+    hidden_energy: f32,
+    /// The prior where the map is not trusted, `(1 − α_j) · prior_j`.
+    fill: [[f32; 9]; 3],
+    fill_energy: f32,
+    /// Saturated share in the texels' own colour, `α_j · clipped_j · colour_j`, and its solid angle.
+    spread: [[f32; 9]; 3],
+    saturated: f32,
+    prior_energy: f32,
+    covered: f32,
+    seen_map: f32,
+    seen_prior: f32,
+}
+
+/// `acc += k · value ⊗ basis_integral`.
+fn add_projection(acc: &mut [[f32; 9]; 3], value: &[f32; 3], k: f32, b: &[f32; 9]) {
+    for c in 0..3 {
+        let v = k * value[c];
+        for i in 0..9 {
+            acc[c][i] += v * b[i];
+        }
     }
 }
 

@@ -4,6 +4,7 @@
 use glam::{Quat, Vec3};
 
 use super::*;
+use crate::colour::luminance;
 use crate::error::Status;
 use crate::frame::Frame;
 
@@ -202,13 +203,91 @@ fn a_full_turn_recovers_the_room_and_its_sun() {
     let (light, _) = sh::dominant_light(&est.sh_world);
     let (want, _) = sh::dominant_light(&truth);
     assert!(light.direction.dot(want.direction) > 0.98, "{:?} vs {:?}", light.direction, want.direction);
-    // Taken as read, the clipped sun is lost: much worse.
-    let mut g =
-        Feeder::new(ProbeConfig { hfov_deg: HFOV, clip: ClipRestoration::AsRead, ..ProbeConfig::default() });
-    let (as_read, _) = turn(&mut g, &room, 24, k, false);
-    let err_read = irradiance_nrmse(&as_read.sh_world, &truth.scale(k));
+    // Taken as read, with no energy match, the clipped sun is lost: much worse.
+    let as_read = ProbeConfig {
+        hfov_deg: HFOV,
+        clip: ClipRestoration::AsRead,
+        energy_match: 0.0,
+        ..ProbeConfig::default()
+    };
+    let (plain, _) = turn(&mut Feeder::new(as_read), &room, 24, k, false);
+    let err_read = irradiance_nrmse(&plain.sh_world, &truth.scale(k));
     eprintln!("taken as read: {err_read}");
     assert!(err_read > 3.0 * err, "as read {err_read} vs restored {err}");
+    // The energy match puts much of it back from the prior's energy alone.
+    let matched = ProbeConfig { energy_match: ENERGY_MATCH, ..as_read };
+    let (m, _) = turn(&mut Feeder::new(matched), &room, 24, k, false);
+    let err_match = irradiance_nrmse(&m.sh_world, &truth.scale(k));
+    eprintln!("taken as read, energy matched: {err_match}");
+    assert!(err_match < 0.6 * err_read, "matched {err_match} vs as read {err_read}");
+}
+
+/// Luminous energy ∫L dω of an SH.
+fn energy(sh: &ShCoefficients) -> f32 {
+    luminance(sh.dc()) * sh::DC_SPHERE_INTEGRAL as f32
+}
+
+#[test]
+fn the_energy_match_scales_the_rule_to_the_prior_and_never_below_the_reading() {
+    let room = Room::a();
+    let k = 1.5;
+    let rule = ProbeConfig { hfov_deg: HFOV, ..ProbeConfig::default() };
+    let off = ProbeConfig { energy_match: 0.0, ..rule };
+    let as_read = ProbeConfig { clip: ClipRestoration::AsRead, energy_match: 0.0, ..rule };
+    // The turn's prior is 0.85 × the truth: the matched estimate carries 1.2 × that energy
+    // (up to the prior's clamp at zero and the map's own discretisation).
+    let (est, _) = turn(&mut Feeder::new(rule), &room, 24, k, false);
+    let (unmatched, _) = turn(&mut Feeder::new(off), &room, 24, k, false);
+    let want = ENERGY_MATCH * 0.85 * energy(&room.sh()) * k;
+    let got = energy(&est.sh_world);
+    eprintln!("energy {got} (want {want}; the rule alone {})", energy(&unmatched.sh_world));
+    assert!((got / want - 1.0).abs() < 0.05, "energy {got} vs {want}");
+    assert!((energy(&unmatched.sh_world) / want - 1.0).abs() > 0.1, "the test must move the energy");
+    // A prior far too dark cannot take away what the frames measured: the estimate keeps at
+    // least the energy of the clipped pixels as read.
+    let mut dark = Feeder::new(rule);
+    let mut read = Feeder::new(as_read);
+    for i in 0..24 {
+        let (yaw, pitch) = (15.0 * i as f32, if i % 2 == 0 { 20.0 } else { -20.0 });
+        let t = i as f64 / 30.0;
+        let (d, r) = (
+            dark.look(&room, pose(yaw, pitch), k, t, false, 0.1),
+            read.look(&room, pose(yaw, pitch), k, t, false, 0.1),
+        );
+        assert!(energy(&d.sh_world) >= 0.999 * energy(&r.sh_world), "frame {i}: {d:?} vs {r:?}");
+    }
+    // A caller's clipped radiance (here the oracle) is taken as given.
+    let (oracle, _) = turn(&mut Feeder::new(rule), &room, 24, k, true);
+    let (oracle_off, _) = turn(&mut Feeder::new(off), &room, 24, k, true);
+    assert_eq!(oracle.sh_world, oracle_off.sh_world);
+}
+
+#[test]
+fn a_new_room_seen_first_where_the_map_is_empty_keeps_its_frames_at_the_restart() {
+    let (a, b) = (Room::a(), Room::b());
+    let mut f = Feeder::new(ProbeConfig { hfov_deg: HFOV, ..ProbeConfig::default() });
+    // Room A over yaw 0..165°: the map covers about -37° to 202°.
+    for i in 0..12 {
+        f.look(&a, pose(15.0 * i as f32, 0.0), 1.5, i as f64 / 30.0, true, 1.0);
+    }
+    // Room B from yaw 250°, where the map is empty (the pose jumped), turning into A's part.
+    let (mut restart, mut held) = (None, 0);
+    for i in 0..12 {
+        let e = f.look(&b, pose(250.0 + 15.0 * i as f32, 0.0), 3.0, 0.5 + i as f64 / 30.0, true, 1.0);
+        if e.restarted {
+            restart = Some((i, e.frames_fused));
+            break;
+        }
+        held += u32::from(e.held);
+    }
+    let (at, fused) = restart.expect("room B was never detected");
+    // Every merged frame of B was kept (the held evidence frame was never merged): B counts
+    // from its first frame, not from the restart.
+    assert!(at >= 3, "B's first frames barely overlap A: nothing to compare before frame 3");
+    assert_eq!(fused, at + 1 - held, "restart at B's frame {at} kept {fused} frames ({held} held)");
+    // A's texels (yaw 90°, seen only in A) are forgotten.
+    let t = f.probe.cube().texel_of(pose(90.0, 0.0) * Vec3::Z);
+    assert_eq!(f.probe.map().weight[t], 0.0);
 }
 
 #[test]

@@ -91,7 +91,7 @@ pub struct Variant {
 impl Variant {
     /// `probe` (library defaults) or `+`-joined modifiers of the defaults: `as-read`, `oracle`,
     /// `host` (the true exposure as the host's), `match-seen`, `rule:SCALE:EXPONENT`,
-    /// `floor:X` (energy floor), `share:X` / `spread:X` (change evidence), `no-model-clip` (ignore
+    /// `match:X` (energy match, 0 = off), `prior-frames:N`, `share:X` / `spread:X` (change evidence), `no-model-clip` (ignore
     /// the model's `clip` output), e.g.
     /// `as-read+floor:1`.
     pub fn named(name: &str, hfov_deg: f32) -> Result<Variant, Error> {
@@ -115,7 +115,8 @@ impl Variant {
                 ["rule", a, b] => {
                     v.probe.clip = ClipRestoration::Rule(ClipRule { scale: number(a)?, exponent: number(b)? })
                 }
-                ["floor", x] => v.probe.energy_floor = number(x)?,
+                ["match", x] => v.probe.energy_match = number(x)?,
+                ["prior-frames", x] => v.probe.prior_frames = number(x)? as u32,
                 ["share", x] => v.probe.change_share = number(x)?,
                 ["spread", x] => v.probe.change_spread = number(x)?,
                 _ => return Err(invalid(format!("unknown variant modifier '{token}' in '{name}'"))),

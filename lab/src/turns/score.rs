@@ -47,6 +47,10 @@ pub struct TurnScores {
     /// ln of the best scale of the estimate onto the truth: > 0 when the estimate is too dark.
     pub fused_ln_scale: Vec<f64>,
     pub single_ln_scale: Vec<f64>,
+    /// ln of the ratio of mean irradiance luminance over the normals (the total light), truth
+    /// over estimate.
+    pub fused_ln_energy: Vec<f64>,
+    pub single_ln_energy: Vec<f64>,
     pub coverage: Vec<f32>,
     /// Per frame: texels compared with the map and the median |ln ratio| over them (the
     /// scene-change evidence, [`envlight::probe::map::Overlap`]).
@@ -73,6 +77,8 @@ pub fn score_turn(turn: &Turn, variant: &str, fused: &[FusedFrame]) -> TurnScore
         single_si: Vec::new(),
         fused_ln_scale: Vec::new(),
         single_ln_scale: Vec::new(),
+        fused_ln_energy: Vec::new(),
+        single_ln_energy: Vec::new(),
         coverage: Vec::new(),
         compared: Vec::new(),
         spread: Vec::new(),
@@ -91,6 +97,8 @@ pub fn score_turn(turn: &Turn, variant: &str, fused: &[FusedFrame]) -> TurnScore
         s.single_si.push(si_nrmse(&es, &f.gt_irr));
         s.fused_ln_scale.push(best_scale(&ef, &f.gt_irr).ln());
         s.single_ln_scale.push(best_scale(&es, &f.gt_irr).ln());
+        s.fused_ln_energy.push((mean_luminance(&f.gt_irr) / mean_luminance(&ef)).ln());
+        s.single_ln_energy.push((mean_luminance(&f.gt_irr) / mean_luminance(&es)).ln());
         s.coverage.push(out.estimate.coverage);
         s.compared.push(out.estimate.overlap.compared);
         s.spread.push(out.estimate.overlap.spread);
@@ -106,6 +114,10 @@ pub fn score_turn(turn: &Turn, variant: &str, fused: &[FusedFrame]) -> TurnScore
     }
     s.jitter = world_jitter(turn, fused, &normals);
     s
+}
+
+fn mean_luminance(e: &[[f32; 3]]) -> f64 {
+    e.iter().map(|v| f64::from(luminance(*v))).sum::<f64>() / e.len().max(1) as f64
 }
 
 /// World jitter over the second half of the turn (module docs).
