@@ -23,10 +23,16 @@
 //! samples, coloured by the clipped pixels' own reading: `R_c = R · m_c / lum(m)`, `m` their mean
 //! linear RGB as read. A small clipped area is a compact source, far brighter than white (the
 //! sun, a bare bulb); a large one is a window or an overcast sky, a few times white. With `b ≈
-//! −1` each frame's hidden energy `(R − 1)·f` would be the same whatever its clipped area; the
-//! default constants ([`ClipRule::CALIBRATED`]) are a least-squares fit of `ln R` against `ln f`
-//! on the oracle clipped radiance of the training panoramas' head turns (`envlight eval-turns
-//! --calibrate-clip`, README), never on the validation panoramas.
+//! −1` each frame's hidden energy `(R − 1)·f` would be the same whatever its clipped area.
+//!
+//! The rule is a weak predictor: a least-squares fit of `ln R` against `ln f` on the oracle
+//! clipped radiance of the 100 training panoramas' turns (`envlight eval-turns --split train
+//! --calibrate-clip`) gives `R = 5.09 · f^0.14` with a residual of 1.34 in ln R, and adding the
+//! bright tail below the clip, the clipped blobs, the frame's mean and the CNN's DC only brings
+//! it to 1.28 (2026-12-18). That is why the probe's energy match sets the scale and the rule
+//! only shares the light between texels; under the match, the default constants
+//! ([`ClipRule::CALIBRATED`], from an earlier calibration that this fit does not reproduce) and the
+//! least-squares fit score the same on the turns (README, "World probe").
 
 use crate::colour::luminance;
 
@@ -57,7 +63,7 @@ pub struct ClipRule {
 }
 
 impl ClipRule {
-    /// Fitted on the training split (module docs; README "World-space probe").
+    /// The default rule (module docs: the energy match sets its scale).
     pub const CALIBRATED: ClipRule = ClipRule { scale: 2.0, exponent: -0.5 };
 
     /// The rule's clipped luminance for a clipped share `f` of the frame (0 < f ≤ 1).
