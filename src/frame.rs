@@ -92,7 +92,8 @@ pub const CLIPPED_CODE: u8 = 255;
 /// One saturated channel is enough because it already hides that channel's radiance.
 #[inline]
 pub fn is_clipped(rgb: [u8; 3]) -> bool {
-    rgb.contains(&CLIPPED_CODE)
+    // Not `contains`: that is a `memchr` call, ten times the cost of three comparisons.
+    (rgb[0] == CLIPPED_CODE) | (rgb[1] == CLIPPED_CODE) | (rgb[2] == CLIPPED_CODE)
 }
 
 /// `v / 255` for every 8-bit value: the values as stored (sRGB frames fed to the model, linear
@@ -319,31 +320,59 @@ impl<'a> Frame<'a> {
         let (w, h) = (self.width as usize, self.height as usize);
         let (cols, rows) = (cols as usize, rows as usize);
         let step = ((w / cols).min(h / rows) / 4).max(1);
-        let bpp = self.format.bytes_per_pixel();
-        let offs = self.format.rgb_offsets();
-        let clipped = |p: &[u8]| is_clipped([p[offs[0]], p[offs[1]], p[offs[2]]]);
-        // Pass 1: samples and clipped samples per cell, row by row. Most rows hold no clipped
-        // pixel: one branch-free pass over the whole row (a superset of its samples) settles
-        // them, and their cells only count samples.
-        out.fill(CellSaturation::default());
+        let mask = channel_mask(self.format.bytes_per_pixel(), self.format.rgb_offsets());
+        let mut total = 0;
+        // The last band without a clipped sample and its sampled rows: a clean band with as
+        // many rows is a copy of it.
+        let mut clean: Option<(usize, usize)> = None;
+        // Most bands of cells hold no clipped pixel: one branch-free pass over each of their
+        // sampled rows (a superset of the samples) settles them, and their cells only count
+        // samples. The few others are scanned pixel by pixel.
         for (cy, ys) in cell_spans(rows, h).enumerate() {
-            let cells = &mut out[cy * cols..(cy + 1) * cols];
-            for y in ys.step_by(step) {
-                let row = self.row_bytes(y);
-                let any = row_has_clipped(row, bpp, offs);
-                for (cell, xs) in cells.iter_mut().zip(cell_spans(cols, w)) {
-                    if !any {
-                        cell.samples += if step == 1 { xs.len() } else { xs.len().div_ceil(step) } as u32;
-                        continue;
-                    }
-                    for p in row[xs.start * bpp..xs.end * bpp].chunks_exact(bpp).step_by(step) {
-                        cell.samples += 1;
-                        cell.clipped += u32::from(clipped(p));
+            let band = cy * cols..(cy + 1) * cols;
+            let mut sampled = ys.clone().step_by(step);
+            if sampled.any(|y| row_has_clipped(self.row_bytes(y), &mask)) {
+                total += self.scan_band(ys, step, &mut out[band]);
+                continue;
+            }
+            let band_rows = ys.step_by(step).len();
+            match clean {
+                Some((from, n)) if n == band_rows => {
+                    out.copy_within(from * cols..(from + 1) * cols, band.start)
+                }
+                _ => {
+                    for (cell, xs) in out[band].iter_mut().zip(cell_spans(cols, w)) {
+                        let samples = band_rows as u32 * samples_along(xs.len(), step);
+                        *cell = CellSaturation { samples, ..CellSaturation::default() };
                     }
                 }
             }
+            clean = Some((cy, band_rows));
         }
-        let total: u32 = out.iter().map(|c| c.clipped).sum();
+        total
+    }
+
+    /// [`Frame::scan_saturation`] of one band of cells (source rows `ys`) that has a clipped
+    /// pixel in one of its sampled rows; returns the band's clipped samples.
+    fn scan_band(&self, ys: std::ops::Range<usize>, step: usize, cells: &mut [CellSaturation]) -> u32 {
+        let (w, cols) = (self.width as usize, cells.len());
+        let (bpp, offs) = (self.format.bytes_per_pixel(), self.format.rgb_offsets());
+        let clipped = |p: &[u8]| is_clipped([p[offs[0]], p[offs[1]], p[offs[2]]]);
+        let mask = channel_mask(bpp, offs);
+        // Pass 1: samples and clipped samples.
+        cells.fill(CellSaturation::default());
+        for y in ys.clone().step_by(step) {
+            let row = self.row_bytes(y);
+            let any = row_has_clipped(row, &mask);
+            for (cell, xs) in cells.iter_mut().zip(cell_spans(cols, w)) {
+                cell.samples += samples_along(xs.len(), step);
+                if any {
+                    let span = row[xs.start * bpp..xs.end * bpp].chunks_exact(bpp).step_by(step);
+                    cell.clipped += span.filter(|p| clipped(p)).count() as u32;
+                }
+            }
+        }
+        let total: u32 = cells.iter().map(|c| c.clipped).sum();
         if total == 0 {
             return 0;
         }
@@ -352,20 +381,16 @@ impl<'a> Frame<'a> {
             Encoding::Srgb => colour::srgb8_to_linear_table(),
             Encoding::Linear => identity_table(),
         };
-        for (cy, ys) in cell_spans(rows, h).enumerate() {
-            let cells = &mut out[cy * cols..(cy + 1) * cols];
-            for y in ys.step_by(step) {
-                let row = self.row_bytes(y);
-                for (cell, xs) in cells.iter_mut().zip(cell_spans(cols, w)) {
-                    if cell.clipped == 0 {
-                        continue;
-                    }
-                    for p in row[xs.start * bpp..xs.end * bpp].chunks_exact(bpp).step_by(step) {
-                        let sum =
-                            if clipped(p) { &mut cell.clipped_linear } else { &mut cell.unclipped_linear };
-                        for (s, o) in sum.iter_mut().zip(offs) {
-                            *s += lut[p[o] as usize];
-                        }
+        for y in ys.step_by(step) {
+            let row = self.row_bytes(y);
+            for (cell, xs) in cells.iter_mut().zip(cell_spans(cols, w)) {
+                if cell.clipped == 0 {
+                    continue;
+                }
+                for p in row[xs.start * bpp..xs.end * bpp].chunks_exact(bpp).step_by(step) {
+                    let sum = if clipped(p) { &mut cell.clipped_linear } else { &mut cell.unclipped_linear };
+                    for (s, o) in sum.iter_mut().zip(offs) {
+                        *s += lut[p[o] as usize];
                     }
                 }
             }
@@ -455,23 +480,34 @@ fn cell_spans(n: usize, len: usize) -> impl Iterator<Item = std::ops::Range<usiz
     })
 }
 
-/// True when any pixel of `row` (`bpp` bytes each) has one of its `offs` channels at
-/// [`CLIPPED_CODE`]. Four-byte pixels are tested as words, branch-free, so the loop vectorises:
-/// with the other byte forced to 0xFF, a pixel is clipped when `!word` has a zero byte.
-fn row_has_clipped(row: &[u8], bpp: usize, offs: [usize; 3]) -> bool {
-    debug_assert_eq!(CLIPPED_CODE, 0xFF, "the word test below assumes a clipped code of 0xFF");
-    if bpp == 4 {
-        let other = (0..4).find(|i| !offs.contains(i)).unwrap_or(3);
-        let keep = 0xFFu32 << (8 * other);
-        let hit = row.chunks_exact(4).fold(0u32, |acc, p| {
-            let u = !u32::from_le_bytes([p[0], p[1], p[2], p[3]]) | keep;
-            acc | (u.wrapping_sub(0x0101_0101) & !u & 0x8080_8080)
-        });
-        return hit != 0;
+/// Samples of a `len`-pixel span taken every `step` pixels (no division at the usual step 1).
+#[inline]
+fn samples_along(len: usize, step: usize) -> u32 {
+    (if step == 1 { len } else { len.div_ceil(step) }) as u32
+}
+
+/// The bytes of a 64-byte block of pixels that hold an R, G or B channel (0xFF) and those that
+/// do not (0: alpha). A block holds whole 4-byte pixels; with 3 bytes per pixel every byte is a
+/// channel.
+fn channel_mask(bpp: usize, offs: [usize; 3]) -> [u8; 64] {
+    std::array::from_fn(|i| if bpp != 4 || offs.contains(&(i % 4)) { 0xFF } else { 0 })
+}
+
+/// True when any pixel of `row` has a channel at [`CLIPPED_CODE`] (`mask` from
+/// [`channel_mask`]). Branch-free over 64-byte blocks, so it vectorises: the bytewise maximum of
+/// the channel bytes reaches 0xFF exactly when a channel is clipped.
+fn row_has_clipped(row: &[u8], mask: &[u8; 64]) -> bool {
+    debug_assert_eq!(CLIPPED_CODE, u8::MAX, "the maximum test below assumes a clipped code of 0xFF");
+    let (blocks, rest) = row.as_chunks::<64>();
+    let mut acc = [0u8; 64];
+    for b in blocks {
+        for i in 0..64 {
+            acc[i] = acc[i].max(b[i] & mask[i]);
+        }
     }
-    let hit =
-        |p: &[u8]| (p[offs[0]] == CLIPPED_CODE) | (p[offs[1]] == CLIPPED_CODE) | (p[offs[2]] == CLIPPED_CODE);
-    row.chunks_exact(bpp).fold(false, |acc, p| acc | hit(p))
+    // `rest` starts at a multiple of 64 bytes, i.e. at a pixel boundary for 4-byte pixels.
+    let rest_hit = rest.iter().zip(mask).any(|(&v, &m)| v & m == CLIPPED_CODE);
+    rest_hit || acc.into_iter().fold(0, u8::max) == CLIPPED_CODE
 }
 
 fn as_bytes<P: InnerPixel>(px: &[P]) -> &[u8] {
