@@ -26,7 +26,7 @@
 //! the classical estimator and the dataset renderer. [`CameraRays`] holds each pixel's unit
 //! centre ray and exact solid angle.
 
-use glam::{DVec3, Vec3};
+use glam::{DVec3, Mat3, Vec3};
 
 use crate::sh::eval_basis_f64;
 
@@ -84,12 +84,19 @@ pub struct CubeMap {
     pub basis_integral: Vec<[f32; 9]>,
     /// `Y_i` at each texel's centre direction (to evaluate SH radiance per texel).
     pub basis: Vec<[f32; 9]>,
+    /// The same, one plane per basis function (`basis_planes[i][t] = basis[t][i]`), for loops
+    /// over the texels that vectorise.
+    pub basis_planes: [Vec<f32>; 9],
 }
 
 impl CubeMap {
     /// A cube map with `n × n` texels per face (`n ≥ 1`).
     pub fn new(n: usize) -> Self {
         let n = n.max(1);
+        assert!(
+            6 * n * n < 1 << 22,
+            "cube map of {n}² texels per face: texel_of needs fewer than 2^22 texels"
+        );
         let count = 6 * n * n;
         let mut cube = CubeMap {
             n,
@@ -97,6 +104,7 @@ impl CubeMap {
             solid_angle: Vec::with_capacity(count),
             basis_integral: Vec::with_capacity(count),
             basis: Vec::with_capacity(count),
+            basis_planes: Default::default(),
         };
         let step = 2.0 / n as f64;
         let sub = step / BASIS_SUBDIVISION as f64;
@@ -126,6 +134,7 @@ impl CubeMap {
                 }
             }
         }
+        cube.basis_planes = std::array::from_fn(|i| cube.basis.iter().map(|y| y[i]).collect());
         cube
     }
 
@@ -142,32 +151,119 @@ impl CubeMap {
     /// The texel that direction `d` (any non-zero length) falls in.
     #[inline]
     pub fn texel_of(&self, d: Vec3) -> usize {
-        let (ax, ay, az) = (d.x.abs(), d.y.abs(), d.z.abs());
-        // Face and the (u, v) components of the face table, without a table lookup.
-        let (face, major, u, v) = if ax >= ay && ax >= az {
-            if d.x >= 0.0 {
-                (0, ax, -d.z, d.y)
-            } else {
-                (1, ax, d.z, d.y)
-            }
-        } else if ay >= az {
-            if d.y >= 0.0 {
-                (2, ay, d.x, -d.z)
-            } else {
-                (3, ay, d.x, d.z)
-            }
-        } else if d.z >= 0.0 {
-            (4, az, d.x, d.y)
-        } else {
-            (5, az, -d.x, d.y)
-        };
-        let n = self.n as f32;
-        let inv = 0.5 * n / major.max(f32::MIN_POSITIVE);
-        // (u/major + 1)·n/2, clamped: the edges u = ±major belong to the first / last texel.
-        let i = ((u * inv + 0.5 * n) as usize).min(self.n - 1);
-        let j = ((v * inv + 0.5 * n) as usize).min(self.n - 1);
-        (face * self.n + j) * self.n + i
+        texel_index(self.n, d.x, d.y, d.z) as usize
     }
+
+    /// The texel of every camera ray turned by `camera_to_world`, written to `out` (one per
+    /// ray): `texel_of(camera_to_world * ray)` for each, bit for bit, in one loop without
+    /// branches over the rays' coordinate planes, which the compiler vectorises.
+    pub fn texels_of_rays(&self, camera_to_world: Mat3, rays: &CameraRays, out: &mut Vec<u32>) {
+        let [xs, ys, zs] = &rays.planes;
+        out.resize(xs.len(), 0);
+        let [cx, cy, cz] = [camera_to_world.x_axis, camera_to_world.y_axis, camera_to_world.z_axis];
+        for (((t, &x), &y), &z) in out.iter_mut().zip(xs).zip(ys).zip(zs) {
+            // `Mat3 * Vec3` as glam computes it: (x_axis·x + y_axis·y) + z_axis·z.
+            let w = [
+                cx.x * x + cy.x * y + cz.x * z,
+                cx.y * x + cy.y * y + cz.y * z,
+                cx.z * x + cy.z * y + cz.z * z,
+            ];
+            *t = texel_index(self.n, w[0], w[1], w[2]);
+        }
+    }
+}
+
+/// The texel of direction `(x, y, z)` on a cube of `n × n` faces (module docs): the face of the
+/// largest-magnitude component (ties go to x, then y), then `(u/major + 1)·n/2` clamped to the
+/// face (the edges `u = ±major` belong to the first / last texel). Selects only, and the index
+/// arithmetic in floats (exact: integers below 2²²), so that loops over many directions
+/// vectorise.
+#[inline(always)]
+fn texel_index(n: usize, x: f32, y: f32, z: f32) -> u32 {
+    let (ax, ay, az) = (x.abs(), y.abs(), z.abs());
+    let on_x = (ax >= ay) & (ax >= az);
+    let on_y = !on_x & (ay >= az);
+    let on_z = !on_x & !on_y;
+    let (pos_x, pos_y, pos_z) = (x >= 0.0, y >= 0.0, z >= 0.0);
+    // The (u, v) components of the face table: u = ∓z on ±x, x on ±y and +z, −x on −z; v = ∓z
+    // on ±y, y elsewhere. Sign flips are xors of the sign bit, which vectorise better than
+    // selects between negated values.
+    let u = if on_x { flip(z, pos_x) } else { flip(x, on_z & !pos_z) };
+    let v = if on_y { flip(z, pos_y) } else { y };
+    // Face index: 0/1 on ±x, 2/3 on ±y, 4/5 on ±z.
+    let negative = if on_x {
+        !pos_x
+    } else if on_y {
+        !pos_y
+    } else {
+        !pos_z
+    };
+    let face = pick(on_y, 2.0) + pick(on_z, 4.0) + pick(negative, 1.0);
+    // The face's component is the largest one: the maximum, without selecting it.
+    let major = max_of(max_of(ax, ay), az);
+    let nf = n as f32;
+    let inv = 0.5 * nf / max_of(major, f32::MIN_POSITIVE);
+    let i = floor_small(clamp_small(u * inv + 0.5 * nf, nf - 1.0));
+    let j = floor_small(clamp_small(v * inv + 0.5 * nf, nf - 1.0));
+    small_int((face * nf + j) * nf + i)
+}
+
+/// The larger of `a` and `b` (`b` when either is NaN): one comparison, which vectorises
+/// without the NaN fix-ups of `f32::max`.
+#[inline(always)]
+fn max_of(a: f32, b: f32) -> f32 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
+/// `x` clamped to `[0, hi]`, NaN to 0 (as a saturating cast would take it), in comparisons
+/// that vectorise.
+#[inline(always)]
+pub(super) fn clamp_small(x: f32, hi: f32) -> f32 {
+    let x = max_of(x, 0.0);
+    if x < hi {
+        x
+    } else {
+        hi
+    }
+}
+
+/// `-v` when `cond`, else `v` (a sign-bit xor).
+#[inline(always)]
+fn flip(v: f32, cond: bool) -> f32 {
+    f32::from_bits(v.to_bits() ^ (u32::from(cond) << 31))
+}
+
+/// `value` when `cond`, else 0.
+#[inline(always)]
+fn pick(cond: bool, value: f32) -> f32 {
+    if cond {
+        value
+    } else {
+        0.0
+    }
+}
+
+/// 2²³: from there on the spacing of f32 values is 1.
+const SHIFT: f32 = 8_388_608.0;
+
+/// `⌊x⌋` for `0 ≤ x < 2²²`, exactly, in operations that vectorise (a float-to-int cast would
+/// stay scalar on x86-64): adding 2²³ rounds `x` to the nearest integer `r`; one less when
+/// `r > x`.
+#[inline(always)]
+pub(super) fn floor_small(x: f32) -> f32 {
+    let r = (x + SHIFT) - SHIFT;
+    r - if r > x { 1.0 } else { 0.0 }
+}
+
+/// The integer value of `x`, an integer in `0..2²²` held as a float: after adding 2²³ it is
+/// the low bits of the mantissa.
+#[inline(always)]
+pub(super) fn small_int(x: f32) -> u32 {
+    (x + SHIFT).to_bits() - SHIFT.to_bits()
 }
 
 /// Per-pixel camera rays of one working-image geometry (module docs).
@@ -180,6 +276,8 @@ pub struct CameraRays {
     pub ray: Vec<Vec3>,
     /// Exact solid angle of each pixel.
     pub solid_angle: Vec<f32>,
+    /// The rays' x, y and z components, each a plane (for [`CubeMap::texels_of_rays`]).
+    planes: [Vec<f32>; 3],
 }
 
 impl CameraRays {
@@ -192,7 +290,8 @@ impl CameraRays {
             ray.push(d.as_vec3());
             solid_angle.push(omega as f32);
         }
-        CameraRays { width: w as u32, height: h as u32, hfov_deg, ray, solid_angle }
+        let planes = [0, 1, 2].map(|k| ray.iter().map(|r| r[k]).collect());
+        CameraRays { width: w as u32, height: h as u32, hfov_deg, ray, solid_angle, planes }
     }
 
     /// True when this table is for `width × height` at `hfov_deg`.
@@ -245,6 +344,66 @@ mod tests {
         // Axis directions and face edges stay in range.
         for d in [Vec3::X, -Vec3::X, Vec3::Y, -Vec3::Y, Vec3::Z, -Vec3::Z, Vec3::ONE, -Vec3::ONE] {
             assert!(cube.texel_of(d) < cube.len());
+        }
+    }
+
+    /// The branchy `texel_of` the probe shipped with first: the branch-free one must match it.
+    fn texel_of_reference(n: usize, d: Vec3) -> usize {
+        let (ax, ay, az) = (d.x.abs(), d.y.abs(), d.z.abs());
+        let (face, major, u, v) = if ax >= ay && ax >= az {
+            if d.x >= 0.0 {
+                (0, ax, -d.z, d.y)
+            } else {
+                (1, ax, d.z, d.y)
+            }
+        } else if ay >= az {
+            if d.y >= 0.0 {
+                (2, ay, d.x, -d.z)
+            } else {
+                (3, ay, d.x, d.z)
+            }
+        } else if d.z >= 0.0 {
+            (4, az, d.x, d.y)
+        } else {
+            (5, az, -d.x, d.y)
+        };
+        let inv = 0.5 * n as f32 / major.max(f32::MIN_POSITIVE);
+        let i = ((u * inv + 0.5 * n as f32) as usize).min(n - 1);
+        let j = ((v * inv + 0.5 * n as f32) as usize).min(n - 1);
+        (face * n + j) * n + i
+    }
+
+    #[test]
+    fn texels_match_the_reference_and_the_batch_matches_one_by_one() {
+        let mut s = 7u32;
+        let mut r = move || {
+            s = s.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            (s >> 8) as f32 / (1u32 << 24) as f32 * 2.0 - 1.0
+        };
+        for n in [1, 4, 16] {
+            let cube = CubeMap::new(n);
+            // Random directions, face edges and corners (ties between components), signed zeros.
+            let mut dirs: Vec<Vec3> = (0..20_000).map(|_| Vec3::new(r(), r(), r())).collect();
+            for a in [-1.0f32, -0.5, -0.0, 0.0, 0.5, 1.0] {
+                for b in [-1.0f32, -0.0, 0.0, 1.0] {
+                    dirs.extend([Vec3::new(1.0, a, b), Vec3::new(a, -1.0, b), Vec3::new(a, b, 1.0)]);
+                    dirs.extend([Vec3::new(-1.0, a, b), Vec3::new(a, 1.0, b), Vec3::new(a, b, -1.0)]);
+                }
+            }
+            for d in dirs {
+                assert_eq!(cube.texel_of(d), texel_of_reference(n, d), "n = {n}, {d:?}");
+            }
+            let rays = CameraRays::new(64, 48, 75.0);
+            let mut out = Vec::new();
+            for k in 0..50 {
+                let q = glam::Quat::from_euler(glam::EulerRot::YXZ, 0.37 * k as f32, 0.9 * r(), 0.2 * r());
+                let m = Mat3::from_quat(q);
+                cube.texels_of_rays(m, &rays, &mut out);
+                assert_eq!(out.len(), rays.ray.len());
+                for (t, ray) in out.iter().zip(&rays.ray) {
+                    assert_eq!(*t as usize, cube.texel_of(m * *ray), "n = {n}, rotation {k}");
+                }
+            }
         }
     }
 

@@ -72,11 +72,41 @@ pub const BOUND_SLACK: f32 = 0.9;
 struct Splat {
     /// Σ Ω_p · L_p of the restored pixel radiance.
     radiance: [f32; 3],
-    /// Σ Ω_p · L_p as read (clipped pixels at their reading).
+    /// Σ Ω_p · L_p as read (clipped pixels at their reading), once `read_apart`; until the
+    /// texel's first clipped pixel the two sums are the same numbers, so only `radiance` is kept.
     read: [f32; 3],
     /// Σ Ω_p and Σ Ω_p · c_p.
     omega: f32,
     clipped: f32,
+    read_apart: bool,
+}
+
+impl Splat {
+    /// Σ Ω_p · L_p as read.
+    fn read(&self) -> [f32; 3] {
+        if self.read_apart {
+            self.read
+        } else {
+            self.radiance
+        }
+    }
+}
+
+/// One working pixel for [`RadianceMap::splat_frame`] (frame units).
+#[derive(Clone, Copy, Debug)]
+pub enum PixelValue {
+    /// No clipped sample: the reading is the radiance.
+    Measured([f32; 3]),
+    /// Some samples clipped: the restored radiance, the mean as read and the clipped share.
+    Clipped { restored: [f32; 3], read: [f32; 3], share: f32 },
+}
+
+/// `sum += w · v`, per channel.
+#[inline(always)]
+fn add_scaled(sum: &mut [f32; 3], w: f32, v: [f32; 3]) {
+    for (s, v) in sum.iter_mut().zip(v) {
+        *s += w * v;
+    }
 }
 
 /// The comparison of a frame with the map over their overlap.
@@ -109,6 +139,8 @@ pub struct RadianceMap {
     splat: Vec<Splat>,
     /// Texels the current frame touched, in first-touch order.
     touched: Vec<u32>,
+    /// The texel of each working pixel in the current frame.
+    pixel_texel: Vec<u32>,
     /// Scratch for the median of the log exposure ratios.
     ratios: Vec<f32>,
 }
@@ -123,6 +155,7 @@ impl RadianceMap {
             last_seen: vec![0; texels],
             splat: vec![Splat::default(); texels],
             touched: Vec::with_capacity(texels),
+            pixel_texel: Vec::new(),
             ratios: Vec::with_capacity(texels),
         }
     }
@@ -146,32 +179,42 @@ impl RadianceMap {
     }
 
     /// Splats one frame: pixel `p` (camera ray `rays.ray[p]`, solid angle `rays.solid_angle[p]`)
-    /// with restored radiance `restored(p)`, reading `read(p)` and clipped share `clip(p)` lands
-    /// in the texel of its world direction `camera_to_world · ray`.
+    /// with value `pixel(p)` lands in the texel of its world direction `camera_to_world · ray`.
     pub fn splat_frame(
         &mut self,
         cube: &CubeMap,
         rays: &CameraRays,
         camera_to_world: Mat3,
-        mut pixel: impl FnMut(usize) -> ([f32; 3], [f32; 3], f32),
+        mut pixel: impl FnMut(usize) -> PixelValue,
     ) {
         for &t in &self.touched {
             self.splat[t as usize] = Splat::default();
         }
         self.touched.clear();
-        for (p, (ray, &omega)) in rays.ray.iter().zip(&rays.solid_angle).enumerate() {
-            let t = cube.texel_of(camera_to_world * *ray);
-            let (restored, read, clip) = pixel(p);
-            let s = &mut self.splat[t];
+        cube.texels_of_rays(camera_to_world, rays, &mut self.pixel_texel);
+        for (p, (&t, &omega)) in self.pixel_texel.iter().zip(&rays.solid_angle).enumerate() {
+            let s = &mut self.splat[t as usize];
             if s.omega == 0.0 {
-                self.touched.push(t as u32);
+                self.touched.push(t);
             }
-            for c in 0..3 {
-                s.radiance[c] += omega * restored[c];
-                s.read[c] += omega * read[c];
+            match pixel(p) {
+                PixelValue::Measured(v) => {
+                    add_scaled(&mut s.radiance, omega, v);
+                    if s.read_apart {
+                        add_scaled(&mut s.read, omega, v);
+                    }
+                }
+                PixelValue::Clipped { restored, read, share } => {
+                    if !s.read_apart {
+                        s.read = s.radiance;
+                        s.read_apart = true;
+                    }
+                    add_scaled(&mut s.radiance, omega, restored);
+                    add_scaled(&mut s.read, omega, read);
+                    s.clipped += omega * share;
+                }
             }
             s.omega += omega;
-            s.clipped += omega * clip;
         }
     }
 
@@ -181,7 +224,7 @@ impl RadianceMap {
         let inv = 1.0 / s.omega;
         (
             s.radiance.map(|v| v * inv),
-            s.read.map(|v| v * inv),
+            s.read().map(|v| v * inv),
             (s.omega / cube.solid_angle[t]).min(1.0),
             (s.clipped * inv).clamp(0.0, 1.0),
         )
@@ -307,7 +350,13 @@ mod tests {
     }
 
     fn splat_uniform(map: &mut RadianceMap, cube: &CubeMap, rays: &CameraRays, q: Quat, v: f32, clip: f32) {
-        map.splat_frame(cube, rays, Mat3::from_quat(q), |_| ([v; 3], [v.min(1.0); 3], clip));
+        map.splat_frame(cube, rays, Mat3::from_quat(q), |_| {
+            if clip > 0.0 {
+                PixelValue::Clipped { restored: [v; 3], read: [v.min(1.0); 3], share: clip }
+            } else {
+                PixelValue::Measured([v; 3])
+            }
+        });
     }
 
     #[test]

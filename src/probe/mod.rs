@@ -72,7 +72,7 @@ use crate::frame::CellSaturation;
 use crate::sh::{self, ShCoefficients};
 use clip::{clipped_radiance, ClipRestoration, ClippedReading};
 use geometry::{CameraRays, CubeMap};
-use map::{Overlap, RadianceMap, WEIGHT_FULL};
+use map::{Overlap, PixelValue, RadianceMap, WEIGHT_FULL};
 
 /// Texels per cube-face side: 6 × 16² = 1536 texels, 5.6° at the face centres — several
 /// working pixels (1.2° at 64×48, 75°) per texel, and a few thousand texels in all.
@@ -230,8 +230,10 @@ pub struct WorldProbe {
     cube: Arc<CubeMap>,
     map: RadianceMap,
     rays: Option<CameraRays>,
-    /// Per texel: the prior's radiance (scratch of the estimate).
-    prior_radiance: Vec<[f32; 3]>,
+    /// The working image's 8-bit sRGB codes, planar (scratch of the splat).
+    codes: Vec<u8>,
+    /// Per texel: the prior's radiance, one plane per channel (scratch of the estimate).
+    prior_radiance: [Vec<f32>; 3],
     /// World-space prior in map units and the number of frames in its mean.
     prior: ShCoefficients,
     prior_count: u32,
@@ -266,7 +268,8 @@ impl WorldProbe {
             map: RadianceMap::new(n),
             cube,
             rays: None,
-            prior_radiance: vec![[0.0; 3]; n],
+            codes: Vec::new(),
+            prior_radiance: std::array::from_fn(|_| vec![0.0; n]),
             prior: ShCoefficients::zero(),
             prior_count: 0,
             host_scale: None,
@@ -375,20 +378,20 @@ impl WorldProbe {
     fn splat(&mut self, obs: &Observation<'_>, q: Quat, clip_r: [f32; 3]) {
         let lut = srgb8_to_linear_table();
         let plane = obs.image.width as usize * obs.image.height as usize;
-        let img = obs.image.srgb_planar;
-        let decode = |v: f32| lut[((v * 255.0 + 0.5) as usize).min(255)];
+        srgb_codes(obs.image.srgb_planar, &mut self.codes);
+        let (r, gb) = self.codes.split_at(plane);
+        let (g, b) = gb.split_at(plane);
         let rays = self.rays.as_ref().expect("rays are set before the splat");
         self.map.splat_frame(&self.cube, rays, Mat3::from_quat(q), |p| {
             let cell = &obs.saturation[p];
             if cell.clipped == 0 || cell.samples == 0 {
-                let v = [decode(img[p]), decode(img[plane + p]), decode(img[2 * plane + p])];
-                return (v, v, 0.0);
+                return PixelValue::Measured([lut[r[p] as usize], lut[g[p] as usize], lut[b[p] as usize]]);
             }
             let inv = 1.0 / cell.samples as f32;
             let n = cell.clipped as f32;
             let restored = std::array::from_fn(|c| (cell.unclipped_linear[c] + n * clip_r[c]) * inv);
             let read = std::array::from_fn(|c| (cell.unclipped_linear[c] + cell.clipped_linear[c]) * inv);
-            (restored, read, n * inv)
+            PixelValue::Clipped { restored, read, share: n * inv }
         });
     }
 
@@ -452,70 +455,122 @@ impl WorldProbe {
 
     /// The fused SH in map units and the coverage (module docs, step 6).
     fn estimate_map_units(&mut self) -> (ShCoefficients, f32) {
-        let cube = &*self.cube;
-        let p = &self.prior.rgb;
-        let (mut seen_map, mut seen_prior, mut covered, mut prior_energy) = (0.0f32, 0.0f32, 0.0f32, 0.0f32);
-        for t in 0..cube.len() {
-            let y = &cube.basis[t];
-            let pr: [f32; 3] = std::array::from_fn(|c| (0..9).map(|i| p[c][i] * y[i]).sum::<f32>().max(0.0));
-            self.prior_radiance[t] = pr;
-            let a = (self.map.weight[t] / WEIGHT_FULL).min(1.0);
-            let omega = cube.solid_angle[t];
-            covered += a * omega;
-            seen_map += a * omega * luminance(self.map.radiance[t]);
-            seen_prior += a * omega * luminance(pr);
-            prior_energy += omega * luminance(pr);
-        }
+        self.eval_prior();
         let fill = match self.config.fill {
-            PriorFill::MatchSeen if seen_prior > 0.0 && seen_map > 0.0 => {
-                (seen_map / seen_prior).clamp(0.25, 4.0)
-            }
-            _ => 1.0,
+            PriorFill::MatchSeen => self.match_seen_fill(),
+            PriorFill::Plain => 1.0,
         };
+        let (cube, map) = (&*self.cube, &self.map);
+        let [pr_r, pr_g, pr_b] = &self.prior_radiance;
         let mut acc = [[0.0f32; 9]; 3];
-        let (mut energy, mut saturated) = (0.0f32, 0.0f32);
-        for t in 0..cube.len() {
-            let a = (self.map.weight[t] / WEIGHT_FULL).min(1.0);
-            let (m, pr, b) = (&self.map.radiance[t], &self.prior_radiance[t], &cube.basis_integral[t]);
-            let l: [f32; 3] = std::array::from_fn(|c| a * m[c] + (1.0 - a) * fill * pr[c]);
+        let mut covered = 0.0f32;
+        let texels = map.weight.iter().zip(&map.radiance).zip(&cube.basis_integral).zip(&cube.solid_angle);
+        for (t, (((&w, m), b), &omega)) in texels.enumerate() {
+            let a = trust(w);
+            let l = texel_radiance(a, m, [pr_r[t], pr_g[t], pr_b[t]], fill);
             for c in 0..3 {
                 for i in 0..9 {
                     acc[c][i] += l[c] * b[i];
                 }
             }
-            energy += luminance(l) * cube.solid_angle[t];
-            saturated += a * self.map.clipped[t] * cube.solid_angle[t];
+            covered += a * omega;
         }
         let coverage = (covered / (4.0 * std::f32::consts::PI)).clamp(0.0, 1.0);
-        // The floor's excess over 1 grows with the map: a map that has seen little is mostly
-        // the prior already.
-        let floor = if self.config.energy_floor > 0.0 {
-            1.0 + (self.config.energy_floor - 1.0) * (coverage / FLOOR_RAMP_COVERAGE).min(1.0)
-        } else {
-            0.0
-        };
-        let missing = floor * prior_energy - energy;
-        if missing > 0.0 && saturated > 0.0 {
-            // Spread the missing luminous energy over the saturated texels, in their own colour.
-            let per_sr = missing / saturated;
-            for t in 0..cube.len() {
-                let share = (self.map.weight[t] / WEIGHT_FULL).min(1.0) * self.map.clipped[t];
-                if share <= 0.0 {
-                    continue;
-                }
-                let m = self.map.radiance[t];
-                let y = luminance(m);
-                let colour = if y > 0.0 { m.map(|v| v / y) } else { [1.0; 3] };
-                let b = &cube.basis_integral[t];
-                for c in 0..3 {
-                    for i in 0..9 {
-                        acc[c][i] += per_sr * share * colour[c] * b[i];
-                    }
-                }
-            }
+        if self.config.energy_floor > 0.0 {
+            self.add_energy_floor(&mut acc, coverage, fill);
         }
         (ShCoefficients { rgb: acc }, coverage)
     }
+
+    /// `max(0, prior(ω_t))` of every texel into `prior_radiance`, one plane per channel: the
+    /// basis is stored by function ([`CubeMap::basis_planes`]), so the loop over the texels
+    /// vectorises. Each sum runs over `i` in order, as a per-texel dot product would.
+    fn eval_prior(&mut self) {
+        let p = &self.prior.rgb;
+        let n = self.cube.len();
+        let y: [&[f32]; 9] = std::array::from_fn(|i| &self.cube.basis_planes[i][..n]);
+        let [r, g, b] = &mut self.prior_radiance;
+        let (r, g, b) = (&mut r[..n], &mut g[..n], &mut b[..n]);
+        for t in 0..n {
+            let mut s = [p[0][0] * y[0][t], p[1][0] * y[0][t], p[2][0] * y[0][t]];
+            for i in 1..9 {
+                for c in 0..3 {
+                    s[c] += p[c][i] * y[i][t];
+                }
+            }
+            (r[t], g[t], b[t]) = (s[0].max(0.0), s[1].max(0.0), s[2].max(0.0));
+        }
+    }
+
+    /// The [`PriorFill::MatchSeen`] factor: the map's luminous energy over the prior's, over
+    /// the seen texels (weighted by trust), in [0.25, 4]; 1 without energy on either side.
+    fn match_seen_fill(&self) -> f32 {
+        let (cube, map) = (&*self.cube, &self.map);
+        let [pr_r, pr_g, pr_b] = &self.prior_radiance;
+        let (mut seen_map, mut seen_prior) = (0.0f32, 0.0f32);
+        for t in 0..cube.len() {
+            let a = trust(map.weight[t]);
+            let omega = cube.solid_angle[t];
+            seen_map += a * omega * luminance(map.radiance[t]);
+            seen_prior += a * omega * luminance([pr_r[t], pr_g[t], pr_b[t]]);
+        }
+        if seen_prior > 0.0 && seen_map > 0.0 {
+            (seen_map / seen_prior).clamp(0.25, 4.0)
+        } else {
+            1.0
+        }
+    }
+
+    /// The energy floor ([`ProbeConfig::energy_floor`], on): when the estimate's luminous
+    /// energy is below the floor × the prior's and the map has saturated texels, the missing
+    /// energy is spread over those texels, in their own colour, added to `acc`.
+    fn add_energy_floor(&self, acc: &mut [[f32; 9]; 3], coverage: f32, fill: f32) {
+        let (cube, map) = (&*self.cube, &self.map);
+        let [pr_r, pr_g, pr_b] = &self.prior_radiance;
+        let (mut energy, mut saturated, mut prior_energy) = (0.0f32, 0.0f32, 0.0f32);
+        for t in 0..cube.len() {
+            let (a, omega) = (trust(map.weight[t]), cube.solid_angle[t]);
+            let pr = [pr_r[t], pr_g[t], pr_b[t]];
+            energy += luminance(texel_radiance(a, &map.radiance[t], pr, fill)) * omega;
+            saturated += a * map.clipped[t] * omega;
+            prior_energy += omega * luminance(pr);
+        }
+        // The floor's excess over 1 grows with the map: a map that has seen little is mostly
+        // the prior already.
+        let floor = 1.0 + (self.config.energy_floor - 1.0) * (coverage / FLOOR_RAMP_COVERAGE).min(1.0);
+        let missing = floor * prior_energy - energy;
+        if !(missing > 0.0 && saturated > 0.0) {
+            return;
+        }
+        let per_sr = missing / saturated;
+        for t in 0..cube.len() {
+            let share = trust(map.weight[t]) * map.clipped[t];
+            if share <= 0.0 {
+                continue;
+            }
+            let m = map.radiance[t];
+            let y = luminance(m);
+            let colour = if y > 0.0 { m.map(|v| v / y) } else { [1.0; 3] };
+            let b = &cube.basis_integral[t];
+            for c in 0..3 {
+                for i in 0..9 {
+                    acc[c][i] += per_sr * share * colour[c] * b[i];
+                }
+            }
+        }
+    }
+}
+
+/// How far a texel of weight `w` is trusted over the prior: `α = min(1, w / WEIGHT_FULL)`.
+#[inline]
+fn trust(w: f32) -> f32 {
+    (w / WEIGHT_FULL).min(1.0)
+}
+
+/// A texel's radiance in the estimate: `α·L + (1 − α)·fill·prior` (module docs, step 6).
+#[inline]
+fn texel_radiance(a: f32, m: &[f32; 3], prior: [f32; 3], fill: f32) -> [f32; 3] {
+    std::array::from_fn(|c| a * m[c] + (1.0 - a) * fill * prior[c])
 }
 
 fn clamp_exposure(e: f64) -> f32 {
@@ -524,6 +579,16 @@ fn clamp_exposure(e: f64) -> f32 {
         e.clamp(1.0 / lim, lim) as f32
     } else {
         1.0
+    }
+}
+
+/// The 8-bit codes `⌊v·255 + ½⌋` (clamped to 0..=255) of sRGB values / 255: exactly the codes
+/// the working image was made from. One loop without branches, which vectorises; the table
+/// lookups that follow cannot.
+fn srgb_codes(values: &[f32], out: &mut Vec<u8>) {
+    out.resize(values.len(), 0);
+    for (o, &v) in out.iter_mut().zip(values) {
+        *o = geometry::small_int(geometry::floor_small(geometry::clamp_small(v * 255.0 + 0.5, 255.0))) as u8;
     }
 }
 

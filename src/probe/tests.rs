@@ -381,3 +381,19 @@ fn garbage_never_comes_out_non_finite() {
     f.probe.reset();
     assert!(f.probe.map.is_empty());
 }
+
+#[test]
+fn srgb_codes_match_the_rounding_they_replace() {
+    // The splat used `((v·255 + ½) as usize).min(255)`; the vectorised codes must agree with it
+    // on the working image's values (k / 255) and on anything else a caller may pass.
+    let reference = |v: f32| ((v * 255.0 + 0.5) as usize).min(255) as u8;
+    let mut values: Vec<f32> = (0..=255).map(|k| k as f32 / 255.0).collect();
+    values.extend((0..=255).map(|k| (k as f32 + 0.5) / 255.0));
+    values.extend([-1.0, -0.0, -1e-9, 1e-9, 0.999_999, 1.0, 1.5, 1e30, -1e30, f32::INFINITY, f32::NAN]);
+    values.extend((0..10_000).map(|i| i as f32 * 1.3e-4 - 0.1));
+    let mut codes = Vec::new();
+    srgb_codes(&values, &mut codes);
+    for (&v, &c) in values.iter().zip(&codes) {
+        assert_eq!(c, reference(v), "{v}");
+    }
+}
