@@ -82,6 +82,29 @@ struct Splat {
 }
 
 impl Splat {
+    /// Adds one pixel of solid angle `omega`.
+    #[inline(always)]
+    fn add(&mut self, omega: f32, pixel: PixelValue) {
+        match pixel {
+            PixelValue::Measured(v) => {
+                add_scaled(&mut self.radiance, omega, v);
+                if self.read_apart {
+                    add_scaled(&mut self.read, omega, v);
+                }
+            }
+            PixelValue::Clipped { restored, read, share } => {
+                if !self.read_apart {
+                    self.read = self.radiance;
+                    self.read_apart = true;
+                }
+                add_scaled(&mut self.radiance, omega, restored);
+                add_scaled(&mut self.read, omega, read);
+                self.clipped += omega * share;
+            }
+        }
+        self.omega += omega;
+    }
+
     /// Σ Ω_p · L_p as read.
     fn read(&self) -> [f32; 3] {
         if self.read_apart {
@@ -197,24 +220,7 @@ impl RadianceMap {
             if s.omega == 0.0 {
                 self.touched.push(t);
             }
-            match pixel(p) {
-                PixelValue::Measured(v) => {
-                    add_scaled(&mut s.radiance, omega, v);
-                    if s.read_apart {
-                        add_scaled(&mut s.read, omega, v);
-                    }
-                }
-                PixelValue::Clipped { restored, read, share } => {
-                    if !s.read_apart {
-                        s.read = s.radiance;
-                        s.read_apart = true;
-                    }
-                    add_scaled(&mut s.radiance, omega, restored);
-                    add_scaled(&mut s.read, omega, read);
-                    s.clipped += omega * share;
-                }
-            }
-            s.omega += omega;
+            s.add(omega, pixel(p));
         }
     }
 
