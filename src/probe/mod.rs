@@ -52,11 +52,15 @@
 //! is fused as the next one. [`WorldProbe::reset`] forgets everything.
 //!
 //! # Cost
-//! Per frame: the saturation scan of the source frame, one pass over the working pixels
-//! (rotate a ray, find its texel, accumulate), a median over at most the touched texels, the
-//! merge of the touched texels, and one pass over the 1536 texels for the estimate. Every
-//! buffer is allocated when the probe is built or when the working size or field of view
-//! changes; none per frame.
+//! Per frame: the saturation scan of the source frame, a pass over the working pixels' sRGB
+//! codes and one over their rays (rotate, find the texel: both without branches, so they
+//! vectorise), the accumulation of the pixels into their texels, a median over at most the
+//! touched texels, the merge of the touched texels, and two passes over the 1536 texels for the
+//! estimate (the prior, vectorised, and the SH sum). At 256×192 with the shipped model that is
+//! about 0.2 M instructions for the scan and 0.55 M for the update, against 3.2 M for the CNN;
+//! 0.07–0.10 ms on a shared 2-core machine where the plain estimate takes 0.55 ms (README, "The
+//! world probe"; `examples/probe_cost.rs` measures both). Every buffer is allocated when the
+//! probe is built or when the working size or field of view changes; none per frame.
 
 pub mod clip;
 pub mod geometry;
