@@ -67,11 +67,16 @@
 //! is fused as the next one. [`WorldProbe::reset`] forgets everything.
 //!
 //! # Cost
-//! Per frame: the saturation scan of the source frame, one pass over the working pixels
-//! (rotate a ray, find its texel, accumulate), a median over at most the touched texels, the
-//! merge of the touched texels, and one pass over the 1536 texels for the estimate. Every
-//! buffer is allocated when the probe is built or when the working size or field of view
-//! changes; none per frame.
+//! Per frame: the saturation scan of the source frame, a pass over the working pixels' sRGB
+//! codes and one over their rays (rotate, find the texel: both without branches, so they
+//! vectorise), the accumulation of the pixels into their texels, a median over at most the
+//! touched texels, the merge of the touched texels, and two passes over the 1536 texels for the
+//! estimate (the prior, vectorised, and the SH sums with the energy match). At 256×192 with the
+//! shipped model that is about 0.2 M instructions for the scan and 0.65 M for the update, against
+//! 3.2 M for the CNN; +0.10–0.11 ms on a shared 2-core machine where the plain estimate takes
+//! 0.63 ms (README, "The world probe"; `examples/probe_cost.rs` measures both). Every buffer is
+//! allocated when the
+//! probe is built or when the working size or field of view changes; none per frame.
 
 pub mod clip;
 pub mod geometry;
@@ -87,7 +92,7 @@ use crate::frame::CellSaturation;
 use crate::sh::{self, ShCoefficients};
 use clip::{clipped_radiance, ClipRestoration, ClippedReading};
 use geometry::{CameraRays, CubeMap};
-use map::{Overlap, RadianceMap, WEIGHT_FULL};
+use map::{Overlap, PixelValue, RadianceMap, WEIGHT_FULL};
 
 /// Texels per cube-face side: 6 × 16² = 1536 texels, 5.6° at the face centres — several
 /// working pixels (1.2° at 64×48, 75°) per texel, and a few thousand texels in all.
@@ -254,6 +259,10 @@ pub struct WorldProbe {
     cube: Arc<CubeMap>,
     map: RadianceMap,
     rays: Option<CameraRays>,
+    /// The working image's 8-bit sRGB codes, planar (scratch of the splat).
+    codes: Vec<u8>,
+    /// Per texel: the prior's radiance, one plane per channel (scratch of the estimate).
+    prior_radiance: [Vec<f32>; 3],
     /// World-space prior in map units and the number of frames in its mean.
     prior: ShCoefficients,
     prior_count: u32,
@@ -295,6 +304,8 @@ impl WorldProbe {
             map: RadianceMap::new(n),
             cube,
             rays: None,
+            codes: Vec::new(),
+            prior_radiance: std::array::from_fn(|_| vec![0.0; n]),
             prior: ShCoefficients::zero(),
             prior_count: 0,
             host_scale: None,
@@ -413,20 +424,20 @@ impl WorldProbe {
     fn splat(&mut self, obs: &Observation<'_>, q: Quat, clip_r: [f32; 3]) {
         let lut = srgb8_to_linear_table();
         let plane = obs.image.width as usize * obs.image.height as usize;
-        let img = obs.image.srgb_planar;
-        let decode = |v: f32| lut[((v * 255.0 + 0.5) as usize).min(255)];
+        srgb_codes(obs.image.srgb_planar, &mut self.codes);
+        let (r, gb) = self.codes.split_at(plane);
+        let (g, b) = gb.split_at(plane);
         let rays = self.rays.as_ref().expect("rays are set before the splat");
         self.map.splat_frame(&self.cube, rays, Mat3::from_quat(q), |p| {
             let cell = &obs.saturation[p];
             if cell.clipped == 0 || cell.samples == 0 {
-                let v = [decode(img[p]), decode(img[plane + p]), decode(img[2 * plane + p])];
-                return (v, v, 0.0);
+                return PixelValue::Measured([lut[r[p] as usize], lut[g[p] as usize], lut[b[p] as usize]]);
             }
             let inv = 1.0 / cell.samples as f32;
             let n = cell.clipped as f32;
             let restored = std::array::from_fn(|c| (cell.unclipped_linear[c] + n * clip_r[c]) * inv);
             let read = std::array::from_fn(|c| (cell.unclipped_linear[c] + cell.clipped_linear[c]) * inv);
-            (restored, read, n * inv)
+            PixelValue::Clipped { restored, read, share: n * inv }
         });
     }
 
@@ -502,34 +513,37 @@ impl WorldProbe {
     }
 
     /// The fused SH in map units and the coverage (module docs, step 6), in one pass over the
-    /// texels: the SH is linear in the restoration's multiplier and the fill, so it is kept as
-    /// four sums — read radiance, hidden light, prior fill, saturated share — and combined once
-    /// the energies that set the multipliers are known.
+    /// texels: the SH is linear in the hidden light's multiplier, so it is kept as three sums —
+    /// the texels with saturated ones at their reading (and the prior where the map is not
+    /// trusted), the hidden light, the saturated share — combined once the energies that set the
+    /// multipliers are known. Only saturated texels pay for the last two.
     fn estimate_map_units(&mut self) -> (ShCoefficients, f32) {
-        let cube = &*self.cube;
-        let p = &self.prior.rgb;
+        self.eval_prior();
+        let fill = match self.config.fill {
+            PriorFill::MatchSeen => self.match_seen_fill(),
+            PriorFill::Plain => 1.0,
+        };
+        let (cube, map) = (&*self.cube, &self.map);
+        let [pr_r, pr_g, pr_b] = &self.prior_radiance;
         let mut sums = EstimateSums::default();
         for t in 0..cube.len() {
-            let y = &cube.basis[t];
-            let pr: [f32; 3] = std::array::from_fn(|c| (0..9).map(|i| p[c][i] * y[i]).sum::<f32>().max(0.0));
-            let a = (self.map.weight[t] / WEIGHT_FULL).min(1.0);
+            let pr = [pr_r[t], pr_g[t], pr_b[t]];
+            let a = trust(map.weight[t]);
             let (omega, b) = (cube.solid_angle[t], &cube.basis_integral[t]);
             let lp = luminance(pr);
             sums.prior_energy += omega * lp;
             if a < 1.0 {
-                sums.fill_energy += omega * (1.0 - a) * lp;
-                add_projection(&mut sums.fill, &pr, 1.0 - a, b);
+                sums.base_energy += omega * (1.0 - a) * fill * lp;
+                add_projection(&mut sums.base, &pr, (1.0 - a) * fill, b);
             }
             if a <= 0.0 {
                 continue;
             }
-            let (m, rd) = (&self.map.radiance[t], &self.map.read[t]);
+            let (m, rd) = (&map.radiance[t], &map.read[t]);
             sums.covered += a * omega;
-            sums.seen_map += a * omega * luminance(*m);
-            sums.seen_prior += a * omega * lp;
-            sums.read_energy += a * omega * luminance(*rd);
-            add_projection(&mut sums.read, rd, a, b);
-            let share = a * self.map.clipped[t];
+            sums.base_energy += a * omega * luminance(*rd);
+            add_projection(&mut sums.base, rd, a, b);
+            let share = a * map.clipped[t];
             if share > 0.0 {
                 let hidden: [f32; 3] = std::array::from_fn(|c| (m[c] - rd[c]).max(0.0));
                 sums.hidden_energy += a * omega * luminance(hidden);
@@ -543,34 +557,64 @@ impl WorldProbe {
             }
         }
         let coverage = (sums.covered / (4.0 * std::f32::consts::PI)).clamp(0.0, 1.0);
-        let fill = match self.config.fill {
-            PriorFill::MatchSeen if sums.seen_prior > 0.0 && sums.seen_map > 0.0 => {
-                (sums.seen_map / sums.seen_prior).clamp(0.25, 4.0)
-            }
-            _ => 1.0,
-        };
-        let (hidden_scale, per_sr) = self.energy_match(&sums, fill, coverage);
+        let (hidden_scale, per_sr) = self.energy_match(&sums, coverage);
         let rgb = std::array::from_fn(|c| {
             std::array::from_fn(|i| {
-                sums.read[c][i]
-                    + hidden_scale * sums.hidden[c][i]
-                    + fill * sums.fill[c][i]
-                    + per_sr * sums.spread[c][i]
+                sums.base[c][i] + hidden_scale * sums.hidden[c][i] + per_sr * sums.spread[c][i]
             })
         });
         (ShCoefficients { rgb }, coverage)
     }
 
+    /// The [`PriorFill::MatchSeen`] factor: the map's luminous energy over the prior's, over
+    /// the seen texels (weighted by trust), in [0.25, 4]; 1 without energy on either side.
+    fn match_seen_fill(&self) -> f32 {
+        let (cube, map) = (&*self.cube, &self.map);
+        let [pr_r, pr_g, pr_b] = &self.prior_radiance;
+        let (mut seen_map, mut seen_prior) = (0.0f32, 0.0f32);
+        for t in 0..cube.len() {
+            let a = trust(map.weight[t]);
+            let omega = cube.solid_angle[t];
+            seen_map += a * omega * luminance(map.radiance[t]);
+            seen_prior += a * omega * luminance([pr_r[t], pr_g[t], pr_b[t]]);
+        }
+        if seen_prior > 0.0 && seen_map > 0.0 {
+            (seen_map / seen_prior).clamp(0.25, 4.0)
+        } else {
+            1.0
+        }
+    }
+
+    /// `max(0, prior(ω_t))` of every texel into `prior_radiance`, one plane per channel: the
+    /// basis is stored by function ([`CubeMap::basis_planes`]), so the loop over the texels
+    /// vectorises. Each sum runs over `i` in order, as a per-texel dot product would.
+    fn eval_prior(&mut self) {
+        let p = &self.prior.rgb;
+        let n = self.cube.len();
+        let y: [&[f32]; 9] = std::array::from_fn(|i| &self.cube.basis_planes[i][..n]);
+        let [r, g, b] = &mut self.prior_radiance;
+        let (r, g, b) = (&mut r[..n], &mut g[..n], &mut b[..n]);
+        for t in 0..n {
+            let mut s = [p[0][0] * y[0][t], p[1][0] * y[0][t], p[2][0] * y[0][t]];
+            for i in 1..9 {
+                for c in 0..3 {
+                    s[c] += p[c][i] * y[i][t];
+                }
+            }
+            (r[t], g[t], b[t]) = (s[0].max(0.0), s[1].max(0.0), s[2].max(0.0));
+        }
+    }
+
     /// The energy match (module docs, step 6): the multiplier of the hidden light and, for a map
     /// with saturated texels but nothing restored (clipped pixels taken as read), the energy per
     /// steradian of saturated share to add. `(1, 0)` when off.
-    fn energy_match(&self, sums: &EstimateSums, fill: f32, coverage: f32) -> (f32, f32) {
+    fn energy_match(&self, sums: &EstimateSums, coverage: f32) -> (f32, f32) {
         let beta = self.config.energy_match;
         if beta <= 0.0 || self.clip_given || sums.saturated <= 0.0 || sums.prior_energy <= 0.0 {
             return (1.0, 0.0);
         }
         let target = 1.0 + (beta - 1.0) * (coverage / MATCH_RAMP_COVERAGE).min(1.0);
-        let missing = target * sums.prior_energy - sums.read_energy - fill * sums.fill_energy;
+        let missing = target * sums.prior_energy - sums.base_energy;
         if sums.hidden_energy > 0.0 {
             ((missing / sums.hidden_energy).clamp(0.0, MATCH_SCALE_MAX), 0.0)
         } else {
@@ -583,22 +627,18 @@ impl WorldProbe {
 /// ∫_j Y_i dω` and luminous energies `Σ_j weight_j · lum(value_j) · Ω_j`.
 #[derive(Default)]
 struct EstimateSums {
-    /// Seen texels at their reading, `α_j · read_j`.
-    read: [[f32; 9]; 3],
-    read_energy: f32,
+    /// Every texel with saturated ones at their reading, the prior where the map is not
+    /// trusted: `α_j · read_j + (1 − α_j) · fill · prior_j`.
+    base: [[f32; 9]; 3],
+    base_energy: f32,
     /// What the restoration adds above the reading, `α_j · (L_j − read_j)`.
     hidden: [[f32; 9]; 3],
     hidden_energy: f32,
-    /// The prior where the map is not trusted, `(1 − α_j) · prior_j`.
-    fill: [[f32; 9]; 3],
-    fill_energy: f32,
     /// Saturated share in the texels' own colour, `α_j · clipped_j · colour_j`, and its solid angle.
     spread: [[f32; 9]; 3],
     saturated: f32,
     prior_energy: f32,
     covered: f32,
-    seen_map: f32,
-    seen_prior: f32,
 }
 
 /// `acc += k · value ⊗ basis_integral`.
@@ -611,12 +651,28 @@ fn add_projection(acc: &mut [[f32; 9]; 3], value: &[f32; 3], k: f32, b: &[f32; 9
     }
 }
 
+/// How far a texel of weight `w` is trusted over the prior: `α = min(1, w / WEIGHT_FULL)`.
+#[inline]
+fn trust(w: f32) -> f32 {
+    (w / WEIGHT_FULL).min(1.0)
+}
+
 fn clamp_exposure(e: f64) -> f32 {
     let lim = f64::from(LN_EXPOSURE_LIMIT).exp();
     if e.is_finite() && e > 0.0 {
         e.clamp(1.0 / lim, lim) as f32
     } else {
         1.0
+    }
+}
+
+/// The 8-bit codes `⌊v·255 + ½⌋` (clamped to 0..=255) of sRGB values / 255: exactly the codes
+/// the working image was made from. One loop without branches, which vectorises; the table
+/// lookups that follow cannot.
+fn srgb_codes(values: &[f32], out: &mut Vec<u8>) {
+    out.resize(values.len(), 0);
+    for (o, &v) in out.iter_mut().zip(values) {
+        *o = geometry::small_int(geometry::floor_small(geometry::clamp_small(v * 255.0 + 0.5, 255.0))) as u8;
     }
 }
 
