@@ -32,7 +32,7 @@
 //! it to 1.28 (2026-12-18). That is why the probe's energy match sets the scale and the rule
 //! only shares the light between texels; under the match, the default constants
 //! ([`ClipRule::CALIBRATED`], from an earlier calibration that this fit does not reproduce) and the
-//! least-squares fit score the same on the turns (README, "World probe").
+//! least-squares fit score the same on the turns (README, "The world probe").
 
 use crate::colour::luminance;
 

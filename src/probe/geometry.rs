@@ -82,10 +82,8 @@ pub struct CubeMap {
     pub solid_angle: Vec<f32>,
     /// `∫_texel Y_i dω` of each texel, contract order.
     pub basis_integral: Vec<[f32; 9]>,
-    /// `Y_i` at each texel's centre direction (to evaluate SH radiance per texel).
-    pub basis: Vec<[f32; 9]>,
-    /// The same, one plane per basis function (`basis_planes[i][t] = basis[t][i]`), for loops
-    /// over the texels that vectorise.
+    /// `Y_i` at each texel's centre direction (to evaluate SH radiance per texel), one plane
+    /// per basis function (`basis_planes[i][t]`), so that loops over the texels vectorise.
     pub basis_planes: [Vec<f32>; 9],
 }
 
@@ -103,8 +101,7 @@ impl CubeMap {
             direction: Vec::with_capacity(count),
             solid_angle: Vec::with_capacity(count),
             basis_integral: Vec::with_capacity(count),
-            basis: Vec::with_capacity(count),
-            basis_planes: Default::default(),
+            basis_planes: std::array::from_fn(|_| Vec::with_capacity(count)),
         };
         let step = 2.0 / n as f64;
         let sub = step / BASIS_SUBDIVISION as f64;
@@ -130,11 +127,12 @@ impl CubeMap {
                     cube.direction.push(centre.as_vec3());
                     cube.solid_angle.push(omega as f32);
                     cube.basis_integral.push(integral.map(|x| x as f32));
-                    cube.basis.push(eval_basis_f64(centre).map(|x| x as f32));
+                    for (plane, y) in cube.basis_planes.iter_mut().zip(eval_basis_f64(centre)) {
+                        plane.push(y as f32);
+                    }
                 }
             }
         }
-        cube.basis_planes = std::array::from_fn(|i| cube.basis.iter().map(|y| y[i]).collect());
         cube
     }
 
@@ -326,8 +324,9 @@ mod tests {
         let cube = CubeMap::new(16);
         for i in 0..9 {
             for k in 0..9 {
-                let s: f64 =
-                    (0..cube.len()).map(|t| cube.basis[t][i] as f64 * cube.basis_integral[t][k] as f64).sum();
+                let s: f64 = (0..cube.len())
+                    .map(|t| cube.basis_planes[i][t] as f64 * cube.basis_integral[t][k] as f64)
+                    .sum();
                 let want = if i == k { 1.0 } else { 0.0 };
                 assert!((s - want).abs() < 5e-3, "({i}, {k}): {s}");
             }

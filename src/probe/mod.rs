@@ -58,7 +58,7 @@
 //!    coverage grows to [`MATCH_RAMP_COVERAGE`]); the factor is at least 0 — the estimate
 //!    never drops below what the frames read — and at most 50. A caller's clipped radiance (a
 //!    learned `clip` output) is taken as given.
-
+//!
 //! # Time
 //! Timestamps only detect interruptions: time going backwards (a new clock, a replayed stream)
 //! or a gap longer than [`ProbeConfig::gap_s`] (the app was paused; the user may have moved)
@@ -114,7 +114,7 @@ pub const MATCH_RAMP_COVERAGE: f32 = 0.5;
 /// single-frame estimates are darker than the truth (median ln scale +0.36 on the turns); 1.2
 /// was the best of 1.0, 1.1, 1.2, 1.3, 1.4, 1.7 for 360° and 120° turns, auto and locked
 /// exposure, over all 118 panoramas of `../shared/hdri` (`envlight eval-turns --split all
-/// --variants probe+match:X`, README "World-space probe").
+/// --variants probe+match:X`, README "The world probe").
 pub const ENERGY_MATCH: f32 = 1.2;
 /// Largest |ln e| accepted from any estimate: 24 stops (ln 2²⁴ = 16.6) either side of the
 /// reference frame, beyond any camera's exposure range and far inside f32's (2^±126), so that
