@@ -273,12 +273,15 @@ impl RadianceMap {
     /// otherwise (ratio 0), since a measured texel brighter than a clipped reading explains it.
     /// Without this, a frame of a new, brighter room at a locked exposure — mostly clipped —
     /// would have nothing to compare, be merged, and make the next frame agree with it.
-    pub fn disagreement(&mut self, cube: &CubeMap, e: f32) -> (usize, usize, f32) {
+    ///
+    /// Only texels last seen before frame stamp `before` take part (`u32::MAX`: all of them),
+    /// so that what came after a discontinuity can be checked against what came before it.
+    pub fn disagreement(&mut self, cube: &CubeMap, e: f32, before: u32) -> (usize, usize, f32) {
         self.ratios.clear();
         let mut disagreeing = 0;
         for i in 0..self.touched.len() {
             let t = self.touched[i] as usize;
-            if self.weight[t] < COMPARE_WEIGHT || self.clipped[t] > C_LOW {
+            if self.weight[t] < COMPARE_WEIGHT || self.clipped[t] > C_LOW || self.last_seen[t] >= before {
                 continue;
             }
             let (o, read, kappa, c) = self.observation(cube, t);
@@ -441,8 +444,8 @@ mod tests {
         let (ln_e, n) = map.exposure_from_overlap(&cube, 4);
         assert!(n > 20, "{n} texels");
         assert!((ln_e.unwrap() - 4f32.ln()).abs() < 1e-5);
-        assert_eq!(map.disagreement(&cube, 4.0).1, 0);
-        let (compared, disagreeing, spread) = map.disagreement(&cube, 1.0);
+        assert_eq!(map.disagreement(&cube, 4.0, u32::MAX).1, 0);
+        let (compared, disagreeing, spread) = map.disagreement(&cube, 1.0, u32::MAX);
         assert_eq!(disagreeing, compared, "a factor 4 disagrees");
         assert!((spread - 4f32.ln()).abs() < 1e-5);
     }
@@ -500,11 +503,11 @@ mod tests {
         map.merge(&cube, 1.0, 1);
         // Clipped at full white where the map measured 0.1: a factor 10 under the bound.
         splat_uniform(&mut map, &cube, &rays, Quat::IDENTITY, 4.0, 1.0);
-        let (compared, disagreeing, spread) = map.disagreement(&cube, 1.0);
+        let (compared, disagreeing, spread) = map.disagreement(&cube, 1.0, u32::MAX);
         assert!(compared > 20 && disagreeing == compared, "{compared} {disagreeing}");
         assert!((spread - 10f32.ln()).abs() < 1e-4, "{spread}");
         // At exposure 16 the map's 0.1 is 1.6 in frame units, above the bound: it explains it.
-        let (compared, disagreeing, spread) = map.disagreement(&cube, 16.0);
+        let (compared, disagreeing, spread) = map.disagreement(&cube, 16.0, u32::MAX);
         assert!(compared > 20 && disagreeing == 0 && spread == 0.0, "{compared} {disagreeing} {spread}");
     }
 

@@ -227,6 +227,24 @@ pub struct ProbeEstimate {
     pub clip_radiance: [f32; 3],
     /// Share of the frame's samples that were clipped.
     pub clipped_share: f32,
+    /// The luminous energies behind the energy match (map units), for tools.
+    pub energies: ProbeEnergies,
+}
+
+/// Luminous energies `Σ_j Ω_j · lum(value_j)` of one estimate, in map units (module docs,
+/// step 6): what the energy match weighs, exposed for the lab's calibration.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ProbeEnergies {
+    /// The world-averaged prior over the whole sphere.
+    pub prior: f32,
+    /// Trusted texels as read, the prior elsewhere.
+    pub read: f32,
+    /// What the restoration adds above the reading, before the match's multiplier.
+    pub hidden: f32,
+    /// Trust-weighted saturated solid angle (steradians).
+    pub saturated_sr: f32,
+    /// The estimate's own energy, after the match.
+    pub estimate: f32,
 }
 
 /// `part / whole`, 0 when `whole` is 0 (a share of nothing is no evidence).
@@ -364,16 +382,27 @@ impl WorldProbe {
             Overlap { exposure_texels: ln_overlap.1, ln_exposure: ln_overlap.0, ..Overlap::default() };
         let (mut held, mut restarted) = (false, false);
         if self.fused > 0 {
-            if !self.map.overlaps_measured() {
-                self.epoch = Some(self.stamp + 1);
-            }
-            let (compared, disagreeing, spread) = self.map.disagreement(&self.cube, e);
+            let (compared, disagreeing, spread) = self.map.disagreement(&self.cube, e, u32::MAX);
             overlap.compared = compared;
             overlap.disagreeing = disagreeing;
             overlap.spread = spread;
-            let evidence = compared >= CHANGE_MIN_TEXELS
-                && (disagreeing as f32 > self.config.change_share * compared as f32
-                    || spread > self.config.change_spread);
+            let mut evidence = self.is_evidence(compared, disagreeing, spread);
+            if let Some(since) = self.epoch {
+                // Is the world since the discontinuity the one seen before it? Evidence on what
+                // came before counts as on the whole; agreement ends the epoch only when most of
+                // the frame is compared with what came before, since a few texels that agree
+                // can be a new room that happens to look alike there.
+                let (old, old_disagreeing, old_spread) = self.map.disagreement(&self.cube, e, since);
+                let changed = self.is_evidence(old, old_disagreeing, old_spread);
+                evidence |= changed;
+                if !changed && old >= CHANGE_MIN_TEXELS && 2 * old >= compared {
+                    self.epoch = None;
+                }
+            }
+            if compared < CHANGE_MIN_TEXELS && self.epoch.is_none() {
+                // Merged unchecked: what follows is checked against what came before.
+                self.epoch = Some(self.stamp + 1);
+            }
             self.evidence = if evidence { self.evidence + 1 } else { 0 };
             if self.evidence >= self.config.change_frames.max(1) {
                 (e, source) = self.restart(obs);
@@ -389,7 +418,7 @@ impl WorldProbe {
             self.map.merge(&self.cube, e, self.stamp);
             self.merge_prior(&obs.prior, q, e);
         }
-        let (sh_map, coverage) = self.estimate_map_units();
+        let (sh_map, coverage, energies) = self.estimate_map_units();
         let sh_world = sh_map.scale(e);
         if !sh_world.is_finite() {
             return Err(Error::inference("the probe's estimate is not finite"));
@@ -405,7 +434,15 @@ impl WorldProbe {
             restarted,
             clip_radiance: clip_r,
             clipped_share: reading.fraction(),
+            energies,
         })
+    }
+
+    /// A frame whose comparison with the map says "new scene" (module docs, step 4).
+    fn is_evidence(&self, compared: usize, disagreeing: usize, spread: f32) -> bool {
+        compared >= CHANGE_MIN_TEXELS
+            && (disagreeing as f32 > self.config.change_share * compared as f32
+                || spread > self.config.change_spread)
     }
 
     /// The time rules (module docs, "Time").
@@ -517,7 +554,7 @@ impl WorldProbe {
     /// the texels with saturated ones at their reading (and the prior where the map is not
     /// trusted), the hidden light, the saturated share — combined once the energies that set the
     /// multipliers are known. Only saturated texels pay for the last two.
-    fn estimate_map_units(&mut self) -> (ShCoefficients, f32) {
+    fn estimate_map_units(&mut self) -> (ShCoefficients, f32, ProbeEnergies) {
         self.eval_prior();
         let fill = match self.config.fill {
             PriorFill::MatchSeen => self.match_seen_fill(),
@@ -563,7 +600,14 @@ impl WorldProbe {
                 sums.base[c][i] + hidden_scale * sums.hidden[c][i] + per_sr * sums.spread[c][i]
             })
         });
-        (ShCoefficients { rgb }, coverage)
+        let energies = ProbeEnergies {
+            prior: sums.prior_energy,
+            read: sums.base_energy,
+            hidden: sums.hidden_energy,
+            saturated_sr: sums.saturated,
+            estimate: sums.base_energy + hidden_scale * sums.hidden_energy + per_sr * sums.saturated,
+        };
+        (ShCoefficients { rgb }, coverage, energies)
     }
 
     /// The [`PriorFill::MatchSeen`] factor: the map's luminous energy over the prior's, over

@@ -262,18 +262,19 @@ fn the_energy_match_scales_the_rule_to_the_prior_and_never_below_the_reading() {
     assert_eq!(oracle.sh_world, oracle_off.sh_world);
 }
 
-#[test]
-fn a_new_room_seen_first_where_the_map_is_empty_keeps_its_frames_at_the_restart() {
+/// Room A over yaw 0..165° (the map covers about -37° to 202°), then room B from `b_yaw0`,
+/// turning into A's part. Returns B's first-frame comparison and asserts that the restart kept
+/// every merged frame of B and forgot A's texels.
+fn new_room_after_a_discontinuity(b_yaw0: f32) -> Overlap {
     let (a, b) = (Room::a(), Room::b());
     let mut f = Feeder::new(ProbeConfig { hfov_deg: HFOV, ..ProbeConfig::default() });
-    // Room A over yaw 0..165°: the map covers about -37° to 202°.
     for i in 0..12 {
         f.look(&a, pose(15.0 * i as f32, 0.0), 1.5, i as f64 / 30.0, true, 1.0);
     }
-    // Room B from yaw 250°, where the map is empty (the pose jumped), turning into A's part.
-    let (mut restart, mut held) = (None, 0);
+    let (mut restart, mut held, mut first) = (None, 0, None);
     for i in 0..12 {
-        let e = f.look(&b, pose(250.0 + 15.0 * i as f32, 0.0), 3.0, 0.5 + i as f64 / 30.0, true, 1.0);
+        let e = f.look(&b, pose(b_yaw0 + 15.0 * i as f32, 0.0), 3.0, 0.5 + i as f64 / 30.0, true, 1.0);
+        first.get_or_insert(e.overlap);
         if e.restarted {
             restart = Some((i, e.frames_fused));
             break;
@@ -288,6 +289,20 @@ fn a_new_room_seen_first_where_the_map_is_empty_keeps_its_frames_at_the_restart(
     // A's texels (yaw 90°, seen only in A) are forgotten.
     let t = f.probe.cube().texel_of(pose(90.0, 0.0) * Vec3::Z);
     assert_eq!(f.probe.map().weight[t], 0.0);
+    first.unwrap()
+}
+
+#[test]
+fn a_new_room_seen_first_where_the_map_is_empty_keeps_its_frames_at_the_restart() {
+    // From yaw 250°, where the map is empty (the pose jumped).
+    assert_eq!(new_room_after_a_discontinuity(250.0).compared, 0);
+}
+
+#[test]
+fn a_new_room_merged_unchecked_keeps_its_frames_at_the_restart() {
+    // From yaw 231°: B's first frame grazes A's edge, too few texels to judge, and is merged.
+    let first = new_room_after_a_discontinuity(231.0);
+    assert!((1..CHANGE_MIN_TEXELS).contains(&first.compared), "{first:?}");
 }
 
 #[test]

@@ -52,6 +52,10 @@ pub struct TurnScores {
     pub fused_ln_energy: Vec<f64>,
     pub single_ln_energy: Vec<f64>,
     pub coverage: Vec<f32>,
+    /// Per frame: the share of the frame's samples that were clipped, and the probe's luminous
+    /// energies (map units, [`envlight::probe::ProbeEnergies`]).
+    pub clipped_share: Vec<f32>,
+    pub energies: Vec<[f32; 5]>,
     /// Per frame: texels compared with the map and the median |ln ratio| over them (the
     /// scene-change evidence, [`envlight::probe::map::Overlap`]).
     pub compared: Vec<usize>,
@@ -80,6 +84,8 @@ pub fn score_turn(turn: &Turn, variant: &str, fused: &[FusedFrame]) -> TurnScore
         fused_ln_energy: Vec::new(),
         single_ln_energy: Vec::new(),
         coverage: Vec::new(),
+        clipped_share: Vec::new(),
+        energies: Vec::new(),
         compared: Vec::new(),
         spread: Vec::new(),
         restarts: Vec::new(),
@@ -100,6 +106,9 @@ pub fn score_turn(turn: &Turn, variant: &str, fused: &[FusedFrame]) -> TurnScore
         s.fused_ln_energy.push((mean_luminance(&f.gt_irr) / mean_luminance(&ef)).ln());
         s.single_ln_energy.push((mean_luminance(&f.gt_irr) / mean_luminance(&es)).ln());
         s.coverage.push(out.estimate.coverage);
+        s.clipped_share.push(out.estimate.clipped_share);
+        let en = out.estimate.energies;
+        s.energies.push([en.prior, en.read, en.hidden, en.saturated_sr, en.estimate]);
         s.compared.push(out.estimate.overlap.compared);
         s.spread.push(out.estimate.overlap.spread);
         s.negative += usize::from(goes_negative(&out.camera));
@@ -249,6 +258,8 @@ pub struct ClipSample {
     /// Luminance of the CNN's DC coefficient and of the frame's mean (linear, frame units).
     pub cnn_dc: f32,
     pub mean: f32,
+    /// The frame's true exposure (linear pixel = panorama radiance × exposure).
+    pub exposure: f32,
 }
 
 /// The study samples of every frame of `turn` with clipped pixels.
@@ -287,6 +298,7 @@ pub fn clip_samples(turn: &Turn) -> Vec<ClipSample> {
                 largest,
                 cnn_dc: luminance(f.cnn_raw.dc()),
                 mean,
+                exposure: f.exposure,
             })
         })
         .collect()
