@@ -351,13 +351,6 @@ impl RadianceMap {
         }
     }
 
-    /// True when the current frame touches a texel the map holds a comparable observation of
-    /// (weight ≥ [`COMPARE_WEIGHT`]); false for a frame that looks where the map has not (a
-    /// jump of the pose, a cut in the stream).
-    pub fn overlaps_measured(&self) -> bool {
-        self.touched.iter().any(|&t| self.weight[t as usize] >= COMPARE_WEIGHT)
-    }
-
     /// Forgets the texels last seen before frame stamp `since`; returns how many frames' worth
     /// of stamps remain (the newest stamp − `since` + 1, 0 when no texel is kept).
     pub fn forget_before(&mut self, since: u32) -> u32 {
@@ -512,16 +505,23 @@ mod tests {
     }
 
     #[test]
-    fn forgetting_keeps_the_texels_seen_since() {
+    fn comparing_with_what_came_before_and_forgetting_keep_to_their_stamps() {
         let (cube, rays, mut map) = setup();
         splat_uniform(&mut map, &cube, &rays, Quat::IDENTITY, 0.1, 0.0);
         map.merge(&cube, 1.0, 1);
         let q = Quat::from_rotation_y(std::f32::consts::PI);
         splat_uniform(&mut map, &cube, &rays, q, 0.2, 0.0);
-        assert!(!map.overlaps_measured(), "facing away: a jump of the pose");
+        assert_eq!(map.disagreement(&cube, 1.0, u32::MAX).0, 0, "facing away: a jump of the pose");
         map.merge(&cube, 1.0, 2);
+        // Frame 2's texels are compared with everything, but not with what came before it.
+        splat_uniform(&mut map, &cube, &rays, q, 0.2, 0.0);
+        let (all, _, _) = map.disagreement(&cube, 1.0, u32::MAX);
+        assert!(all > 20, "{all}");
+        assert_eq!(map.disagreement(&cube, 1.0, 2).0, 0);
         splat_uniform(&mut map, &cube, &rays, Quat::IDENTITY, 0.1, 0.0);
-        assert!(map.overlaps_measured());
+        let (before, disagreeing, _) = map.disagreement(&cube, 1.0, 2);
+        assert!(before == all && disagreeing == 0, "{before} of {all}, {disagreeing}");
+        assert_eq!(map.disagreement(&cube, 1.0, 1).0, 0, "nothing was seen before stamp 1");
         assert_eq!(map.forget_before(2), 1);
         assert_eq!(map.weight[cube.texel_of(Vec3::Z)], 0.0);
         assert!(map.weight[cube.texel_of(-Vec3::Z)] > 0.0);

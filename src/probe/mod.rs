@@ -36,11 +36,15 @@
 //!    the frame sees clipped is compared through its lower bound ([`map::RadianceMap::disagreement`]),
 //!    so a new, brighter room at a locked exposure is evidence too. Both are decided by evidence
 //!    in the pixels, never by elapsed time, so they behave the same at 10 or 90 fps.
-//!    A frame that looks only where the map has nothing (the pose jumped: a relocalisation, a
-//!    cut in the stream) cannot be compared; it opens an **epoch**, and a restart forgets only
-//!    what was seen before the last epoch, so a new room that was first seen where the map was
-//!    empty keeps its frames when it is finally compared with the old one. Without an epoch a
-//!    restart starts from the current frame.
+//!    A frame with fewer than [`CHANGE_MIN_TEXELS`] texels to compare — it looks where the map
+//!    has nothing (the pose jumped: a relocalisation, a cut in the stream) or grazes its edge —
+//!    is merged unchecked and opens an **epoch**. While it is open, each frame is also compared
+//!    with the texels last seen before it alone, since its own recent frames will agree with
+//!    it whatever it shows: evidence there counts as evidence, and agreement over most of a
+//!    frame's compared texels closes the epoch (a few agreeing texels can be a new room that
+//!    happens to look alike there). A restart forgets only what was seen before an open epoch,
+//!    so a new room that was first seen unchecked keeps its frames when it is finally compared
+//!    with the old one. Without an epoch a restart starts from the current frame.
 //! 5. **Merge** ([`map`] module docs: saturation-aware rules) and prior update: the prior is
 //!    the running mean of `rotate(cnn_t, q_t) / e_t` over the last [`ProbeConfig::prior_frames`]
 //!    frames.
