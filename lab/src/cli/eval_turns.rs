@@ -22,6 +22,9 @@ pub struct Args {
     /// Seed of the split and of the turns.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Seed of the turns alone (yaw, jitter), to redraw them over the same split (default: --seed).
+    #[arg(long)]
+    pub turn_seed: Option<u64>,
     /// Frames per turn.
     #[arg(long, default_value_t = 48)]
     pub frames: usize,
@@ -86,6 +89,7 @@ pub fn run(a: Args) -> CliResult {
         split: a.split.clone(),
         fractions,
         seed: a.seed,
+        turn_seed: a.turn_seed,
         frames: a.frames,
         fps: a.fps,
         hfov_deg: a.hfov,
@@ -131,10 +135,11 @@ pub fn run(a: Args) -> CliResult {
         }
     }
     println!(
-        "{} panoramas ({} split, seed {}), {} frames per turn at {} fps, hfov {}°, pitch ±{}°; medians over turns\n",
+        "{} panoramas ({} split, seed {}{}), {} frames per turn at {} fps, hfov {}°, pitch ±{}°; medians over turns\n",
         panoramas.len(),
         opts.split,
         opts.seed,
+        opts.turn_seed.map_or(String::new(), |t| format!(", turn seed {t}")),
         opts.frames,
         opts.fps,
         opts.hfov_deg,

@@ -6,8 +6,8 @@
 //! 2×2 supersampling, no translation, sRGB): yaw `y₀ + sweep · i / frames` (360°) or
 //! `y₀ + sweep · i / (frames − 1)` (a partial look-around), pitch uniform in ±`pitch_jitter`
 //! and roll uniform in ±`roll_jitter` per frame, horizontal field of view `hfov`, timestamps
-//! `i / fps`. `y₀` and the jitter come from a ChaCha8 generator seeded by the seed, the
-//! panorama's name and the turn. Exposure is **auto** (each frame `k_i = target / median
+//! `i / fps`. `y₀` and the jitter come from a ChaCha8 generator seeded by the seed (or the turn
+//! seed, to redraw the turns over the same split), the panorama's name and the turn. Exposure is **auto** (each frame `k_i = target / median
 //! luminance`, [`dataset::auto_exposure`]) or **locked** (`k_0` for every frame). A **scene
 //! change** switches, at frame `frames / 2`, to the next panorama of the split (a different
 //! room) at its own yaw. Ground truth per frame: [`dataset::ground_truth`] × `k_i`, exact
@@ -133,6 +133,9 @@ pub struct TurnOptions {
     pub split: String,
     pub fractions: (f64, f64),
     pub seed: u64,
+    /// Seed of the turns (yaw, jitter) alone, so that their noise can be measured on the same
+    /// panoramas; `None` = `seed`.
+    pub turn_seed: Option<u64>,
     pub frames: usize,
     pub fps: f64,
     pub hfov_deg: f32,
@@ -155,6 +158,7 @@ impl Default for TurnOptions {
             split: "val".into(),
             fractions: (0.85, 0.15),
             seed: 1,
+            turn_seed: None,
             frames: 48,
             fps: 30.0,
             hfov_deg: 75.0,
@@ -257,7 +261,8 @@ pub fn render_turn(
 ) -> Result<Turn, Error> {
     let normals = sh::fibonacci_sphere(N_NORMALS);
     // Deterministic per-turn randomness (panorama and turn name hashed into the seed).
-    let mut rng = Rng::new(splitmix64(opts.seed ^ fnv1a64(&prep.name) ^ splitmix64(fnv1a64(&spec.name))), 0);
+    let seed = opts.turn_seed.unwrap_or(opts.seed);
+    let mut rng = Rng::new(splitmix64(seed ^ fnv1a64(&prep.name) ^ splitmix64(fnv1a64(&spec.name))), 0);
     let yaw0 = rng.uniform(-180.0, 180.0);
     let yaw0_second = rng.uniform(-180.0, 180.0);
     let n = opts.frames.max(1);
