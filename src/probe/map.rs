@@ -281,19 +281,8 @@ impl RadianceMap {
         let mut disagreeing = 0;
         for i in 0..self.touched.len() {
             let t = self.touched[i] as usize;
-            if self.weight[t] < COMPARE_WEIGHT || self.clipped[t] > C_LOW || self.last_seen[t] >= before {
-                continue;
-            }
-            let (o, read, kappa, c) = self.observation(cube, t);
-            if kappa < COMPARE_COVERAGE {
-                continue;
-            }
-            let lm = (luminance(self.radiance[t]) * e).max(DARK);
-            let r = if c > C_LOW {
-                (luminance(read).max(DARK).ln() - lm.ln()).max(0.0)
-            } else {
-                (luminance(o).max(DARK).ln() - lm.ln()).abs()
-            };
+            let Some((lo, clipped, lm)) = self.compared_texel(cube, t, e, before) else { continue };
+            let r = if clipped { (lo - lm).max(0.0) } else { (lo - lm).abs() };
             disagreeing += usize::from(r > DISAGREE_LN);
             self.ratios.push(r);
         }
@@ -303,6 +292,44 @@ impl RadianceMap {
         }
         let (_, m, _) = self.ratios.select_nth_unstable_by(n / 2, f32::total_cmp);
         (n, disagreeing, *m)
+    }
+
+    /// The median `ln` luminance ratio (frame / map at `e`) over the texels that
+    /// [`Self::disagreement`] compares unclipped, last seen before `before`; `None` without any.
+    /// A comparison after it at `e · exp(median)` is blind to a common factor: what is left is
+    /// a change of the scene's pattern, not of the exposure's estimate, which drifts a little
+    /// along a turn and shows as such a factor where the turn comes back to its start.
+    pub fn ln_ratio_median(&mut self, cube: &CubeMap, e: f32, before: u32) -> Option<f32> {
+        self.ratios.clear();
+        for i in 0..self.touched.len() {
+            let t = self.touched[i] as usize;
+            if let Some((lo, false, lm)) = self.compared_texel(cube, t, e, before) {
+                self.ratios.push(lo - lm);
+            }
+        }
+        let n = self.ratios.len();
+        if n == 0 {
+            return None;
+        }
+        let (_, m, _) = self.ratios.select_nth_unstable_by(n / 2, f32::total_cmp);
+        Some(*m)
+    }
+
+    /// Texel `t` as the comparisons see it, when it takes part: `(ln` luminance of the frame's
+    /// observation — its reading when clipped —`, clipped, ln` luminance of the map at `e)`.
+    #[inline]
+    fn compared_texel(&self, cube: &CubeMap, t: usize, e: f32, before: u32) -> Option<(f32, bool, f32)> {
+        if self.weight[t] < COMPARE_WEIGHT || self.clipped[t] > C_LOW || self.last_seen[t] >= before {
+            return None;
+        }
+        let (o, read, kappa, c) = self.observation(cube, t);
+        if kappa < COMPARE_COVERAGE {
+            return None;
+        }
+        let lm = (luminance(self.radiance[t]) * e).max(DARK).ln();
+        let clipped = c > C_LOW;
+        let lo = luminance(if clipped { read } else { o }).max(DARK).ln();
+        Some((lo, clipped, lm))
     }
 
     /// Merges the splat at exposure `e` (module docs, rules 1–5); `frame` stamps `last_seen`.
@@ -502,6 +529,20 @@ mod tests {
         // At exposure 16 the map's 0.1 is 1.6 in frame units, above the bound: it explains it.
         let (compared, disagreeing, spread) = map.disagreement(&cube, 16.0, u32::MAX);
         assert!(compared > 20 && disagreeing == 0 && spread == 0.0, "{compared} {disagreeing} {spread}");
+    }
+
+    #[test]
+    fn a_common_factor_is_fitted_and_then_agrees() {
+        let (cube, rays, mut map) = setup();
+        splat_uniform(&mut map, &cube, &rays, Quat::IDENTITY, 0.1, 0.0);
+        map.merge(&cube, 1.0, 1);
+        splat_uniform(&mut map, &cube, &rays, Quat::IDENTITY, 0.25, 0.0);
+        let fit = map.ln_ratio_median(&cube, 1.0, u32::MAX).unwrap();
+        assert!((fit - 2.5f32.ln()).abs() < 1e-3, "{fit}");
+        let (compared, disagreeing, _) = map.disagreement(&cube, 1.0, u32::MAX);
+        assert!(compared > 20 && disagreeing == compared, "{disagreeing} of {compared}");
+        assert_eq!(map.disagreement(&cube, fit.exp(), u32::MAX).1, 0);
+        assert_eq!(map.ln_ratio_median(&cube, 1.0, 1), None, "nothing was seen before stamp 1");
     }
 
     #[test]
