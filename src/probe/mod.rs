@@ -79,8 +79,9 @@
 //! touched texels, the merge of the touched texels, and two passes over the 1536 texels for the
 //! estimate (the prior, vectorised, and the SH sums with the energy match). At 256×192 with the
 //! shipped model that is about 0.2 M instructions for the scan and 0.65 M for the update, against
-//! 3.2 M for the CNN; +0.10–0.11 ms on a shared 2-core machine where the plain estimate takes
-//! 0.63 ms (README, "The world probe"; `examples/probe_cost.rs` measures both). Every buffer is
+//! 3.2 M for the CNN; +0.08–0.11 ms on a shared 2-core machine where the plain estimate takes
+//! 0.52–0.63 ms, depending on its load (README, "The world probe"; `examples/probe_cost.rs`
+//! measures both). Every buffer is
 //! allocated when the probe is built or when the working size or field of view changes; none
 //! per frame.
 
