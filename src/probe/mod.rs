@@ -25,8 +25,12 @@
 //!    exposure when it gives one (one unknown factor between host and map units, fixed by the
 //!    first frame that has both); otherwise the median luminance ratio between the frame and
 //!    the map over texels seen well and unclipped in both; with fewer than
-//!    [`EXPOSURE_MIN_TEXELS`] such texels (no overlap), the ratio of the CNN's DC term to the
-//!    prior's. The first frame after a reset defines the map units (`e = 1`).
+//!    [`EXPOSURE_MIN_TEXELS`] such texels, the previous frame's exposure when the frame looks
+//!    where the map has seen (it is too dark or too clipped to compare: the exposure of a stream
+//!    moves little from frame to frame, and chaining the CNN's guess instead drifted the
+//!    exposure of dark locked turns by factors up to 3.4), else (no overlap: the pose jumped) the
+//!    ratio of the CNN's DC term to the prior's. The first frame after a reset defines the map
+//!    units (`e = 1`).
 //! 4. **Change.** At `e_t`, a texel disagrees when its luminance differs from the map's by more
 //!    than a factor 2 ([`map::DISAGREE_LN`]). When more than [`ProbeConfig::change_share`] of at
 //!    least [`CHANGE_MIN_TEXELS`] compared texels disagree, the frame is evidence of a new
@@ -278,7 +282,10 @@ pub enum ExposureSource {
     Host,
     /// The median ratio over the overlap with the map.
     Overlap,
-    /// No overlap: the ratio of the CNN's DC term to the prior's.
+    /// Nothing comparable where the frame looks at the map (too dark, too clipped): the previous
+    /// frame's exposure.
+    Previous,
+    /// No overlap at all (the pose jumped): the ratio of the CNN's DC term to the prior's.
     Prior,
 }
 
@@ -300,6 +307,8 @@ pub struct WorldProbe {
     /// Map exposure per host exposure unit, once known.
     host_scale: Option<f64>,
     last_time: Option<f64>,
+    /// The previous frame's exposure (frame units per map unit).
+    last_exposure: f32,
     /// Frames merged since the last restart.
     fused: u32,
     /// Frames merged since the last reset: the texels' age stamp (`last_seen`).
@@ -341,6 +350,7 @@ impl WorldProbe {
             prior_count: 0,
             host_scale: None,
             last_time: None,
+            last_exposure: 1.0,
             fused: 0,
             stamp: 0,
             epoch: None,
@@ -368,6 +378,7 @@ impl WorldProbe {
         self.prior_count = 0;
         self.host_scale = None;
         self.last_time = None;
+        self.last_exposure = 1.0;
         self.fused = 0;
         self.stamp = 0;
         self.epoch = None;
@@ -436,6 +447,7 @@ impl WorldProbe {
             self.map.merge(&self.cube, e, self.stamp);
             self.merge_prior(&obs.prior, q, e);
         }
+        self.last_exposure = e;
         let (sh_map, coverage, energies) = self.estimate_map_units();
         let sh_world = sh_map.scale(e);
         if !sh_world.is_finite() {
@@ -506,6 +518,12 @@ impl WorldProbe {
         let estimated = match overlap.0 {
             Some(ln) => {
                 (f64::from(ln.clamp(-LN_EXPOSURE_LIMIT, LN_EXPOSURE_LIMIT)).exp(), ExposureSource::Overlap)
+            }
+            // Nothing to compare, but the frame looks where the map has seen (too dark, too
+            // clipped): it continues the stream, whose exposure moves little from one frame to
+            // the next — far less than the CNN's guess is off (a factor ~1.7).
+            None if self.map.touched().any(|t| self.map.weight[t] >= map::COMPARE_WEIGHT) => {
+                (f64::from(self.last_exposure), ExposureSource::Previous)
             }
             None => (self.prior_ratio(&obs.prior), ExposureSource::Prior),
         };

@@ -377,6 +377,23 @@ fn a_frame_with_no_overlap_falls_back_on_the_prior() {
 }
 
 #[test]
+fn a_frame_with_nothing_to_compare_where_the_map_has_seen_keeps_the_previous_exposure() {
+    let room = Room::a();
+    let mut f = Feeder::new(ProbeConfig { hfov_deg: HFOV, ..ProbeConfig::default() });
+    f.look(&room, pose(200.0, 0.0), 1.0, 0.0, false, 1.0);
+    let b = f.look(&room, pose(207.5, 0.0), 1.0, 0.033, false, 1.0);
+    assert_eq!(b.exposure_source, ExposureSource::Overlap);
+    // A black frame (the lens covered) where the map has seen, with a CNN guess 3× too bright:
+    // nothing is comparable, and the stream's exposure carries on.
+    let black = vec![0u8; (W * H * 3) as usize];
+    let prior = sh::rotate(&room.sh(), pose(215.0, 0.0).inverse()).scale(3.0);
+    let c = f.feed(&black, pose(215.0, 0.0), Some(0.067), None, prior, None).unwrap();
+    assert_eq!(c.exposure_source, ExposureSource::Previous);
+    assert_eq!(c.overlap.exposure_texels, 0);
+    assert_eq!(c.exposure, b.exposure);
+}
+
+#[test]
 fn bad_inputs_return_statuses_and_leave_the_probe_alone() {
     let room = Room::a();
     let (px, _) = room.frame(Quat::IDENTITY, 1.0);
