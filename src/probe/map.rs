@@ -294,28 +294,7 @@ impl RadianceMap {
         (n, disagreeing, *m)
     }
 
-    /// The median `ln` luminance ratio (frame / map at `e`) over the texels that
-    /// [`Self::disagreement`] compares unclipped, last seen before `before`; `None` without any.
-    /// A comparison after it at `e · exp(median)` is blind to a common factor: what is left is
-    /// a change of the scene's pattern, not of the exposure's estimate, which drifts a little
-    /// along a turn and shows as such a factor where the turn comes back to its start.
-    pub fn ln_ratio_median(&mut self, cube: &CubeMap, e: f32, before: u32) -> Option<f32> {
-        self.ratios.clear();
-        for i in 0..self.touched.len() {
-            let t = self.touched[i] as usize;
-            if let Some((lo, false, lm)) = self.compared_texel(cube, t, e, before) {
-                self.ratios.push(lo - lm);
-            }
-        }
-        let n = self.ratios.len();
-        if n == 0 {
-            return None;
-        }
-        let (_, m, _) = self.ratios.select_nth_unstable_by(n / 2, f32::total_cmp);
-        Some(*m)
-    }
-
-    /// Texel `t` as the comparisons see it, when it takes part: `(ln` luminance of the frame's
+    /// Texel `t` as [`Self::disagreement`] sees it, when it takes part: `(ln` luminance of the frame's
     /// observation — its reading when clipped —`, clipped, ln` luminance of the map at `e)`.
     #[inline]
     fn compared_texel(&self, cube: &CubeMap, t: usize, e: f32, before: u32) -> Option<(f32, bool, f32)> {
@@ -529,20 +508,6 @@ mod tests {
         // At exposure 16 the map's 0.1 is 1.6 in frame units, above the bound: it explains it.
         let (compared, disagreeing, spread) = map.disagreement(&cube, 16.0, u32::MAX);
         assert!(compared > 20 && disagreeing == 0 && spread == 0.0, "{compared} {disagreeing} {spread}");
-    }
-
-    #[test]
-    fn a_common_factor_is_fitted_and_then_agrees() {
-        let (cube, rays, mut map) = setup();
-        splat_uniform(&mut map, &cube, &rays, Quat::IDENTITY, 0.1, 0.0);
-        map.merge(&cube, 1.0, 1);
-        splat_uniform(&mut map, &cube, &rays, Quat::IDENTITY, 0.25, 0.0);
-        let fit = map.ln_ratio_median(&cube, 1.0, u32::MAX).unwrap();
-        assert!((fit - 2.5f32.ln()).abs() < 1e-3, "{fit}");
-        let (compared, disagreeing, _) = map.disagreement(&cube, 1.0, u32::MAX);
-        assert!(compared > 20 && disagreeing == compared, "{disagreeing} of {compared}");
-        assert_eq!(map.disagreement(&cube, fit.exp(), u32::MAX).1, 0);
-        assert_eq!(map.ln_ratio_median(&cube, 1.0, 1), None, "nothing was seen before stamp 1");
     }
 
     #[test]

@@ -46,9 +46,7 @@
 //!    with the texels last seen before it alone, since its own recent frames will agree with
 //!    it whatever it shows: evidence there counts as evidence, and agreement over most of a
 //!    frame's compared texels closes the epoch (a few agreeing texels can be a new room that
-//!    happens to look alike there). That comparison forgives a common factor of up to 2 (the
-//!    exposure chained along a turn drifts, and shows as such a factor where the turn comes
-//!    back to its start). A restart forgets only what was seen before an open epoch,
+//!    happens to look alike there). A restart forgets only what was seen before an open epoch,
 //!    so a new room that was first seen unchecked keeps its frames when it is finally compared
 //!    with the old one. Without an epoch a restart starts from the current frame.
 //! 5. **Merge** ([`map`] module docs: saturation-aware rules) and prior update: the prior is
@@ -131,12 +129,6 @@ pub const ENERGY_MATCH: f32 = 1.2;
 /// reference frame, beyond any camera's exposure range and far inside f32's (2^±126), so that
 /// map radiance × exposure cannot overflow.
 const LN_EXPOSURE_LIMIT: f32 = 16.6;
-/// Largest exposure drift forgiven when a frame is compared with what came before an epoch: a
-/// factor 2, the disagreement threshold ([`map::DISAGREE_LN`]). The exposure chained from frame
-/// to frame along a turn drifts, in the lab's dark, locked turns by up to a factor 2.5 by the
-/// time the turn comes back to its start; the new rooms of its scene changes differ from the
-/// old by factors of 3 to 8 as often as in their pattern.
-const LN_DRIFT_MAX: f32 = std::f32::consts::LN_2;
 /// Largest multiplier of the hidden light under the energy match: 50× the area rule, about the
 /// rule's spread (ln sd 1.3, so ±3σ ≈ 50×) on the training turns.
 const MATCH_SCALE_MAX: f32 = 50.0;
@@ -416,12 +408,7 @@ impl WorldProbe {
                 // came before counts as on the whole; agreement ends the epoch only when most of
                 // the frame is compared with what came before, since a few texels that agree
                 // can be a new room that happens to look alike there.
-                // At the exposure that fits that older part best, so that the small drift of
-                // the exposure chained along a turn is not taken for a change where the turn
-                // closes on itself.
-                let fit = self.map.ln_ratio_median(&self.cube, e, since).unwrap_or(0.0);
-                let e_old = e * fit.clamp(-LN_DRIFT_MAX, LN_DRIFT_MAX).exp();
-                let (old, old_disagreeing, old_spread) = self.map.disagreement(&self.cube, e_old, since);
+                let (old, old_disagreeing, old_spread) = self.map.disagreement(&self.cube, e, since);
                 let changed = self.is_evidence(old, old_disagreeing, old_spread);
                 evidence |= changed;
                 if !changed && old >= CHANGE_MIN_TEXELS && 2 * old >= compared {
