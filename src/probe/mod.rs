@@ -83,9 +83,8 @@
 //! shipped model that is about 0.2 M instructions for the scan and 0.65 M for the update, against
 //! 3.2 M for the CNN; +0.08–0.11 ms on a shared 2-core machine where the plain estimate takes
 //! 0.52–0.63 ms, depending on its load (README, "The world probe"; `examples/probe_cost.rs`
-//! measures both). Every buffer is
-//! allocated when the probe is built or when the working size or field of view changes; none
-//! per frame.
+//! measures both). Every buffer is allocated when the probe is built or when the working size or
+//! field of view changes; none per frame.
 
 pub mod clip;
 pub mod geometry;
@@ -246,7 +245,8 @@ pub struct ProbeEstimate {
 pub struct ProbeEnergies {
     /// The world-averaged prior over the whole sphere.
     pub prior: f32,
-    /// Trusted texels as read, the prior elsewhere.
+    /// The estimate without the hidden light: trusted texels as read, the prior where the map
+    /// is not trusted.
     pub read: f32,
     /// What the restoration adds above the reading, before the match's multiplier.
     pub hidden: f32,
