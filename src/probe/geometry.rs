@@ -270,11 +270,10 @@ pub struct CameraRays {
     pub width: u32,
     pub height: u32,
     pub hfov_deg: f32,
-    /// Unit camera-space centre ray of each pixel, row-major from the top row.
-    pub ray: Vec<Vec3>,
-    /// Exact solid angle of each pixel.
+    /// Exact solid angle of each pixel, row-major from the top row.
     pub solid_angle: Vec<f32>,
-    /// The rays' x, y and z components, each a plane (for [`CubeMap::texels_of_rays`]).
+    /// The unit camera-space centre ray of each pixel, row-major from the top row, as x, y and z
+    /// planes (so that [`CubeMap::texels_of_rays`] vectorises; [`Self::ray`] reads one).
     planes: [Vec<f32>; 3],
 }
 
@@ -283,13 +282,30 @@ impl CameraRays {
     /// (callers validate it: finite, in (1, 179)).
     pub fn new(width: u32, height: u32, hfov_deg: f32) -> Self {
         let (w, h) = (width.max(1) as usize, height.max(1) as usize);
-        let (mut ray, mut solid_angle) = (Vec::with_capacity(w * h), Vec::with_capacity(w * h));
+        let mut solid_angle = Vec::with_capacity(w * h);
+        let mut planes: [Vec<f32>; 3] = std::array::from_fn(|_| Vec::with_capacity(w * h));
         for (d, omega) in pinhole_pixels(width, height, hfov_deg) {
-            ray.push(d.as_vec3());
+            for (plane, v) in planes.iter_mut().zip(d.as_vec3().to_array()) {
+                plane.push(v);
+            }
             solid_angle.push(omega as f32);
         }
-        let planes = [0, 1, 2].map(|k| ray.iter().map(|r| r[k]).collect());
-        CameraRays { width: w as u32, height: h as u32, hfov_deg, ray, solid_angle, planes }
+        CameraRays { width: w as u32, height: h as u32, hfov_deg, solid_angle, planes }
+    }
+
+    /// Number of pixels.
+    pub fn len(&self) -> usize {
+        self.solid_angle.len()
+    }
+
+    /// True for an image without pixels (never: sizes are at least 1 × 1).
+    pub fn is_empty(&self) -> bool {
+        self.solid_angle.is_empty()
+    }
+
+    /// The unit camera-space centre ray of pixel `p` (row-major from the top row).
+    pub fn ray(&self, p: usize) -> Vec3 {
+        Vec3::new(self.planes[0][p], self.planes[1][p], self.planes[2][p])
     }
 
     /// True when this table is for `width × height` at `hfov_deg`.
@@ -398,9 +414,9 @@ mod tests {
                 let q = glam::Quat::from_euler(glam::EulerRot::YXZ, 0.37 * k as f32, 0.9 * r(), 0.2 * r());
                 let m = Mat3::from_quat(q);
                 cube.texels_of_rays(m, &rays, &mut out);
-                assert_eq!(out.len(), rays.ray.len());
-                for (t, ray) in out.iter().zip(&rays.ray) {
-                    assert_eq!(*t as usize, cube.texel_of(m * *ray), "n = {n}, rotation {k}");
+                assert_eq!(out.len(), rays.len());
+                for (p, t) in out.iter().enumerate() {
+                    assert_eq!(*t as usize, cube.texel_of(m * rays.ray(p)), "n = {n}, rotation {k}");
                 }
             }
         }
@@ -416,8 +432,8 @@ mod tests {
         let got: f64 = rays.solid_angle.iter().map(|&w| w as f64).sum();
         assert!((got - want).abs() < 1e-5, "{got} vs {want}");
         // Row 0 is the top (+y), column 0 the left (−x); the centre looks along +z.
-        assert!(rays.ray[0].y > 0.0 && rays.ray[0].x < 0.0);
-        let centre = rays.ray[24 * 64 + 32];
+        assert!(rays.ray(0).y > 0.0 && rays.ray(0).x < 0.0);
+        let centre = rays.ray(24 * 64 + 32);
         assert!(centre.z > 0.999);
         assert!(rays.matches(64, 48, 75.0) && !rays.matches(64, 48, 60.0));
     }

@@ -205,7 +205,7 @@ impl RadianceMap {
         self.weight.iter_mut().for_each(|w| *w = w.min(cap));
     }
 
-    /// Splats one frame: pixel `p` (camera ray `rays.ray[p]`, solid angle `rays.solid_angle[p]`)
+    /// Splats one frame: pixel `p` (camera ray `rays.ray(p)`, solid angle `rays.solid_angle[p]`)
     /// with value `pixel(p)` lands in the texel of its world direction `camera_to_world · ray`.
     pub fn splat_frame(
         &mut self,
@@ -355,6 +355,13 @@ impl RadianceMap {
             self.weight[t] = w_new.min(WEIGHT_MAX);
             self.last_seen[t] = frame;
         }
+    }
+
+    /// True when the current frame touches a texel the map holds a comparable observation of
+    /// (weight ≥ [`COMPARE_WEIGHT`]); false for a frame that looks where the map has not (a
+    /// jump of the pose, a cut in the stream).
+    pub fn overlaps_measured(&self) -> bool {
+        self.touched.iter().any(|&t| self.weight[t as usize] >= COMPARE_WEIGHT)
     }
 
     /// Forgets the texels last seen before frame stamp `since`; returns how many frames' worth
@@ -518,6 +525,7 @@ mod tests {
         let q = Quat::from_rotation_y(std::f32::consts::PI);
         splat_uniform(&mut map, &cube, &rays, q, 0.2, 0.0);
         assert_eq!(map.disagreement(&cube, 1.0, u32::MAX).0, 0, "facing away: a jump of the pose");
+        assert!(!map.overlaps_measured());
         map.merge(&cube, 1.0, 2);
         // Frame 2's texels are compared with everything, but not with what came before it.
         splat_uniform(&mut map, &cube, &rays, q, 0.2, 0.0);
@@ -525,6 +533,7 @@ mod tests {
         assert!(all > 20, "{all}");
         assert_eq!(map.disagreement(&cube, 1.0, 2).0, 0);
         splat_uniform(&mut map, &cube, &rays, Quat::IDENTITY, 0.1, 0.0);
+        assert!(map.overlaps_measured());
         let (before, disagreeing, _) = map.disagreement(&cube, 1.0, 2);
         assert!(before == all && disagreeing == 0, "{before} of {all}, {disagreeing}");
         assert_eq!(map.disagreement(&cube, 1.0, 1).0, 0, "nothing was seen before stamp 1");

@@ -509,9 +509,7 @@ impl WorldProbe {
             // Nothing to compare, but the frame looks where the map has seen (too dark, too
             // clipped): it continues the stream, whose exposure moves little from one frame to
             // the next — far less than the CNN's guess is off (a factor ~1.7).
-            None if self.map.touched().any(|t| self.map.weight[t] >= map::COMPARE_WEIGHT) => {
-                (f64::from(self.last_exposure), ExposureSource::Previous)
-            }
+            None if self.map.overlaps_measured() => (f64::from(self.last_exposure), ExposureSource::Previous),
             None => (self.prior_ratio(&obs.prior), ExposureSource::Prior),
         };
         let (e, source) = match (obs.exposure, self.host_scale) {

@@ -89,8 +89,8 @@ impl Room {
         let rays = CameraRays::new(W, H, HFOV);
         let mut out = Vec::with_capacity((W * H * 3) as usize);
         let (mut sum, mut n) = ([0.0f64; 3], 0usize);
-        for ray in &rays.ray {
-            let l = self.radiance(q * *ray).map(|v| v * k);
+        for ray in (0..rays.len()).map(|p| rays.ray(p)) {
+            let l = self.radiance(q * ray).map(|v| v * k);
             let codes = l.map(|v| (crate::colour::linear_to_srgb(v.clamp(0.0, 1.0)) * 255.0 + 0.5) as u8);
             if codes.contains(&255) {
                 n += 1;
