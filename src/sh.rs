@@ -215,6 +215,21 @@ pub fn irradiance(sh: &ShCoefficients, n: Vec3) -> Vec3 {
     eval_weighted(sh, n, IRRADIANCE_BAND_FACTORS)
 }
 
+/// `∫_{S²} E_a(n) · E_b(n) dn`, summed over the colour channels: the inner product of two
+/// irradiance fields, `Σ_c Σ_i Â_l² a_ci b_ci` because the basis is orthonormal. The squared
+/// distance of two estimates in this product is what an irradiance nrmse over uniformly spread
+/// normals measures, so least-squares fits of SH to SH use it.
+pub fn irradiance_inner(a: &[[f32; 9]; 3], b: &[[f32; 9]; 3]) -> f64 {
+    let mut s = 0.0f64;
+    for (ac, bc) in a.iter().zip(b) {
+        for i in 0..9 {
+            let al = IRRADIANCE_BAND_FACTORS[BAND_OF[i]] as f64;
+            s += al * al * ac[i] as f64 * bc[i] as f64;
+        }
+    }
+    s
+}
+
 fn eval_weighted(sh: &ShCoefficients, d: Vec3, band: [f32; 3]) -> Vec3 {
     let y = eval_basis_f64(d.as_dvec3());
     let mut out = [0.0f64; 3];
@@ -337,6 +352,24 @@ mod tests {
         assert!((K2 - (15.0 / (4.0 * PI)).sqrt()).abs() < 1e-15);
         assert!((K20 - (5.0 / (16.0 * PI)).sqrt()).abs() < 1e-15);
         assert!((K22 - (15.0 / (16.0 * PI)).sqrt()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn irradiance_inner_is_the_integral_of_the_product_of_the_irradiances() {
+        let mut rng = Rng(7);
+        let (a, b) = (rng.sh(), rng.sh());
+        // Fibonacci points are equal-area: each carries 4π / n.
+        let n = 20_000;
+        let integral: f64 = fibonacci_sphere(n)
+            .iter()
+            .map(|&d| irradiance(&a, d).as_dvec3().dot(irradiance(&b, d).as_dvec3()))
+            .sum::<f64>()
+            * 4.0
+            * PI
+            / n as f64;
+        let closed = irradiance_inner(&a.rgb, &b.rgb);
+        assert!((integral - closed).abs() < 1e-3 * closed.abs().max(1.0), "{integral} vs {closed}");
+        assert!(irradiance_inner(&a.rgb, &a.rgb) > 0.0);
     }
 
     #[test]

@@ -14,9 +14,9 @@
 //!    model's optional `clip` output is exactly this quantity (as a natural log) — or, in the
 //!    lab, the oracle value from the HDR render;
 //! 2. otherwise [`ClipRule`], a model-free rule from the clipped share of the frame alone. Its
-//!    scale is then set once per estimate by the probe's energy match (`crate::probe` module
-//!    docs, step 6): the rule decides how the hidden light is shared between the saturated
-//!    texels, the CNN's estimate of the total light how much there is.
+//!    scale is then set once per estimate by the probe's irradiance match (`crate::probe`
+//!    module docs, step 6): the rule decides how the hidden light is shared between the
+//!    saturated texels, the CNN's estimate of the light how much there is.
 //!
 //! # The area rule
 //! `R = clamp(a · f^b, 1, R_MAX)` in luminance, with `f` the clipped share of the frame's
@@ -29,10 +29,11 @@
 //! clipped radiance of the 100 training panoramas' turns (`envlight eval-turns --split train
 //! --calibrate-clip`) gives `R = 5.09 · f^0.14` with a residual of 1.34 in ln R, and adding the
 //! bright tail below the clip, the clipped blobs, the frame's mean and the CNN's DC only brings
-//! it to 1.28 (2026-12-18). That is why the probe's energy match sets the scale and the rule
-//! only shares the light between texels; under the match, the default constants
-//! ([`ClipRule::CALIBRATED`], from an earlier calibration that this fit does not reproduce) and the
-//! least-squares fit score the same on the turns (README, "The world probe").
+//! it to 1.28 (2026-12-18). That is why the probe's irradiance match sets the scale and the
+//! rule only shares the light between texels; under the match (in its earlier form, which
+//! matched the luminous energy alone), the default constants ([`ClipRule::CALIBRATED`], from an
+//! earlier calibration that this fit does not reproduce) and the least-squares fit scored the
+//! same on the turns (README, "The world probe").
 
 use crate::colour::luminance;
 
@@ -63,7 +64,7 @@ pub struct ClipRule {
 }
 
 impl ClipRule {
-    /// The default rule (module docs: the energy match sets its scale).
+    /// The default rule (module docs: the irradiance match sets its scale).
     pub const CALIBRATED: ClipRule = ClipRule { scale: 2.0, exponent: -0.5 };
 
     /// The rule's clipped luminance for a clipped share `f` of the frame (0 < f ≤ 1).

@@ -57,15 +57,18 @@
 //!    `Σ_j radiance_j ∫_j Y_i dω`, multiplied by `e_t` so that it is in the current frame's units,
 //!    as the SH contract wants. The caller rotates it into the camera (`rotate(sh, q⁻¹)`).
 //!    Coverage = `Σ_j α_j Ω_j / 4π`.
-//!    **Energy match.** How much light clipping hides varies by orders of magnitude between
-//!    scenes, and nothing in a frame's clipped area predicts it well (the area rule's residual
-//!    is ln sd 1.3 on the training turns), while the CNN, trained on HDR panoramas, estimates
-//!    the total light within about ±50%. So the area rule only says *where* the hidden light
-//!    is: its excess over the reading, `α_j·(L_j − read_j)`, is scaled by one factor so that the
-//!    estimate's luminous energy is [`ENERGY_MATCH`] × the prior's (ramping from 1× as the
-//!    coverage grows to [`MATCH_RAMP_COVERAGE`]); the factor is at least 0 — the estimate
-//!    never drops below what the frames read — and at most 50. A caller's clipped radiance (a
-//!    learned `clip` output) is taken as given.
+//!    **Irradiance match.** How much light clipping hides varies by orders of magnitude
+//!    between scenes, and nothing in a frame's clipped area predicts it well (the area rule's
+//!    residual is ln sd 1.3 on the training turns), while the CNN, trained on HDR panoramas,
+//!    estimates the light within about ±50%. So the area rule only says *where* the hidden
+//!    light is: its excess over the reading, `α_j·(L_j − read_j)`, is scaled by the one factor
+//!    that brings the estimate's irradiance closest, in least squares over all normals
+//!    ([`sh::irradiance_inner`]), to [`IRRADIANCE_MATCH`] × the prior's (ramping from 1× as the
+//!    coverage grows to [`MATCH_RAMP_COVERAGE`]). All 27 coefficients of the prior take part,
+//!    not just its total: hidden light where the CNN sees the light come from is kept, hidden
+//!    light where it sees none is not, and the fit is in the metric the estimate is judged by.
+//!    The factor is at least 0 — the estimate never drops below what the frames read — and at
+//!    most 50. A caller's clipped radiance (a learned `clip` output) is taken as given.
 //!
 //! # Time
 //! Timestamps only detect interruptions: time going backwards (a new clock, a replayed stream)
@@ -79,7 +82,7 @@
 //! codes and one over their rays (rotate, find the texel: both without branches, so they
 //! vectorise), the accumulation of the pixels into their texels, a median over at most the
 //! touched texels, the merge of the touched texels, and two passes over the 1536 texels for the
-//! estimate (the prior, vectorised, and the SH sums with the energy match). At 256×192 with the
+//! estimate (the prior, vectorised, and the SH sums with the irradiance match). At 256×192 with the
 //! shipped model that is about 0.2 M instructions for the scan and 0.65 M for the update, against
 //! 3.2 M for the CNN; +0.08–0.11 ms on a shared 2-core machine where the plain estimate takes
 //! 0.52–0.63 ms, depending on its load (README, "The world probe"; `examples/probe_cost.rs`
@@ -114,21 +117,21 @@ pub const CHANGE_MIN_TEXELS: usize = 12;
 /// The weight cap of a stale map (after a gap or a clock going backwards): a quarter of a fresh
 /// full-coverage observation, which then carries 80% of the blend.
 pub const STALE_WEIGHT: f32 = 0.25;
-/// Coverage at which the energy match reaches its full target: half of the sphere, what a 360°
+/// Coverage at which the irradiance match reaches its full target: half of the sphere, what a 360°
 /// turn at ±20° pitch sees by its middle. Below it the target ramps from 1× the prior, since a
 /// map that has seen little is mostly the prior already.
 pub const MATCH_RAMP_COVERAGE: f32 = 0.5;
-/// The energy match's target, in units of the prior's luminous energy. The shipped CNN's
-/// single-frame estimates are darker than the truth (median ln scale +0.36 on the turns); 1.2
-/// was the best of 1.0, 1.1, 1.2, 1.3, 1.4, 1.7 for 360° and 120° turns, auto and locked
-/// exposure, over all 118 panoramas of `../shared/hdri` (`envlight eval-turns --split all
-/// --variants probe+match:X`, README "The world probe").
-pub const ENERGY_MATCH: f32 = 1.2;
+/// The irradiance match's target, in units of the prior. The shipped CNN's single-frame
+/// estimates are darker than the truth (median ln scale +0.36 on the turns). Of 1.1–1.5, 1.3
+/// and 1.4 were best over all 118 panoramas of `../shared/hdri` (`envlight eval-turns --split
+/// all --variants match:X`), and 1.3 the better of the two on the 18 validation panoramas,
+/// which the CNN never saw (README "The world probe").
+pub const IRRADIANCE_MATCH: f32 = 1.3;
 /// Largest |ln e| accepted from any estimate: 24 stops (ln 2²⁴ = 16.6) either side of the
 /// reference frame, beyond any camera's exposure range and far inside f32's (2^±126), so that
 /// map radiance × exposure cannot overflow.
 const LN_EXPOSURE_LIMIT: f32 = 16.6;
-/// Largest multiplier of the hidden light under the energy match: 50× the area rule, about the
+/// Largest multiplier of the hidden light under the irradiance match: 50× the area rule, about the
 /// rule's spread (ln sd 1.3, so ±3σ ≈ 50×) on the training turns.
 const MATCH_SCALE_MAX: f32 = 50.0;
 
@@ -161,10 +164,10 @@ pub struct ProbeConfig {
     pub gap_s: f64,
     /// Unseen-texel fill.
     pub fill: PriorFill,
-    /// The energy match (module docs, step 6): the light hidden in saturated texels is scaled
-    /// so that the estimate's luminous energy is `energy_match ×` the prior's once half of the
-    /// sphere is seen. 0 = off (the restoration as it is).
-    pub energy_match: f32,
+    /// The irradiance match (module docs, step 6): the light hidden in saturated texels is
+    /// scaled to bring the estimate's irradiance closest to `irradiance_match ×` the prior's
+    /// once half of the sphere is seen. 0 = off (the restoration as it is).
+    pub irradiance_match: f32,
 }
 
 impl Default for ProbeConfig {
@@ -178,7 +181,7 @@ impl Default for ProbeConfig {
             change_spread: 0.25,
             gap_s: 2.0,
             fill: PriorFill::Plain,
-            energy_match: ENERGY_MATCH,
+            irradiance_match: IRRADIANCE_MATCH,
         }
     }
 }
@@ -235,12 +238,12 @@ pub struct ProbeEstimate {
     pub clip_radiance: [f32; 3],
     /// Share of the frame's samples that were clipped.
     pub clipped_share: f32,
-    /// The luminous energies behind the energy match (map units), for tools.
+    /// The luminous energies of the estimate's parts (map units), for tools.
     pub energies: ProbeEnergies,
 }
 
 /// Luminous energies `Σ_j Ω_j · lum(value_j)` of one estimate, in map units (module docs,
-/// step 6): what the energy match weighs, exposed for the lab's calibration.
+/// step 6): what the irradiance match scales, exposed for the lab's calibration.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ProbeEnergies {
     /// The world-averaged prior over the whole sphere.
@@ -309,7 +312,7 @@ pub struct WorldProbe {
     epoch: Option<u32>,
     evidence: u32,
     /// A frame since the last restart came with the caller's clipped radiance: the restoration
-    /// is the caller's knowledge, not the area rule's guess, and the energy match leaves it be.
+    /// is the caller's knowledge, not the area rule's guess, and the irradiance match leaves it be.
     clip_given: bool,
 }
 
@@ -615,7 +618,7 @@ impl WorldProbe {
             }
         }
         let coverage = (sums.covered / (4.0 * std::f32::consts::PI)).clamp(0.0, 1.0);
-        let (hidden_scale, per_sr) = self.energy_match(&sums, coverage);
+        let (hidden_scale, per_sr) = self.irradiance_match(&sums, coverage);
         let rgb = std::array::from_fn(|c| {
             std::array::from_fn(|i| {
                 sums.base[c][i] + hidden_scale * sums.hidden[c][i] + per_sr * sums.spread[c][i]
@@ -670,20 +673,30 @@ impl WorldProbe {
         }
     }
 
-    /// The energy match (module docs, step 6): the multiplier of the hidden light and, for a map
-    /// with saturated texels but nothing restored (clipped pixels taken as read), the energy per
-    /// steradian of saturated share to add. `(1, 0)` when off.
-    fn energy_match(&self, sums: &EstimateSums, coverage: f32) -> (f32, f32) {
-        let beta = self.config.energy_match;
+    /// The irradiance match (module docs, step 6): the multiplier of the hidden light and, for
+    /// a map with saturated texels but nothing restored (clipped pixels taken as read), the
+    /// luminance per steradian of saturated share to add. Either is the least-squares
+    /// coefficient `k` of `base + k·extra ≈ target·prior` in irradiance: `k = ⟨extra, target·prior
+    /// − base⟩ / ⟨extra, extra⟩`, at least 0. `(1, 0)` when off.
+    fn irradiance_match(&self, sums: &EstimateSums, coverage: f32) -> (f32, f32) {
+        let beta = self.config.irradiance_match;
         if beta <= 0.0 || self.clip_given || sums.saturated <= 0.0 || sums.prior_energy <= 0.0 {
             return (1.0, 0.0);
         }
         let target = 1.0 + (beta - 1.0) * (coverage / MATCH_RAMP_COVERAGE).min(1.0);
-        let missing = target * sums.prior_energy - sums.base_energy;
+        let gap = self.prior.scale(target).sub(&ShCoefficients { rgb: sums.base }).rgb;
+        let fit = |extra: &[[f32; 9]; 3], most: f32| {
+            let norm = sh::irradiance_inner(extra, extra);
+            if norm > 0.0 {
+                ((sh::irradiance_inner(extra, &gap) / norm) as f32).clamp(0.0, most)
+            } else {
+                0.0
+            }
+        };
         if sums.hidden_energy > 0.0 {
-            ((missing / sums.hidden_energy).clamp(0.0, MATCH_SCALE_MAX), 0.0)
+            (fit(&sums.hidden, MATCH_SCALE_MAX), 0.0)
         } else {
-            (1.0, missing.max(0.0) / sums.saturated)
+            (1.0, fit(&sums.spread, clip::R_MAX))
         }
     }
 }

@@ -203,22 +203,22 @@ fn a_full_turn_recovers_the_room_and_its_sun() {
     let (light, _) = sh::dominant_light(&est.sh_world);
     let (want, _) = sh::dominant_light(&truth);
     assert!(light.direction.dot(want.direction) > 0.98, "{:?} vs {:?}", light.direction, want.direction);
-    // Taken as read, with no energy match, the clipped sun is lost: much worse.
+    // Taken as read, with no irradiance match, the clipped sun is lost: much worse.
     let as_read = ProbeConfig {
         hfov_deg: HFOV,
         clip: ClipRestoration::AsRead,
-        energy_match: 0.0,
+        irradiance_match: 0.0,
         ..ProbeConfig::default()
     };
     let (plain, _) = turn(&mut Feeder::new(as_read), &room, 24, k, false);
     let err_read = irradiance_nrmse(&plain.sh_world, &truth.scale(k));
     eprintln!("taken as read: {err_read}");
     assert!(err_read > 3.0 * err, "as read {err_read} vs restored {err}");
-    // The energy match puts much of it back from the prior's energy alone.
-    let matched = ProbeConfig { energy_match: ENERGY_MATCH, ..as_read };
+    // The irradiance match puts much of it back from the prior alone.
+    let matched = ProbeConfig { irradiance_match: IRRADIANCE_MATCH, ..as_read };
     let (m, _) = turn(&mut Feeder::new(matched), &room, 24, k, false);
     let err_match = irradiance_nrmse(&m.sh_world, &truth.scale(k));
-    eprintln!("taken as read, energy matched: {err_match}");
+    eprintln!("taken as read, irradiance matched: {err_match}");
     assert!(err_match < 0.6 * err_read, "matched {err_match} vs as read {err_read}");
 }
 
@@ -227,22 +227,80 @@ fn energy(sh: &ShCoefficients) -> f32 {
     luminance(sh.dc()) * sh::DC_SPHERE_INTEGRAL as f32
 }
 
+/// `|a − b|²` in irradiance over the sphere.
+fn irradiance_distance(a: &ShCoefficients, b: &ShCoefficients) -> f64 {
+    let d = a.sub(b).rgb;
+    sh::irradiance_inner(&d, &d)
+}
+
 #[test]
-fn the_energy_match_scales_the_rule_to_the_prior_and_never_below_the_reading() {
+fn the_irradiance_match_is_the_least_squares_multiplier() {
+    let mut probe = WorldProbe::new(ProbeConfig::default()).unwrap();
+    let mut rng = sh::test_support::Rng(11);
+    let (base, hidden) = (rng.sh(), rng.sh());
+    let sums = |base: &ShCoefficients, hidden: &ShCoefficients| EstimateSums {
+        base: base.rgb,
+        hidden: hidden.rgb,
+        hidden_energy: 1.0,
+        saturated: 0.1,
+        prior_energy: 1.0,
+        ..EstimateSums::default()
+    };
+    // A prior that is exactly `base + 2·hidden` at the full target: the multiplier is 2.
+    probe.prior = base.add(&hidden.scale(2.0)).scale(1.0 / IRRADIANCE_MATCH);
+    let (k, per_sr) = probe.irradiance_match(&sums(&base, &hidden), 1.0);
+    assert!((k - 2.0).abs() < 1e-4 && per_sr == 0.0, "{k} {per_sr}");
+    // Any prior: k minimises the irradiance distance, as a search over k confirms.
+    probe.prior = rng.sh().add(&hidden.scale(3.0));
+    let (k, _) = probe.irradiance_match(&sums(&base, &hidden), 1.0);
+    let target = probe.prior.scale(IRRADIANCE_MATCH);
+    let at = |k: f32| irradiance_distance(&base.add(&hidden.scale(k)), &target);
+    assert!(k > 0.0 && k < MATCH_SCALE_MAX);
+    for dk in [-0.1, -0.01, 0.01, 0.1] {
+        assert!(at(k) < at(k + dk), "k {k}: {} vs {} at {}", at(k), at(k + dk), k + dk);
+    }
+    // Half coverage is the full target; none is 1× the prior.
+    let (k_half, _) = probe.irradiance_match(&sums(&base, &hidden), 0.5);
+    assert_eq!(k_half, k);
+    let (k_none, _) = probe.irradiance_match(&sums(&base, &hidden), 0.0);
+    let at_prior = |k: f32| irradiance_distance(&base.add(&hidden.scale(k)), &probe.prior);
+    assert!(at_prior(k_none) < at_prior(k_none + 0.01) && at_prior(k_none) < at_prior(k_none - 0.01));
+    // Hidden light pointing away from the prior's light is not added: never below the reading.
+    probe.prior = base.sub(&hidden);
+    assert_eq!(probe.irradiance_match(&sums(&base, &hidden), 1.0).0, 0.0);
+    // With nothing restored, the saturated share gets the light, also by least squares.
+    probe.prior = base.add(&hidden.scale(5.0)).scale(1.0 / IRRADIANCE_MATCH);
+    let spread =
+        EstimateSums { spread: hidden.rgb, hidden_energy: 0.0, ..sums(&base, &ShCoefficients::zero()) };
+    let (k, per_sr) = probe.irradiance_match(&spread, 1.0);
+    assert!(k == 1.0 && (per_sr - 5.0).abs() < 1e-3, "{k} {per_sr}");
+}
+
+#[test]
+fn the_irradiance_match_brings_the_estimate_to_the_prior_and_never_below_the_reading() {
     let room = Room::a();
     let k = 1.5;
     let rule = ProbeConfig { hfov_deg: HFOV, ..ProbeConfig::default() };
-    let off = ProbeConfig { energy_match: 0.0, ..rule };
-    let as_read = ProbeConfig { clip: ClipRestoration::AsRead, energy_match: 0.0, ..rule };
-    // The turn's prior is 0.85 × the truth: the matched estimate carries 1.2 × that energy
-    // (up to the prior's clamp at zero and the map's own discretisation).
+    let off = ProbeConfig { irradiance_match: 0.0, ..rule };
+    let as_read = ProbeConfig { clip: ClipRestoration::AsRead, irradiance_match: 0.0, ..rule };
+    // The turn's prior is 0.85 × the truth: the matched estimate is much closer to the target,
+    // 1.3 × that, than the rule alone, and its energy is near the target's.
     let (est, _) = turn(&mut Feeder::new(rule), &room, 24, k, false);
     let (unmatched, _) = turn(&mut Feeder::new(off), &room, 24, k, false);
-    let want = ENERGY_MATCH * 0.85 * energy(&room.sh()) * k;
-    let got = energy(&est.sh_world);
-    eprintln!("energy {got} (want {want}; the rule alone {})", energy(&unmatched.sh_world));
-    assert!((got / want - 1.0).abs() < 0.05, "energy {got} vs {want}");
-    assert!((energy(&unmatched.sh_world) / want - 1.0).abs() > 0.1, "the test must move the energy");
+    let target = room.sh().scale(IRRADIANCE_MATCH * 0.85 * k);
+    let (d_match, d_off) =
+        (irradiance_distance(&est.sh_world, &target), irradiance_distance(&unmatched.sh_world, &target));
+    eprintln!(
+        "distance to the target {d_match} (the rule alone {d_off}); energy {} vs {}",
+        energy(&est.sh_world),
+        energy(&target)
+    );
+    assert!(d_match < 0.25 * d_off, "matched {d_match} vs rule alone {d_off}");
+    assert!((energy(&est.sh_world) / energy(&target) - 1.0).abs() < 0.1);
+    assert!(
+        (energy(&unmatched.sh_world) / energy(&target) - 1.0).abs() > 0.1,
+        "the test must move the energy"
+    );
     // A prior far too dark cannot take away what the frames measured: the estimate keeps at
     // least the energy of the clipped pixels as read.
     let mut dark = Feeder::new(rule);

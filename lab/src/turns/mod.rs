@@ -91,7 +91,7 @@ pub struct Variant {
 impl Variant {
     /// `probe` (library defaults) or `+`-joined modifiers of the defaults: `as-read`, `oracle`,
     /// `host` (the true exposure as the host's), `match-seen`, `rule:SCALE:EXPONENT`,
-    /// `match:X` (energy match, 0 = off), `prior-frames:N`, `share:X` / `spread:X` (change evidence), `no-model-clip` (ignore
+    /// `match:X` (irradiance match target, 0 = off), `prior-frames:N`, `share:X` / `spread:X` (change evidence), `no-model-clip` (ignore
     /// the model's `clip` output), e.g.
     /// `as-read+floor:1`.
     pub fn named(name: &str, hfov_deg: f32) -> Result<Variant, Error> {
@@ -115,7 +115,7 @@ impl Variant {
                 ["rule", a, b] => {
                     v.probe.clip = ClipRestoration::Rule(ClipRule { scale: number(a)?, exponent: number(b)? })
                 }
-                ["match", x] => v.probe.energy_match = number(x)?,
+                ["match", x] => v.probe.irradiance_match = number(x)?,
                 ["prior-frames", x] => v.probe.prior_frames = number(x)? as u32,
                 ["share", x] => v.probe.change_share = number(x)?,
                 ["spread", x] => v.probe.change_spread = number(x)?,
