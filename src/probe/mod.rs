@@ -576,8 +576,8 @@ impl WorldProbe {
     /// The fused SH in map units and the coverage (module docs, step 6), in one pass over the
     /// texels: the SH is linear in the hidden light's multiplier, so it is kept as three sums —
     /// the texels with saturated ones at their reading (and the prior where the map is not
-    /// trusted), the hidden light, the saturated share — combined once the energies that set the
-    /// multipliers are known. Only saturated texels pay for the last two.
+    /// trusted), the hidden light, the saturated share — combined once the irradiance match has
+    /// fit the multipliers to them. Only saturated texels pay for the last two.
     fn estimate_map_units(&mut self) -> (ShCoefficients, f32, ProbeEnergies) {
         self.eval_prior();
         let fill = match self.config.fill {
