@@ -65,10 +65,9 @@
 //!    that brings the estimate's irradiance closest, in least squares over all normals
 //!    ([`sh::irradiance_inner`]), to [`IRRADIANCE_MATCH`] × the prior's (ramping from 1× as the
 //!    coverage grows to [`MATCH_RAMP_COVERAGE`]). All 27 coefficients of the prior take part,
-//!    not just its total: hidden light where the CNN sees the light come from is kept, hidden
-//!    light where it sees none is not, and the fit is in the metric the estimate is judged by.
-//!    The factor is at least 0 — the estimate never drops below what the frames read — and at
-//!    most 50. A caller's clipped radiance (a learned `clip` output) is taken as given.
+//!    not just its total, so hidden light is kept where the CNN sees the light come from and
+//!    not elsewhere. The factor is in [0, 50]: the estimate never drops below what the frames
+//!    read. A caller's clipped radiance (a learned `clip` output) is taken as given.
 //!
 //! # Time
 //! Timestamps only detect interruptions: time going backwards (a new clock, a replayed stream)
@@ -82,12 +81,10 @@
 //! codes and one over their rays (rotate, find the texel: both without branches, so they
 //! vectorise), the accumulation of the pixels into their texels, a median over at most the
 //! touched texels, the merge of the touched texels, and two passes over the 1536 texels for the
-//! estimate (the prior, vectorised, and the SH sums with the irradiance match). At 256×192 with the
-//! shipped model that is about 0.2 M instructions for the scan and 0.65 M for the update, against
-//! 3.2 M for the CNN; +0.08–0.11 ms on a shared 2-core machine where the plain estimate takes
-//! 0.52–0.63 ms, depending on its load (README, "The world probe"; `examples/probe_cost.rs`
-//! measures both). Every buffer is allocated when the probe is built or when the working size or
-//! field of view changes; none per frame.
+//! estimate (the prior, vectorised, and the SH sums with the irradiance match): about a quarter
+//! of the CNN's instructions (README, "The world probe", measured by `examples/probe_cost.rs`).
+//! Every buffer is allocated when the probe is built or when the working size or field of view
+//! changes; none per frame.
 
 pub mod clip;
 pub mod geometry;
