@@ -1,6 +1,6 @@
 //! Enums that the C ABI exposes, each declared once.
 //!
-//! [`c_enum!`] declares a Rust enum together with its C spelling: the variants' values, their C
+//! `c_enum!` declares a Rust enum together with its C spelling: the variants' values, their C
 //! names (`ENVLIGHT_FORMAT_RGBA8`, ...) and their documentation. From that one declaration come
 //! the Rust type, the checked conversion from the plain integer a C caller passes
 //! ([`CEnum::from_code`], so out-of-range values are representable and rejected), and the
@@ -9,7 +9,7 @@
 //! from here rather than from `const` items. (rustls-ffi declares its enums with a macro in the same
 //! spirit.) The C# package mirrors these values and checks them against the library in its tests.
 
-/// A C-visible enum declared with [`c_enum!`].
+/// A C-visible enum declared with `c_enum!`.
 pub trait CEnum: Sized + Copy + 'static {
     /// Every variant, in declaration order.
     const ALL: &'static [Self];

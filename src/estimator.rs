@@ -2,7 +2,7 @@
 //!
 //! Pipeline: frame → preprocess ([`Frame::to_model_input`] or the classical estimator's
 //! linear image) → CNN ([`Model`]) or [`ClassicalEstimator`] → decode → optional deringing
-//! ([`sh::dering`]) → optional temporal smoothing ([`TemporalFilter`]) → rotation to world
+//! ([`sh::dering()`]) → optional temporal smoothing ([`TemporalFilter`]) → rotation to world
 //! space by the camera orientation ([`sh::rotate`]) → dominant light ([`sh::dominant_light`]).
 //!
 //! **World probe.** When an orientation is given and `world_probe` is on (the default), the

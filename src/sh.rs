@@ -28,7 +28,7 @@
 //!
 //! This module holds the contract's constants, [`ShCoefficients`], basis evaluation, radiance and
 //! irradiance, and the Unity conversion. By concept: [`equirect`] (panorama directions and exact
-//! projection), [`rotation`], [`dering`] (sphere minimum, windowing), [`light`] (dominant light).
+//! projection), [`rotation`], [`dering`](mod@dering) (sphere minimum, windowing), [`light`] (dominant light).
 //! Their items are re-exported here, so `sh::rotate` and `sh::rotation::rotate` are the same.
 
 // Index loops mirror the maths (c = channel, i = basis) and read better than iterator chains here.

@@ -2,7 +2,7 @@
 //! plus the enum constants of [`crate::c_enum::header_block`]).
 //!
 //! This module only checks and converts: every `extern "C"` body runs inside
-//! [`ffi_panic_boundary!`], which catches panics (→ `ENVLIGHT_ERR_PANIC`), stores the message of
+//! `ffi_panic_boundary!`, which catches panics (→ `ENVLIGHT_ERR_PANIC`), stores the message of
 //! any error in a thread-local "last error" and turns `Result`s into `int32_t` status codes. The
 //! maths lives in [`crate::sh`], frame validation in [`crate::frame`] and estimation in
 //! [`crate::estimator`].
