@@ -118,13 +118,18 @@ def main(argv):
     except (OSError, subprocess.CalledProcessError):
         pass
 
-    # scenes: script GUIDs must resolve to package scripts
+    # scenes: script and material GUIDs must resolve to package assets
     for a in sorted(assets):
         if a.endswith((".unity", ".prefab")):
             text = open(os.path.join(root, a), encoding="utf-8").read()
             for g in set(re.findall(r"m_Script: \{fileID: 11500000, guid: ([0-9a-f]{32}), type: 3\}", text)):
                 if g not in guids or not guids[g].endswith(".cs"):
                     problems.append("%s references a script guid %s that is not in the package" % (a, g))
+            for g in set(re.findall(r"\{fileID: 2100000, guid: ([0-9a-f]{32}), type: 2\}", text)):
+                if g not in guids or not guids[g].endswith(".mat"):
+                    problems.append("%s references a material guid %s that is not in the package" % (a, g))
+        if a.endswith(".shader") and a in metas and "ShaderImporter:" not in open(os.path.join(root, a + ".meta"), encoding="utf-8").read():
+            problems.append("shader meta is not a ShaderImporter: " + a + ".meta")
 
     # asmdefs and package.json
     names = {}

@@ -82,6 +82,11 @@ def meta_for(rel, is_dir):
                        "  executionOrder: 0\n  icon: {instanceID: 0}\n") + COMMON_TAIL
     if ext == ".asmdef":
         return head + "AssemblyDefinitionImporter:\n  externalObjects: {}\n" + COMMON_TAIL
+    if ext == ".shader":
+        return head + ("ShaderImporter:\n  externalObjects: {}\n  defaultTextures: []\n  nonModifiableTextures: []\n"
+                       "  preprocessorOverride: 0\n") + COMMON_TAIL
+    if ext == ".mat":
+        return head + "NativeFormatImporter:\n  externalObjects: {}\n  mainObjectFileID: 2100000\n" + COMMON_TAIL
     if rel == "package.json":
         return head + "PackageManifestImporter:\n  externalObjects: {}\n" + COMMON_TAIL
     if ext in (".md", ".txt", ".json", ".xml", ".bytes"):

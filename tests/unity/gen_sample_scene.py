@@ -1,8 +1,13 @@
 #!/usr/bin/env python3
-"""Writes unity-package/Samples~/Demo/EnvLightDemo.unity (Unity YAML, scene format 2022.3).
+"""Writes unity-package/Samples~/Demo/EnvLightDemo.unity (Unity YAML, scene format 2022.3) and the two
+lit materials the scene references (EnvLightDemoBuiltInLit.mat: Built-in RP Standard;
+EnvLightDemoUniversalLit.mat: URP Lit).
 
-Script references use the deterministic GUIDs of gen_metas.py, so the scene stays valid when the
-metas are regenerated. check_unity_metas.py verifies every referenced script GUID exists.
+The materials are assets referenced from the scene, so a player build contains them and their
+shaders: nothing is looked up by name at run time (Shader.Find finds only shaders that happen to be
+in the build; RenderPipelineAsset.defaultMaterial is editor-only in URP). Script and material
+references use the deterministic GUIDs of gen_metas.py, so the scene stays valid when the metas are
+regenerated. check_unity_metas.py verifies every referenced script and material GUID exists.
 """
 import os
 import sys
@@ -18,6 +23,52 @@ WEBCAM = guid_for("Runtime/Frames/WebCamFrameSource.cs")
 TARGET = guid_for("Runtime/Lighting/EnvLightProbeTarget.cs")
 DEMO = guid_for("Samples~/Demo/EnvLightDemo.cs")
 OVERLAY = guid_for("Samples~/Demo/EnvLightDebugOverlay.cs")
+BUILTIN_MAT = "Samples~/Demo/EnvLightDemoBuiltInLit.mat"
+URP_MAT = "Samples~/Demo/EnvLightDemoUniversalLit.mat"
+
+# Shader references as Unity serializes them: the built-in Standard shader (a built-in resource) and
+# URP's Lit.shader (the GUID of com.unity.render-pipelines.universal/Shaders/Lit.shader).
+STANDARD_SHADER = "{fileID: 46, guid: 0000000000000000f000000000000000, type: 0}"
+URP_LIT_SHADER = "{fileID: 4800000, guid: 933532a4fcc9baf4fa0491de14d08ed7, type: 3}"
+
+
+def material(name, shader, color_property):
+    """A minimal Material asset (serializedVersion 8, as 2022.3 writes it); Unity fills in the rest."""
+    return f"""%YAML 1.1
+%TAG !u! tag:unity3d.com,2011:
+--- !u!21 &2100000
+Material:
+  serializedVersion: 8
+  m_ObjectHideFlags: 0
+  m_CorrespondingSourceObject: {{fileID: 0}}
+  m_PrefabInstance: {{fileID: 0}}
+  m_PrefabAsset: {{fileID: 0}}
+  m_Name: {name}
+  m_Shader: {shader}
+  m_ValidKeywords: []
+  m_InvalidKeywords: []
+  m_LightmapFlags: 4
+  m_EnableInstancingVariants: 0
+  m_DoubleSidedGI: 0
+  m_CustomRenderQueue: -1
+  stringTagMap: {{}}
+  disabledShaderPasses: []
+  m_SavedProperties:
+    serializedVersion: 3
+    m_TexEnvs: []
+    m_Ints: []
+    m_Floats:
+    - _Glossiness: 0.3
+    - _Smoothness: 0.3
+    - _Metallic: 0
+    m_Colors:
+    - {color_property}: {{r: 1, g: 1, b: 1, a: 1}}
+  m_BuildTextureStacks: []
+"""
+
+
+def material_ref(rel):
+    return "{fileID: 2100000, guid: %s, type: 2}" % guid_for(rel)
 
 
 def header(cls, fid, type_name, go=None):
@@ -281,8 +332,8 @@ def main():
   m_ShadowAngle: 0
 """)
     # The test objects (sphere, probe-target cube, light-direction arrow) are built at Play time by
-    # EnvLightDemo with the active render pipeline's default lit material: a scene that referenced the
-    # built-in Default-Material (Standard) would render pink in URP.
+    # EnvLightDemo from the lit material of the active pipeline, both referenced here (Standard for the
+    # Built-in RP, URP Lit for URP): a scene that used the built-in Default-Material would render pink in URP.
     parts.append(game_object(500, "EnvLight", [501, 502, 503, 504, 505]))
     parts.append(transform(501, 500, (0, 0, 0), order=2))
     parts.append(mono(502, 500, MANAGER, [
@@ -301,6 +352,7 @@ def main():
     ]))
     parts.append(mono(504, 500, DEMO, [
         ("m_Manager", "{fileID: 502}"), ("m_DegreesPerSecond", "20"), ("m_Offset", "{x: 0, y: -0.3, z: 1.5}"),
+        ("m_BuiltInLitMaterial", material_ref(BUILTIN_MAT)), ("m_UniversalLitMaterial", material_ref(URP_MAT)),
     ]))
     parts.append(mono(505, 500, OVERLAY, [
         ("m_Manager", "{fileID: 502}"), ("m_Offset", "{x: -0.45, y: 0.25, z: 1.2}"), ("m_CharacterSize", "0.012"),
@@ -309,6 +361,11 @@ def main():
     with open(OUT, "w", newline="\n") as f:
         f.write(text)
     print("wrote", OUT)
+    for rel, name, shader, color in ((BUILTIN_MAT, "EnvLightDemoBuiltInLit", STANDARD_SHADER, "_Color"),
+                                     (URP_MAT, "EnvLightDemoUniversalLit", URP_LIT_SHADER, "_BaseColor")):
+        with open(os.path.join(ROOT, rel), "w", newline="\n") as f:
+            f.write(material(name, shader, color))
+        print("wrote", os.path.join(ROOT, rel))
 
 
 if __name__ == "__main__":

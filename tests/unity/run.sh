@@ -74,8 +74,21 @@ fi
 S="$OUT/stubs"
 compile "stub UnityEngine"      "$S/UnityEngine.dll"            $(files "$HERE/stubs/UnityEngine")
 compile "stub UnityEditor"      "$S/UnityEditor.dll"            -r:"$S/UnityEngine.dll" $(files "$HERE/stubs/UnityEditor")
-compile "stub AR Foundation"    "$S/Unity.XR.ARFoundation.dll"  -r:"$S/UnityEngine.dll" $(files "$HERE/stubs/ARFoundation")
-compile "stub MRUK"             "$S/Meta.XR.MRUtilityKit.dll"   -r:"$S/UnityEngine.dll" $(files "$HERE/stubs/MRUK")
+# The optional packages' stand-ins carry the assembly names the packages ship (checked against the asmdefs below).
+compile "stub AR Subsystems"    "$S/Unity.XR.ARSubsystems.dll"  -r:"$S/UnityEngine.dll" $(files "$HERE/stubs/ARSubsystems")
+compile "stub AR Foundation"    "$S/Unity.XR.ARFoundation.dll"  -r:"$S/UnityEngine.dll" -r:"$S/Unity.XR.ARSubsystems.dll" $(files "$HERE/stubs/ARFoundation")
+compile "stub MRUK"             "$S/meta.xr.mrutilitykit.dll"   -r:"$S/UnityEngine.dll" $(files "$HERE/stubs/MRUK")
+ARF_REFS=(-r:"$S/Unity.XR.ARFoundation.dll" -r:"$S/Unity.XR.ARSubsystems.dll")
+
+# Each optional-package asmdef must reference exactly the assemblies its code is compile-checked against
+# (a wrong name, e.g. "Meta.XR.MRUtilityKit" for MRUK's "meta.xr.mrutilitykit", silently drops the assembly in Unity).
+if python3 "$HERE/check_asmdef_refs.py" "$PKG" \
+    "Runtime/ARFoundation/EnvLight.ARFoundation.asmdef=Unity.XR.ARFoundation,Unity.XR.ARSubsystems" \
+    "Runtime/MetaQuest/EnvLight.MetaQuest.asmdef=meta.xr.mrutilitykit" > "$OUT/asmdef.log" 2>&1; then
+  say "$(tail -n 1 "$OUT/asmdef.log")"
+else
+  cat "$OUT/asmdef.log"; echo "FAILED: asmdef references"; fail=1
+fi
 
 C="$OUT/check"
 RT_FILES=$(files "$PKG/Runtime" | grep -v -e '/Runtime/Core/' -e '/Runtime/ARFoundation/' -e '/Runtime/MetaQuest/')
@@ -85,10 +98,10 @@ compile "EnvLight (runtime)"               "$C/EnvLight.dll" -r:"$S/UnityEngine.
 compile "EnvLight (runtime, UNITY_EDITOR)" "$C/EnvLight.editor.dll" -define:UNITY_EDITOR -r:"$S/UnityEngine.dll" -r:"$C/EnvLight.Core.dll" $RT_FILES
 compile "EnvLight (runtime, UNITY_ANDROID)" "$C/EnvLight.android.dll" -define:UNITY_ANDROID -r:"$S/UnityEngine.dll" -r:"$C/EnvLight.Core.dll" $RT_FILES
 compile "EnvLight.ARFoundation (no package: empty)" "$C/EnvLight.ARFoundation.none.dll" -r:"$S/UnityEngine.dll" -r:"$C/EnvLight.dll" -r:"$C/EnvLight.Core.dll" $(files "$PKG/Runtime/ARFoundation")
-compile "EnvLight.ARFoundation (ENVLIGHT_ARFOUNDATION)" "$C/EnvLight.ARFoundation.dll" -define:ENVLIGHT_ARFOUNDATION -r:"$S/UnityEngine.dll" -r:"$S/Unity.XR.ARFoundation.dll" -r:"$C/EnvLight.dll" -r:"$C/EnvLight.Core.dll" $(files "$PKG/Runtime/ARFoundation")
+compile "EnvLight.ARFoundation (ENVLIGHT_ARFOUNDATION)" "$C/EnvLight.ARFoundation.dll" -define:ENVLIGHT_ARFOUNDATION -r:"$S/UnityEngine.dll" "${ARF_REFS[@]}" -r:"$C/EnvLight.dll" -r:"$C/EnvLight.Core.dll" $(files "$PKG/Runtime/ARFoundation")
 compile "EnvLight.MetaQuest (no package: empty)" "$C/EnvLight.MetaQuest.none.dll" -r:"$S/UnityEngine.dll" -r:"$C/EnvLight.dll" -r:"$C/EnvLight.Core.dll" $(files "$PKG/Runtime/MetaQuest")
-compile "EnvLight.MetaQuest (ENVLIGHT_MRUK, UNITY_ANDROID)" "$C/EnvLight.MetaQuest.dll" -define:ENVLIGHT_MRUK -define:UNITY_ANDROID -r:"$S/UnityEngine.dll" -r:"$S/Meta.XR.MRUtilityKit.dll" -r:"$C/EnvLight.dll" -r:"$C/EnvLight.Core.dll" $(files "$PKG/Runtime/MetaQuest")
-compile "EnvLight.MetaQuest (ENVLIGHT_MRUK, editor)" "$C/EnvLight.MetaQuest.ed.dll" -define:ENVLIGHT_MRUK -define:UNITY_EDITOR -r:"$S/UnityEngine.dll" -r:"$S/Meta.XR.MRUtilityKit.dll" -r:"$C/EnvLight.dll" -r:"$C/EnvLight.Core.dll" $(files "$PKG/Runtime/MetaQuest")
+compile "EnvLight.MetaQuest (ENVLIGHT_MRUK, UNITY_ANDROID)" "$C/EnvLight.MetaQuest.dll" -define:ENVLIGHT_MRUK -define:UNITY_ANDROID -r:"$S/UnityEngine.dll" -r:"$S/meta.xr.mrutilitykit.dll" -r:"$C/EnvLight.dll" -r:"$C/EnvLight.Core.dll" $(files "$PKG/Runtime/MetaQuest")
+compile "EnvLight.MetaQuest (ENVLIGHT_MRUK, editor)" "$C/EnvLight.MetaQuest.ed.dll" -define:ENVLIGHT_MRUK -define:UNITY_EDITOR -r:"$S/UnityEngine.dll" -r:"$S/meta.xr.mrutilitykit.dll" -r:"$C/EnvLight.dll" -r:"$C/EnvLight.Core.dll" $(files "$PKG/Runtime/MetaQuest")
 compile "EnvLight.Editor"                  "$C/EnvLight.Editor.dll" -define:UNITY_EDITOR -r:"$S/UnityEngine.dll" -r:"$S/UnityEditor.dll" -r:"$C/EnvLight.dll" -r:"$C/EnvLight.Core.dll" $(files "$PKG/Editor")
 compile "EnvLight.Tests (Unity Test Framework, runtime)" "$C/EnvLight.Tests.dll" -unsafe -define:UNITY_INCLUDE_TESTS -r:"$S/UnityEngine.dll" -r:"$NUNIT_DLL" -r:"$C/EnvLight.dll" -r:"$C/EnvLight.Core.dll" $(files "$PKG/Tests/Runtime")
 compile "EnvLight.Editor.Tests"            "$C/EnvLight.Editor.Tests.dll" -define:UNITY_EDITOR -define:UNITY_INCLUDE_TESTS -r:"$S/UnityEngine.dll" -r:"$S/UnityEditor.dll" -r:"$NUNIT_DLL" -r:"$C/EnvLight.dll" -r:"$C/EnvLight.Core.dll" $(files "$PKG/Tests/Editor")
@@ -104,7 +117,15 @@ elif grep -q "CS0108" "$OUT/selfcheck.log"; then
 else
   cat "$OUT/selfcheck.log"; echo "FAILED: stand-in self-check did not fail with CS0108"; fail=1
 fi
-if grep -rlE "StubControl|StubRaise|StubSet" "$PKG" --include='*.cs' > "$OUT/hooks.txt"; then
+# Members error-obsolete in a supported Unity are [Obsolete(..., true)] in the stand-in: using one must fail as in Unity.
+if mcs "${MCS_FLAGS[@]}" -target:library -out:"$OUT/check/selfcheck2.dll" -r:"$S/UnityEngine.dll" "$HERE/selfcheck/UsesGetInstanceID.cs" > "$OUT/selfcheck2.log" 2>&1; then
+  echo "FAILED: the UnityEngine stand-in let Object.GetInstanceID compile (error-obsolete from Unity 6000.5: CS0619)"; fail=1
+elif grep -q "CS0619" "$OUT/selfcheck2.log"; then
+  say "stand-in self-check: an error-obsolete member (Object.GetInstanceID) is refused (CS0619)"
+else
+  cat "$OUT/selfcheck2.log"; echo "FAILED: stand-in self-check did not fail with CS0619"; fail=1
+fi
+if grep -rlE "StubControl|StubSampler|StubFragment|\.Stub[A-Z]" "$PKG" --include='*.cs' > "$OUT/hooks.txt"; then
   cat "$OUT/hooks.txt"; echo "FAILED: package sources use the stand-ins' test hooks"; fail=1
 fi
 
@@ -114,12 +135,13 @@ MONO_TESTS=$(files "$PKG/Tests/Runtime" | grep -v '/UnityOnly/')
 compile "EnvLight.Core (mono)" "$N/EnvLight.Core.dll" -unsafe $(files "$PKG/Runtime/Core")
 compile "EnvLight.Tests (mono)" "$N/EnvLight.Tests.dll" -r:"$NUNIT_DLL" -r:"$N/EnvLight.Core.dll" $MONO_TESTS
 # 3b: the Unity-side assemblies exactly as compile-checked above (same stand-ins), plus their tests.
-for d in UnityEngine.dll Unity.XR.ARFoundation.dll Meta.XR.MRUtilityKit.dll; do cp "$S/$d" "$N/"; done
+for d in UnityEngine.dll Unity.XR.ARSubsystems.dll Unity.XR.ARFoundation.dll meta.xr.mrutilitykit.dll; do cp "$S/$d" "$N/"; done
 compile "EnvLight (stand-in engine)" "$N/EnvLight.dll" -r:"$N/UnityEngine.dll" -r:"$N/EnvLight.Core.dll" $RT_FILES
-compile "EnvLight.ARFoundation (stand-in engine)" "$N/EnvLight.ARFoundation.dll" -define:ENVLIGHT_ARFOUNDATION -r:"$N/UnityEngine.dll" -r:"$N/Unity.XR.ARFoundation.dll" -r:"$N/EnvLight.dll" -r:"$N/EnvLight.Core.dll" $(files "$PKG/Runtime/ARFoundation")
-compile "EnvLight.MetaQuest (stand-in engine)" "$N/EnvLight.MetaQuest.dll" -define:ENVLIGHT_MRUK -r:"$N/UnityEngine.dll" -r:"$N/Meta.XR.MRUtilityKit.dll" -r:"$N/EnvLight.dll" -r:"$N/EnvLight.Core.dll" $(files "$PKG/Runtime/MetaQuest")
+compile "EnvLight.ARFoundation (stand-in engine)" "$N/EnvLight.ARFoundation.dll" -define:ENVLIGHT_ARFOUNDATION -r:"$N/UnityEngine.dll" -r:"$N/Unity.XR.ARFoundation.dll" -r:"$N/Unity.XR.ARSubsystems.dll" -r:"$N/EnvLight.dll" -r:"$N/EnvLight.Core.dll" $(files "$PKG/Runtime/ARFoundation")
+# Built as for the Quest player (UNITY_ANDROID): the permission calls run against the stand-in's counted Permission API.
+compile "EnvLight.MetaQuest (stand-in engine, UNITY_ANDROID)" "$N/EnvLight.MetaQuest.dll" -define:ENVLIGHT_MRUK -define:UNITY_ANDROID -r:"$N/UnityEngine.dll" -r:"$N/meta.xr.mrutilitykit.dll" -r:"$N/EnvLight.dll" -r:"$N/EnvLight.Core.dll" $(files "$PKG/Runtime/MetaQuest")
 compile "Samples~/Demo (stand-in engine)" "$N/EnvLight.Samples.dll" -r:"$N/UnityEngine.dll" -r:"$N/EnvLight.dll" -r:"$N/EnvLight.Core.dll" $(files "$PKG/Samples~")
-compile "EnvLight.StubTests (mono)" "$N/EnvLight.StubTests.dll" -r:"$NUNIT_DLL" -r:"$N/UnityEngine.dll" -r:"$N/Unity.XR.ARFoundation.dll" -r:"$N/Meta.XR.MRUtilityKit.dll" \
+compile "EnvLight.StubTests (mono)" "$N/EnvLight.StubTests.dll" -r:"$NUNIT_DLL" -r:"$N/UnityEngine.dll" -r:"$N/Unity.XR.ARFoundation.dll" -r:"$N/Unity.XR.ARSubsystems.dll" -r:"$N/meta.xr.mrutilitykit.dll" \
   -r:"$N/EnvLight.Core.dll" -r:"$N/EnvLight.dll" -r:"$N/EnvLight.ARFoundation.dll" -r:"$N/EnvLight.MetaQuest.dll" -r:"$N/EnvLight.Samples.dll" $(files "$HERE/stubtests")
 cp "$NUNIT_DLL" "$N/" 2>/dev/null || true
 

@@ -1,3 +1,4 @@
+using System;
 using UnityEngine;
 using UnityEngine.Rendering;
 
@@ -5,14 +6,15 @@ namespace EnvLight
 {
     /// <summary>
     /// The estimate in the shape of AR Foundation's ARLightEstimationData (same property names and
-    /// types), for code written against AR Foundation's light estimation. With AR Foundation installed,
-    /// <c>EnvLightARFoundationExtensions.ToARLightEstimationData</c> returns the real struct.
+    /// types) and in AR Foundation's units, for code written against AR Foundation's light estimation.
+    /// With AR Foundation installed, <c>EnvLightARFoundationExtensions.ToARLightEstimationData</c> returns the real struct.
     ///
-    /// Units differ from ARCore/ARKit (see ArLightEstimationMapping and the package docs):
-    /// averageBrightness is the sRGB-encoded mean luminance on EnvLight's "frame white = 1" scale;
-    /// the *Lumens fields are 1000 x the Unity light intensity (so lumens / 1000, as AR Foundation's
-    /// samples do, gives Light.intensity), not photometric lumens; averageColorTemperature is derived
-    /// from the ambient colour; mainLightColor is LINEAR with intensity NOT folded in (ARCore folds it in).
+    /// Units (ArLightEstimationMapping): brightness is a LINEAR Unity light intensity and lumens are
+    /// brightness x 2000 (AR Foundation's UnitConversionUtility); mainLightColor (sRGB) and
+    /// averageMainLightBrightness are the Light.color / Light.intensity that render the estimated main light in
+    /// this project, what EnvLightManager writes to its driven Light, so AR Foundation's HDR sample
+    /// (<c>light.color = mainLightColor; light.intensity = averageMainLightBrightness</c>) lights correctly;
+    /// colorCorrection is sRGB; averageColorTemperature is derived from the ambient colour.
     /// </summary>
     public struct EnvLightLightEstimation
     {
@@ -32,21 +34,41 @@ namespace EnvLight
         /// <summary>Frames fused into the native world probe since it last (re)started; null with the world probe off.</summary>
         public long? worldProbeFramesFused { get; set; }
 
-        public static EnvLightLightEstimation From(EnvLightEstimate e)
+        // Scratch for the conversions (per thread: From may be called from any thread), so an estimate allocates nothing.
+        [ThreadStatic] static float[] t_Rgb, t_Encoded;
+
+        /// <summary>The light encoding of the running project (colour space, GraphicsSettings.lightsUseLinearIntensity).</summary>
+        public static LightIntensityMode ProjectMode()
+        {
+            return LightEncoding.ModeFor(QualitySettings.activeColorSpace == ColorSpace.Linear, GraphicsSettings.lightsUseLinearIntensity);
+        }
+
+        /// <summary>The estimate in AR Foundation's units for the running project.</summary>
+        public static EnvLightLightEstimation From(EnvLightEstimate e) { return From(e, ProjectMode()); }
+
+        /// <summary>The estimate in AR Foundation's units for the light encoding <paramref name="mode"/>.</summary>
+        public static EnvLightLightEstimation From(EnvLightEstimate e, LightIntensityMode mode)
         {
             var d = new EnvLightLightEstimation
             {
                 ambientSphericalHarmonics = e.ambientSphericalHarmonics,
-                colorCorrection = e.colorCorrection,
                 mainLightDirection = e.mainLightDirection,
-                mainLightColor = e.mainLightColor,
                 worldProbeCoverage = e.worldProbeCoverage,
                 worldProbeFramesFused = e.worldProbeFramesFused,
             };
+            if (t_Rgb == null) { t_Rgb = new float[3]; t_Encoded = new float[3]; }
+            var rgb = t_Rgb; var encoded = t_Encoded;
             if (e.averageBrightness.HasValue)
             {
-                d.averageBrightness = ArLightEstimationMapping.GammaBrightness(e.averageBrightness.Value);
+                d.averageBrightness = Math.Max(0f, e.averageBrightness.Value);
                 d.averageIntensityInLumens = ArLightEstimationMapping.Lumens(e.averageBrightness.Value);
+            }
+            if (e.colorCorrection.HasValue)
+            {
+                var c = e.colorCorrection.Value;
+                rgb[0] = c.r; rgb[1] = c.g; rgb[2] = c.b;
+                ArLightEstimationMapping.ColorCorrection(rgb, encoded);
+                d.colorCorrection = new Color(encoded[0], encoded[1], encoded[2], 1f);
             }
             if (e.ambientSphericalHarmonics.HasValue)
             {
@@ -55,9 +77,13 @@ namespace EnvLight
             }
             if (e.mainLightIntensity.HasValue)
             {
-                d.mainLightIntensityLumens = ArLightEstimationMapping.Lumens(e.mainLightIntensity.Value);
                 var c = e.mainLightColor ?? new Color(1f, 1f, 1f, 1f);
-                d.averageMainLightBrightness = ArLightEstimationMapping.GammaBrightness(e.mainLightIntensity.Value * ArLightEstimationMapping.Luminance(c.r, c.g, c.b));
+                rgb[0] = c.r; rgb[1] = c.g; rgb[2] = c.b;
+                float brightness;
+                ArLightEstimationMapping.MainLight(rgb, e.mainLightIntensity.Value, mode, encoded, out brightness);
+                d.mainLightColor = new Color(encoded[0], encoded[1], encoded[2], 1f);
+                d.averageMainLightBrightness = brightness;
+                d.mainLightIntensityLumens = ArLightEstimationMapping.Lumens(brightness);
             }
             return d;
         }

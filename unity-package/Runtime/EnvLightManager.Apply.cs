@@ -33,7 +33,9 @@ namespace EnvLight
             if (o.UsedFallback && !isUsingClassicalFallback)
             {
                 isUsingClassicalFallback = true;
-                LogOnce("fallback", "EnvLight: ONNX Runtime or the model could not be loaded; using the classical (model-free) estimator.", LogType.Warning);
+                LogOnce("fallback", "EnvLight: ONNX Runtime or the model could not be loaded (ONNX Runtime: "
+                    + (m_RuntimePath ?? "next to the envlight library") + (m_RuntimeHint != null ? "; " + m_RuntimeHint : "")
+                    + "); using the classical (model-free) estimator. Every estimate says so (EnvLightEstimate.usedClassicalFallback).", LogType.Warning);
             }
             // The driven Light already carries the dominant light: everything else gets the remainder.
             bool driveLight = m_MainLight != null;

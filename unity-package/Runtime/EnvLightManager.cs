@@ -1,6 +1,7 @@
 using System;
 using System.Collections;
 using System.Collections.Generic;
+using System.Threading;
 using Unity.Collections;
 using UnityEngine;
 using UnityEngine.Rendering;
@@ -13,15 +14,18 @@ namespace EnvLight
     /// optionally per-renderer SH for <see cref="EnvLightProbeTarget"/>s.
     ///
     /// Pipeline per estimate (the main thread never blocks):
-    ///   frame source -> GPU box-pyramid downscale (aspect kept) -> AsyncGPUReadback RGBA32
+    ///   frame source -> GPU box-pyramid downscale in linear light (aspect kept) -> AsyncGPUReadback RGBA32
     ///   -> copy into a pooled job -> worker thread: envlight_estimate WITH the capture orientation,
     ///   timestamp and exposure (the native library fuses the frame into its world-space light probe,
     ///   smooths in world space, applies the hysteresis, extracts the main light)
     ///   -> envlight_sh_to_unity -> main thread: multiplier, blend toward the authored lighting, apply,
     ///   raise estimateUpdated.
     /// Only one manager is active at a time (the first enabled); the others wait and log why.
-    /// Any failure (no native library, no ONNX Runtime, camera permission denied) is logged once and
-    /// the authored lighting stays as it was.
+    /// Any failure (no native library, camera permission denied) is logged once and the authored
+    /// lighting stays as it was; without ONNX Runtime or the model the classical estimator runs, with a
+    /// warning (once) and EnvLightEstimate.usedClassicalFallback set.
+    /// Threading: Unity calls it on the main thread; the frame-sink methods must be called there too
+    /// (a call from another thread is refused and logged).
     /// </summary>
     [DefaultExecutionOrder(-50)]
     [DisallowMultipleComponent]
@@ -98,6 +102,9 @@ namespace EnvLight
         bool m_Fatal;
         bool m_ModelReady;
         string m_ModelPath;
+        string m_RuntimePath;
+        string m_RuntimeHint;
+        int m_MainThread;
         float m_SourceFov = float.NaN;
         Coroutine m_ModelCopy;
 
@@ -164,6 +171,13 @@ namespace EnvLight
         public float? worldProbeCoverage { get; private set; }
         /// <summary>Frames fused into the native world probe since it last (re)started; null before the first estimate or with the world probe off.</summary>
         public long? worldProbeFramesFused { get; private set; }
+        /// <summary>
+        /// The absolute ONNX Runtime path handed to the native library (envlight_config.runtime_path): on Android the
+        /// app's native library directory + libonnxruntime.so; null elsewhere (the library then looks next to itself).
+        /// </summary>
+        public string onnxRuntimePath { get { return m_RuntimePath; } }
+        /// <summary>The long side frames are downscaled to before estimation (CPU frame sources convert straight to it).</summary>
+        public int readbackMaxSide { get { return m_ReadbackMaxSide; } set { m_ReadbackMaxSide = Mathf.Max(DownscalePlan.MinSide, value); } }
         /// <summary>The horizontal field of view the global estimator uses now (degrees).</summary>
         public float effectiveFieldOfView { get { return m_Options != null ? m_Options.HorizontalFovDegrees : m_HorizontalFieldOfView; } }
 
@@ -185,6 +199,7 @@ namespace EnvLight
 
         void OnEnable()
         {
+            m_MainThread = Thread.CurrentThread.ManagedThreadId;
             status = "starting";
             if (s_Active != null && s_Active != this)
             {
@@ -213,10 +228,12 @@ namespace EnvLight
             currentEstimate = null;
             worldProbeCoverage = null;
             worldProbeFramesFused = null;
+            m_MainThread = Thread.CurrentThread.ManagedThreadId;
             m_Lighting.CaptureAmbient();
             m_Lighting.SetLight(m_MainLight);
             if (!GpuFrameDownscaler.isSupported)
                 LogOnce("readback", "EnvLight: AsyncGPUReadback is not supported on this device; texture frame sources cannot be used.", LogType.Warning);
+            ResolveRuntimePath();
             ResolveModelPath();
             m_Options = BuildOptions(m_HorizontalFieldOfView);
             // Estimators are created lazily on the worker thread (loading ONNX Runtime and the model is the slow call)
@@ -228,6 +245,7 @@ namespace EnvLight
         {
             if (m_Worker != null) { m_Worker.Dispose(); m_Worker = null; }   // returns at once; the worker frees its handles
             if (m_ModelCopy != null) { StopCoroutine(m_ModelCopy); m_ModelCopy = null; }
+            m_Downscaler.Release();
             for (int i = 0; i < s_Targets.Count; i++) if (s_Targets[i] != null) s_Targets[i].Restore();
             m_Lighting.RestoreAll();
             m_Lighting.SetLight(null);          // the next activation captures the light's state afresh
@@ -242,6 +260,7 @@ namespace EnvLight
             {
                 Method = m_Method == EstimatorMethod.Cnn ? EnvLightMethod.Cnn : m_Method == EstimatorMethod.Classical ? (EnvLightMethod?)EnvLightMethod.Classical : null,
                 ModelPath = m_ModelPath,
+                RuntimePath = m_RuntimePath,
                 HorizontalFovDegrees = Mathf.Clamp(hfov, 5f, 170f),
                 SmoothingHalfLifeSeconds = Mathf.Max(0f, m_SmoothingHalfLife),
                 FallbackToClassical = true,
@@ -261,10 +280,28 @@ namespace EnvLight
             float hfov = m_FieldOfViewFromSource && !float.IsNaN(m_SourceFov) ? m_SourceFov : m_HorizontalFieldOfView;
             var o = m_Options;
             if (o == null || Mathf.Abs(o.HorizontalFovDegrees - Mathf.Clamp(hfov, 5f, 170f)) > 0.25f || o.SmoothingHalfLifeSeconds != Mathf.Max(0f, m_SmoothingHalfLife)
-                || o.ModelPath != m_ModelPath || o.WorldProbe != m_WorldProbe
+                || o.ModelPath != m_ModelPath || o.RuntimePath != m_RuntimePath || o.WorldProbe != m_WorldProbe
                 || o.HysteresisEnter != HysteresisEnterValue() || o.HysteresisExit != HysteresisExitValue())
                 m_Options = BuildOptions(hfov);
             return m_Options;
+        }
+
+        /// <summary>
+        /// On Android, the absolute path of ONNX Runtime in the app's native library directory
+        /// (ApplicationInfo.nativeLibraryDir): "next to envlight's library" cannot be found there when the
+        /// libraries are mapped straight from the APK, so the runtime path is given explicitly. A missing file
+        /// is reported now, once, with the reason (native libraries not extracted), not after a silent fallback.
+        /// </summary>
+        void ResolveRuntimePath()
+        {
+            m_RuntimePath = null;
+            m_RuntimeHint = null;
+            if (Application.platform != RuntimePlatform.Android) return;
+            string dir = AndroidNativeLibraries.NativeLibraryDir();
+            if (string.IsNullOrEmpty(dir)) dir = OnnxRuntimeLocation.NativeLibraryDirFromApk(Application.dataPath);
+            m_RuntimePath = OnnxRuntimeLocation.AndroidRuntimePath(dir);
+            m_RuntimeHint = OnnxRuntimeLocation.AndroidMissingRuntimeHint(m_RuntimePath, m_RuntimePath != null && System.IO.File.Exists(m_RuntimePath));
+            if (m_RuntimeHint != null) LogOnce("runtime-missing", "EnvLight: " + m_RuntimeHint, LogType.Warning);
         }
 
         void ResolveModelPath()
@@ -372,20 +409,34 @@ namespace EnvLight
 
         // ---------------------------------------------------------------- IEnvLightFrameSink
 
+        int IEnvLightFrameSink.maxFrameSide { get { return Mathf.Max(DownscalePlan.MinSide, m_ReadbackMaxSide); } }
+
+        /// <summary>The sink is main-thread only (Unity objects, the capture guard): a call from elsewhere is refused, once logged.</summary>
+        bool OnMainThread(string method)
+        {
+            if (Thread.CurrentThread.ManagedThreadId == m_MainThread) return true;
+            LogOnce("thread:" + method, "EnvLight: IEnvLightFrameSink." + method + " was called from a worker thread; frame sources must call it on the main thread (the frame is dropped).", LogType.Error);
+            return false;
+        }
+
         void IEnvLightFrameSink.SubmitTexture(Texture texture, EnvLightFrameInfo info)
         {
+            if (!OnMainThread("SubmitTexture")) return;
             if (m_Worker == null || texture == null) { m_Capture.End(); return; }
             NoteIntrinsics(info);
             var ctx = new FrameContext { tag = 0, rotation = ImageRotation(info), timestamp = info.timestamp, exposure = SanitizedExposure(info.exposure) };
             bool ok;
             using (EnvLightProfiling.Downscale.Auto())
                 ok = m_Downscaler.Request(texture, new Rect(0, 0, 1, 1), info.flipHorizontally, info.flipVertically, m_ReadbackMaxSide, ctx, this);
+            if (m_Downscaler.fallbackReason != null)
+                LogOnce("linear-downscale", "EnvLight: " + m_Downscaler.fallbackReason + "; frames are read back at full size and filtered by the native library (slower).", LogType.Warning);
             if (!ok) { m_Capture.End(); return; }
             MaybeRequestTargetCrop(texture, info);
         }
 
         void IEnvLightFrameSink.SubmitPixels(NativeArray<byte> rgba, int width, int height, bool bottomLeftOrigin, EnvLightFrameInfo info)
         {
+            if (!OnMainThread("SubmitPixels")) return;
             m_Capture.End();
             NoteIntrinsics(info);
             var ctx = new FrameContext { tag = 0, rotation = ImageRotation(info), timestamp = info.timestamp, exposure = SanitizedExposure(info.exposure) };
@@ -394,6 +445,7 @@ namespace EnvLight
 
         void IEnvLightFrameSink.Fail(string reason)
         {
+            if (!OnMainThread("Fail")) return;
             m_Capture.End();
             LogOnce("acquire:" + reason, "EnvLight: frame acquisition failed: " + reason, LogType.Warning);
         }

@@ -15,7 +15,7 @@ namespace EnvLight.StubTests
         const int W = 320, H = 240;
 
         [Test]
-        public void TheEstimateIsPresentedAsArLightEstimationData()
+        public void TheEstimateIsPresentedAsArLightEstimationDataInArFoundationsUnits()
         {
             StubScene.MainCamera();
             var m = StubScene.Manager(StubScene.Texture(StubScene.CeilingFrame(W, H, H / 3), W, H), StubScene.DirectionalLight(Color.white, 1f));
@@ -27,14 +27,79 @@ namespace EnvLight.StubTests
             var a = seen.Value;
             Assert.AreEqual(e.ambientSphericalHarmonics, a.ambientSphericalHarmonics);
             Assert.IsTrue(e.mainLightDirection.Value == a.mainLightDirection.Value, "same convention: the direction the light travels");
-            Assert.AreEqual(1000f * e.mainLightIntensity.Value, a.mainLightIntensityLumens.Value, 1e-2f, "lumens / 1000 = Unity intensity");
-            Assert.AreEqual(LightEncoding.LinearToSrgb(e.averageBrightness.Value), a.averageBrightness.Value, 1e-5f, "gamma-space brightness like ARCore's");
-            Assert.AreEqual(1000f * e.averageBrightness.Value, a.averageIntensityInLumens.Value, 1e-2f);
+            Assert.AreEqual(2000f * a.averageMainLightBrightness.Value, a.mainLightIntensityLumens.Value, 1e-2f, "UnitConversionUtility: lumens = brightness x 2000");
+            Assert.AreEqual(e.averageBrightness.Value, a.averageBrightness.Value, 1e-6f, "linear brightness, not gamma-encoded");
+            Assert.AreEqual(2000f * e.averageBrightness.Value, a.averageIntensityInLumens.Value, 1e-2f);
             Assert.Greater(a.averageColorTemperature.Value, 5500f, "a grey room is near D65");
             Assert.Less(a.averageColorTemperature.Value, 7500f);
-            Assert.AreEqual(e.colorCorrection, a.colorCorrection);
+            var cc = e.colorCorrection.Value;
+            Assert.AreEqual(LightEncoding.LinearToSrgb(cc.g), a.colorCorrection.Value.g, 1e-5f, "sRGB, as Light.color takes it");
             var shaped = EnvLightLightEstimation.From(e);
-            Assert.AreEqual(a.averageBrightness, shaped.averageBrightness, "the Unity-only struct carries the same values");
+            Assert.AreEqual(a.averageMainLightBrightness, shaped.averageMainLightBrightness, "the Unity-only struct carries the same values");
+        }
+
+        [TestCase(ColorSpace.Linear, true)]
+        [TestCase(ColorSpace.Linear, false)]
+        [TestCase(ColorSpace.Gamma, false)]
+        public void ArFoundationsHdrSampleCodeLightsTheSceneAsTheManagersOwnLight(ColorSpace space, bool lightsUseLinearIntensity)
+        {
+            // AR Foundation's HDRLightEstimation sample (arfoundation-samples, Assets/Scripts/Runtime/HDRLightEstimation.cs)
+            // applies, in this order: intensity = averageBrightness, color = colorCorrection, rotation =
+            // LookRotation(mainLightDirection), color = mainLightColor, intensity = averageMainLightBrightness,
+            // ambientProbe = ambientSphericalHarmonics. Code copied from it must render what the manager renders.
+            StubControl.colorSpace = space;
+            GraphicsSettings.lightsUseLinearIntensity = lightsUseLinearIntensity;
+            StubScene.MainCamera();
+            var driven = StubScene.DirectionalLight(Color.white, 1f);
+            var m = StubScene.Manager(StubScene.Texture(StubScene.CeilingFrame(W, H, H / 3), W, H), driven);
+            Assert.IsTrue(StubScene.RunUntilEstimate(m));
+            var a = m.currentEstimate.Value.ToARLightEstimationData();
+
+            var copied = new GameObject("HDR sample light").AddComponent<Light>();
+            if (a.averageBrightness.HasValue) copied.intensity = a.averageBrightness.Value;
+            if (a.colorCorrection.HasValue) copied.color = a.colorCorrection.Value;
+            if (a.mainLightDirection.HasValue) copied.transform.rotation = Quaternion.LookRotation(a.mainLightDirection.Value);
+            if (a.mainLightColor.HasValue) copied.color = a.mainLightColor.Value;
+            if (a.mainLightIntensityLumens.HasValue) copied.intensity = a.averageMainLightBrightness.Value;
+
+            var mode = LightEncoding.ModeFor(space == ColorSpace.Linear, lightsUseLinearIntensity);
+            var want = StubScene.Rendered(driven, mode);
+            var got = StubScene.Rendered(copied, mode);
+            for (int c = 0; c < 3; c++) Assert.AreEqual(want[c], got[c], 1e-3f * (1f + want[c]), "rendered channel " + c);
+            Assert.Greater(want[0] + want[1] + want[2], 0f, "there is a main light to compare");
+            Assert.Less(Quaternion.Angle(driven.transform.rotation, copied.transform.rotation), 0.01f);
+            Assert.AreEqual(RenderSettings.ambientProbe, a.ambientSphericalHarmonics.Value, "the probe the manager applied");
+        }
+
+        [Test]
+        public void TheAdapterLeavesADisabledManagerAndFollowsTheOneThatTakesOver()
+        {
+            StubScene.MainCamera();
+            var tex = StubScene.Texture(StubScene.CeilingFrame(W, H, H / 3), W, H);
+            var first = StubScene.Manager(tex, name: "first");
+            var second = StubScene.Manager(tex, name: "second");   // waits while the first drives the lighting
+            var adapter = new GameObject("adapter").AddComponent<ARLightEstimationAdapter>();
+            StubControl.Step();
+            Assert.AreSame(first, adapter.subscribedManager);
+            Assert.AreEqual(1, Subscribers(first));
+            first.enabled = false;
+            StubControl.Step();                                    // the second takes over in its Update, the adapter follows
+            Assert.AreEqual(0, Subscribers(first), "unsubscribed from the disabled manager");
+            Assert.AreSame(second, adapter.subscribedManager);
+            Assert.AreEqual(1, Subscribers(second));
+            int updates = 0;
+            adapter.lightEstimationUpdated += d => updates++;
+            Assert.IsTrue(StubScene.RunUntilEstimate(second));
+            Assert.Greater(updates, 0, "estimates of the new manager arrive");
+            adapter.enabled = false;
+            Assert.AreEqual(0, Subscribers(second), "and nothing stays subscribed to a disabled adapter");
+        }
+
+        static int Subscribers(EnvLightManager m)
+        {
+            var f = typeof(EnvLightManager).GetField("estimateUpdated", System.Reflection.BindingFlags.Instance | System.Reflection.BindingFlags.NonPublic);
+            var d = (Delegate)f.GetValue(m);
+            return d == null ? 0 : d.GetInvocationList().Length;
         }
 
         [Test]
@@ -81,19 +146,49 @@ namespace EnvLight.StubTests
 
         sealed class FakeUrp : RenderPipelineAsset
         {
-            readonly Material m_Lit = new Material(Shader.Find("Universal Render Pipeline/Lit"));
-            public override Material defaultMaterial { get { return m_Lit; } }
+            protected override RenderPipeline CreatePipeline() { return null; }
+        }
+
+        /// <summary>The sample as the scene has it: EnvLightDemo with the two material assets it references.</summary>
+        static EnvLightDemo Demo(out Material builtIn, out Material universal)
+        {
+            builtIn = new Material(StubControl.CreateShader("Standard", null)) { name = "EnvLightDemoBuiltInLit" };
+            universal = new Material(StubControl.CreateShader("Universal Render Pipeline/Lit", null)) { name = "EnvLightDemoUniversalLit" };
+            var go = new GameObject("demo");
+            go.SetActive(false);
+            var demo = go.AddComponent<EnvLightDemo>();
+            demo.builtInLitMaterial = builtIn;
+            demo.universalLitMaterial = universal;
+            go.SetActive(true);
+            return demo;
         }
 
         [Test]
-        public void TheSampleUsesThePipelinesOwnLitMaterialSoNothingIsPink()
+        public void TheSampleUsesTheMaterialTheSceneReferencesForThePipeline()
         {
+            Material builtIn, universal;
+            var demo = Demo(out builtIn, out universal);
+            var authored = builtIn.color;
             StubControl.renderPipeline = new FakeUrp();
-            var mat = EnvLightDemo.CreateLitMaterial(Color.red);
+            var mat = demo.CreateLitMaterial(Color.red);
             Assert.AreEqual("Universal Render Pipeline/Lit", mat.shader.name);
             Assert.AreEqual(Color.red, mat.color);
             StubControl.renderPipeline = null;
-            Assert.AreEqual("Standard", EnvLightDemo.CreateLitMaterial(Color.white).shader.name, "Built-in RP");
+            Assert.AreEqual("Standard", demo.CreateLitMaterial(Color.white).shader.name, "Built-in RP");
+            Assert.AreEqual(authored, builtIn.color, "the asset itself is not changed (the demo colours copies)");
+            Assert.AreNotSame(builtIn, demo.CreateLitMaterial(Color.white));
+        }
+
+        [Test]
+        public void WithoutItsMaterialTheSampleSaysSoOnceAndKeepsUnitysDefault()
+        {
+            var go = new GameObject("demo");
+            var demo = go.AddComponent<EnvLightDemo>();
+            Assert.IsNull(demo.CreateLitMaterial(Color.red));
+            Assert.IsNull(demo.CreateLitMaterial(Color.red));
+            Assert.AreEqual(1, StubControl.CountLogs(LogType.Error, "no lit material"));
+            StubControl.Step();                        // builds its objects with Unity's default material, no exception
+            Assert.AreEqual(0, StubControl.CountLogs(LogType.Exception, null));
         }
 
         [Test]
@@ -102,12 +197,14 @@ namespace EnvLight.StubTests
             StubControl.renderPipeline = new FakeUrp();
             StubScene.MainCamera();
             var m = StubScene.Manager(StubScene.Texture(StubScene.CeilingFrame(W, H, H / 3), W, H));
-            var demo = new GameObject("demo").AddComponent<EnvLightDemo>();
+            Material builtIn, universal;
+            var demo = Demo(out builtIn, out universal);
             StubControl.Step();
-            var renderers = UnityEngine.Object.FindObjectsOfType<MeshRenderer>();
-            Assert.GreaterOrEqual(renderers.Length, 2);
+            StubControl.Step();
+            var renderers = StubControl.Objects<MeshRenderer>();
+            Assert.GreaterOrEqual(renderers.Length, 4, "sphere, cube, arrow shaft and head");
             foreach (var r in renderers) Assert.AreEqual("Universal Render Pipeline/Lit", r.sharedMaterial.shader.name, r.name);
-            Assert.IsNotNull(UnityEngine.Object.FindObjectOfType<EnvLightProbeTarget>(), "the cube has its own SH");
+            Assert.AreEqual(1, StubControl.Objects<EnvLightProbeTarget>().Length, "the cube has its own SH");
             Assert.IsTrue(StubScene.RunUntilEstimate(m));
             var text = EnvLightDebugOverlay.Describe(m);
             StringAssert.Contains("world probe coverage  ", text);
@@ -118,20 +215,31 @@ namespace EnvLight.StubTests
             StringAssert.Contains("as configured", text);
             Assert.IsNotNull(demo);
         }
-    
+
         [Test]
-        public void TheSampleSceneUsesNoBuiltInStandardMaterial()
+        public void TheSampleSceneReferencesItsMaterialAssetsAndNothingIsLookedUpByName()
         {
             var pkg = Environment.GetEnvironmentVariable("ENVLIGHT_PACKAGE_DIR");
             if (string.IsNullOrEmpty(pkg)) Assert.Ignore("ENVLIGHT_PACKAGE_DIR not set");
             var scene = File.ReadAllText(Path.Combine(pkg, "Samples~/Demo/EnvLightDemo.unity"));
             StringAssert.DoesNotContain("fileID: 10303", scene, "Default-Material (Standard) renders pink in URP");
-            StringAssert.DoesNotContain("MeshRenderer:", scene, "renderers are built at Play time with the pipeline's material");
-            foreach (var script in new[] { "Samples~/Demo/EnvLightDemo.cs", "Samples~/Demo/EnvLightDebugOverlay.cs", "Runtime/EnvLightManager.cs" })
+            StringAssert.DoesNotContain("MeshRenderer:", scene, "renderers are built at Play time from the referenced materials");
+            foreach (var asset in new[] { "Samples~/Demo/EnvLightDemo.cs", "Samples~/Demo/EnvLightDebugOverlay.cs", "Runtime/EnvLightManager.cs",
+                                          "Samples~/Demo/EnvLightDemoBuiltInLit.mat", "Samples~/Demo/EnvLightDemoUniversalLit.mat" })
             {
-                var meta = File.ReadAllText(Path.Combine(pkg, script + ".meta"));
+                var meta = File.ReadAllText(Path.Combine(pkg, asset + ".meta"));
                 var guid = System.Text.RegularExpressions.Regex.Match(meta, "guid: ([0-9a-f]{32})").Groups[1].Value;
-                StringAssert.Contains("guid: " + guid, scene, script + " is in the scene");
+                StringAssert.Contains("guid: " + guid, scene, asset + " is referenced from the scene");
+            }
+            StringAssert.Contains("m_Shader: {fileID: 46, guid: 0000000000000000f000000000000000, type: 0}",
+                File.ReadAllText(Path.Combine(pkg, "Samples~/Demo/EnvLightDemoBuiltInLit.mat")), "the built-in Standard shader");
+            StringAssert.Contains("m_Shader: {fileID: 4800000, guid: 933532a4fcc9baf4fa0491de14d08ed7, type: 3}",
+                File.ReadAllText(Path.Combine(pkg, "Samples~/Demo/EnvLightDemoUniversalLit.mat")), "URP's Lit.shader");
+            foreach (var src in Directory.GetFiles(Path.Combine(pkg, "Samples~"), "*.cs", SearchOption.AllDirectories))
+            {
+                var code = File.ReadAllText(src);
+                StringAssert.DoesNotContain("Shader.Find", code, src + ": finds only shaders that happen to be in the build");
+                StringAssert.DoesNotContain("defaultMaterial", code, src + ": editor-only in URP");
             }
         }
 

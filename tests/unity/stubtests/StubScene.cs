@@ -17,6 +17,8 @@ namespace EnvLight.StubTests
             StubControl.Reset();
             // What Unity does at SubsystemRegistration with domain reload off: the manager's statics start clean.
             typeof(EnvLightManager).GetMethod("ResetStatics", BindingFlags.NonPublic | BindingFlags.Static).Invoke(null, null);
+            // A player build has the package's Resources: the linear-light downscale shader (as its C# model).
+            LinearDownsampleModel.Install();
         }
 
         [TearDown]
@@ -28,9 +30,18 @@ namespace EnvLight.StubTests
         public int Textures, Pixels, Fails;
         public Texture LastTexture;
         public EnvLightFrameInfo LastInfo;
+        public int LastWidth, LastHeight, LastThread;
+        public byte LastFirstByte;
+        public string LastFailure;
+        public int MaxSide = 256;
+        public int maxFrameSide { get { return MaxSide; } }
         public void SubmitTexture(Texture texture, EnvLightFrameInfo info) { Textures++; LastTexture = texture; LastInfo = info; }
-        public void SubmitPixels(Unity.Collections.NativeArray<byte> rgba, int width, int height, bool bottomLeftOrigin, EnvLightFrameInfo info) { Pixels++; LastInfo = info; }
-        public void Fail(string reason) { Fails++; }
+        public void SubmitPixels(Unity.Collections.NativeArray<byte> rgba, int width, int height, bool bottomLeftOrigin, EnvLightFrameInfo info)
+        {
+            Pixels++; LastInfo = info; LastWidth = width; LastHeight = height; LastFirstByte = rgba[0];
+            LastThread = System.Threading.Thread.CurrentThread.ManagedThreadId;
+        }
+        public void Fail(string reason) { Fails++; LastFailure = reason; }
     }
 
     internal static class StubScene

@@ -9,10 +9,17 @@ using UnityEngine.XR.ARSubsystems;
 namespace EnvLight
 {
     /// <summary>
-    /// AR Foundation (ARCore / ARKit) camera frames through XRCpuImage: converted asynchronously to
-    /// RGBA32 at FULL resolution (no GPU readback), with the AR camera's pose and intrinsics at the
-    /// frame. XRCpuImage's own downsampling picks pixels (nearest neighbour), so a lamp a few pixels
-    /// wide would blink in and out; the native library box-filters the full image instead.
+    /// AR Foundation (ARCore / ARKit) camera frames through XRCpuImage, with the AR camera's pose and
+    /// intrinsics at the frame. The image is converted asynchronously to RGBA32 straight at the size the
+    /// manager estimates at (ConversionParams.outputDimensions = the sink's maxFrameSide, aspect kept): no
+    /// full-resolution copy (1920x1440 RGBA is 11 MB on ARKit). XRCpuImage downsamples by nearest neighbour,
+    /// which picks pixels: a lamp a few pixels wide is caught in some frames and missed in others, an
+    /// unbiased but noisy sample that the native world probe and smoothing average over frames.
+    ///
+    /// Threads: XRCpuImage.ConvertAsync does not document the thread of its callback, and its NativeArray
+    /// is valid only during the call; the callback copies the pixels into this source's buffer under a
+    /// lock, and this component's Update hands them to the (main-thread-only) sink. The callback delegate
+    /// is created once: nothing is allocated per frame.
     /// </summary>
     [AddComponentMenu("EnvLight/AR Foundation Frame Source")]
     public class ARFoundationFrameSource : MonoBehaviour, IEnvLightFrameSource
@@ -29,13 +36,25 @@ namespace EnvLight
                  "and a wrong exposure is worse than none (without one the probe measures exposure ratios from overlapping frames).")]
         [SerializeField] bool m_UseExposureDuration = false;
 
+        enum Conversion { Idle, Converting, Ready, Failed }
+
         bool m_NewFrame;
         double m_FrameTimestamp;
         double? m_FrameExposureDuration;
         Quaternion m_FrameRotation = Quaternion.identity;
         Vector3 m_FramePosition;
-        bool m_Converting;
         ARCameraManager m_Subscribed;
+
+        // The conversion in flight (one at a time). m_State and m_Pixels are shared with the callback's thread under m_Lock.
+        readonly object m_Lock = new object();
+        Action<XRCpuImage.AsyncConversionStatus, XRCpuImage.ConversionParams, NativeArray<byte>> m_OnConverted;
+        Conversion m_State;
+        bool m_Abandoned;
+        XRCpuImage.AsyncConversionStatus m_FailedStatus;
+        NativeArray<byte> m_Pixels;
+        int m_Width, m_Height;
+        IEnvLightFrameSink m_Sink;
+        EnvLightFrameInfo m_Info;
 
         /// <summary>Pass exposureDuration as the frame's exposure (see the field's tooltip and CameraExposure); default off.</summary>
         public bool useExposureDuration { get { return m_UseExposureDuration; } set { m_UseExposureDuration = value; } }
@@ -74,7 +93,24 @@ namespace EnvLight
         }
 
         void OnEnable() { Subscribe(); }
-        void OnDisable() { Unsubscribe(); }
+
+        void OnDisable()
+        {
+            Unsubscribe();
+            IEnvLightFrameSink abandoned = null;
+            lock (m_Lock)
+            {
+                if (m_State == Conversion.Converting) { m_Abandoned = true; abandoned = m_Sink; }   // its callback still comes; it is dropped
+                else if (m_State != Conversion.Idle) { m_State = Conversion.Idle; abandoned = m_Sink; }
+                m_Sink = null;
+            }
+            if (abandoned != null) abandoned.Fail("the AR Foundation frame source was disabled during a conversion");
+        }
+
+        void OnDestroy()
+        {
+            lock (m_Lock) { if (m_Pixels.IsCreated) m_Pixels.Dispose(); }
+        }
 
         void Subscribe()
         {
@@ -103,37 +139,94 @@ namespace EnvLight
 
         public bool TryAcquireFrame(IEnvLightFrameSink sink)
         {
-            if (!m_NewFrame || m_Converting || m_CameraManager == null) return false;
+            if (!m_NewFrame || m_CameraManager == null || sink == null) return false;
+            lock (m_Lock) { if (m_State != Conversion.Idle) return false; }
             XRCpuImage image;
             if (!m_CameraManager.TryAcquireLatestCpuImage(out image)) return false;
             m_NewFrame = false;
-
-            // Full resolution: no nearest-neighbour subsampling (see the class comment).
-            var conversion = new XRCpuImage.ConversionParams(image, TextureFormat.RGBA32, XRCpuImage.Transformation.None);
-
-            var info = new EnvLightFrameInfo
+            try
             {
-                cameraRotation = m_FrameRotation,
-                cameraPosition = m_FramePosition,
-                timestamp = m_FrameTimestamp,
-                exposure = frameExposure,
-                clockwiseRotationDegrees = m_RotateForScreenOrientation ? ClockwiseRotationFor(Screen.orientation) : 0,
-            };
-            XRCameraIntrinsics k;
-            if (m_CameraManager.TryGetIntrinsics(out k) && k.resolution.x > 0 && k.resolution.y > 0)
-                info.intrinsics = IntrinsicsFromTopLeft(k.focalLength, k.principalPoint, k.resolution);
-            m_Converting = true;
-            image.ConvertAsync(conversion, (status, p, data) =>
+                // Straight to the estimation size: XRCpuImage converts and downsamples in one step.
+                var size = DownscalePlan.ReadbackSize(image.width, image.height, sink.maxFrameSide);
+                var conversion = new XRCpuImage.ConversionParams(image, TextureFormat.RGBA32, XRCpuImage.Transformation.None);
+                conversion.outputDimensions = new Vector2Int(Mathf.Min(size.Width, image.width), Mathf.Min(size.Height, image.height));
+                int bytes = conversion.outputDimensions.x * conversion.outputDimensions.y * 4;
+
+                var info = new EnvLightFrameInfo
+                {
+                    cameraRotation = m_FrameRotation,
+                    cameraPosition = m_FramePosition,
+                    timestamp = m_FrameTimestamp,
+                    exposure = frameExposure,
+                    clockwiseRotationDegrees = m_RotateForScreenOrientation ? ClockwiseRotationFor(Screen.orientation) : 0,
+                };
+                XRCameraIntrinsics k;
+                if (m_CameraManager.TryGetIntrinsics(out k) && k.resolution.x > 0 && k.resolution.y > 0)
+                    info.intrinsics = IntrinsicsFromTopLeft(k.focalLength, k.principalPoint, k.resolution);
+
+                if (m_OnConverted == null) m_OnConverted = OnConverted;   // one delegate for the life of the component
+                lock (m_Lock)
+                {
+                    if (!m_Pixels.IsCreated || m_Pixels.Length < bytes)
+                    {
+                        if (m_Pixels.IsCreated) m_Pixels.Dispose();
+                        m_Pixels = new NativeArray<byte>(bytes, Allocator.Persistent);
+                    }
+                    m_Sink = sink; m_Info = info; m_Abandoned = false;
+                    m_State = Conversion.Converting;
+                }
+                try { image.ConvertAsync(conversion, m_OnConverted); }
+                catch { lock (m_Lock) { m_State = Conversion.Idle; m_Sink = null; } throw; }
+            }
+            finally
             {
-                m_Converting = false;
-                if (status == XRCpuImage.AsyncConversionStatus.Ready)
-                    sink.SubmitPixels(data, p.outputDimensions.x, p.outputDimensions.y, false, info);   // Transformation.None: top row first
-                else
-                    sink.Fail("XRCpuImage conversion " + status);
-            });
-            // Safe: the asynchronous conversion keeps its own copy of the image data.
-            image.Dispose();
+                // Safe: the asynchronous conversion keeps its own copy of the image data.
+                image.Dispose();
+            }
             return true;
+        }
+
+        /// <summary>XRCpuImage's completion callback, on whatever thread AR Foundation calls it: copy, never touch Unity objects.</summary>
+        void OnConverted(XRCpuImage.AsyncConversionStatus status, XRCpuImage.ConversionParams conversion, NativeArray<byte> data)
+        {
+            lock (m_Lock)
+            {
+                if (m_State != Conversion.Converting) return;
+                if (m_Abandoned) { m_State = Conversion.Idle; m_Abandoned = false; return; }
+                int w = conversion.outputDimensions.x, h = conversion.outputDimensions.y, bytes = w * h * 4;
+                if (status == XRCpuImage.AsyncConversionStatus.Ready && data.IsCreated && data.Length >= bytes && m_Pixels.IsCreated && m_Pixels.Length >= bytes)
+                {
+                    NativeArray<byte>.Copy(data, m_Pixels, bytes);   // the callback's array is valid only during this call
+                    m_Width = w; m_Height = h;
+                    m_State = Conversion.Ready;
+                }
+                else
+                {
+                    m_FailedStatus = status;
+                    m_State = Conversion.Failed;
+                }
+            }
+        }
+
+        // Main thread: hand a finished conversion to the sink.
+        void Update()
+        {
+            Conversion state;
+            lock (m_Lock) state = m_State;
+            if (state != Conversion.Ready && state != Conversion.Failed) return;
+            // No conversion can start or complete while the state is Ready/Failed, so the buffer is stable here.
+            var sink = m_Sink;
+            m_Sink = null;
+            try
+            {
+                if (sink == null) return;
+                if (state == Conversion.Ready) sink.SubmitPixels(m_Pixels, m_Width, m_Height, false, m_Info);   // Transformation.None: top row first
+                else sink.Fail("XRCpuImage conversion " + m_FailedStatus);
+            }
+            finally
+            {
+                lock (m_Lock) m_State = Conversion.Idle;
+            }
         }
 
         /// <summary>XRCameraIntrinsics measure the principal point from the TOP-left in pixels; EnvLight's viewport v grows upward.</summary>

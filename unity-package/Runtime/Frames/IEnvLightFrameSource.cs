@@ -51,9 +51,16 @@ namespace EnvLight
         public float exposure;
     }
 
-    /// <summary>Where a frame source delivers a frame. Main thread only.</summary>
+    /// <summary>
+    /// Where a frame source delivers a frame. Main thread only: a source whose platform calls it back on
+    /// another thread (XRCpuImage.ConvertAsync documents no thread) must hand the frame over to the main
+    /// thread first, as ARFoundationFrameSource does.
+    /// </summary>
     public interface IEnvLightFrameSink
     {
+        /// <summary>The long side the sink estimates frames at: a CPU source should convert straight to it (no larger copy).</summary>
+        int maxFrameSide { get; }
+
         /// <summary>GPU path: the manager downsamples <paramref name="texture"/> (Graphics.Blit) and reads it back asynchronously.
         /// The texture only needs to stay valid until the end of the current frame.</summary>
         void SubmitTexture(Texture texture, EnvLightFrameInfo info);

@@ -40,8 +40,12 @@ namespace EnvLight
         /// <summary>The SH currently written to the renderer (Unity form), or null before the first estimate.</summary>
         public float[] currentUnitySh { get { return m_Overriding ? (float[])m_Current.Clone() : null; } }
 
-        /// <summary>This target's estimator stream (never 0, which is the global estimate).</summary>
-        internal int jobTag { get { int id = GetInstanceID(); return id != 0 ? id : int.MinValue + 1; } }
+        /// <summary>
+        /// This target's estimator stream: a number unique in the process, never 0 (the global estimate). Not
+        /// Object.GetInstanceID, which is error-obsolete from Unity 6000.5 (its EntityId replacement does not exist in 2022.3).
+        /// </summary>
+        internal int jobTag { get { if (m_Tag == 0) m_Tag = StreamTags.Next(); return m_Tag; } }
+        int m_Tag;
 
         void OnEnable()
         {

@@ -20,6 +20,9 @@ namespace EnvLight
     ///   bottom-left origin, and a centred crop of the sensor for CurrentResolution); they are passed
     ///   on so per-object crops and the field of view come from this camera, not the scene camera.
     /// Needs horizonos.permission.HEADSET_CAMERA in AndroidManifest.xml; asks for it once at runtime.
+    /// The permission is checked once (Start) and then followed through the request's callbacks: no JNI
+    /// call per frame. Frames need no check of their own: MRUK's PassthroughCameraAccess only plays
+    /// (IsPlaying) once the permission is granted.
     /// </summary>
     [DefaultExecutionOrder(-60)]     // after PassthroughCameraAccess (-100) updates, before EnvLightManager (-50) acquires
     [AddComponentMenu("EnvLight/Passthrough Camera Frame Source (Meta Quest)")]
@@ -41,15 +44,12 @@ namespace EnvLight
 
         readonly LaggedFramePairing m_Pairing = new LaggedFramePairing();
         string m_Reason = "waiting for the passthrough camera";
-#if UNITY_ANDROID && !UNITY_EDITOR
-        bool m_PermissionAsked;
-#endif
 
         public PassthroughCameraAccess cameraAccess { get { return m_CameraAccess; } set { m_CameraAccess = value; m_Pairing.Reset(); } }
 
         public bool isAvailable
         {
-            get { return m_CameraAccess != null && m_CameraAccess.enabled && m_CameraAccess.IsPlaying && HasPermission(); }
+            get { return m_CameraAccess != null && m_CameraAccess.enabled && m_CameraAccess.IsPlaying; }
         }
 
         public string unavailableReason { get { return isAvailable ? null : m_Reason; } }
@@ -57,30 +57,31 @@ namespace EnvLight
         void Start()
         {
 #if UNITY_ANDROID && !UNITY_EDITOR
-            if (!Permission.HasUserAuthorizedPermission(HeadsetCameraPermission) && !m_PermissionAsked)
+            // The one permission check (a JNI call); afterwards the request's callbacks tell the state.
+            if (!Permission.HasUserAuthorizedPermission(HeadsetCameraPermission))
             {
-                m_PermissionAsked = true;
                 m_Reason = "waiting for the headset camera permission (" + HeadsetCameraPermission + ")";
                 var callbacks = new PermissionCallbacks();
-                callbacks.PermissionDenied += p => m_Reason = "headset camera permission denied (" + HeadsetCameraPermission + ")";
-                callbacks.PermissionDeniedAndDontAskAgain += p => m_Reason = "headset camera permission denied (" + HeadsetCameraPermission + ")";
-                callbacks.PermissionGranted += p => m_Reason = "waiting for the passthrough camera";
+                callbacks.PermissionDenied += OnPermissionDenied;
+                callbacks.PermissionDeniedAndDontAskAgain += OnPermissionDenied;
+                callbacks.PermissionGranted += OnPermissionGranted;
                 Permission.RequestUserPermission(HeadsetCameraPermission, callbacks);
             }
 #endif
             if (m_CameraAccess == null) m_Reason = "PassthroughCameraFrameSource has no PassthroughCameraAccess";
         }
 
-        void OnDisable() { m_Pairing.Reset(); }
-
-        static bool HasPermission()
+        void OnPermissionDenied(string permission)
         {
-#if UNITY_ANDROID && !UNITY_EDITOR
-            return Permission.HasUserAuthorizedPermission(HeadsetCameraPermission);
-#else
-            return true;
-#endif
+            m_Reason = "headset camera permission denied (" + HeadsetCameraPermission + ")";
         }
+
+        void OnPermissionGranted(string permission)
+        {
+            m_Reason = "waiting for the passthrough camera";
+        }
+
+        void OnDisable() { m_Pairing.Reset(); }
 
         // Every frame: remember the metadata of each new image, so the blit can be paired with its own pose.
         void Update()

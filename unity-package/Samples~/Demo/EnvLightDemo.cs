@@ -3,10 +3,12 @@ using UnityEngine;
 using UnityEngine.Rendering;
 
 /// <summary>
-/// Demo for the EnvLight package. Builds its test objects at start with the ACTIVE render pipeline's
-/// default lit material (URP Lit, HDRP Lit, or Standard in the Built-in RP), so nothing renders pink
-/// in URP; slowly turns them so the lighting is easy to judge; keys (legacy Input Manager only):
-/// B = blend to the authored lighting, +/- = intensity multiplier.
+/// Demo for the EnvLight package. Builds its test objects at start from the lit material of the active
+/// render pipeline, both referenced from the scene (EnvLightDemoBuiltInLit.mat: Standard, for the
+/// Built-in RP; EnvLightDemoUniversalLit.mat: URP Lit), so a player build contains them and their
+/// shaders and nothing renders pink or is looked up by name at run time; slowly turns them so the
+/// lighting is easy to judge; keys (legacy Input Manager only): B = blend to the authored lighting,
+/// +/- = intensity multiplier.
 /// </summary>
 public class EnvLightDemo : MonoBehaviour
 {
@@ -14,23 +16,43 @@ public class EnvLightDemo : MonoBehaviour
     [SerializeField] float m_DegreesPerSecond = 20f;
     [Tooltip("Where the test objects are placed, relative to the camera at start (metres).")]
     [SerializeField] Vector3 m_Offset = new Vector3(0f, -0.3f, 1.5f);
+    [Tooltip("Lit material used with the Built-in Render Pipeline (Standard shader).")]
+    [SerializeField] Material m_BuiltInLitMaterial;
+    [Tooltip("Lit material used with the Universal Render Pipeline (URP Lit shader).")]
+    [SerializeField] Material m_UniversalLitMaterial;
 
     Transform m_Turntable;
+    readonly System.Collections.Generic.List<Material> m_Created = new System.Collections.Generic.List<Material>();
+    bool m_MissingLogged;
 
-    /// <summary>A lit material for the pipeline in use: its default material, else Standard.</summary>
-    public static Material CreateLitMaterial(Color color)
+    public Material builtInLitMaterial { get { return m_BuiltInLitMaterial; } set { m_BuiltInLitMaterial = value; } }
+    public Material universalLitMaterial { get { return m_UniversalLitMaterial; } set { m_UniversalLitMaterial = value; } }
+
+    /// <summary>The scene's lit material for the pipeline in use: Built-in RP without a pipeline asset, URP with one.</summary>
+    public Material litMaterial { get { return GraphicsSettings.currentRenderPipeline == null ? m_BuiltInLitMaterial : m_UniversalLitMaterial; } }
+
+    /// <summary>A copy of <see cref="litMaterial"/> in <paramref name="color"/> (destroyed with the demo), or null when the scene has none.</summary>
+    public Material CreateLitMaterial(Color color)
     {
-        Material m = null;
-        var pipeline = GraphicsSettings.currentRenderPipeline;
-        if (pipeline != null && pipeline.defaultMaterial != null) m = new Material(pipeline.defaultMaterial);
-        if (m == null)
+        var template = litMaterial;
+        if (template == null)
         {
-            var shader = Shader.Find(pipeline != null ? "Universal Render Pipeline/Lit" : "Standard");
-            if (shader == null) shader = Shader.Find("Standard");
-            m = new Material(shader);
+            if (!m_MissingLogged)
+                Debug.LogError("EnvLight demo: no lit material for the " + (GraphicsSettings.currentRenderPipeline == null ? "Built-in" : "Universal")
+                    + " Render Pipeline is assigned (EnvLightDemo > Lit Material); the objects keep Unity's default material.", this);
+            m_MissingLogged = true;
+            return null;
         }
-        m.color = color;         // [MainColor]: _BaseColor in URP/HDRP, _Color in Standard
+        var m = new Material(template);
+        m.color = color;         // [MainColor]: _BaseColor in URP, _Color in Standard
+        m_Created.Add(m);
         return m;
+    }
+
+    void OnDestroy()
+    {
+        foreach (var m in m_Created) if (m != null) Destroy(m);
+        m_Created.Clear();
     }
 
     void Start()
@@ -46,14 +68,14 @@ public class EnvLightDemo : MonoBehaviour
         sphere.transform.SetParent(m_Turntable, false);
         sphere.transform.localPosition = new Vector3(-0.35f, 0f, 0f);
         sphere.transform.localScale = Vector3.one * 0.4f;
-        sphere.GetComponent<Renderer>().sharedMaterial = CreateLitMaterial(new Color(0.9f, 0.9f, 0.9f, 1f));
+        SetMaterial(sphere, CreateLitMaterial(new Color(0.9f, 0.9f, 0.9f, 1f)));
 
         var cube = GameObject.CreatePrimitive(PrimitiveType.Cube);
         cube.name = "Grey cube (EnvLightProbeTarget: its own SH)";
         cube.transform.SetParent(m_Turntable, false);
         cube.transform.localPosition = new Vector3(0.35f, 0f, 0f);
         cube.transform.localScale = Vector3.one * 0.3f;
-        cube.GetComponent<Renderer>().sharedMaterial = CreateLitMaterial(new Color(0.6f, 0.6f, 0.6f, 1f));
+        SetMaterial(cube, CreateLitMaterial(new Color(0.6f, 0.6f, 0.6f, 1f)));
         cube.AddComponent<EnvLightProbeTarget>();
 
         var gizmo = new GameObject("Main light direction");
@@ -61,6 +83,12 @@ public class EnvLightDemo : MonoBehaviour
         gizmo.transform.localPosition = new Vector3(0f, 0.45f, 0f);
         var g = gizmo.AddComponent<EnvLightLightGizmo>();
         g.manager = m_Manager;
+        g.material = CreateLitMaterial(Color.white);
+    }
+
+    static void SetMaterial(GameObject go, Material m)
+    {
+        if (m != null) go.GetComponent<Renderer>().sharedMaterial = m;
     }
 
     void Update()

@@ -3,8 +3,8 @@ using UnityEngine;
 
 /// <summary>
 /// An arrow along the estimated main light (the direction the light travels), tinted with its colour:
-/// a visible object in the Game view (built from primitives with the pipeline's default material)
-/// and a ray in the Scene view.
+/// a visible object in the Game view (built from primitives with the material EnvLightDemo gives it,
+/// a copy of the scene's lit material) and a ray in the Scene view.
 /// </summary>
 public class EnvLightLightGizmo : MonoBehaviour
 {
@@ -17,12 +17,13 @@ public class EnvLightLightGizmo : MonoBehaviour
     Color m_Color = Color.white;
 
     public EnvLightManager manager { get { return m_Manager; } set { m_Manager = value; } }
+    /// <summary>The arrow's material (owned by whoever created it); null = Unity's default material.</summary>
+    public Material material { get { return m_Material; } set { m_Material = value; } }
 
     void Start()
     {
         m_Arrow = new GameObject("arrow").transform;
         m_Arrow.SetParent(transform, false);
-        m_Material = EnvLightDemo.CreateLitMaterial(Color.white);
         var shaft = GameObject.CreatePrimitive(PrimitiveType.Cube);
         shaft.transform.SetParent(m_Arrow, false);
         shaft.transform.localScale = new Vector3(0.015f, 0.015f, m_Length);
@@ -33,14 +34,12 @@ public class EnvLightLightGizmo : MonoBehaviour
         head.transform.localPosition = new Vector3(0f, 0f, m_Length);
         foreach (var r in m_Arrow.GetComponentsInChildren<Renderer>())
         {
-            r.sharedMaterial = m_Material;
+            if (m_Material != null) r.sharedMaterial = m_Material;
             r.shadowCastingMode = UnityEngine.Rendering.ShadowCastingMode.Off;
         }
         // The arrow is a marker, not a probe target: keep it out of the estimate-driven lighting.
         foreach (var c in m_Arrow.GetComponentsInChildren<Collider>()) Destroy(c);
     }
-
-    void OnDestroy() { if (m_Material != null) Destroy(m_Material); }
 
     void Update()
     {

@@ -53,6 +53,36 @@ namespace EnvLight.Tests
             Assert.IsTrue(DownscalePlan.TargetIsSrgb(false, true), "HDR float source: encoded on write");
         }
 
+        [Test]
+        public void TheShaderDecodesExactlyWhenTheSamplerDoesNot()
+        {
+            // Unity's sampler decodes sRGB-format textures in the Linear colour space only.
+            Assert.IsFalse(DownscalePlan.DecodeInShader(true, false, true), "sRGB texture, Linear space: the sampler decoded it");
+            Assert.IsTrue(DownscalePlan.DecodeInShader(true, false, false), "sRGB texture, Gamma space: sampled as bytes");
+            Assert.IsTrue(DownscalePlan.DecodeInShader(false, false, true), "UNorm texture (WebCamTexture) holding camera bytes");
+            Assert.IsTrue(DownscalePlan.DecodeInShader(false, false, false));
+            Assert.IsFalse(DownscalePlan.DecodeInShader(false, true, true), "float texture: linear values");
+            Assert.IsFalse(DownscalePlan.DecodeInShader(false, true, false));
+        }
+
+        [Test]
+        public void TheFirstPassFootprintIsBelowTwoTexelsAndTheFallbackIsTheRegion()
+        {
+            foreach (var src in new[] { new[] { 1920f, 1080f }, new[] { 1280f, 960f }, new[] { 700f, 333f }, new[] { 257f, 256f } })
+            {
+                var target = DownscalePlan.ReadbackSize(src[0], src[1], 256);
+                var chain = DownscalePlan.Chain(src[0], src[1], target);
+                float fx, fy;
+                DownscalePlan.Footprint(src[0], src[1], chain[0], out fx, out fy);
+                Assert.That(fx, Is.InRange(1f, 2f - 1e-6f), "x footprint of " + src[0]);
+                Assert.That(fy, Is.InRange(1f, 2f - 1e-6f), "y footprint of " + src[1]);
+            }
+            BlitSize s;
+            Assert.IsTrue(DownscalePlan.FallbackSize(1280.2f, 720f, out s));
+            Assert.AreEqual(1280, s.Width); Assert.AreEqual(720, s.Height);
+            Assert.IsFalse(DownscalePlan.FallbackSize(9000f, 100f, out s), "larger than the native library accepts");
+        }
+
         // ---- a CPU model of what the GPU does in a bilinear Graphics.Blit (texel centres at (i+0.5)/n, clamp)
 
         static float[] Blit(float[] src, int sw, int sh, int dw, int dh)

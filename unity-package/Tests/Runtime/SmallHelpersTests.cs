@@ -34,11 +34,42 @@ namespace EnvLight.Tests
         }
 
         [Test]
-        public void BrightnessIsGammaEncodedAndLumensFollowTheArKitConvention()
+        public void LumensAreArFoundationsBrightnessTimes2000()
         {
-            Assert.AreEqual(0.461356f, ArLightEstimationMapping.GammaBrightness(0.18f), 1e-5f);
-            Assert.AreEqual(1000f, ArLightEstimationMapping.Lumens(1f), "Light.intensity = lumens / 1000 gives back the Unity intensity");
+            // AR Foundation's UnitConversionUtility: k_MaxLuminosity = 2000, lumens = brightness x 2000.
+            Assert.AreEqual(2000f, ArLightEstimationMapping.LumensPerBrightness);
+            Assert.AreEqual(2000f, ArLightEstimationMapping.Lumens(1f));
+            Assert.AreEqual(1000f, ArLightEstimationMapping.Lumens(0.5f));
+            Assert.AreEqual(6000f, ArLightEstimationMapping.Lumens(3f), "a brightness above 1 is kept (both fields are set, AR Foundation then converts nothing)");
             Assert.AreEqual(0f, ArLightEstimationMapping.Lumens(-2f));
+        }
+
+        [TestCase(LightIntensityMode.LinearColorLinearIntensity)]
+        [TestCase(LightIntensityMode.LinearColorGammaIntensity)]
+        [TestCase(LightIntensityMode.GammaColorSpace)]
+        public void MainLightColourAndBrightnessAreWhatALightNeedsToRenderTheEstimate(LightIntensityMode mode)
+        {
+            // light.color = mainLightColor; light.intensity = averageMainLightBrightness (AR Foundation's HDR sample)
+            // must render the estimated linear light, in every light encoding Unity has.
+            var linear = new[] { 1f, 0.8f, 0.5f };
+            var color = new float[3];
+            float brightness;
+            ArLightEstimationMapping.MainLight(linear, 2.5f, mode, color, out brightness);
+            var rendered = new float[3];
+            LightEncoding.Decode(color, brightness, mode, rendered);
+            for (int c = 0; c < 3; c++) Assert.AreEqual(linear[c] * 2.5f, rendered[c], 1e-3f * 2.5f, "channel " + c);
+            Assert.AreEqual(1f, Math.Max(color[0], Math.Max(color[1], color[2])), 1e-6f, "a colour, max component 1");
+            if (mode == LightIntensityMode.LinearColorLinearIntensity) Assert.AreEqual(2.5f, brightness, 1e-5f, "linear brightness, not gamma-encoded");
+        }
+
+        [Test]
+        public void ColourCorrectionIsAnSrgbColour()
+        {
+            var srgb = new float[3];
+            ArLightEstimationMapping.ColorCorrection(new[] { 1.2f, 1f, 0.18f }, srgb);
+            Assert.AreEqual(LightEncoding.LinearToSrgb(1.2f), srgb[0], 1e-6f);
+            Assert.AreEqual(1f, srgb[1], 1e-6f);
+            Assert.AreEqual(0.461356f, srgb[2], 1e-5f, "Light.color is sRGB: 0.18 linear is 0.46");
         }
     }
 

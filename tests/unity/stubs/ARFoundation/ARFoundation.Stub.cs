@@ -1,41 +1,13 @@
-// STAND-IN for AR Foundation 5.x/6.x (Unity.XR.ARFoundation + Unity.XR.ARSubsystems, see
-// ../README.md). Signatures from the AR Foundation 5.1 API reference. ARCameraManager has just
-// enough behaviour for the subscription test (a real frameReceived event, a test hook to raise it);
-// the rest throws.
+// STAND-IN for AR Foundation 5.x/6.x's Unity.XR.ARFoundation assembly (see ../README.md and
+// ../CHECKED.md). ARCameraManager has the behaviour the frame-source tests need, through TEST HOOKS
+// (Stub* members, not AR Foundation): a real frameReceived event, a CPU image to acquire, and the
+// conversion it was asked for, completed on the thread a test picks.
 #pragma warning disable 67, 649, 169
 using System;
 using Unity.Collections;
 using UnityEngine;
 using UnityEngine.Rendering;
-
-namespace UnityEngine.XR.ARSubsystems
-{
-    public struct XRCameraIntrinsics
-    {
-        public XRCameraIntrinsics(Vector2 focalLength, Vector2 principalPoint, Vector2Int resolution) { this.focalLength = focalLength; this.principalPoint = principalPoint; this.resolution = resolution; }
-        public Vector2 focalLength { get; private set; }
-        /// <summary>From the top-left of the image, in pixels.</summary>
-        public Vector2 principalPoint { get; private set; }
-        public Vector2Int resolution { get; private set; }
-    }
-
-    public struct XRCpuImage : IDisposable
-    {
-        [Flags] public enum Transformation { None = 0, MirrorX = 1, MirrorY = 2 }
-        public enum AsyncConversionStatus { Disposed = 0, Failed = 1, Pending = 2, Processing = 3, Ready = 4 }
-
-        public struct ConversionParams
-        {
-            public ConversionParams(XRCpuImage image, TextureFormat format, Transformation transformation = Transformation.None) { throw new NotImplementedException(); }
-            public Vector2Int outputDimensions { get { throw new NotImplementedException(); } set { } }
-        }
-
-        public int width { get { throw new NotImplementedException(); } }
-        public int height { get { throw new NotImplementedException(); } }
-        public void ConvertAsync(ConversionParams conversionParams, Action<AsyncConversionStatus, ConversionParams, NativeArray<byte>> onComplete) { throw new NotImplementedException(); }
-        public void Dispose() { throw new NotImplementedException(); }
-    }
-}
+using UnityEngine.XR.ARSubsystems;
 
 namespace UnityEngine.XR.ARFoundation
 {
@@ -59,14 +31,37 @@ namespace UnityEngine.XR.ARFoundation
         public float? mainLightIntensityLumens { get; set; }
     }
 
-    public sealed class ARCameraManager : MonoBehaviour
+    [DisallowMultipleComponent]
+    public sealed class ARCameraManager : MonoBehaviour, IStubCpuImageApi
     {
         public event Action<ARCameraFrameEventArgs> frameReceived;
         public bool permissionGranted { get { return true; } }
-        public bool TryAcquireLatestCpuImage(out UnityEngine.XR.ARSubsystems.XRCpuImage cpuImage) { throw new NotImplementedException(); }
-        public bool TryGetIntrinsics(out UnityEngine.XR.ARSubsystems.XRCameraIntrinsics cameraIntrinsics) { throw new NotImplementedException(); }
 
-        /// <summary>TEST HOOK (not AR Foundation): raises frameReceived as a new camera frame would; returns the subscriber count.</summary>
+        public bool TryAcquireLatestCpuImage(out XRCpuImage cpuImage)
+        {
+            if (m_ImageSize.x <= 0 || m_ImageLive) { cpuImage = default(XRCpuImage); return false; }
+            m_ImageLive = true;
+            cpuImage = new XRCpuImage(this, m_ImageSize);
+            return true;
+        }
+
+        public bool TryGetIntrinsics(out XRCameraIntrinsics cameraIntrinsics)
+        {
+            cameraIntrinsics = m_Intrinsics;
+            return m_Intrinsics.resolution.x > 0;
+        }
+
+        // ---------------------------------------------------------------- TEST HOOKS (not AR Foundation)
+
+        Vector2Int m_ImageSize;
+        bool m_ImageLive;
+        XRCameraIntrinsics m_Intrinsics;
+        bool m_HasRequest;
+        XRCpuImage.ConversionParams m_Request;
+        Action<XRCpuImage.AsyncConversionStatus, XRCpuImage.ConversionParams, NativeArray<byte>> m_Callback;
+        byte[] m_Output = new byte[0];
+
+        /// <summary>TEST HOOK: raises frameReceived as a new camera frame would; returns the subscriber count.</summary>
         public int StubRaiseFrameReceived(ARCameraFrameEventArgs args)
         {
             var h = frameReceived;
@@ -74,5 +69,41 @@ namespace UnityEngine.XR.ARFoundation
             h(args);
             return h.GetInvocationList().Length;
         }
+
+        /// <summary>TEST HOOK: raises frameReceived without counting (allocates nothing).</summary>
+        public void StubRaiseFrame(ARCameraFrameEventArgs args) { var h = frameReceived; if (h != null) h(args); }
+
+        /// <summary>TEST HOOK: the camera's CPU image size (0 = none) and intrinsics.</summary>
+        public void StubSetCpuImage(Vector2Int size, XRCameraIntrinsics intrinsics) { m_ImageSize = size; m_Intrinsics = intrinsics; }
+
+        /// <summary>TEST HOOK: the conversion asked for and not completed yet (its delegate included), if any.</summary>
+        public bool StubPendingConversion(out XRCpuImage.ConversionParams conversion, out Delegate callback)
+        {
+            conversion = m_Request; callback = m_Callback;
+            return m_HasRequest;
+        }
+
+        /// <summary>TEST HOOK: completes the pending conversion on the calling thread, every byte <paramref name="value"/>.</summary>
+        public bool StubCompleteConversion(XRCpuImage.AsyncConversionStatus status, byte value)
+        {
+            if (!m_HasRequest) return false;
+            m_HasRequest = false;
+            var p = m_Request; var cb = m_Callback; m_Callback = null;
+            int bytes = p.outputDimensions.x * p.outputDimensions.y * 4;
+            if (m_Output.Length != bytes) m_Output = new byte[bytes];
+            for (int i = 0; i < bytes; i++) m_Output[i] = value;
+            var data = new NativeArray<byte>(m_Output, Allocator.None);
+            cb(status, p, data);
+            data.Dispose();                 // valid only during the callback, as AR Foundation's
+            return true;
+        }
+
+        void IStubCpuImageApi.ConvertAsync(XRCpuImage.ConversionParams conversionParams, Action<XRCpuImage.AsyncConversionStatus, XRCpuImage.ConversionParams, NativeArray<byte>> onComplete)
+        {
+            if (m_HasRequest) throw new InvalidOperationException("stand-in: one conversion at a time");
+            m_HasRequest = true; m_Request = conversionParams; m_Callback = onComplete;
+        }
+
+        void IStubCpuImageApi.DisposeImage() { m_ImageLive = false; }
     }
 }

@@ -1,5 +1,5 @@
-// STAND-IN for Meta MRUK v81+ PassthroughCameraAccess (assembly Meta.XR.MRUtilityKit, see
-// ../README.md). Signatures from MRUK's PassthroughCameraAccess.cs. State is set by tests through
+// STAND-IN for Meta MRUK v81+ PassthroughCameraAccess (assembly meta.xr.mrutilitykit, the name of
+// MRUK's runtime asmdef; see ../README.md and ../CHECKED.md). Signatures from MRUK's PassthroughCameraAccess.cs. State is set by tests through
 // the StubSet* hooks (not MRUK API); GetTexture/GetCameraPose report it like MRUK (pose at Timestamp).
 using System;
 using UnityEngine;

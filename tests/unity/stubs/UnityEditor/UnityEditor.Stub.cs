@@ -41,18 +41,18 @@ namespace UnityEditor
 
     public class Undo { public static void RegisterCreatedObjectUndo(UnityEngine.Object objectToUndo, string name) { throw Stub.NotUnity(); } }
 
-    public class Selection { public static GameObject activeGameObject { get { throw Stub.NotUnity(); } set { } } }
+    public sealed class Selection { public static GameObject activeGameObject { get { throw Stub.NotUnity(); } set { } } }
 
     public sealed class EditorStyles { public static GUIStyle boldLabel { get { throw Stub.NotUnity(); } } }
 
-    public class EditorGUIUtility { public static float singleLineHeight { get { throw Stub.NotUnity(); } } }
+    public sealed class EditorGUIUtility : GUIUtility { public static float singleLineHeight { get { throw Stub.NotUnity(); } } }
 
     public sealed class EditorGUI
     {
         public static void DrawPreviewTexture(Rect position, Texture image) { throw Stub.NotUnity(); }
     }
 
-    public class EditorGUILayout
+    public sealed class EditorGUILayout
     {
         public static void HelpBox(string message, MessageType type) { throw Stub.NotUnity(); }
         public static void Space() { throw Stub.NotUnity(); }

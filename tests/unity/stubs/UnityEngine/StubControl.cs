@@ -8,10 +8,59 @@ using System.Collections;
 using System.Collections.Generic;
 using System.Linq;
 using System.Reflection;
+using UnityEngine.Experimental.Rendering;
 using UnityEngine.Rendering;
 
 namespace UnityEngine
 {
+    /// <summary>
+    /// TEST HOOK: the C# model of one fragment program of a stand-in shader (the stand-in cannot run HLSL).
+    /// <paramref name="source"/> samples _MainTex as Unity's sampler would (hardware sRGB decode included).
+    /// </summary>
+    public delegate Vector4 StubFragment(Material material, int pass, StubSampler source, Vector2 uv);
+
+    /// <summary>TEST HOOK: the texture a blit reads, sampled the way the GPU does for this colour space and format.</summary>
+    public sealed class StubSampler
+    {
+        readonly Texture m_Texture;
+        readonly bool m_Decode;
+        internal StubSampler(Texture t)
+        {
+            m_Texture = t;
+            // The sampler decodes only sRGB-format textures, and only in the Linear colour space.
+            m_Decode = QualitySettings.activeColorSpace == ColorSpace.Linear && GraphicsFormatUtility.IsSRGBFormat(t.graphicsFormat);
+        }
+        public int width { get { return m_Texture.m_Width; } }
+        public int height { get { return m_Texture.m_Height; } }
+
+        /// <summary>The texel (x, y), clamped to the texture, as the sampler returns it.</summary>
+        public Vector4 Texel(int x, int y)
+        {
+            x = Math.Min(width - 1, Math.Max(0, x)); y = Math.Min(height - 1, Math.Max(0, y));
+            int o = (y * width + x) * 4;
+            var t = m_Texture.m_Texels;
+            return m_Decode
+                ? new Vector4(Mathf.GammaToLinearSpace(t[o]), Mathf.GammaToLinearSpace(t[o + 1]), Mathf.GammaToLinearSpace(t[o + 2]), t[o + 3])
+                : new Vector4(t[o], t[o + 1], t[o + 2], t[o + 3]);
+        }
+
+        /// <summary>tex2D at <paramref name="uv"/>: bilinear between texel centres (or the nearest texel with FilterMode.Point), clamp.</summary>
+        public Vector4 Sample(Vector2 uv)
+        {
+            double u = uv.x * width - 0.5, v = uv.y * height - 0.5;
+            if (m_Texture.filterMode == FilterMode.Point) return Texel((int)Math.Round(u), (int)Math.Round(v));
+            int x0 = (int)Math.Floor(u), y0 = (int)Math.Floor(v);
+            float fx = (float)(u - x0), fy = (float)(v - y0);
+            var a = Texel(x0, y0); var b = Texel(x0 + 1, y0); var c = Texel(x0, y0 + 1); var d = Texel(x0 + 1, y0 + 1);
+            return Lerp(Lerp(a, b, fx), Lerp(c, d, fx), fy);
+        }
+
+        static Vector4 Lerp(Vector4 a, Vector4 b, float t)
+        {
+            return new Vector4(a.x + (b.x - a.x) * t, a.y + (b.y - a.y) * t, a.z + (b.z - a.z) * t, a.w + (b.w - a.w) * t);
+        }
+    }
+
     public static class StubControl
     {
         internal static readonly List<Object> s_Objects = new List<Object>();
@@ -28,6 +77,13 @@ namespace UnityEngine
         internal static string s_StreamingAssetsPath = "/stub/StreamingAssets";
         internal static string s_TemporaryCachePath = "/stub/cache";
         internal static WebCamDevice[] s_WebCamDevices = new WebCamDevice[0];
+        internal static bool s_SupportsHalf = true;
+        internal static string s_DataPath = "/stub/Data";
+        internal static readonly Dictionary<string, Object> s_Resources = new Dictionary<string, Object>();
+        internal static readonly HashSet<string> s_GrantedPermissions = new HashSet<string>();
+        internal static int s_PermissionChecks;
+        internal static readonly List<KeyValuePair<string, UnityEngine.Android.PermissionCallbacks>> s_PermissionRequests =
+            new List<KeyValuePair<string, UnityEngine.Android.PermissionCallbacks>>();
         internal static readonly List<KeyValuePair<AsyncGPUReadbackRequest, Action<AsyncGPUReadbackRequest>>> s_Readbacks =
             new List<KeyValuePair<AsyncGPUReadbackRequest, Action<AsyncGPUReadbackRequest>>>();
 
@@ -48,6 +104,47 @@ namespace UnityEngine
         public static int pendingReadbacks { get { return s_Readbacks.Count; } }
         public static double time { get { return s_Time; } set { s_Time = value; } }
         public static int frame { get { return s_Frame; } }
+        /// <summary>SystemInfo.SupportsRenderTextureFormat(ARGBHalf) and whether such render textures can be made.</summary>
+        public static bool supportsHalfRenderTextures { get { return s_SupportsHalf; } set { s_SupportsHalf = value; } }
+        public static string dataPath { get { return s_DataPath; } set { s_DataPath = value; } }
+        /// <summary>Objects Resources.Load finds, by path.</summary>
+        public static Dictionary<string, Object> resources { get { return s_Resources; } }
+        /// <summary>Android permissions the user has granted (Permission.HasUserAuthorizedPermission).</summary>
+        public static HashSet<string> grantedPermissions { get { return s_GrantedPermissions; } }
+        /// <summary>Calls of Permission.HasUserAuthorizedPermission (each is a JNI call on a device).</summary>
+        public static int permissionChecks { get { return s_PermissionChecks; } }
+        /// <summary>Permission.RequestUserPermission calls not answered yet.</summary>
+        public static int pendingPermissionRequests { get { return s_PermissionRequests.Count; } }
+
+        /// <summary>A shader named <paramref name="name"/> whose passes the stand-in runs as <paramref name="fragment"/>.</summary>
+        public static Shader CreateShader(string name, StubFragment fragment, bool supported = true)
+        {
+            return new Shader { name = name, m_Fragment = fragment, m_Supported = supported };
+        }
+
+        /// <summary>A WebCamTexture.devices entry.</summary>
+        public static WebCamDevice WebCamDevice(string name, bool frontFacing) { return new WebCamDevice { m_Name = name, m_FrontFacing = frontFacing }; }
+
+        /// <summary>The user answers every pending permission request.</summary>
+        public static void AnswerPermissionRequests(bool grant)
+        {
+            var pending = s_PermissionRequests.ToArray();
+            s_PermissionRequests.Clear();
+            foreach (var r in pending)
+            {
+                if (grant) s_GrantedPermissions.Add(r.Key);
+                if (r.Value != null) r.Value.Raise(r.Key, grant);
+            }
+        }
+
+        internal static StubSampler SamplerFor(Texture source, RenderTexture dest)
+        {
+            if (source == null || dest == null) throw new ArgumentNullException();
+            if (source.m_Texels == null) throw new InvalidOperationException("stand-in texture without texels: give it pixels with StubControl.SetTexelsTopDown");
+            var rs = source as RenderTexture;
+            if (rs != null && rs.m_Released) throw new InvalidOperationException("Blit from a released temporary RenderTexture");
+            return new StubSampler(source);
+        }
 
         /// <summary>A fresh engine: no objects, default settings, time 0.</summary>
         public static void Reset()
@@ -62,6 +159,8 @@ namespace UnityEngine
             s_Platform = RuntimePlatform.LinuxEditor;
             s_StreamingAssetsPath = "/stub/StreamingAssets"; s_TemporaryCachePath = "/stub/cache";
             s_WebCamDevices = new WebCamDevice[0];
+            s_SupportsHalf = true; s_DataPath = "/stub/Data"; s_Resources.Clear();
+            s_GrantedPermissions.Clear(); s_PermissionChecks = 0; s_PermissionRequests.Clear();
             Logs.Clear(); ArchiveFiles.Clear();
             Screen.orientation = ScreenOrientation.LandscapeLeft;
         }
@@ -160,6 +259,9 @@ namespace UnityEngine
             }
             return null;
         }
+
+        /// <summary>Every live object of type T (what Object.FindObjectsByType would find, inactive ones included).</summary>
+        public static T[] Objects<T>() where T : Object { return FindAll<T>(); }
 
         internal static T[] FindAll<T>() where T : Object
         {
@@ -305,10 +407,12 @@ namespace UnityEngine
         {
             t.Allocate(width, height);
             int row = width * 4;
-            for (int y = 0; y < height; y++) Buffer.BlockCopy(rgbaTopDown, y * row, t.m_Texels, (height - 1 - y) * row, row);
+            var bottomUp = new byte[rgbaTopDown.Length];
+            for (int y = 0; y < height; y++) Buffer.BlockCopy(rgbaTopDown, y * row, bottomUp, (height - 1 - y) * row, row);
+            t.SetBytes(bottomUp);
         }
 
-        public static byte[] TexelsBottomUp(Texture t) { return (byte[])t.m_Texels.Clone(); }
+        public static byte[] TexelsBottomUp(Texture t) { return t.Bytes(); }
 
         /// <summary>What WebCamTexture reports for the current frame.</summary>
         public static void SetWebCamFrame(WebCamTexture w, bool updatedThisFrame, int videoRotationAngle, bool verticallyMirrored)

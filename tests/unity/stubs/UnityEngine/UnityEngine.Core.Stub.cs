@@ -36,6 +36,9 @@ namespace UnityEngine
 
         public string name { get { return m_Name; } set { m_Name = value ?? ""; } }
         public HideFlags hideFlags { get; set; }
+        // Error-obsolete from Unity 6000.5 (UnityEngineObject.bindings.cs: "GetInstanceID is deprecated. Use GetEntityId
+        // instead."), and GetEntityId does not exist in 2022.3: the package must use neither.
+        [Obsolete("GetInstanceID is deprecated. Use GetEntityId instead. This will be removed in a future version.", true)]
         public int GetInstanceID() { return m_Id; }
         public override string ToString() { return m_Name + " (" + GetType().Name + ")"; }
 
@@ -45,9 +48,6 @@ namespace UnityEngine
         public static void Destroy(Object obj, float t) { StubControl.DestroyNow(obj); }
         public static void DestroyImmediate(Object obj) { StubControl.DestroyNow(obj); }
         public static void DontDestroyOnLoad(Object target) { }
-        public static T Instantiate<T>(T original) where T : Object { throw Stub.NotUnity(); }
-        public static T FindObjectOfType<T>() where T : Object { return StubControl.FindFirst<T>(); }
-        public static T[] FindObjectsOfType<T>() where T : Object { return StubControl.FindAll<T>(); }
 
         // Unity's "fake null": a destroyed object compares equal to null.
         public static implicit operator bool(Object exists) { return Alive(exists); }
@@ -122,7 +122,6 @@ namespace UnityEngine
         public bool TryGetComponent<T>(out T component) { component = GetComponent<T>(); return component != null; }
 
         public static GameObject CreatePrimitive(PrimitiveType type) { return StubControl.CreatePrimitive(type); }
-        public static GameObject Find(string name) { throw Stub.NotUnity(); }
 
         // Deprecated in Unity 5 but still declared (error-obsolete) in 2022.3.
         [Obsolete("use GetComponent<Light>()", true)] public Component light { get { throw Stub.NotUnity(); } }
@@ -276,6 +275,7 @@ namespace UnityEngine
         public static string streamingAssetsPath { get { return StubControl.s_StreamingAssetsPath; } }
         public static string temporaryCachePath { get { return StubControl.s_TemporaryCachePath; } }
         public static string persistentDataPath { get { return StubControl.s_TemporaryCachePath; } }
+        public static string dataPath { get { return StubControl.s_DataPath; } }
         public static bool HasUserAuthorization(UserAuthorization mode) { return true; }
         public static AsyncOperation RequestUserAuthorization(UserAuthorization mode) { return new AsyncOperation { isDone = true }; }
     }
@@ -290,9 +290,11 @@ namespace UnityEngine
         public static bool GetKeyDown(KeyCode key) { return false; }
     }
 
-    public static class Resources
+    public sealed class Resources
     {
         public static T GetBuiltinResource<T>(string path) where T : Object { throw Stub.NotUnity(); }
+        /// <summary>Finds what a test put in StubControl.resources.</summary>
+        public static T Load<T>(string path) where T : Object { Object o; StubControl.s_Resources.TryGetValue(path, out o); return o as T; }
     }
 
     // ---- attributes ----
@@ -317,10 +319,16 @@ namespace UnityEngine
         public DefaultExecutionOrder(int order) { this.order = order; }
     }
     [AttributeUsage(AttributeTargets.Class)] public sealed class ExecuteAlways : Attribute { }
-    [AttributeUsage(AttributeTargets.Method)] public class RuntimeInitializeOnLoadMethodAttribute : Attribute
+    [AttributeUsage(AttributeTargets.Method, AllowMultiple = false)] public class RuntimeInitializeOnLoadMethodAttribute : Scripting.PreserveAttribute
     {
         public RuntimeInitializeOnLoadMethodAttribute() { }
         public RuntimeInitializeOnLoadMethodAttribute(RuntimeInitializeLoadType loadType) { this.loadType = loadType; }
-        public RuntimeInitializeLoadType loadType { get; set; }
+        public RuntimeInitializeLoadType loadType { get; private set; }
     }
+}
+
+namespace UnityEngine.Scripting
+{
+    [AttributeUsage(AttributeTargets.Assembly | AttributeTargets.Class | AttributeTargets.Struct | AttributeTargets.Enum | AttributeTargets.Constructor | AttributeTargets.Method | AttributeTargets.Property | AttributeTargets.Field | AttributeTargets.Event | AttributeTargets.Interface | AttributeTargets.Delegate, Inherited = false)]
+    public class PreserveAttribute : Attribute { }
 }

@@ -205,6 +205,17 @@ namespace UnityEngine
         public float height { get { return m_H; } set { m_H = value; } }
     }
 
+    public struct RectInt : IEquatable<RectInt>
+    {
+        int m_XMin, m_YMin, m_Width, m_Height;
+        public RectInt(int xMin, int yMin, int width, int height) { m_XMin = xMin; m_YMin = yMin; m_Width = width; m_Height = height; }
+        public int x { get { return m_XMin; } set { m_XMin = value; } }
+        public int y { get { return m_YMin; } set { m_YMin = value; } }
+        public int width { get { return m_Width; } set { m_Width = value; } }
+        public int height { get { return m_Height; } set { m_Height = value; } }
+        public bool Equals(RectInt other) { return m_XMin == other.m_XMin && m_YMin == other.m_YMin && m_Width == other.m_Width && m_Height == other.m_Height; }
+    }
+
     public struct Bounds
     {
         Vector3 m_Center, m_Extents;

@@ -8,17 +8,24 @@ namespace Unity.Collections
 {
     public enum Allocator { Invalid = 0, None = 1, Temp = 2, TempJob = 3, Persistent = 4 }
 
-    /// <summary>Backed by a managed array; Unity's version is native memory with the same API.</summary>
+    /// <summary>
+    /// Backed by a managed array (a test's array is wrapped, not copied); Unity's version is native memory
+    /// with the same API. Dispose marks the array's storage as freed, so a copy into or out of a disposed
+    /// array throws, as Unity's safety checks do.
+    /// </summary>
     public struct NativeArray<T> : IDisposable where T : struct
     {
-        T[] m_Array;
-        public NativeArray(T[] array, Allocator allocator) { m_Array = array; }
-        public NativeArray(int length, Allocator allocator) { m_Array = new T[length]; }
-        public int Length { get { return m_Array == null ? 0 : m_Array.Length; } }
-        public bool IsCreated { get { return m_Array != null; } }
-        public T this[int index] { get { return m_Array[index]; } set { m_Array[index] = value; } }
-        public static void Copy(NativeArray<T> src, T[] dst, int length) { Array.Copy(src.m_Array, dst, length); }
-        public void Dispose() { m_Array = null; }
+        sealed class Storage { public T[] Data; }
+        Storage m_Storage;
+        public NativeArray(T[] array, Allocator allocator) { m_Storage = new Storage { Data = array }; }
+        public NativeArray(int length, Allocator allocator) { m_Storage = new Storage { Data = new T[length] }; }
+        public int Length { get { return IsCreated ? m_Storage.Data.Length : 0; } }
+        public bool IsCreated { get { return m_Storage != null && m_Storage.Data != null; } }
+        public T this[int index] { get { return Checked().Data[index]; } set { Checked().Data[index] = value; } }
+        public static void Copy(NativeArray<T> src, T[] dst, int length) { Array.Copy(src.Checked().Data, dst, length); }
+        public static void Copy(NativeArray<T> src, NativeArray<T> dst, int length) { Array.Copy(src.Checked().Data, dst.Checked().Data, length); }
+        public void Dispose() { Checked().Data = null; }
+        Storage Checked() { if (!IsCreated) throw new ObjectDisposedException("NativeArray", "The NativeArray has been deallocated"); return m_Storage; }
     }
 }
 
@@ -50,13 +57,46 @@ namespace UnityEngine.Android
         public event Action<string> PermissionGranted;
         public event Action<string> PermissionDenied;
         public event Action<string> PermissionDeniedAndDontAskAgain;
+
+        internal void Raise(string permission, bool granted)
+        {
+            var h = granted ? PermissionGranted : PermissionDenied;
+            if (h != null) h(permission);
+        }
     }
 
+    /// <summary>Granted permissions are StubControl.grantedPermissions; requests wait for StubControl.AnswerPermissionRequests.</summary>
     public struct Permission
     {
         public const string Camera = "android.permission.CAMERA";
-        public static bool HasUserAuthorizedPermission(string permission) { throw UnityEngine.Stub.NotUnity(); }
-        public static void RequestUserPermission(string permission, PermissionCallbacks callbacks) { throw UnityEngine.Stub.NotUnity(); }
+        public static bool HasUserAuthorizedPermission(string permission)
+        {
+            UnityEngine.StubControl.s_PermissionChecks++;
+            return UnityEngine.StubControl.s_GrantedPermissions.Contains(permission);
+        }
+        public static void RequestUserPermission(string permission, PermissionCallbacks callbacks)
+        {
+            UnityEngine.StubControl.s_PermissionRequests.Add(new KeyValuePair<string, PermissionCallbacks>(permission, callbacks));
+        }
+    }
+}
+
+namespace UnityEngine
+{
+    /// <summary>JNI is not modelled: every call throws (the package calls it only on an Android player).</summary>
+    public class AndroidJavaObject : IDisposable
+    {
+        public AndroidJavaObject(string className, params object[] args) { throw Stub.NotUnity(); }
+        internal AndroidJavaObject() { }
+        public void Dispose() { }
+        public ReturnType Call<ReturnType>(string methodName, params object[] args) { throw Stub.NotUnity(); }
+        public FieldType Get<FieldType>(string fieldName) { throw Stub.NotUnity(); }
+        public FieldType GetStatic<FieldType>(string fieldName) { throw Stub.NotUnity(); }
+    }
+
+    public class AndroidJavaClass : AndroidJavaObject
+    {
+        public AndroidJavaClass(string className) { throw Stub.NotUnity(); }
     }
 }
 
@@ -103,6 +143,7 @@ namespace UnityEngine
     public sealed class GUIStyle { }
     public sealed class GUISkin : Object { public GUIStyle box { get { throw Stub.NotUnity(); } set { } } }
     public class GUI { public static GUISkin skin { get { throw Stub.NotUnity(); } set { } } }
+    public class GUIUtility { }
     public class GUILayout
     {
         public static void BeginArea(Rect screenRect, GUIStyle style) { throw Stub.NotUnity(); }

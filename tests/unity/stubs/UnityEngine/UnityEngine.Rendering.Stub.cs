@@ -1,8 +1,11 @@
 // UNITY ENGINE STAND-IN (see ../README.md): textures, a CPU model of Graphics.Blit and
-// AsyncGPUReadback, lights, renderers, RenderSettings, cameras, webcams. Textures hold RGBA8
-// texels, bottom row first. Blit samples bilinearly at texel centres (clamp), decodes sRGB
-// textures when sampling and encodes into sRGB render textures when writing, in the Linear colour
-// space only, as the GPU does; AsyncGPUReadback copies the stored bytes and completes when a test
+// AsyncGPUReadback, lights, renderers, RenderSettings, cameras, webcams. Textures hold their texels
+// as the stored values (bottom row first): 8-bit formats quantised to k/255, half-float formats
+// rounded to half precision. Blit samples bilinearly at texel centres (clamp); as Unity's GPU path
+// does, the sampler decodes sRGB-format textures and writing encodes into sRGB render textures in
+// the Linear colour space ONLY (Gamma space converts nothing), and floating-point formats are never
+// converted. A Blit with a Material runs the shader's C# model (StubControl.CreateShader), because
+// the stand-in cannot run HLSL. AsyncGPUReadback copies the stored bytes and completes when a test
 // calls StubControl.CompleteReadbacks() (as a later frame would).
 #pragma warning disable 67, 649, 169
 using System;
@@ -22,7 +25,7 @@ namespace UnityEngine
     public class Texture : Object
     {
         internal int m_Width, m_Height;
-        internal byte[] m_Texels;                 // RGBA8, bottom row first
+        internal float[] m_Texels;                // RGBA stored values, bottom row first
         internal GraphicsFormat m_Format = GraphicsFormat.R8G8B8A8_SRGB;
 
         public virtual int width { get { return m_Width; } set { throw new NotSupportedException("width is read-only for this texture"); } }
@@ -31,7 +34,33 @@ namespace UnityEngine
         public virtual GraphicsFormat graphicsFormat { get { return m_Format; } }
         public bool isDataSRGB { get { return GraphicsFormatUtility.IsSRGBFormat(m_Format); } }
 
-        internal void Allocate(int w, int h) { m_Width = w; m_Height = h; m_Texels = new byte[w * h * 4]; }
+        internal bool IsFloat { get { return GraphicsFormatUtility.IsHDRFormat(m_Format); } }
+        internal void Allocate(int w, int h) { m_Width = w; m_Height = h; m_Texels = new float[w * h * 4]; }
+
+        /// <summary>Stores a value as the texture's format would: quantised to 8 bits, or rounded to half precision.</summary>
+        internal float Quantise(float v)
+        {
+            if (IsFloat) return HalfPrecision(v);
+            return (float)Math.Round(Math.Min(1f, Math.Max(0f, v)) * 255f) / 255f;
+        }
+
+        static float HalfPrecision(float v)
+        {
+            if (v == 0f || float.IsNaN(v) || float.IsInfinity(v)) return v;
+            int e = (int)Math.Floor(Math.Log(Math.Abs(v), 2.0));
+            double step = Math.Pow(2.0, Math.Max(e, -14) - 10);      // 10 mantissa bits; subnormals below 2^-14
+            return (float)(Math.Round(v / step) * step);
+        }
+
+        internal void SetBytes(byte[] rgba) { for (int i = 0; i < rgba.Length; i++) m_Texels[i] = rgba[i] / 255f; }
+
+        internal byte[] Bytes()
+        {
+            if (IsFloat) throw new NotSupportedException("stand-in: the bytes of a float texture");
+            var b = new byte[m_Texels.Length];
+            for (int i = 0; i < b.Length; i++) b[i] = (byte)Math.Round(Math.Min(1f, Math.Max(0f, m_Texels[i])) * 255f);
+            return b;
+        }
     }
 
     public sealed class Texture2D : Texture
@@ -45,13 +74,7 @@ namespace UnityEngine
         public void SetPixels32(Color32[] colors)
         {
             if (colors.Length != m_Width * m_Height) throw new ArgumentException("SetPixels32 called with invalid number of pixels in the array");
-            for (int i = 0; i < colors.Length; i++) { m_Texels[4 * i] = colors[i].r; m_Texels[4 * i + 1] = colors[i].g; m_Texels[4 * i + 2] = colors[i].b; m_Texels[4 * i + 3] = colors[i].a; }
-        }
-        public Color32[] GetPixels32()
-        {
-            var c = new Color32[m_Width * m_Height];
-            for (int i = 0; i < c.Length; i++) c[i] = new Color32(m_Texels[4 * i], m_Texels[4 * i + 1], m_Texels[4 * i + 2], m_Texels[4 * i + 3]);
-            return c;
+            for (int i = 0; i < colors.Length; i++) { m_Texels[4 * i] = colors[i].r / 255f; m_Texels[4 * i + 1] = colors[i].g / 255f; m_Texels[4 * i + 2] = colors[i].b / 255f; m_Texels[4 * i + 3] = colors[i].a / 255f; }
         }
         public void Apply(bool updateMipmaps) { }
     }
@@ -79,20 +102,13 @@ namespace UnityEngine
         public RenderTexture(RenderTextureDescriptor desc)
         {
             Allocate(desc.width, desc.height);
-            m_Srgb = desc.sRGB;
-            m_Format = desc.colorFormat == RenderTextureFormat.ARGBHalf ? GraphicsFormat.R16G16B16A16_SFloat : desc.sRGB ? GraphicsFormat.R8G8B8A8_SRGB : GraphicsFormat.R8G8B8A8_UNorm;
-        }
-        public RenderTexture(int width, int height, int depth, GraphicsFormat format)
-        {
-            Allocate(width, height);
-            m_Format = format;
-            m_Srgb = GraphicsFormatUtility.IsSRGBFormat(format);
+            m_Srgb = desc.sRGB && desc.colorFormat != RenderTextureFormat.ARGBHalf;
+            m_Format = desc.colorFormat == RenderTextureFormat.ARGBHalf ? GraphicsFormat.R16G16B16A16_SFloat : m_Srgb ? GraphicsFormat.R8G8B8A8_SRGB : GraphicsFormat.R8G8B8A8_UNorm;
         }
         public bool sRGB { get { return m_Srgb; } }
-        public bool Create() { return true; }
-        public void Release() { }
         public static RenderTexture GetTemporary(RenderTextureDescriptor desc)
         {
+            if (desc.colorFormat == RenderTextureFormat.ARGBHalf && !StubControl.s_SupportsHalf) throw new InvalidOperationException("stand-in: ARGBHalf is not supported on this device");
             var rt = new RenderTexture(desc) { m_Temporary = true };
             StubControl.s_LiveTemporaries++;
             return rt;
@@ -113,59 +129,44 @@ namespace UnityEngine
         /// <summary>dest(uv) = source(uv * scale + offset), bilinear, clamp; sRGB decode/encode in the Linear colour space.</summary>
         public static void Blit(Texture source, RenderTexture dest, Vector2 scale, Vector2 offset)
         {
-            if (source == null || dest == null) throw new ArgumentNullException();
-            if (source.m_Texels == null) throw new InvalidOperationException("stand-in texture without texels: give it pixels with StubControl.SetTexels");
-            var rs = source as RenderTexture;
-            if ((rs != null && rs.m_Released) || dest.m_Released) throw new InvalidOperationException("Blit with a released temporary RenderTexture");
-            bool linear = QualitySettings.activeColorSpace == ColorSpace.Linear;
-            bool decode = linear && GraphicsFormatUtility.IsSRGBFormat(source.graphicsFormat);
-            bool encode = linear && dest.m_Srgb;
-            int sw = source.m_Width, sh = source.m_Height, dw = dest.m_Width, dh = dest.m_Height;
-            var src = source.m_Texels; var dst = dest.m_Texels;
-            bool point = source.filterMode == FilterMode.Point;
-            var tap = new float[4];
+            var sampler = StubControl.SamplerFor(source, dest);
+            Run(dest, (u, v) => sampler.Sample(new Vector2((float)(u * scale.x + offset.x), (float)(v * scale.y + offset.y))));
+        }
+
+        /// <summary>Runs pass <paramref name="pass"/> of the material's shader (its C# model) for every pixel of <paramref name="dest"/>, _MainTex = source.</summary>
+        public static void Blit(Texture source, RenderTexture dest, Material mat, int pass)
+        {
+            if (mat == null || mat.shader == null) throw new ArgumentNullException("mat");
+            var fragment = mat.shader.m_Fragment;
+            if (fragment == null) throw new InvalidOperationException("stand-in shader '" + mat.shader.name + "' has no C# model (StubControl.CreateShader)");
+            var sampler = StubControl.SamplerFor(source, dest);
+            Run(dest, (u, v) => fragment(mat, pass, sampler, new Vector2((float)u, (float)v)));
+        }
+
+        static void Run(RenderTexture dest, Func<double, double, Vector4> shade)
+        {
+            if (dest.m_Released) throw new InvalidOperationException("Blit into a released temporary RenderTexture");
+            bool encode = QualitySettings.activeColorSpace == ColorSpace.Linear && dest.m_Srgb;
+            int dw = dest.m_Width, dh = dest.m_Height;
+            var dst = dest.m_Texels;
             for (int y = 0; y < dh; y++)
                 for (int x = 0; x < dw; x++)
                 {
-                    double u = ((x + 0.5) / dw * scale.x + offset.x) * sw - 0.5, v = ((y + 0.5) / dh * scale.y + offset.y) * sh - 0.5;
-                    for (int c = 0; c < 4; c++) tap[c] = 0f;
-                    if (point) Accumulate(src, sw, sh, (int)Math.Round(u), (int)Math.Round(v), 1.0, decode, tap);
-                    else
-                    {
-                        int x0 = (int)Math.Floor(u), y0 = (int)Math.Floor(v);
-                        double fx = u - x0, fy = v - y0;
-                        Accumulate(src, sw, sh, x0, y0, (1 - fx) * (1 - fy), decode, tap);
-                        Accumulate(src, sw, sh, x0 + 1, y0, fx * (1 - fy), decode, tap);
-                        Accumulate(src, sw, sh, x0, y0 + 1, (1 - fx) * fy, decode, tap);
-                        Accumulate(src, sw, sh, x0 + 1, y0 + 1, fx * fy, decode, tap);
-                    }
+                    var c = shade((x + 0.5) / dw, (y + 0.5) / dh);
                     int o = (y * dw + x) * 4;
-                    for (int c = 0; c < 4; c++)
-                    {
-                        float val = encode && c < 3 ? Mathf.LinearToGammaSpace(Math.Max(0f, tap[c])) : tap[c];
-                        dst[o + c] = (byte)Math.Round(Mathf.Clamp01(val) * 255f);
-                    }
+                    dst[o] = dest.Quantise(encode ? Mathf.LinearToGammaSpace(Math.Max(0f, c.x)) : c.x);
+                    dst[o + 1] = dest.Quantise(encode ? Mathf.LinearToGammaSpace(Math.Max(0f, c.y)) : c.y);
+                    dst[o + 2] = dest.Quantise(encode ? Mathf.LinearToGammaSpace(Math.Max(0f, c.z)) : c.z);
+                    dst[o + 3] = dest.Quantise(c.w);
                 }
             StubControl.s_Blits++;
-        }
-
-        static void Accumulate(byte[] src, int w, int h, int x, int y, double weight, bool decode, float[] acc)
-        {
-            if (weight == 0.0) return;
-            x = Math.Min(w - 1, Math.Max(0, x)); y = Math.Min(h - 1, Math.Max(0, y));
-            int o = (y * w + x) * 4;
-            for (int c = 0; c < 4; c++)
-            {
-                float v = src[o + c] / 255f;
-                if (decode && c < 3) v = Mathf.GammaToLinearSpace(v);
-                acc[c] += (float)(v * weight);
-            }
         }
     }
 
     public sealed class SystemInfo
     {
         public static bool supportsAsyncGPUReadback { get { return StubControl.s_SupportsReadback; } }
+        public static bool SupportsRenderTextureFormat(RenderTextureFormat format) { return format != RenderTextureFormat.ARGBHalf || StubControl.s_SupportsHalf; }
     }
 
     public sealed class QualitySettings
@@ -175,20 +176,36 @@ namespace UnityEngine
 
     public class Material : Object
     {
+        readonly Dictionary<int, Vector4> m_Vectors = new Dictionary<int, Vector4>();
+        readonly Dictionary<int, float> m_Floats = new Dictionary<int, float>();
         public Material(Shader shader) { this.shader = shader; }
-        public Material(Material source) { shader = source.shader; color = source.color; }
+        public Material(Material source)
+        {
+            shader = source.shader; color = source.color;
+            foreach (var kv in source.m_Vectors) m_Vectors[kv.Key] = kv.Value;
+            foreach (var kv in source.m_Floats) m_Floats[kv.Key] = kv.Value;
+        }
         public Shader shader { get; set; }
         public Color color { get; set; }
+        public void SetVector(int nameID, Vector4 value) { m_Vectors[nameID] = value; }
+        public Vector4 GetVector(int nameID) { Vector4 v; m_Vectors.TryGetValue(nameID, out v); return v; }
+        public void SetFloat(int nameID, float value) { m_Floats[nameID] = value; }
+        public float GetFloat(int nameID) { float v; m_Floats.TryGetValue(nameID, out v); return v; }
     }
 
+    /// <summary>Shaders exist only as StubControl.CreateShader makes them (a name and a C# model of the fragment program).</summary>
     public sealed class Shader : Object
     {
+        internal StubFragment m_Fragment;
+        internal bool m_Supported = true;
+        internal Shader() { }
+
         static readonly Dictionary<string, int> s_Ids = new Dictionary<string, int>();
         public static int PropertyToID(string name)
         {
             lock (s_Ids) { int id; if (!s_Ids.TryGetValue(name, out id)) { id = s_Ids.Count + 1; s_Ids[name] = id; } return id; }
         }
-        public static Shader Find(string name) { return new Shader { name = name }; }
+        public bool isSupported { get { return m_Supported; } }
     }
 
     public sealed class MaterialPropertyBlock
@@ -292,8 +309,10 @@ namespace UnityEngine
 
     public struct WebCamDevice
     {
-        public string name { get; set; }
-        public bool isFrontFacing { get; set; }
+        internal string m_Name;
+        internal bool m_FrontFacing;
+        public string name { get { return m_Name; } }
+        public bool isFrontFacing { get { return m_FrontFacing; } }
     }
 
     public sealed class WebCamTexture : Texture
@@ -326,8 +345,8 @@ namespace UnityEngine.Experimental.Rendering
 {
     public enum GraphicsFormat
     {
-        None = 0, R8G8B8A8_SRGB = 8, R8G8B8A8_UNorm = 4, B8G8R8A8_SRGB = 59, B8G8R8A8_UNorm = 55,
-        R16G16B16A16_SFloat = 48, R32G32B32A32_SFloat = 52,
+        None = 0, R8G8B8A8_SRGB = 4, R8G8B8A8_UNorm = 8, R16G16B16A16_SFloat = 48, R32G32B32A32_SFloat = 52,
+        B8G8R8A8_SRGB = 57, B8G8R8A8_UNorm = 59,
     }
 
     public static class GraphicsFormatUtility
@@ -343,10 +362,12 @@ namespace UnityEngine.Rendering
     public enum LightProbeUsage { Off = 0, BlendProbes = 1, UseProxyVolume = 2, CustomProvided = 4 }
     public enum ShadowCastingMode { Off = 0, On = 1, TwoSided = 2, ShadowsOnly = 3 }
 
-    public class RenderPipelineAsset : ScriptableObject
+    public abstract class RenderPipelineAsset : ScriptableObject
     {
-        public virtual Material defaultMaterial { get { return null; } }
+        protected abstract RenderPipeline CreatePipeline();
     }
+
+    public abstract class RenderPipeline { }
 
     public sealed class GraphicsSettings : Object
     {
@@ -374,7 +395,7 @@ namespace UnityEngine.Rendering
         {
             var rt = src as RenderTexture;
             if (rt != null && rt.m_Released) throw new InvalidOperationException("readback of a released temporary RenderTexture");
-            var req = new AsyncGPUReadbackRequest { m_Data = (byte[])src.m_Texels.Clone() };
+            var req = new AsyncGPUReadbackRequest { m_Data = src.Bytes() };
             StubControl.s_Readbacks.Add(new KeyValuePair<AsyncGPUReadbackRequest, Action<AsyncGPUReadbackRequest>>(req, callback));
             return req;
         }

@@ -21,6 +21,8 @@ namespace EnvLight
         public const string Library = "envlight";
 #endif
         public const int ShFloats = 27;
+        /// <summary>ENVLIGHT_MIN_THREAD_STACK_BYTES: the least stack a thread calling the library may have (NativeTests checks the header's value).</summary>
+        public const int MinThreadStackBytes = 256 * 1024;
 
         // ---- raw C functions (names, parameter order and types exactly as in envlight.h) ----
 

@@ -1,32 +1,54 @@
-// The numbers behind the ARLightEstimationData-shaped adapter (EnvLightLightEstimation), in pure
-// C# so they are unit-tested. AR Foundation's fields come from ARCore / ARKit in their own units;
-// EnvLight's estimate is relative radiance (1 = the radiance the frame shows as white). Each
-// mapping below picks the AR Foundation unit where a conversion is meaningful and says what it is:
+// The numbers behind the ARLightEstimationData-shaped values (EnvLightLightEstimation and the AR
+// Foundation adapter), in pure C# so they are unit-tested. They follow AR Foundation's own units,
+// so that code written for AR Foundation's light estimation lights a scene correctly with them:
 //
-// * averageBrightness: ARCore's is the mean pixel intensity in gamma space (0..1). Here: the sRGB
-//   encoding of the ambient's mean linear luminance, on the same 0..1 "frame white" scale.
-// * averageIntensityInLumens / mainLightIntensityLumens: ARKit's lumens, where about 1000 is
-//   "neutral" and apps set Light.intensity = lumens / 1000. Here: 1000 x the Unity light intensity
-//   that reproduces the estimate (mean luminance for the ambient, irradiance / pi for the main
-//   light), so that same division gives the right Light.intensity. NOT photometric lumens.
+// * Brightness is a Unity light intensity, LINEAR (not gamma-encoded), and lumens are brightness x
+//   2000: AR Foundation's UnitConversionUtility (k_MaxLuminosity = 2000; ConvertBrightnessToLumens
+//   = brightness x 2000 clamped to 0..2000, ConvertLumensToBrightness = lumens / 2000 clamped to 0..1)
+//   and its simulation, which reports a Light's intensity as its brightness. Both fields are set, so
+//   AR Foundation's getters return them as they are (its clamps apply only when it converts one into
+//   the other); a brightness above 1 is kept.
+// * mainLightColor / averageMainLightBrightness are exactly the Light.color (sRGB, max component 1)
+//   and Light.intensity that make Unity render the estimated linear light in this project
+//   (LightEncoding: colour space and GraphicsSettings.lightsUseLinearIntensity), i.e. what
+//   EnvLightManager writes to its own driven Light. AR Foundation's HDR light estimation sample does
+//   light.color = mainLightColor; light.intensity = averageMainLightBrightness.
+// * averageBrightness: the ambient's mean linear luminance (SH band 0, the "frame white = 1" scale)
+//   as a Unity intensity; averageIntensityInLumens = 2000 x that.
+// * colorCorrection: the ambient's mean colour over its luminance, sRGB-encoded as Light.color and
+//   ARCore's colour correction are (so light.color = colorCorrection tints correctly), a = 1.
 // * averageColorTemperature: kelvin from the ambient's mean chromaticity (McCamy's cubic on the
 //   CIE 1931 xy of the linear Rec.709 colour). The camera's auto white balance shifts it toward
 //   6500 K; values outside 1000..40000 K are clamped.
-// * colorCorrection: rgb of the ambient mean colour divided by its luminance (linear), a = 1.
 using System;
 
 namespace EnvLight
 {
     public static class ArLightEstimationMapping
     {
-        public const float LumensPerUnityIntensity = 1000f;
+        /// <summary>AR Foundation's UnitConversionUtility.k_MaxLuminosity: lumens per unit of brightness.</summary>
+        public const float LumensPerBrightness = 2000f;
 
         public static float Luminance(float r, float g, float b) { return 0.2126f * r + 0.7152f * g + 0.0722f * b; }
 
-        /// <summary>The gamma-space (sRGB-encoded) brightness of a linear luminance, 0..1 for in-range values.</summary>
-        public static float GammaBrightness(float linearLuminance) { return LightEncoding.LinearToSrgb(Math.Max(0f, linearLuminance)); }
+        /// <summary>Lumens for a (linear) brightness, as AR Foundation converts: brightness x 2000 (not clamped: see the file comment).</summary>
+        public static float Lumens(float brightness) { return Math.Max(0f, brightness) * LumensPerBrightness; }
 
-        public static float Lumens(float unityIntensity) { return Math.Max(0f, unityIntensity) * LumensPerUnityIntensity; }
+        /// <summary>
+        /// The Light.color (sRGB, max 1) and Light.intensity that render the linear main light
+        /// <paramref name="linearColor"/> (max component 1) x <paramref name="linearIntensity"/> in <paramref name="mode"/>:
+        /// mainLightColor and averageMainLightBrightness.
+        /// </summary>
+        public static void MainLight(float[] linearColor, float linearIntensity, LightIntensityMode mode, float[] colorOut, out float brightnessOut)
+        {
+            LightEncoding.Encode(linearColor, linearIntensity, mode, colorOut, out brightnessOut);
+        }
+
+        /// <summary>The ambient colour ratio (linear, luminance 1) as an sRGB colour for Light.color.</summary>
+        public static void ColorCorrection(float[] linearRatio, float[] srgbOut)
+        {
+            for (int c = 0; c < 3; c++) srgbOut[c] = LightEncoding.LinearToSrgb(Math.Max(0f, linearRatio[c]));
+        }
 
         /// <summary>Correlated colour temperature (K) of a linear Rec.709 colour, or null for black / non-finite input.</summary>
         public static float? ColorTemperatureKelvin(float r, float g, float b)

@@ -8,10 +8,16 @@
 //   pixels, so a lamp a few pixels wide appears or vanishes as the head moves and the main light
 //   flickers. The plan first resizes by less than 2x to target x 2^k, then halves exactly per pass
 //   (a bilinear tap exactly between four texels is a 2x2 box filter): a box pyramid.
-// * Colour encoding: a blit decodes an sRGB source when sampling and encodes when writing an sRGB
-//   target (Linear colour space only). To keep the camera's sRGB bytes, the target's sRGB flag
-//   must follow the source's: a linear-format texture holding sRGB bytes (a WebCamTexture, a
-//   UNorm RenderTexture) into an sRGB target would be encoded twice.
+// * Linear light: averaging sRGB-encoded bytes darkens what is small and bright (a 3x3-pixel lamp
+//   keeps about a fifth of its energy through a 5x reduction). Every average must be taken on
+//   linear values, in both colour spaces. Unity's sampler decodes only sRGB-format textures and
+//   only in the Linear colour space; a WebCamTexture or a UNorm render texture holding camera
+//   bytes, and every texture in a Gamma-space project, is sampled as the encoded bytes. So the
+//   first pass (EnvLightLinearDownsample.shader, pass 0) decodes each source texel itself when the
+//   sampler did not (DecodeInShader) and averages its exact footprint; the pyramid runs on
+//   half-float (linear) targets; the last pass (pass 1) encodes to sRGB into an 8-bit target whose
+//   bytes are read back. Without that shader the frame is read back at full size instead
+//   (FallbackSize) and the native library box-filters it in linear light.
 using System;
 
 namespace EnvLight
@@ -92,6 +98,45 @@ namespace EnvLight
         public static bool TargetIsSrgb(bool sourceIsSrgbFormat, bool sourceIsFloatFormat)
         {
             return sourceIsSrgbFormat || sourceIsFloatFormat;
+        }
+
+        /// <summary>
+        /// Whether the first pass must decode the sampled values from sRGB itself: the sampler hands the shader
+        /// linear values only for an sRGB-format texture in the Linear colour space; a floating-point texture holds
+        /// linear values already; every other 8-bit texture (WebCamTexture, UNorm render textures, and all textures
+        /// in a Gamma-space project) is sampled as the camera's sRGB bytes.
+        /// </summary>
+        public static bool DecodeInShader(bool sourceIsSrgbFormat, bool sourceIsFloatFormat, bool linearColorSpace)
+        {
+            if (sourceIsFloatFormat) return false;
+            return !(sourceIsSrgbFormat && linearColorSpace);
+        }
+
+        /// <summary>
+        /// Size, in source texels, of one pixel of the first pass (<paramref name="first"/>) over a region of
+        /// <paramref name="regionWidth"/> x <paramref name="regionHeight"/> texels: the footprint whose exact area
+        /// average the shader takes (below 2 per axis by construction of <see cref="ChainInto"/>, so at most 3x3 texels).
+        /// </summary>
+        public static void Footprint(float regionWidth, float regionHeight, BlitSize first, out float texelsX, out float texelsY)
+        {
+            if (first.Width <= 0 || first.Height <= 0) throw new ArgumentException("first pass must have a positive size");
+            texelsX = regionWidth / first.Width;
+            texelsY = regionHeight / first.Height;
+        }
+
+        /// <summary>The largest frame side the native library accepts (envlight_estimate: 16..=8192).</summary>
+        public const int MaxNativeSide = 8192;
+
+        /// <summary>
+        /// The readback size when the linear-light shader is unavailable: the region itself, unresampled (a blit at
+        /// texel centres is an exact copy), so no average of encoded bytes is ever taken on the GPU; the native
+        /// library box-filters it in linear light. False when the region is larger than the native library accepts.
+        /// </summary>
+        public static bool FallbackSize(float regionWidth, float regionHeight, out BlitSize size)
+        {
+            int w = Math.Max(MinSide, (int)Math.Round(regionWidth)), h = Math.Max(MinSide, (int)Math.Round(regionHeight));
+            size = new BlitSize(w, h);
+            return w <= MaxNativeSide && h <= MaxNativeSide;
         }
     }
 }

@@ -153,13 +153,25 @@ namespace EnvLight
 
         const int MaxPooled = 6;
 
+        /// <summary>
+        /// Stack of the worker thread: explicit, because the native library needs at least
+        /// <see cref="Native.MinThreadStackBytes"/> (ONNX Runtime runs on the calling thread) and a host's default
+        /// for new threads is not guaranteed (mono and IL2CPP take it from the platform). 1 MiB, Android's default.
+        /// </summary>
+        public const int DefaultStackBytes = 1024 * 1024;
+
         /// <param name="processor">Runs on the worker thread; it owns whatever it creates there.</param>
-        public EstimationWorker(IEstimationProcessor processor, IWorkerInstrumentation instrumentation = null, string threadName = "EnvLight estimator")
+        /// <param name="stackBytes">The thread's stack; at least <see cref="Native.MinThreadStackBytes"/>.</param>
+        public EstimationWorker(IEstimationProcessor processor, IWorkerInstrumentation instrumentation = null, string threadName = "EnvLight estimator",
+            int stackBytes = DefaultStackBytes)
         {
             if (processor == null) throw new ArgumentNullException("processor");
+            if (stackBytes < Native.MinThreadStackBytes)
+                throw new ArgumentOutOfRangeException("stackBytes", stackBytes, "the native library needs a stack of at least " + Native.MinThreadStackBytes + " bytes (ENVLIGHT_MIN_THREAD_STACK_BYTES)");
             _processor = processor;
             _instrumentation = instrumentation;
-            _thread = new Thread(Run);
+            StackBytes = stackBytes;
+            _thread = new Thread(Run, stackBytes);
             _thread.IsBackground = true;      // never keeps the player from quitting
             _thread.Name = threadName;
             _thread.Start();
@@ -168,6 +180,9 @@ namespace EnvLight
         /// <summary>Convenience for tests: a stateless processor function.</summary>
         public EstimationWorker(Func<FrameJob, EstimationOutput> process, IWorkerInstrumentation instrumentation = null)
             : this(new FuncProcessor(process ?? throw new ArgumentNullException("process")), instrumentation) { }
+
+        /// <summary>The stack size the worker thread was created with (bytes).</summary>
+        public int StackBytes { get; private set; }
 
         /// <summary>Jobs replaced before the worker got to them.</summary>
         public long DroppedJobs { get { return Interlocked.Read(ref _dropped); } }
