@@ -292,7 +292,7 @@ namespace UnityEngine
             if (!typeof(Component).IsAssignableFrom(type)) throw new ArgumentException(type + " is not a Component");
             if (Attribute.IsDefined(type, typeof(DisallowMultipleComponent), true) && go.GetComponent(type) != null)
             {
-                Debug.LogError("Can't add component '" + type.Name + "' to " + go.name + " because such a component is already added to the game object!");
+                AddLog(LogType.Error, "Can't add component '" + type.Name + "' to " + go.name + " because such a component is already added to the game object!");
                 return null;
             }
             foreach (RequireComponent r in Attribute.GetCustomAttributes(type, typeof(RequireComponent), true))

@@ -1,7 +1,8 @@
-// UNITY ENGINE STAND-IN (see ../README.md). Signatures follow the Unity 2022.3 Scripting API for
-// every member unity-package/ uses, plus the inherited members of Object/Component/Behaviour/
-// MonoBehaviour that a package class could hide by accident (so CS0108 surfaces here as it does in
-// Unity). Bodies emulate the documented engine behaviour that the lifecycle tests in
+// UNITY ENGINE STAND-IN (see ../README.md, ../CHECKED.md). Declares only what Unity 2022.3, 6000.0
+// and the newest 6000.x all declare, the same way, for the members unity-package/ and its tests use,
+// plus the inherited members of Object/Component/Behaviour/MonoBehaviour that a package class could
+// hide by accident (tag, name, enabled, transform, gameObject: CS0108 surfaces here as in Unity).
+// Members error-obsolete in a supported version are [Obsolete(..., true)] here. Bodies emulate the documented engine behaviour that the lifecycle tests in
 // tests/unity/stubtests need (object lifetime and fake-null, AddComponent/enable/disable callbacks,
 // DisallowMultipleComponent, RequireComponent, coroutines, Update ticks); everything else throws.
 // It is a model of Unity, not Unity: tests against it check the package's logic, not the engine.
@@ -23,7 +24,6 @@ namespace UnityEngine
     public enum KeyCode { B = 98, Equals = 61, Minus = 45, KeypadPlus = 270, KeypadMinus = 269 }
     public enum RuntimePlatform { OSXEditor = 0, WindowsEditor = 7, Android = 11, LinuxEditor = 16, IPhonePlayer = 8, LinuxPlayer = 13 }
     public enum RuntimeInitializeLoadType { AfterSceneLoad = 0, BeforeSceneLoad = 1, AfterAssembliesLoaded = 2, BeforeSplashScreen = 3, SubsystemRegistration = 4 }
-    public enum SendMessageOptions { RequireReceiver = 0, DontRequireReceiver = 1 }
 
     public class Object
     {
@@ -45,9 +45,7 @@ namespace UnityEngine
         internal static bool Alive(Object o) { return !ReferenceEquals(o, null) && !o.m_Destroyed; }
 
         public static void Destroy(Object obj) { StubControl.DestroyNow(obj); }
-        public static void Destroy(Object obj, float t) { StubControl.DestroyNow(obj); }
         public static void DestroyImmediate(Object obj) { StubControl.DestroyNow(obj); }
-        public static void DontDestroyOnLoad(Object target) { }
 
         // Unity's "fake null": a destroyed object compares equal to null.
         public static implicit operator bool(Object exists) { return Alive(exists); }
@@ -91,7 +89,6 @@ namespace UnityEngine
         }
 
         public Transform transform { get { return (Transform)m_Components[0]; } }
-        public GameObject gameObject { get { return this; } }
         public string tag { get { return m_Tag; } set { m_Tag = value; } }
         public bool CompareTag(string tag) { return m_Tag == tag; }
         public bool activeSelf { get { return m_Active; } }
@@ -104,7 +101,6 @@ namespace UnityEngine
                 return p == null || p.gameObject.activeInHierarchy;
             }
         }
-        public int layer { get; set; }
 
         public void SetActive(bool value)
         {
@@ -119,14 +115,8 @@ namespace UnityEngine
         public T GetComponent<T>() { foreach (var c in m_Components) if (c is T && Alive(c)) return (T)(object)c; return default(T); }
         public Component GetComponent(Type type) { foreach (var c in m_Components) if (type.IsInstanceOfType(c) && Alive(c)) return c; return null; }
         public T[] GetComponentsInChildren<T>() { var l = new List<T>(); StubControl.CollectInChildren(this, l); return l.ToArray(); }
-        public bool TryGetComponent<T>(out T component) { component = GetComponent<T>(); return component != null; }
 
         public static GameObject CreatePrimitive(PrimitiveType type) { return StubControl.CreatePrimitive(type); }
-
-        // Deprecated in Unity 5 but still declared (error-obsolete) in 2022.3.
-        [Obsolete("use GetComponent<Light>()", true)] public Component light { get { throw Stub.NotUnity(); } }
-        [Obsolete("use GetComponent<Camera>()", true)] public Component camera { get { throw Stub.NotUnity(); } }
-        [Obsolete("use GetComponent<Renderer>()", true)] public Component renderer { get { throw Stub.NotUnity(); } }
     }
 
     public class Component : Object
@@ -137,24 +127,8 @@ namespace UnityEngine
         public GameObject gameObject { get { return m_GameObject; } }
         /// <summary>Component.tag: a package field or property named "tag" hides it (CS0108).</summary>
         public string tag { get { return m_GameObject.tag; } set { m_GameObject.tag = value; } }
-        public bool CompareTag(string tag) { return m_GameObject.CompareTag(tag); }
         public T GetComponent<T>() { return m_GameObject.GetComponent<T>(); }
-        public Component GetComponent(Type type) { return m_GameObject.GetComponent(type); }
-        public Component GetComponent(string type) { throw Stub.NotUnity(); }
-        public bool TryGetComponent<T>(out T component) { return m_GameObject.TryGetComponent(out component); }
-        public T GetComponentInChildren<T>() { var a = m_GameObject.GetComponentsInChildren<T>(); return a.Length > 0 ? a[0] : default(T); }
         public T[] GetComponentsInChildren<T>() { return m_GameObject.GetComponentsInChildren<T>(); }
-        public T GetComponentInParent<T>() { throw Stub.NotUnity(); }
-        public T[] GetComponents<T>() { throw Stub.NotUnity(); }
-        public void SendMessage(string methodName) { throw Stub.NotUnity(); }
-        public void SendMessageUpwards(string methodName) { throw Stub.NotUnity(); }
-        public void BroadcastMessage(string methodName) { throw Stub.NotUnity(); }
-
-        // Deprecated accessors Unity 2022.3 still declares (as error-obsolete); a package member with one
-        // of these names hides it, which Unity reports as CS0108. Unity declares them as properties; as
-        // error-obsolete fields of one declaration here they are hidden, and refuse every use, the same way.
-        [Obsolete("deprecated", true)]
-        public Component animation, audio, camera, collider, collider2D, constantForce, hingeJoint, light, networkView, particleSystem, renderer, rigidbody, rigidbody2D;
     }
 
     public class Behaviour : Component
@@ -182,22 +156,14 @@ namespace UnityEngine
         internal readonly List<Coroutine> m_Coroutines = new List<Coroutine>();
         internal bool m_Started;
 
-        public bool useGUILayout { get; set; }
-        public bool runInEditMode { get; set; }
         public Coroutine StartCoroutine(IEnumerator routine) { return StubControl.StartCoroutine(this, routine); }
-        public Coroutine StartCoroutine(string methodName) { throw Stub.NotUnity(); }
         public void StopCoroutine(Coroutine routine) { if (routine != null) { routine.Finished = true; m_Coroutines.Remove(routine); } }
-        public void StopCoroutine(IEnumerator routine) { m_Coroutines.RemoveAll(c => c.Routine == routine); }
         public void StopAllCoroutines() { foreach (var c in m_Coroutines) c.Finished = true; m_Coroutines.Clear(); }
-        public void Invoke(string methodName, float time) { throw Stub.NotUnity(); }
-        public void InvokeRepeating(string methodName, float time, float repeatRate) { throw Stub.NotUnity(); }
-        public void CancelInvoke() { throw Stub.NotUnity(); }
-        public bool IsInvoking() { throw Stub.NotUnity(); }
-        public static void print(object message) { Debug.Log(message); }
     }
 
     public class Transform : Component, IEnumerable
     {
+        protected internal Transform() { }
         internal Transform m_Parent;
         internal readonly List<Transform> m_Children = new List<Transform>();
         Vector3 m_LocalPosition;
@@ -205,7 +171,6 @@ namespace UnityEngine
         Vector3 m_LocalScale = new Vector3(1, 1, 1);
 
         public Transform parent { get { return m_Parent; } set { SetParent(value, true); } }
-        public int childCount { get { return m_Children.Count; } }
         public Vector3 localPosition { get { return m_LocalPosition; } set { m_LocalPosition = value; } }
         public Quaternion localRotation { get { return m_LocalRotation; } set { m_LocalRotation = value.normalized; } }
         public Vector3 localScale { get { return m_LocalScale; } set { m_LocalScale = value; } }
@@ -221,10 +186,7 @@ namespace UnityEngine
         }
         public Vector3 lossyScale { get { var s = m_LocalScale; return m_Parent == null ? s : Vector3.Scale(m_Parent.lossyScale, s); } }
         public Vector3 forward { get { return rotation * Vector3.forward; } }
-        public Vector3 up { get { return rotation * Vector3.up; } }
-        public Vector3 right { get { return rotation * Vector3.right; } }
 
-        public void SetParent(Transform p) { SetParent(p, true); }
         public void SetParent(Transform p, bool worldPositionStays)
         {
             var pos = position; var rot = rotation;
@@ -240,7 +202,6 @@ namespace UnityEngine
             var l = Quaternion.Inverse(rotation) * (p - position);
             return new Vector3(l.x / s.x, l.y / s.y, l.z / s.z);
         }
-        public Vector3 TransformDirection(Vector3 d) { return rotation * d; }
         public void Rotate(Vector3 axis, float angle, Space relativeTo)
         {
             var q = Quaternion.AngleAxis(angle, axis);
@@ -251,11 +212,9 @@ namespace UnityEngine
 
     public class Debug
     {
-        public static void Log(object message) { StubControl.AddLog(LogType.Log, message); }
         public static void Log(object message, Object context) { StubControl.AddLog(LogType.Log, message); }
         public static void LogWarning(object message) { StubControl.AddLog(LogType.Warning, message); }
         public static void LogWarning(object message, Object context) { StubControl.AddLog(LogType.Warning, message); }
-        public static void LogError(object message) { StubControl.AddLog(LogType.Error, message); }
         public static void LogError(object message, Object context) { StubControl.AddLog(LogType.Error, message); }
     }
 
@@ -268,13 +227,12 @@ namespace UnityEngine
         public static int frameCount { get { return StubControl.s_Frame; } }
     }
 
-    public sealed class Application
+    public class Application
     {
         public static bool isPlaying { get { return true; } }
         public static RuntimePlatform platform { get { return StubControl.s_Platform; } }
         public static string streamingAssetsPath { get { return StubControl.s_StreamingAssetsPath; } }
         public static string temporaryCachePath { get { return StubControl.s_TemporaryCachePath; } }
-        public static string persistentDataPath { get { return StubControl.s_TemporaryCachePath; } }
         public static string dataPath { get { return StubControl.s_DataPath; } }
         public static bool HasUserAuthorization(UserAuthorization mode) { return true; }
         public static AsyncOperation RequestUserAuthorization(UserAuthorization mode) { return new AsyncOperation { isDone = true }; }
@@ -306,7 +264,7 @@ namespace UnityEngine
     public class HeaderAttribute : PropertyAttribute { public HeaderAttribute(string header) { } }
     [AttributeUsage(AttributeTargets.Field, Inherited = true, AllowMultiple = false)]
     public sealed class RangeAttribute : PropertyAttribute { public RangeAttribute(float min, float max) { } }
-    [AttributeUsage(AttributeTargets.Class)] public sealed class AddComponentMenu : Attribute { public AddComponentMenu(string menuName) { } }
+    public sealed class AddComponentMenu : Attribute { public AddComponentMenu(string menuName) { } }
     [AttributeUsage(AttributeTargets.Class, AllowMultiple = true)] public sealed class RequireComponent : Attribute
     {
         public Type m_Type0;
@@ -318,7 +276,6 @@ namespace UnityEngine
         public int order { get; private set; }
         public DefaultExecutionOrder(int order) { this.order = order; }
     }
-    [AttributeUsage(AttributeTargets.Class)] public sealed class ExecuteAlways : Attribute { }
     [AttributeUsage(AttributeTargets.Method, AllowMultiple = false)] public class RuntimeInitializeOnLoadMethodAttribute : Scripting.PreserveAttribute
     {
         public RuntimeInitializeOnLoadMethodAttribute() { }

@@ -173,10 +173,7 @@ namespace UnityEngine
         public Color(float r, float g, float b, float a) { this.r = r; this.g = g; this.b = b; this.a = a; }
         public Color(float r, float g, float b) : this(r, g, b, 1f) { }
         public static Color white { get { return new Color(1, 1, 1, 1); } }
-        public static Color black { get { return new Color(0, 0, 0, 1); } }
         public static Color red { get { return new Color(1, 0, 0, 1); } }
-        public static Color Lerp(Color a, Color b, float t) { t = Mathf.Clamp01(t); return new Color(a.r + (b.r - a.r) * t, a.g + (b.g - a.g) * t, a.b + (b.b - a.b) * t, a.a + (b.a - a.a) * t); }
-        public Color linear { get { return new Color(Mathf.GammaToLinearSpace(r), Mathf.GammaToLinearSpace(g), Mathf.GammaToLinearSpace(b), a); } }
         public Color gamma { get { return new Color(Mathf.LinearToGammaSpace(r), Mathf.LinearToGammaSpace(g), Mathf.LinearToGammaSpace(b), a); } }
         public static implicit operator Color32(Color c)
         {
@@ -232,12 +229,6 @@ namespace UnityEngine
         public Pose(Vector3 position, Quaternion rotation) { this.position = position; this.rotation = rotation; }
     }
 
-    public struct Ray
-    {
-        public Ray(Vector3 origin, Vector3 direction) { this.origin = origin; this.direction = direction.normalized; }
-        public Vector3 origin { get; set; }
-        public Vector3 direction { get; set; }
-    }
 
     public struct Mathf
     {
@@ -254,8 +245,6 @@ namespace UnityEngine
         public static float Clamp01(float value) { return value < 0f ? 0f : value > 1f ? 1f : value; }
         public static float Lerp(float a, float b, float t) { return a + (b - a) * Clamp01(t); }
         public static float Sqrt(float f) { return (float)Math.Sqrt(f); }
-        public static float Tan(float f) { return (float)Math.Tan(f); }
-        public static float Atan(float f) { return (float)Math.Atan(f); }
         public static int RoundToInt(float f) { return (int)Math.Round(f, MidpointRounding.ToEven); }
         /// <summary>IEC 61966-2-1 sRGB curves, as Unity's GammaToLinearSpace / LinearToGammaSpace.</summary>
         public static float GammaToLinearSpace(float v) { return v <= 0.04045f ? v / 12.92f : (float)Math.Pow((v + 0.055) / 1.055, 2.4); }

@@ -141,14 +141,9 @@ namespace UnityEngine
     // ---- IMGUI (inspector) ----
     public sealed class GUILayoutOption { }
     public sealed class GUIStyle { }
-    public sealed class GUISkin : Object { public GUIStyle box { get { throw Stub.NotUnity(); } set { } } }
-    public class GUI { public static GUISkin skin { get { throw Stub.NotUnity(); } set { } } }
     public class GUIUtility { }
     public class GUILayout
     {
-        public static void BeginArea(Rect screenRect, GUIStyle style) { throw Stub.NotUnity(); }
-        public static void EndArea() { throw Stub.NotUnity(); }
-        public static void Label(string text, params GUILayoutOption[] options) { throw Stub.NotUnity(); }
         public static GUILayoutOption Width(float width) { throw Stub.NotUnity(); }
         public static GUILayoutOption Height(float height) { throw Stub.NotUnity(); }
         public static GUILayoutOption ExpandWidth(bool expand) { throw Stub.NotUnity(); }

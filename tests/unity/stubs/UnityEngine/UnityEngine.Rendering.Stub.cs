@@ -122,7 +122,7 @@ namespace UnityEngine
         }
     }
 
-    public sealed class Graphics
+    public class Graphics
     {
         public static void Blit(Texture source, RenderTexture dest) { Blit(source, dest, new Vector2(1, 1), new Vector2(0, 0)); }
 
@@ -169,7 +169,7 @@ namespace UnityEngine
         public static bool SupportsRenderTextureFormat(RenderTextureFormat format) { return format != RenderTextureFormat.ARGBHalf || StubControl.s_SupportsHalf; }
     }
 
-    public sealed class QualitySettings
+    public sealed class QualitySettings : Object
     {
         public static ColorSpace activeColorSpace { get { return StubControl.s_ColorSpace; } }
     }
@@ -214,7 +214,6 @@ namespace UnityEngine
         public bool isEmpty { get { return m_Vectors.Count == 0; } }
         public void SetVector(int nameID, Vector4 value) { m_Vectors[nameID] = value; }
         public Vector4 GetVector(int nameID) { Vector4 v; m_Vectors.TryGetValue(nameID, out v); return v; }
-        public void Clear() { m_Vectors.Clear(); }
         internal void CopyFrom(MaterialPropertyBlock o) { m_Vectors.Clear(); if (o != null) foreach (var kv in o.m_Vectors) m_Vectors[kv.Key] = kv.Value; }
     }
 
@@ -230,18 +229,12 @@ namespace UnityEngine
     public class Renderer : Component
     {
         MaterialPropertyBlock m_Block;
-        Bounds? m_Bounds;
         public Rendering.LightProbeUsage lightProbeUsage { get; set; } = Rendering.LightProbeUsage.BlendProbes;
         public Rendering.ShadowCastingMode shadowCastingMode { get; set; } = Rendering.ShadowCastingMode.On;
-        public bool isVisible { get { return true; } }
         public bool enabled { get; set; } = true;
         public Material sharedMaterial { get; set; }
-        /// <summary>World bounds: a unit cube under the transform unless set (settable since Unity 2021.2).</summary>
-        public Bounds bounds
-        {
-            get { return m_Bounds ?? new Bounds(transform.position, transform.lossyScale); }
-            set { m_Bounds = value; }
-        }
+        /// <summary>World bounds: a unit cube under the transform.</summary>
+        public Bounds bounds { get { return new Bounds(transform.position, transform.lossyScale); } }
         public bool HasPropertyBlock() { return m_Block != null && !m_Block.isEmpty; }
         public void GetPropertyBlock(MaterialPropertyBlock properties) { properties.CopyFrom(m_Block); }
         public void SetPropertyBlock(MaterialPropertyBlock properties)
@@ -252,11 +245,11 @@ namespace UnityEngine
         }
     }
 
-    public sealed class MeshRenderer : Renderer { }
+    public class MeshRenderer : Renderer { }
     public sealed class MeshFilter : Component { }
     public class Collider : Component { }
-    public sealed class BoxCollider : Collider { }
-    public sealed class SphereCollider : Collider { }
+    public class BoxCollider : Collider { }
+    public class SphereCollider : Collider { }
 
     public sealed class Font : Object
     {
@@ -285,25 +278,9 @@ namespace UnityEngine
         {
             get
             {
-                foreach (var c in StubControl.FindAll<Camera>()) if (c.isActiveAndEnabled && c.CompareTag("MainCamera")) return c;
+                foreach (var c in StubControl.FindAll<Camera>()) if (c.isActiveAndEnabled && c.gameObject.CompareTag("MainCamera")) return c;
                 return null;
             }
-        }
-        /// <summary>Vertical field of view, degrees.</summary>
-        public float fieldOfView { get; set; } = 60f;
-        public float aspect { get; set; } = 16f / 9f;
-        public float nearClipPlane { get; set; } = 0.3f;
-        public Vector3 WorldToViewportPoint(Vector3 position)
-        {
-            var p = Quaternion.Inverse(transform.rotation) * (position - transform.position);
-            float t = (float)Math.Tan(fieldOfView * Math.PI / 360.0);
-            return new Vector3(0.5f + 0.5f * p.x / (p.z * t * aspect), 0.5f + 0.5f * p.y / (p.z * t), p.z);
-        }
-        public Ray ViewportPointToRay(Vector3 pos)
-        {
-            float t = (float)Math.Tan(fieldOfView * Math.PI / 360.0);
-            var d = new Vector3((2f * pos.x - 1f) * t * aspect, (2f * pos.y - 1f) * t, 1f);
-            return new Ray(transform.position, transform.rotation * d);
         }
     }
 
@@ -337,7 +314,6 @@ namespace UnityEngine
     {
         public static Color color { get; set; }
         public static void DrawRay(Vector3 from, Vector3 direction) { }
-        public static void DrawLine(Vector3 from, Vector3 to) { }
     }
 }
 
