@@ -5,8 +5,9 @@
 #   2. compile check: every UnityEngine-dependent source of unity-package/ against the API
 #      stand-ins in tests/unity/stubs/ (catches syntax/type errors and hidden inherited members,
 #      CS0108), with and without the optional AR Foundation / MRUK defines, plus iOS/Android/Editor
-#      defines; a self-check proves the stand-in catches a hidden Component.tag; the package must
-#      not reference the stand-ins' test hooks
+#      defines; self-checks prove the stand-in catches a hidden Component.tag (CS0108) and an
+#      error-obsolete member (CS0619); every declared stand-in member must have its row in
+#      stubs/CHECKED.md (check_stub_table.py); the package must not reference the test hooks
 #   3. NUnit (mono, NUnit 2.6), against the real libenvlight.so (LD_LIBRARY_PATH):
 #      a. the UnityEngine-free sources (EnvLight.Core) + the shared tests in unity-package/Tests/Runtime
 #      b. tests/unity/stubtests: the Unity-side classes (manager lifecycle, lighting, image pipeline,
@@ -78,6 +79,14 @@ compile "stub UnityEditor"      "$S/UnityEditor.dll"            -r:"$S/UnityEngi
 compile "stub AR Subsystems"    "$S/Unity.XR.ARSubsystems.dll"  -r:"$S/UnityEngine.dll" $(files "$HERE/stubs/ARSubsystems")
 compile "stub AR Foundation"    "$S/Unity.XR.ARFoundation.dll"  -r:"$S/UnityEngine.dll" -r:"$S/Unity.XR.ARSubsystems.dll" $(files "$HERE/stubs/ARFoundation")
 compile "stub MRUK"             "$S/meta.xr.mrutilitykit.dll"   -r:"$S/UnityEngine.dll" $(files "$HERE/stubs/MRUK")
+# Every type and member the stand-ins declare must have its row in stubs/CHECKED.md (what it was checked
+# against in Unity's / AR Foundation's / MRUK's published C#): list them from the built DLLs and compare.
+if mcs -nologo -out:"$OUT/check/StubApi.exe" "$HERE/stubs/tools/StubApi.cs" > "$OUT/stubapi.log" 2>&1 \
+   && ( cd "$S" && mono "$OUT/check/StubApi.exe" UnityEngine.dll UnityEditor.dll Unity.XR.ARSubsystems.dll Unity.XR.ARFoundation.dll meta.xr.mrutilitykit.dll ) > "$OUT/stub_api.txt" 2>> "$OUT/stubapi.log"; then
+  if python3 "$HERE/check_stub_table.py" "$OUT/stub_api.txt" "$HERE/stubs/CHECKED.md"; then :; else echo "FAILED: stubs/CHECKED.md does not match the stand-ins"; fail=1; fi
+else
+  cat "$OUT/stubapi.log"; echo "FAILED: could not list the stand-ins' API"; fail=1
+fi
 ARF_REFS=(-r:"$S/Unity.XR.ARFoundation.dll" -r:"$S/Unity.XR.ARSubsystems.dll")
 
 # Each optional-package asmdef must reference exactly the assemblies its code is compile-checked against
@@ -108,23 +117,22 @@ compile "EnvLight.Editor.Tests"            "$C/EnvLight.Editor.Tests.dll" -defin
 compile "Samples~/Demo"                    "$C/EnvLight.Samples.dll" -r:"$S/UnityEngine.dll" -r:"$C/EnvLight.dll" -r:"$C/EnvLight.Core.dll" $(files "$PKG/Samples~")
 compile "Samples~/Demo (ENABLE_LEGACY_INPUT_MANAGER)" "$C/EnvLight.Samples.input.dll" -define:ENABLE_LEGACY_INPUT_MANAGER -r:"$S/UnityEngine.dll" -r:"$C/EnvLight.dll" -r:"$C/EnvLight.Core.dll" $(files "$PKG/Samples~")
 
-# The stand-in must catch what Unity's compiler reports: a package member hiding Component.tag is
-# CS0108, an error under -warnaserror. Compile a known offender and require that diagnostic.
-if mcs "${MCS_FLAGS[@]}" -target:library -out:"$OUT/check/selfcheck.dll" -r:"$S/UnityEngine.dll" "$HERE/selfcheck/HidesComponentTag.cs" > "$OUT/selfcheck.log" 2>&1; then
-  echo "FAILED: the UnityEngine stand-in let a hidden Component.tag compile (it must report CS0108)"; fail=1
-elif grep -q "CS0108" "$OUT/selfcheck.log"; then
-  say "stand-in self-check: a hidden Component.tag is reported (CS0108)"
-else
-  cat "$OUT/selfcheck.log"; echo "FAILED: stand-in self-check did not fail with CS0108"; fail=1
-fi
-# Members error-obsolete in a supported Unity are [Obsolete(..., true)] in the stand-in: using one must fail as in Unity.
-if mcs "${MCS_FLAGS[@]}" -target:library -out:"$OUT/check/selfcheck2.dll" -r:"$S/UnityEngine.dll" "$HERE/selfcheck/UsesGetInstanceID.cs" > "$OUT/selfcheck2.log" 2>&1; then
-  echo "FAILED: the UnityEngine stand-in let Object.GetInstanceID compile (error-obsolete from Unity 6000.5: CS0619)"; fail=1
-elif grep -q "CS0619" "$OUT/selfcheck2.log"; then
-  say "stand-in self-check: an error-obsolete member (Object.GetInstanceID) is refused (CS0619)"
-else
-  cat "$OUT/selfcheck2.log"; echo "FAILED: stand-in self-check did not fail with CS0619"; fail=1
-fi
+# The stand-in must catch what Unity's compiler reports. expect_error <file> <code> <what>: compiling the
+# known offender <file> against the stand-in must fail with diagnostic <code>.
+expect_error() {
+  local name; name="$(basename "$1" .cs)"
+  if mcs "${MCS_FLAGS[@]}" -target:library -out:"$OUT/check/$name.dll" -r:"$S/UnityEngine.dll" "$1" > "$OUT/$name.log" 2>&1; then
+    echo "FAILED: the UnityEngine stand-in let $3 compile (it must report $2)"; fail=1
+  elif grep -q "$2" "$OUT/$name.log"; then
+    say "stand-in self-check: $3 is refused ($2)"
+  else
+    cat "$OUT/$name.log"; echo "FAILED: stand-in self-check $name did not fail with $2"; fail=1
+  fi
+}
+# A package member hiding Component.tag is CS0108, an error under -warnaserror.
+expect_error "$HERE/selfcheck/HidesComponentTag.cs" CS0108 "a hidden Component.tag"
+# Members error-obsolete in a supported Unity are [Obsolete(..., true)] in the stand-in: using one fails as in Unity.
+expect_error "$HERE/selfcheck/UsesGetInstanceID.cs" CS0619 "Object.GetInstanceID (error-obsolete from Unity 6000.5)"
 if grep -rlE "StubControl|StubSampler|StubFragment|\.Stub[A-Z]" "$PKG" --include='*.cs' > "$OUT/hooks.txt"; then
   cat "$OUT/hooks.txt"; echo "FAILED: package sources use the stand-ins' test hooks"; fail=1
 fi

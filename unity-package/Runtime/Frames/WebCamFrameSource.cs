@@ -70,8 +70,9 @@ namespace EnvLight
                 bool answered = false, granted = false;
                 var callbacks = new PermissionCallbacks();
                 callbacks.PermissionGranted += p => { answered = true; granted = true; };
+                // PermissionDenied also covers "don't ask again": Unity raises it when PermissionDeniedAndDontAskAgain
+                // has no subscriber, and its documentation advises PermissionDenied only (Android 12+).
                 callbacks.PermissionDenied += p => { answered = true; };
-                callbacks.PermissionDeniedAndDontAskAgain += p => { answered = true; };
                 m_UnavailableReason = "waiting for the camera permission (android.permission.CAMERA)";
                 Permission.RequestUserPermission(Permission.Camera, callbacks);
                 while (!answered) yield return null;

@@ -62,8 +62,9 @@ namespace EnvLight
             {
                 m_Reason = "waiting for the headset camera permission (" + HeadsetCameraPermission + ")";
                 var callbacks = new PermissionCallbacks();
+                // PermissionDenied also covers "don't ask again": Unity raises it when PermissionDeniedAndDontAskAgain
+                // has no subscriber, and its documentation advises PermissionDenied only (Android 12+).
                 callbacks.PermissionDenied += OnPermissionDenied;
-                callbacks.PermissionDeniedAndDontAskAgain += OnPermissionDenied;
                 callbacks.PermissionGranted += OnPermissionGranted;
                 Permission.RequestUserPermission(HeadsetCameraPermission, callbacks);
             }

@@ -11,16 +11,18 @@ namespace UnityEditor
     public enum MessageType { None = 0, Info = 1, Warning = 2, Error = 3 }
     public enum BuildTarget { StandaloneOSX = 2, StandaloneWindows = 5, iOS = 9, Android = 13, StandaloneWindows64 = 19, StandaloneLinux64 = 24 }
 
-    [AttributeUsage(AttributeTargets.Class, AllowMultiple = false, Inherited = false)]
-    public sealed class CustomEditor : Attribute { public CustomEditor(Type inspectedType) { } }
+    public class CustomEditor : Attribute { public CustomEditor(Type inspectedType) { } }
 
-    public sealed class SerializedProperty
+    public class SerializedProperty : IDisposable
     {
+        internal SerializedProperty() { }
+        public void Dispose() { }
         public UnityEngine.Object objectReferenceValue { get { throw Stub.NotUnity(); } set { } }
     }
 
-    public class SerializedObject
+    public class SerializedObject : IDisposable
     {
+        public void Dispose() { }
         public SerializedObject(UnityEngine.Object obj) { throw Stub.NotUnity(); }
         public bool ApplyModifiedProperties() { throw Stub.NotUnity(); }
         public void Update() { throw Stub.NotUnity(); }
@@ -92,5 +94,5 @@ namespace UnityEditor.Build
 namespace UnityEditor.Build.Reporting
 {
     public struct BuildSummary { public UnityEditor.BuildTarget platform { get { throw UnityEditor.Stub.NotUnity(); } } }
-    public sealed class BuildReport : UnityEngine.Object { public BuildSummary summary { get { throw UnityEditor.Stub.NotUnity(); } } }
+    public sealed class BuildReport : UnityEngine.Object { internal BuildReport() { } public BuildSummary summary { get { throw UnityEditor.Stub.NotUnity(); } } }
 }

@@ -70,6 +70,7 @@ namespace UnityEngine
     }
     public sealed class Coroutine : YieldInstruction
     {
+        internal Coroutine() { }
         internal IEnumerator Routine; internal MonoBehaviour Owner; internal bool Finished;
     }
 

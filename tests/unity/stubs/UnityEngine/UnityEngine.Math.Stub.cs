@@ -9,7 +9,6 @@ namespace UnityEngine
     {
         public float x, y;
         public Vector2(float x, float y) { this.x = x; this.y = y; }
-        public static implicit operator Vector2(Vector2Int v) { return new Vector2(v.x, v.y); }
         public override string ToString() { return "(" + x + ", " + y + ")"; }
     }
 
@@ -20,6 +19,7 @@ namespace UnityEngine
         public int x { get { return m_X; } set { m_X = value; } }
         public int y { get { return m_Y; } set { m_Y = value; } }
         public static Vector2Int zero { get { return new Vector2Int(0, 0); } }
+        public static implicit operator Vector2(Vector2Int v) { return new Vector2(v.x, v.y); }
         public bool Equals(Vector2Int o) { return m_X == o.m_X && m_Y == o.m_Y; }
         public override bool Equals(object o) { return o is Vector2Int && Equals((Vector2Int)o); }
         public override int GetHashCode() { return m_X * 397 ^ m_Y; }
@@ -175,11 +175,6 @@ namespace UnityEngine
         public static Color white { get { return new Color(1, 1, 1, 1); } }
         public static Color red { get { return new Color(1, 0, 0, 1); } }
         public Color gamma { get { return new Color(Mathf.LinearToGammaSpace(r), Mathf.LinearToGammaSpace(g), Mathf.LinearToGammaSpace(b), a); } }
-        public static implicit operator Color32(Color c)
-        {
-            Func<float, byte> q = v => (byte)Math.Round(Mathf.Clamp01(v) * 255f);
-            return new Color32(q(c.r), q(c.g), q(c.b), q(c.a));
-        }
         public bool Equals(Color o) { return r == o.r && g == o.g && b == o.b && a == o.a; }
         public override bool Equals(object o) { return o is Color && Equals((Color)o); }
         public override int GetHashCode() { return r.GetHashCode() ^ (g.GetHashCode() << 2) ^ (b.GetHashCode() >> 2) ^ (a.GetHashCode() >> 1); }
@@ -190,6 +185,11 @@ namespace UnityEngine
     {
         public byte r, g, b, a;
         public Color32(byte r, byte g, byte b, byte a) { this.r = r; this.g = g; this.b = b; this.a = a; }
+        public static implicit operator Color32(Color c)
+        {
+            Func<float, byte> q = v => (byte)Math.Round(Mathf.Clamp01(v) * 255f);
+            return new Color32(q(c.r), q(c.g), q(c.b), q(c.a));
+        }
     }
 
     public struct Rect

@@ -7,6 +7,7 @@ using System.IO;
 namespace Unity.Collections
 {
     public enum Allocator { Invalid = 0, None = 1, Temp = 2, TempJob = 3, Persistent = 4 }
+    public enum NativeArrayOptions { UninitializedMemory = 0, ClearMemory = 1 }
 
     /// <summary>
     /// Backed by a managed array (a test's array is wrapped, not copied); Unity's version is native memory
@@ -18,7 +19,7 @@ namespace Unity.Collections
         sealed class Storage { public T[] Data; }
         Storage m_Storage;
         public NativeArray(T[] array, Allocator allocator) { m_Storage = new Storage { Data = array }; }
-        public NativeArray(int length, Allocator allocator) { m_Storage = new Storage { Data = new T[length] }; }
+        public NativeArray(int length, Allocator allocator, NativeArrayOptions options = NativeArrayOptions.ClearMemory) { m_Storage = new Storage { Data = new T[length] }; }
         public int Length { get { return IsCreated ? m_Storage.Data.Length : 0; } }
         public bool IsCreated { get { return m_Storage != null && m_Storage.Data != null; } }
         public T this[int index] { get { return Checked().Data[index]; } set { Checked().Data[index] = value; } }
@@ -45,6 +46,7 @@ namespace UnityEngine.Profiling
 {
     public sealed class Profiler
     {
+        Profiler() { }
         public static void BeginThreadProfiling(string threadGroupName, string threadName) { }
         public static void EndThreadProfiling() { }
     }
@@ -52,11 +54,14 @@ namespace UnityEngine.Profiling
 
 namespace UnityEngine.Android
 {
-    public class PermissionCallbacks
+    /// <summary>Unity 2022.3-6000.4 also declare PermissionDeniedAndDontAskAgain; the documentation advises
+    /// PermissionDenied only (raised when that event has no subscriber) and the 6000.5+ reference no longer
+    /// lists it, so it is not offered (CHECKED.md).</summary>
+    public class PermissionCallbacks : AndroidJavaProxy
     {
+        public PermissionCallbacks() : base("com.unity3d.player.IPermissionRequestCallbacks") { }
         public event Action<string> PermissionGranted;
         public event Action<string> PermissionDenied;
-        public event Action<string> PermissionDeniedAndDontAskAgain;
 
         internal void Raise(string permission, bool granted)
         {
@@ -94,6 +99,12 @@ namespace UnityEngine
         public FieldType GetStatic<FieldType>(string fieldName) { throw Stub.NotUnity(); }
     }
 
+    /// <summary>Only the constructor PermissionCallbacks needs; JNI proxies are not modelled.</summary>
+    public class AndroidJavaProxy
+    {
+        public AndroidJavaProxy(string javaInterface) { }
+    }
+
     public class AndroidJavaClass : AndroidJavaObject
     {
         public AndroidJavaClass(string className) { throw Stub.NotUnity(); }
@@ -105,11 +116,12 @@ namespace UnityEngine.Networking
     public class DownloadHandler : IDisposable
     {
         internal byte[] m_Data;
+        internal DownloadHandler() { }
         public byte[] data { get { return m_Data; } }
         public void Dispose() { }
     }
 
-    public sealed class UnityWebRequestAsyncOperation : AsyncOperation { }
+    public class UnityWebRequestAsyncOperation : AsyncOperation { }
 
     /// <summary>Completes at once: file paths and file:// URLs are read from disk, jar: URLs from StubControl.ArchiveFiles (an APK's contents).</summary>
     public class UnityWebRequest : IDisposable
@@ -119,7 +131,7 @@ namespace UnityEngine.Networking
         readonly string m_Url;
         UnityWebRequest(string url) { m_Url = url; downloadHandler = new DownloadHandler(); }
         public static UnityWebRequest Get(string uri) { return new UnityWebRequest(uri); }
-        public DownloadHandler downloadHandler { get; private set; }
+        public DownloadHandler downloadHandler { get; set; }
         public Result result { get; private set; }
         public string error { get; private set; }
 
@@ -139,7 +151,7 @@ namespace UnityEngine.Networking
 namespace UnityEngine
 {
     // ---- IMGUI (inspector) ----
-    public sealed class GUILayoutOption { }
+    public sealed class GUILayoutOption { internal GUILayoutOption() { } }
     public sealed class GUIStyle { }
     public class GUIUtility { }
     public class GUILayout

@@ -28,6 +28,8 @@ namespace UnityEngine
         internal float[] m_Texels;                // RGBA stored values, bottom row first
         internal GraphicsFormat m_Format = GraphicsFormat.R8G8B8A8_SRGB;
 
+        protected Texture() { }
+
         public virtual int width { get { return m_Width; } set { throw new NotSupportedException("width is read-only for this texture"); } }
         public virtual int height { get { return m_Height; } set { throw new NotSupportedException("height is read-only for this texture"); } }
         public FilterMode filterMode { get; set; } = FilterMode.Bilinear;
@@ -171,6 +173,7 @@ namespace UnityEngine
 
     public sealed class QualitySettings : Object
     {
+        QualitySettings() { }
         public static ColorSpace activeColorSpace { get { return StubControl.s_ColorSpace; } }
     }
 
@@ -268,6 +271,7 @@ namespace UnityEngine
 
     public sealed class RenderSettings : Object
     {
+        RenderSettings() { }
         public static Rendering.AmbientMode ambientMode { get { return StubControl.s_AmbientMode; } set { StubControl.s_AmbientMode = value; } }
         public static Rendering.SphericalHarmonicsL2 ambientProbe { get { return StubControl.s_AmbientProbe; } set { StubControl.s_AmbientProbe = value; } }
     }
@@ -296,11 +300,12 @@ namespace UnityEngine
     {
         public WebCamTexture(string deviceName, int requestedWidth, int requestedHeight, int requestedFPS)
         {
-            this.deviceName = deviceName;
+            m_DeviceName = deviceName;
             Allocate(16, 16);
             m_Format = GraphicsFormat.R8G8B8A8_UNorm;
         }
-        public string deviceName { get; private set; }
+        string m_DeviceName;
+        public string deviceName { get { return m_DeviceName; } set { m_DeviceName = value; } }
         public static WebCamDevice[] devices { get { return StubControl.s_WebCamDevices; } }
         public void Play() { isPlaying = true; }
         public void Stop() { isPlaying = false; }
@@ -347,6 +352,7 @@ namespace UnityEngine.Rendering
 
     public sealed class GraphicsSettings : Object
     {
+        GraphicsSettings() { }
         public static bool lightsUseLinearIntensity { get; set; }
         public static RenderPipelineAsset currentRenderPipeline { get { return StubControl.s_Pipeline; } }
     }
