@@ -19,6 +19,25 @@
  *   - Enums are passed as plain integers; out-of-range values give ENVLIGHT_ERR_INVALID_ARGUMENT.
  *   - NaN/inf float inputs give ENVLIGHT_ERR_NON_FINITE; no non-finite number is ever written.
  *   - Panics never cross the boundary (ENVLIGHT_ERR_PANIC).
+ *
+ * STRUCT SIZES AND VERSIONS (the compatibility rule; the README says the same)
+ *   - Every struct the caller allocates (envlight_config, envlight_frame, envlight_result) begins
+ *     with uint32_t struct_size, which the caller sets to sizeof of the struct as this header
+ *     declares it: declare them with ENVLIGHT_CONFIG_INIT, ENVLIGHT_FRAME_INIT and
+ *     ENVLIGHT_RESULT_INIT, which set struct_size and zero the rest.
+ *   - The library reads and writes only the fields that lie wholly within struct_size: on input
+ *     the others take their documented defaults, on output they are left untouched; struct_size
+ *     itself is never written. A struct_size below the struct's 1.0 minimum (0 included) is
+ *     ENVLIGHT_ERR_INVALID_ARGUMENT and nothing is written. A struct_size larger than the library
+ *     knows (an application built against a newer header) is accepted: the fields the library
+ *     does not know are ignored on input and left untouched on output.
+ *   - A minor release (1.x) only adds: functions, constants, enum values and struct fields at the
+ *     end of a struct (each with a default that keeps the 1.0 behaviour). It never removes or
+ *     reorders anything, changes a signature, a field's type or meaning, or a status a call
+ *     returns for the same input. A patch release changes no declaration. A major release may
+ *     break any of this. So an application built against header X.Y runs, unchanged and without
+ *     recompiling, against every library X.Z with Z >= Y. ENVLIGHT_VERSION_MAJOR/_MINOR/_PATCH
+ *     give this header's version, envlight_version() the library's.
  */
 
 
@@ -58,7 +77,8 @@ typedef int32_t envlight_status;
 #define ENVLIGHT_ERR_NULL_POINTER -1
 
 /**
- * An enum value out of range, a bad config field, a zero-length quaternion or normal.
+ * An enum value out of range, a bad config field, a struct_size below the struct's minimum,
+ * a zero-length quaternion or normal.
  */
 #define ENVLIGHT_ERR_INVALID_ARGUMENT -2
 
@@ -184,6 +204,37 @@ typedef int32_t envlight_status;
 #define ENVLIGHT_ENCODING_LINEAR 1
 
 /**
+ * Initialisers of the structs the caller allocates: struct_size = sizeof(T) as this header
+ * declares T, every other field 0 (see STRUCT SIZES AND VERSIONS above). For example
+ * `envlight_result r = ENVLIGHT_RESULT_INIT;`.
+ */
+#if defined(__cplusplus)
+#define ENVLIGHT_STRUCT_INIT(T) ([]() { T envlight_v_{}; envlight_v_.struct_size = (uint32_t)sizeof(T); return envlight_v_; }())
+#else
+#define ENVLIGHT_STRUCT_INIT(T) { .struct_size = (uint32_t)sizeof(T) }
+#endif
+#define ENVLIGHT_CONFIG_INIT ENVLIGHT_STRUCT_INIT(envlight_config)
+#define ENVLIGHT_FRAME_INIT ENVLIGHT_STRUCT_INIT(envlight_frame)
+#define ENVLIGHT_RESULT_INIT ENVLIGHT_STRUCT_INIT(envlight_result)
+
+/**
+ * The major version of this header and library (semantic versioning; the compatibility rule is
+ * "STRUCT SIZES AND VERSIONS" at the top of this header). `envlight_version()` gives the
+ * library's own version at run time.
+ */
+#define ENVLIGHT_VERSION_MAJOR 1
+
+/**
+ * The minor version: raised when a release adds functions, constants or struct fields.
+ */
+#define ENVLIGHT_VERSION_MINOR 0
+
+/**
+ * The patch version: raised for fixes that change no declaration.
+ */
+#define ENVLIGHT_VERSION_PATCH 0
+
+/**
  * Number of floats in a packed SH27 array: `sh[c*9 + i]`, channel c ∈ {R,G,B}, basis i ∈ 0..9.
  */
 #define ENVLIGHT_SH_FLOATS 27
@@ -211,10 +262,25 @@ typedef int32_t envlight_status;
 typedef struct envlight_estimator envlight_estimator;
 
 /**
- * Configuration of an estimator. Always initialise it with `envlight_config_default()` and then
- * change fields, so that new fields added later get their defaults.
+ * Configuration of an estimator. Declare it with `ENVLIGHT_CONFIG_INIT` (which sets
+ * `struct_size`), fill it with `envlight_config_default()` and then change fields:
+ *
+ * ```c
+ * envlight_config cfg = ENVLIGHT_CONFIG_INIT;
+ * envlight_config_default(&cfg);
+ * cfg.method = ENVLIGHT_METHOD_CLASSICAL;
+ * ```
+ *
+ * `struct_size` must reach the end of `hysteresis_exit` (the 1.0 minimum); every later field
+ * (from `world_probe` on, and any field a later release appends) takes its default when it lies
+ * past `struct_size`.
  */
 typedef struct envlight_config {
+  /**
+   * `sizeof(envlight_config)` as the caller's header declares it (see "STRUCT SIZES" at the
+   * top of this header). Set by `ENVLIGHT_CONFIG_INIT`; never written by the library.
+   */
+  uint32_t struct_size;
   /**
    * `ENVLIGHT_METHOD_CNN` or `ENVLIGHT_METHOD_CLASSICAL`. Default: CNN (the library embeds the
    * shipped model; a build made without `model/envlight.onnx` defaults to classical).
@@ -309,9 +375,23 @@ typedef struct envlight_config {
 } envlight_config;
 
 /**
- * A frame descriptor. The pixels are borrowed for the duration of the call only.
+ * A frame descriptor. The pixels are borrowed for the duration of the call only. Declare it
+ * with `ENVLIGHT_FRAME_INIT` (which sets `struct_size` and zeroes the rest):
+ *
+ * ```c
+ * envlight_frame f = ENVLIGHT_FRAME_INIT;
+ * f.data = pixels; f.data_len = len; f.width = w; f.height = h;
+ * f.format = ENVLIGHT_FORMAT_BGRA8; f.origin = ENVLIGHT_ORIGIN_BOTTOM_LEFT;
+ * ```
+ *
+ * `struct_size` must reach the end of `encoding` (the 1.0 minimum); `exposure`, and any field a
+ * later release appends, takes its default when it lies past `struct_size`.
  */
 typedef struct envlight_frame {
+  /**
+   * `sizeof(envlight_frame)` as the caller's header declares it. Set by `ENVLIGHT_FRAME_INIT`.
+   */
+  uint32_t struct_size;
   /**
    * First byte of the first row in memory. Must not be NULL.
    */
@@ -351,6 +431,7 @@ typedef struct envlight_frame {
    * to bring frames to one exposure; otherwise the probe estimates the ratio from the overlap
    * with what it has seen. 0 or NaN = unknown (estimated); negative is
    * `ENVLIGHT_ERR_INVALID_ARGUMENT`, ±inf `ENVLIGHT_ERR_NON_FINITE`. Set it to 0 when unknown.
+   * Default (past `struct_size`): 0.
    */
   float exposure;
 } envlight_frame;
@@ -358,9 +439,23 @@ typedef struct envlight_frame {
 /**
  * The result of `envlight_estimate`. All SH arrays follow the SH contract (`sh[c*9 + i]`,
  * radiance, Unity axes). "World" means the frame given by the orientation; when no orientation
- * is passed, world = camera.
+ * is passed, world = camera. Declare it with `ENVLIGHT_RESULT_INIT`:
+ *
+ * ```c
+ * envlight_result r = ENVLIGHT_RESULT_INIT;
+ * int32_t s = envlight_estimate(est, &f, q, t, &r);
+ * ```
+ *
+ * `struct_size` must reach the end of `used_fallback` (the 1.0 minimum); the library writes
+ * only the fields within `struct_size` (`coverage`, `frames_fused` and any field a later release
+ * appends are left alone when they lie past it).
  */
 typedef struct envlight_result {
+  /**
+   * `sizeof(envlight_result)` as the caller's header declares it. Set by
+   * `ENVLIGHT_RESULT_INIT`; never written by the library.
+   */
+  uint32_t struct_size;
   /**
    * Radiance SH27 in camera space (+x right, +y up, +z forward), after smoothing/deringing.
    */
@@ -402,7 +497,10 @@ extern "C" {
 #endif // __cplusplus
 
 /**
- * The library version, e.g. `"0.1.0"`.
+ * The library's version, `"MAJOR.MINOR.PATCH"` (e.g. `"1.0.0"`): the values of
+ * `ENVLIGHT_VERSION_MAJOR` / `_MINOR` / `_PATCH` this library was built with. An application
+ * built against header X.Y runs against any library X.Z with Z ≥ Y; it may compare this
+ * string's major and minor numbers with its header's macros at start-up.
  *
  * * Ownership: a static string owned by the library; never free it.
  * * Threading: any thread, any time.
@@ -463,15 +561,18 @@ int32_t envlight_estimate_sh(const uint8_t *rgba,
                              float *out27);
 
 /**
- * Fills `*out` with the default configuration (see the field docs of `envlight_config`).
+ * Fills `*out` with the default configuration (see the field docs of `envlight_config`):
+ * every field within `out->struct_size`, which the caller sets first (`ENVLIGHT_CONFIG_INIT`).
  *
- * * Ownership: `*out` is caller-owned; its string fields are set to NULL.
+ * * Ownership: `*out` is caller-owned; its string fields are set to NULL; `struct_size` is read,
+ *   never written, and nothing past it is touched.
  * * Nullability: `out` must not be NULL.
  * * Threading: any thread.
- * * Returns `ENVLIGHT_OK`; `ENVLIGHT_ERR_NULL_POINTER`; `ENVLIGHT_ERR_PANIC`.
+ * * Returns `ENVLIGHT_OK`; `ENVLIGHT_ERR_NULL_POINTER`; `ENVLIGHT_ERR_INVALID_ARGUMENT`
+ *   (`struct_size` below the 1.0 minimum, e.g. 0: nothing is written); `ENVLIGHT_ERR_PANIC`.
  *
  * # Safety
- * `out` points to a writable `envlight_config`.
+ * `out` points to `out->struct_size` writable bytes (at least 4).
  */
 int32_t envlight_config_default(struct envlight_config *out);
 
@@ -480,8 +581,9 @@ int32_t envlight_config_default(struct envlight_config *out);
  * `ENVLIGHT_ORT_PATH`, next to the envlight library, the system) and the model; this is the slow
  * call, do it once.
  *
- * * Ownership: `config` and its strings are borrowed for the call. On success `*out` receives a
- *   new handle owned by the caller, to be released with `envlight_estimator_free`; on error
+ * * Ownership: `config` and its strings are borrowed for the call; only the fields within
+ *   `config->struct_size` are read (the others take their defaults). On success `*out` receives
+ *   a new handle owned by the caller, to be released with `envlight_estimator_free`; on error
  *   `*out` is untouched.
  * * Nullability: `config` may be NULL (= `envlight_config_default`); `out` must not be NULL.
  * * Threading: any thread with a stack of at least `ENVLIGHT_MIN_THREAD_STACK_BYTES`; creating
@@ -489,7 +591,7 @@ int32_t envlight_config_default(struct envlight_config *out);
  * * Returns `ENVLIGHT_OK`; `ENVLIGHT_OK_FALLBACK` (the CNN could not be loaded and
  *   `fallback_to_classical` is 1, so the estimator is classical); `ENVLIGHT_ERR_NULL_POINTER`;
  *   `ENVLIGHT_ERR_INVALID_ARGUMENT`, also with `fallback_to_classical` 1 (configuration errors
- *   do not fall back): method, dering, fallback or system-search flag out of range,
+ *   do not fall back): `struct_size` below the 1.0 minimum (e.g. 0), method, dering, fallback or system-search flag out of range,
  *   `intra_op_threads` outside 1..=64, non-finite or out-of-range hfov / half-life /
  *   hysteresis, an empty path string, a relative `runtime_path`, a `model_path` that is not a
  *   regular file (a FIFO, device or directory is refused without being read) or is over 64 MiB,
@@ -500,8 +602,9 @@ int32_t envlight_config_default(struct envlight_config *out);
  *   method CNN and `fallback_to_classical` 0; `ENVLIGHT_ERR_PANIC`.
  *
  * # Safety
- * `config` is NULL or a valid `envlight_config` whose string fields are NULL or NUL-terminated;
- * `out` points to a writable `envlight_estimator*`.
+ * `config` is NULL or points to `config->struct_size` readable bytes (at least 4) of an
+ * `envlight_config` whose string fields (those within `struct_size`) are NULL or
+ * NUL-terminated; `out` points to a writable `envlight_estimator*`.
  */
 int32_t envlight_estimator_new(const struct envlight_config *config,
                                struct envlight_estimator **out);
@@ -515,7 +618,9 @@ int32_t envlight_estimator_new(const struct envlight_config *config,
  * returned and the smoothing state is left alone).
  *
  * * Ownership: the handle, `frame`, its pixels and the orientation are borrowed for the call;
- *   `*out` is written only on success.
+ *   only the fields within `frame->struct_size` are read (`exposure` is 0, unknown, when it lies
+ *   past it). `*out` is written only on success, and then only its fields within
+ *   `out->struct_size` (its `struct_size` is never written).
  * * Nullability: `estimator` non-NULL (else `ENVLIGHT_ERR_INVALID_HANDLE`); `frame`,
  *   `frame->data` and `out` non-NULL; `orientation_xyzw` may be NULL (= identity, world = camera).
  * * Threading: any thread (with a CNN handle: with a stack of at least
@@ -525,17 +630,20 @@ int32_t envlight_estimator_new(const struct envlight_config *config,
  *   `envlight_estimator_free` of the same handle.
  * * Returns `ENVLIGHT_OK`; `ENVLIGHT_OK_FALLBACK` (classical fallback in use);
  *   `ENVLIGHT_ERR_INVALID_HANDLE` (NULL, freed where detectable, or foreign handle);
- *   `ENVLIGHT_ERR_NULL_POINTER`; `ENVLIGHT_ERR_INVALID_ARGUMENT` (format, origin or encoding out
- *   of range, zero-length orientation, `data_len` > PTRDIFF_MAX); `ENVLIGHT_ERR_NON_FINITE`
- *   (orientation or timestamp ±inf); `ENVLIGHT_ERR_INVALID_SIZE`; `ENVLIGHT_ERR_INVALID_STRIDE`;
+ *   `ENVLIGHT_ERR_NULL_POINTER`; `ENVLIGHT_ERR_INVALID_ARGUMENT` (`frame->struct_size` or
+ *   `out->struct_size` below the 1.0 minimum, e.g. 0; format, origin or encoding out of range;
+ *   zero-length orientation; `data_len` > PTRDIFF_MAX; a negative `frame->exposure`);
+ *   `ENVLIGHT_ERR_NON_FINITE` (orientation with a NaN or ±inf component, timestamp ±inf,
+ *   `frame->exposure` ±inf); `ENVLIGHT_ERR_INVALID_SIZE`; `ENVLIGHT_ERR_INVALID_STRIDE`;
  *   `ENVLIGHT_ERR_SIZE_OVERFLOW`; `ENVLIGHT_ERR_BUFFER_TOO_SMALL`; `ENVLIGHT_ERR_INFERENCE`;
  *   `ENVLIGHT_ERR_PANIC`.
  *
  * # Safety
  * `estimator` is NULL or a pointer obtained from `envlight_estimator_new` (a freed one is
  * detected where cheap; see `envlight_estimator_free`); `frame` points to a valid
- * `envlight_frame` whose `data` has `data_len` readable bytes; `orientation_xyzw` is NULL or
- * points to 4 floats; `out` points to a writable `envlight_result`.
+ * `envlight_frame` of `frame->struct_size` readable bytes (at least 4) whose `data` has
+ * `data_len` readable bytes; `orientation_xyzw` is NULL or points to 4 floats; `out` points to
+ * `out->struct_size` writable bytes (at least 4).
  */
 int32_t envlight_estimate(const struct envlight_estimator *estimator,
                           const struct envlight_frame *frame,

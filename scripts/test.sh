@@ -3,8 +3,9 @@
 #   1. Rust unit + integration tests of both crates: the library (SH closed forms, frames, ONNX
 #      Runtime inference through the analytic fixture and the shipped model, stability, header
 #      freshness) and the lab (dataset, synth, eval, model stability on real panoramas)
-#   2. the C harness against the release cdylib, under valgrind memcheck, and the runtime-search
-#      decoys (a fake ONNX Runtime planted where envlight must not look)
+#   2. the C harness against the release cdylib, under valgrind memcheck, the runtime-search
+#      decoys (a fake ONNX Runtime planted where envlight must not look) and the struct_size
+#      client built against the saved 1.0 header and the current one (tests/abi/)
 #   3. the C stress test (16 threads) and a short run of it under memcheck
 #   4. the Unity package's mono/NUnit tests, stub compile checks and .meta checks
 #   5. the Python training pipeline's tests and its 2-process DDP (gloo) smoke run
@@ -21,6 +22,7 @@ cargo build --release --workspace
 echo "== 2/5 C harness (valgrind memcheck)"
 bash tests/c/run.sh --profile release --valgrind --no-build
 bash tests/c/decoys/run.sh --profile release
+bash tests/abi/run.sh --no-build
 
 echo "== 3/5 C stress"
 bash tests/stress/run.sh 16 2000

@@ -17,7 +17,7 @@ unsafe impl Sync for Handle {}
 fn classical_handle() -> *mut envlight_estimator {
     static H: OnceLock<Handle> = OnceLock::new();
     H.get_or_init(|| unsafe {
-        let mut cfg = std::mem::zeroed::<envlight_config>();
+        let mut cfg = envlight_config::sized();
         assert_eq!(envlight_config_default(&mut cfg), 0);
         cfg.method = 1; // classical: this test is about frame geometry, not the model
         let mut h = ptr::null_mut();
@@ -65,9 +65,9 @@ proptest! {
         let buf = vec![77u8; alloc.max(1)];
         let frame = envlight_frame {
             data: buf.as_ptr(), data_len: alloc, width, height, stride_bytes: stride, format, origin, encoding,
-            exposure: 0.0,
+            ..envlight_frame::sized()
         };
-        let sentinel = unsafe { std::mem::zeroed::<envlight_result>() };
+        let sentinel = envlight_result::sized();
         let mut out = sentinel;
         out.used_fallback = 0xDEAD;
         let st = unsafe { envlight_estimate(classical_handle(), &frame, ptr::null(), f64::NAN, &mut out) };

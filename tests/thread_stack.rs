@@ -17,12 +17,11 @@ fn a_cnn_estimate_runs_on_a_thread_with_exactly_the_documented_minimum_stack() {
             if !common::ort_available() {
                 return;
             }
-            let mut cfg = std::mem::MaybeUninit::<envlight_config>::uninit();
+            let mut cfg = envlight_config::sized();
             // SAFETY: every pointer is to a live local of the type the C API documents; the frame
             // describes exactly `px`.
             unsafe {
-                assert_eq!(envlight_config_default(cfg.as_mut_ptr()), 0);
-                let mut cfg = cfg.assume_init();
+                assert_eq!(envlight_config_default(&mut cfg), 0);
                 cfg.method = 0; // CNN, embedded model
                 cfg.fallback_to_classical = 0;
                 let mut h = std::ptr::null_mut();
@@ -33,21 +32,16 @@ fn a_cnn_estimate_runs_on_a_thread_with_exactly_the_documented_minimum_stack() {
                     data_len: px.len(),
                     width: 320,
                     height: 240,
-                    stride_bytes: 0,
-                    format: 0,
-                    origin: 0,
-                    encoding: 0,
-                    exposure: 0.0,
+                    ..envlight_frame::sized()
                 };
-                let mut out = std::mem::MaybeUninit::<envlight_result>::uninit();
-                assert_eq!(envlight_estimate(h, &frame, std::ptr::null(), 0.0, out.as_mut_ptr()), 0);
-                let r = out.assume_init();
+                let mut r = envlight_result::sized();
+                assert_eq!(envlight_estimate(h, &frame, std::ptr::null(), 0.0, &mut r), 0);
                 assert_eq!(r.used_fallback, 0);
                 assert!(r.sh_camera.iter().all(|v| v.is_finite()));
                 // With an orientation the frame also goes through the world probe.
                 let q = [0.0f32, 0.0, 0.0, 1.0];
-                assert_eq!(envlight_estimate(h, &frame, q.as_ptr(), 0.0, out.as_mut_ptr()), 0);
-                assert_eq!(out.assume_init().frames_fused, 1);
+                assert_eq!(envlight_estimate(h, &frame, q.as_ptr(), 0.0, &mut r), 0);
+                assert_eq!(r.frames_fused, 1);
                 let mut sh = [0f32; 27];
                 assert_eq!(envlight_estimate_sh(px.as_ptr(), 320, 240, sh.as_mut_ptr()), 0);
                 assert_eq!(envlight_estimator_free(h), 0);

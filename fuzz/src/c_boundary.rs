@@ -110,11 +110,10 @@ fn shared() -> &'static Shared {
         crate::use_repo_runtime();
         let root = crate::repo_root();
         let make = |method: u32, model: Option<&CStr>, smoothing: f32| -> usize {
-            let mut c = std::mem::MaybeUninit::<envlight_config>::uninit();
+            let mut c = envlight_config::sized();
             // SAFETY: envlight_config_default writes a whole envlight_config; the strings outlive the call.
             unsafe {
-                assert_eq!(envlight_config_default(c.as_mut_ptr()), 0);
-                let mut c = c.assume_init();
+                assert_eq!(envlight_config_default(&mut c), 0);
                 c.method = method;
                 c.model_path = model.map_or(std::ptr::null(), CStr::as_ptr);
                 c.fallback_to_classical = 0;
@@ -194,6 +193,7 @@ pub fn run(data: &[u8]) {
     let (width, height) =
         if f.small { (16 + f.width % 113, 16 + f.height % 113) } else { (f.width, f.height) };
     let frame = envlight_frame {
+        struct_size: std::mem::size_of::<envlight_frame>() as u32,
         data: if f.data_null { std::ptr::null() } else { buf[off..].as_ptr() },
         data_len: if huge { f.data_len as usize } else { len },
         width,
@@ -214,6 +214,7 @@ pub fn run(data: &[u8]) {
             HandleChoice::Created => {
                 let c = &inp.config;
                 let cfg = envlight_config {
+                    struct_size: std::mem::size_of::<envlight_config>() as u32,
                     method: c.method,
                     model_path: path_ptr(c.model, true, s),
                     runtime_path: path_ptr(c.runtime, false, s),
@@ -274,6 +275,7 @@ pub fn run(data: &[u8]) {
             });
             let mut out = std::mem::MaybeUninit::<envlight_result>::uninit();
             std::ptr::write_bytes(out.as_mut_ptr() as *mut u8, 0xA5, std::mem::size_of::<envlight_result>());
+            std::ptr::write(out.as_mut_ptr() as *mut u32, std::mem::size_of::<envlight_result>() as u32);
             let st = envlight_estimate(
                 handle,
                 &frame,
@@ -285,7 +287,7 @@ pub fn run(data: &[u8]) {
             let bytes =
                 std::slice::from_raw_parts(out.as_ptr() as *const u8, std::mem::size_of::<envlight_result>());
             if st < 0 {
-                assert!(bytes.iter().all(|b| *b == 0xA5), "result written on error {st}");
+                assert!(bytes[4..].iter().all(|b| *b == 0xA5), "result written on error {st}");
                 continue;
             }
             let r = out.assume_init();

@@ -5,6 +5,7 @@ use std::sync::OnceLock;
 
 use glam::Quat;
 
+use super::sized::{self, Output};
 use super::types::*;
 use super::{boundary, read_floats, write_floats};
 use crate::error::{Error, Status};
@@ -115,20 +116,24 @@ fn tight_rgba_len(width: u32, height: u32) -> Result<usize, Error> {
 // Estimator handles
 // ---------------------------------------------------------------------------------------------
 
-/// Fills `*out` with the default configuration (see the field docs of `envlight_config`).
+/// Fills `*out` with the default configuration (see the field docs of `envlight_config`):
+/// every field within `out->struct_size`, which the caller sets first (`ENVLIGHT_CONFIG_INIT`).
 ///
-/// * Ownership: `*out` is caller-owned; its string fields are set to NULL.
+/// * Ownership: `*out` is caller-owned; its string fields are set to NULL; `struct_size` is read,
+///   never written, and nothing past it is touched.
 /// * Nullability: `out` must not be NULL.
 /// * Threading: any thread.
-/// * Returns `ENVLIGHT_OK`; `ENVLIGHT_ERR_NULL_POINTER`; `ENVLIGHT_ERR_PANIC`.
+/// * Returns `ENVLIGHT_OK`; `ENVLIGHT_ERR_NULL_POINTER`; `ENVLIGHT_ERR_INVALID_ARGUMENT`
+///   (`struct_size` below the 1.0 minimum, e.g. 0: nothing is written); `ENVLIGHT_ERR_PANIC`.
 ///
 /// # Safety
-/// `out` points to a writable `envlight_config`.
+/// `out` points to `out->struct_size` writable bytes (at least 4).
 #[no_mangle]
 pub unsafe extern "C" fn envlight_config_default(out: *mut envlight_config) -> i32 {
     ffi_panic_boundary! {
         check_null!(out);
-        std::ptr::write_unaligned(out, envlight_config::from_rust(&EstimatorConfig::default()));
+        let out = Output::new(out, "config")?;
+        out.write(&envlight_config::from_rust(&EstimatorConfig::default()));
         Ok(Status::Ok)
     }
 }
@@ -137,8 +142,9 @@ pub unsafe extern "C" fn envlight_config_default(out: *mut envlight_config) -> i
 /// `ENVLIGHT_ORT_PATH`, next to the envlight library, the system) and the model; this is the slow
 /// call, do it once.
 ///
-/// * Ownership: `config` and its strings are borrowed for the call. On success `*out` receives a
-///   new handle owned by the caller, to be released with `envlight_estimator_free`; on error
+/// * Ownership: `config` and its strings are borrowed for the call; only the fields within
+///   `config->struct_size` are read (the others take their defaults). On success `*out` receives
+///   a new handle owned by the caller, to be released with `envlight_estimator_free`; on error
 ///   `*out` is untouched.
 /// * Nullability: `config` may be NULL (= `envlight_config_default`); `out` must not be NULL.
 /// * Threading: any thread with a stack of at least `ENVLIGHT_MIN_THREAD_STACK_BYTES`; creating
@@ -146,7 +152,7 @@ pub unsafe extern "C" fn envlight_config_default(out: *mut envlight_config) -> i
 /// * Returns `ENVLIGHT_OK`; `ENVLIGHT_OK_FALLBACK` (the CNN could not be loaded and
 ///   `fallback_to_classical` is 1, so the estimator is classical); `ENVLIGHT_ERR_NULL_POINTER`;
 ///   `ENVLIGHT_ERR_INVALID_ARGUMENT`, also with `fallback_to_classical` 1 (configuration errors
-///   do not fall back): method, dering, fallback or system-search flag out of range,
+///   do not fall back): `struct_size` below the 1.0 minimum (e.g. 0), method, dering, fallback or system-search flag out of range,
 ///   `intra_op_threads` outside 1..=64, non-finite or out-of-range hfov / half-life /
 ///   hysteresis, an empty path string, a relative `runtime_path`, a `model_path` that is not a
 ///   regular file (a FIFO, device or directory is refused without being read) or is over 64 MiB,
@@ -157,8 +163,9 @@ pub unsafe extern "C" fn envlight_config_default(out: *mut envlight_config) -> i
 ///   method CNN and `fallback_to_classical` 0; `ENVLIGHT_ERR_PANIC`.
 ///
 /// # Safety
-/// `config` is NULL or a valid `envlight_config` whose string fields are NULL or NUL-terminated;
-/// `out` points to a writable `envlight_estimator*`.
+/// `config` is NULL or points to `config->struct_size` readable bytes (at least 4) of an
+/// `envlight_config` whose string fields (those within `struct_size`) are NULL or
+/// NUL-terminated; `out` points to a writable `envlight_estimator*`.
 #[no_mangle]
 pub unsafe extern "C" fn envlight_estimator_new(
     config: *const envlight_config,
@@ -169,7 +176,8 @@ pub unsafe extern "C" fn envlight_estimator_new(
         let cfg = if config.is_null() {
             EstimatorConfig::default()
         } else {
-            std::ptr::read_unaligned(config).as_config()?
+            let defaults = envlight_config::from_rust(&EstimatorConfig::default());
+            sized::read(config, defaults, "config")?.as_config()?
         };
         let estimator = Estimator::new(cfg)?;
         let status = fallback_status(estimator.uses_fallback());
@@ -187,7 +195,9 @@ pub unsafe extern "C" fn envlight_estimator_new(
 /// returned and the smoothing state is left alone).
 ///
 /// * Ownership: the handle, `frame`, its pixels and the orientation are borrowed for the call;
-///   `*out` is written only on success.
+///   only the fields within `frame->struct_size` are read (`exposure` is 0, unknown, when it lies
+///   past it). `*out` is written only on success, and then only its fields within
+///   `out->struct_size` (its `struct_size` is never written).
 /// * Nullability: `estimator` non-NULL (else `ENVLIGHT_ERR_INVALID_HANDLE`); `frame`,
 ///   `frame->data` and `out` non-NULL; `orientation_xyzw` may be NULL (= identity, world = camera).
 /// * Threading: any thread (with a CNN handle: with a stack of at least
@@ -197,17 +207,20 @@ pub unsafe extern "C" fn envlight_estimator_new(
 ///   `envlight_estimator_free` of the same handle.
 /// * Returns `ENVLIGHT_OK`; `ENVLIGHT_OK_FALLBACK` (classical fallback in use);
 ///   `ENVLIGHT_ERR_INVALID_HANDLE` (NULL, freed where detectable, or foreign handle);
-///   `ENVLIGHT_ERR_NULL_POINTER`; `ENVLIGHT_ERR_INVALID_ARGUMENT` (format, origin or encoding out
-///   of range, zero-length orientation, `data_len` > PTRDIFF_MAX); `ENVLIGHT_ERR_NON_FINITE`
-///   (orientation or timestamp ±inf); `ENVLIGHT_ERR_INVALID_SIZE`; `ENVLIGHT_ERR_INVALID_STRIDE`;
+///   `ENVLIGHT_ERR_NULL_POINTER`; `ENVLIGHT_ERR_INVALID_ARGUMENT` (`frame->struct_size` or
+///   `out->struct_size` below the 1.0 minimum, e.g. 0; format, origin or encoding out of range;
+///   zero-length orientation; `data_len` > PTRDIFF_MAX; a negative `frame->exposure`);
+///   `ENVLIGHT_ERR_NON_FINITE` (orientation with a NaN or ±inf component, timestamp ±inf,
+///   `frame->exposure` ±inf); `ENVLIGHT_ERR_INVALID_SIZE`; `ENVLIGHT_ERR_INVALID_STRIDE`;
 ///   `ENVLIGHT_ERR_SIZE_OVERFLOW`; `ENVLIGHT_ERR_BUFFER_TOO_SMALL`; `ENVLIGHT_ERR_INFERENCE`;
 ///   `ENVLIGHT_ERR_PANIC`.
 ///
 /// # Safety
 /// `estimator` is NULL or a pointer obtained from `envlight_estimator_new` (a freed one is
 /// detected where cheap; see `envlight_estimator_free`); `frame` points to a valid
-/// `envlight_frame` whose `data` has `data_len` readable bytes; `orientation_xyzw` is NULL or
-/// points to 4 floats; `out` points to a writable `envlight_result`.
+/// `envlight_frame` of `frame->struct_size` readable bytes (at least 4) whose `data` has
+/// `data_len` readable bytes; `orientation_xyzw` is NULL or points to 4 floats; `out` points to
+/// `out->struct_size` writable bytes (at least 4).
 #[no_mangle]
 pub unsafe extern "C" fn envlight_estimate(
     estimator: *const envlight_estimator,
@@ -219,17 +232,18 @@ pub unsafe extern "C" fn envlight_estimate(
     ffi_panic_boundary! {
         let h = handle(estimator)?;
         check_null!(frame, out);
+        let desc = sized::read(frame, envlight_frame::sized(), "frame")?;
+        let out = Output::new(out, "out")?;
         let orientation = if orientation_xyzw.is_null() {
             None
         } else {
             Some(pose::orientation(Quat::from_array(read_floats(orientation_xyzw)))?)
         };
         let timestamp = pose::timestamp(timestamp_s)?;
-        let desc = std::ptr::read_unaligned(frame);
         let frame = desc.as_frame()?;
         // `Estimator::estimate` guarantees a finite estimate (or an `Inference` error).
         let e = h.estimator.estimate(&frame, orientation, timestamp)?;
-        std::ptr::write_unaligned(out, envlight_result::from(&e));
+        out.write(&envlight_result::from(&e));
         Ok(fallback_status(e.used_fallback))
     }
 }

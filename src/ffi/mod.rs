@@ -17,8 +17,9 @@
 //!   an output array may be the same buffer.
 //!
 //! Files: this one holds the boundary machinery and the library-information functions;
-//! [`types`] the C structs and their conversion into validated Rust values; [`estimator`] the
-//! estimator handle and the estimation functions; [`sh`] the pure SH maths.
+//! [`sized`] the `struct_size` rule of caller-allocated structs; [`types`] the C structs and
+//! their conversion into validated Rust values; [`estimator`] the estimator handle and the
+//! estimation functions; [`sh`] the pure SH maths.
 #![allow(non_camel_case_types)]
 
 use std::cell::RefCell;
@@ -28,6 +29,15 @@ use std::sync::OnceLock;
 
 use crate::error::{Error, Status};
 use crate::sh::ShCoefficients;
+
+/// The major version of this header and library (semantic versioning; the compatibility rule is
+/// "STRUCT SIZES AND VERSIONS" at the top of this header). `envlight_version()` gives the
+/// library's own version at run time.
+pub const ENVLIGHT_VERSION_MAJOR: u32 = 1;
+/// The minor version: raised when a release adds functions, constants or struct fields.
+pub const ENVLIGHT_VERSION_MINOR: u32 = 0;
+/// The patch version: raised for fixes that change no declaration.
+pub const ENVLIGHT_VERSION_PATCH: u32 = 0;
 
 /// Number of floats in a packed SH27 array: `sh[c*9 + i]`, channel c ∈ {R,G,B}, basis i ∈ 0..9.
 pub const ENVLIGHT_SH_FLOATS: u32 = 27;
@@ -146,7 +156,10 @@ fn checked_out<const N: usize>(v: [f32; N], what: &str) -> Result<[f32; N], Erro
 // Library information
 // ---------------------------------------------------------------------------------------------
 
-/// The library version, e.g. `"0.1.0"`.
+/// The library's version, `"MAJOR.MINOR.PATCH"` (e.g. `"1.0.0"`): the values of
+/// `ENVLIGHT_VERSION_MAJOR` / `_MINOR` / `_PATCH` this library was built with. An application
+/// built against header X.Y runs against any library X.Z with Z ≥ Y; it may compare this
+/// string's major and minor numbers with its header's macros at start-up.
 ///
 /// * Ownership: a static string owned by the library; never free it.
 /// * Threading: any thread, any time.
@@ -190,6 +203,7 @@ pub extern "C" fn envlight_status_name(status: i32) -> *const c_char {
 // declared below them.
 pub mod estimator;
 pub mod sh;
+pub mod sized;
 pub mod types;
 
 pub use estimator::*;
@@ -233,5 +247,7 @@ mod tests {
     fn version_matches_cargo() {
         let v = unsafe { CStr::from_ptr(envlight_version()) };
         assert_eq!(v.to_str().unwrap(), env!("CARGO_PKG_VERSION"));
+        let header = format!("{ENVLIGHT_VERSION_MAJOR}.{ENVLIGHT_VERSION_MINOR}.{ENVLIGHT_VERSION_PATCH}");
+        assert_eq!(header, env!("CARGO_PKG_VERSION"), "the header's version macros are the crate's version");
     }
 }

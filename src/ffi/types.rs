@@ -1,20 +1,39 @@
 //! The C structs of the ABI and their conversion into validated Rust values: the C side passes
 //! plain integers and raw pointers; everything past this file is typed and checked once
 //! (`EstimatorConfig::validate`, `Frame::new`, [`crate::pose`]).
+//!
+//! Each struct begins with `struct_size` and has one field table (`caller_sized!`, the rule in
+//! [`super::sized`]); a field appended in a later release goes at the end of the struct and of
+//! its table, and takes the default of the value handed to [`super::sized::read`] when an older
+//! caller's `struct_size` ends before it.
 
 use std::ffi::{c_char, CStr};
 use std::path::PathBuf;
 
+use super::sized::{caller_sized, full_size, zeroed_with_size};
 use crate::c_enum::CEnum;
 use crate::error::Error;
 use crate::estimator::{Estimate, EstimatorConfig, Method, ModelSource};
 use crate::frame::{Encoding, Frame, Origin, PixelFormat};
 
-/// Configuration of an estimator. Always initialise it with `envlight_config_default()` and then
-/// change fields, so that new fields added later get their defaults.
+/// Configuration of an estimator. Declare it with `ENVLIGHT_CONFIG_INIT` (which sets
+/// `struct_size`), fill it with `envlight_config_default()` and then change fields:
+///
+/// ```c
+/// envlight_config cfg = ENVLIGHT_CONFIG_INIT;
+/// envlight_config_default(&cfg);
+/// cfg.method = ENVLIGHT_METHOD_CLASSICAL;
+/// ```
+///
+/// `struct_size` must reach the end of `hysteresis_exit` (the 1.0 minimum); every later field
+/// (from `world_probe` on, and any field a later release appends) takes its default when it lies
+/// past `struct_size`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug)]
 pub struct envlight_config {
+    /// `sizeof(envlight_config)` as the caller's header declares it (see "STRUCT SIZES" at the
+    /// top of this header). Set by `ENVLIGHT_CONFIG_INIT`; never written by the library.
+    pub struct_size: u32,
     /// `ENVLIGHT_METHOD_CNN` or `ENVLIGHT_METHOD_CLASSICAL`. Default: CNN (the library embeds the
     /// shipped model; a build made without `model/envlight.onnx` defaults to classical).
     pub method: u32,
@@ -84,10 +103,22 @@ pub struct envlight_config {
     pub runtime_search_system: u32,
 }
 
-/// A frame descriptor. The pixels are borrowed for the duration of the call only.
+/// A frame descriptor. The pixels are borrowed for the duration of the call only. Declare it
+/// with `ENVLIGHT_FRAME_INIT` (which sets `struct_size` and zeroes the rest):
+///
+/// ```c
+/// envlight_frame f = ENVLIGHT_FRAME_INIT;
+/// f.data = pixels; f.data_len = len; f.width = w; f.height = h;
+/// f.format = ENVLIGHT_FORMAT_BGRA8; f.origin = ENVLIGHT_ORIGIN_BOTTOM_LEFT;
+/// ```
+///
+/// `struct_size` must reach the end of `encoding` (the 1.0 minimum); `exposure`, and any field a
+/// later release appends, takes its default when it lies past `struct_size`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug)]
 pub struct envlight_frame {
+    /// `sizeof(envlight_frame)` as the caller's header declares it. Set by `ENVLIGHT_FRAME_INIT`.
+    pub struct_size: u32,
     /// First byte of the first row in memory. Must not be NULL.
     pub data: *const u8,
     /// Number of readable bytes at `data`; at least `stride × (height − 1) + width × bpp`.
@@ -110,15 +141,28 @@ pub struct envlight_frame {
     /// to bring frames to one exposure; otherwise the probe estimates the ratio from the overlap
     /// with what it has seen. 0 or NaN = unknown (estimated); negative is
     /// `ENVLIGHT_ERR_INVALID_ARGUMENT`, ±inf `ENVLIGHT_ERR_NON_FINITE`. Set it to 0 when unknown.
+    /// Default (past `struct_size`): 0.
     pub exposure: f32,
 }
 
 /// The result of `envlight_estimate`. All SH arrays follow the SH contract (`sh[c*9 + i]`,
 /// radiance, Unity axes). "World" means the frame given by the orientation; when no orientation
-/// is passed, world = camera.
+/// is passed, world = camera. Declare it with `ENVLIGHT_RESULT_INIT`:
+///
+/// ```c
+/// envlight_result r = ENVLIGHT_RESULT_INIT;
+/// int32_t s = envlight_estimate(est, &f, q, t, &r);
+/// ```
+///
+/// `struct_size` must reach the end of `used_fallback` (the 1.0 minimum); the library writes
+/// only the fields within `struct_size` (`coverage`, `frames_fused` and any field a later release
+/// appends are left alone when they lie past it).
 #[repr(C)]
 #[derive(Clone, Copy, Debug)]
 pub struct envlight_result {
+    /// `sizeof(envlight_result)` as the caller's header declares it. Set by
+    /// `ENVLIGHT_RESULT_INIT`; never written by the library.
+    pub struct_size: u32,
     /// Radiance SH27 in camera space (+x right, +y up, +z forward), after smoothing/deringing.
     pub sh_camera: [f32; 27],
     /// `sh_camera` rotated by the orientation (camera-to-world), i.e. `result(w) = f(q⁻¹ w)`.
@@ -176,10 +220,28 @@ fn path_from_c(bytes: &[u8], what: &str) -> Result<PathBuf, Error> {
     }
 }
 
+caller_sized!(envlight_config, "ENVLIGHT_CONFIG_INIT", required through hysteresis_exit, [
+    method, model_path, runtime_path, intra_op_threads, hfov_deg, smoothing_half_life_s, dering,
+    fallback_to_classical, hysteresis_enter, hysteresis_exit, world_probe, runtime_search_system,
+]);
+caller_sized!(envlight_frame, "ENVLIGHT_FRAME_INIT", required through encoding, [
+    data, data_len, width, height, stride_bytes, format, origin, encoding, exposure,
+]);
+caller_sized!(envlight_result, "ENVLIGHT_RESULT_INIT", required through used_fallback, [
+    sh_camera, sh_world, light_direction, light_color, ambient_world, used_fallback, coverage,
+    frames_fused,
+]);
+
 impl envlight_config {
+    /// All zero but `struct_size`, like `ENVLIGHT_CONFIG_INIT` (for Rust callers of the C ABI).
+    pub fn sized() -> Self {
+        zeroed_with_size()
+    }
+
     /// The C view of a configuration (string fields NULL: only defaults are written this way).
     pub(super) fn from_rust(d: &EstimatorConfig) -> Self {
         envlight_config {
+            struct_size: full_size::<Self>(),
             method: d.method as u32,
             model_path: std::ptr::null(),
             runtime_path: std::ptr::null(),
@@ -222,6 +284,11 @@ impl envlight_config {
 }
 
 impl envlight_frame {
+    /// All zero but `struct_size`, like `ENVLIGHT_FRAME_INIT`.
+    pub fn sized() -> Self {
+        zeroed_with_size()
+    }
+
     /// Validates the descriptor into a [`Frame`] over the caller's pixels.
     ///
     /// Safety: `data` is null or points to `data_len` readable bytes that outlive the frame.
@@ -250,9 +317,17 @@ impl envlight_frame {
     }
 }
 
+impl envlight_result {
+    /// All zero but `struct_size`, like `ENVLIGHT_RESULT_INIT`.
+    pub fn sized() -> Self {
+        zeroed_with_size()
+    }
+}
+
 impl From<&Estimate> for envlight_result {
     fn from(e: &Estimate) -> Self {
         envlight_result {
+            struct_size: full_size::<Self>(),
             sh_camera: e.sh_camera.to_packed(),
             sh_world: e.sh_world.to_packed(),
             light_direction: e.dominant.direction.to_array(),

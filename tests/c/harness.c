@@ -211,15 +211,14 @@ static uint8_t *layout(const uint8_t *rgb, uint32_t w, uint32_t h, uint32_t form
 }
 static envlight_frame frame_of(const uint8_t *data, size_t len, uint32_t w, uint32_t h, size_t stride,
                                uint32_t format, uint32_t origin, uint32_t encoding) {
-    envlight_frame f;
-    memset(&f, 0, sizeof f);
+    envlight_frame f = ENVLIGHT_FRAME_INIT;
     f.data = data, f.data_len = len, f.width = w, f.height = h, f.stride_bytes = stride;
     f.format = format, f.origin = origin, f.encoding = encoding;
     return f;
 }
 
 static envlight_estimator *new_classical(void) {
-    envlight_config c;
+    envlight_config c = ENVLIGHT_CONFIG_INIT;
     envlight_config_default(&c);
     c.method = ENVLIGHT_METHOD_CLASSICAL;
     envlight_estimator *e = NULL;
@@ -563,7 +562,7 @@ static void test_estimate_sh(void) {
           envlight_last_error_message());
     CHECK(all_finite(out, 27), "estimate_sh output finite");
 
-    envlight_config def;
+    envlight_config def = ENVLIGHT_CONFIG_INIT;
     envlight_config_default(&def);
     if (def.method == ENVLIGHT_METHOD_CLASSICAL) {
         /* no embedded model: the shared estimator is classical; a uniform frame gives a uniform
@@ -586,7 +585,7 @@ static void test_estimate_sh(void) {
     if (e) {
         envlight_frame f = frame_of(img, 64 * 48 * 4, 64, 48, 0, ENVLIGHT_FORMAT_RGBA8, ENVLIGHT_ORIGIN_TOP_LEFT,
                                     ENVLIGHT_ENCODING_SRGB);
-        envlight_result r;
+        envlight_result r = ENVLIGHT_RESULT_INIT;
         EXPECT(st, envlight_estimate(e, &f, NULL, NAN, &r));
         CHECK(memcmp(r.sh_camera, out, sizeof out) == 0, "estimate_sh == default handle estimate");
         envlight_estimator_free(e);
@@ -627,9 +626,10 @@ static void test_estimate_sh(void) {
 /* Handle API                                                                                  */
 
 static void test_config_and_new(void) {
-    envlight_config c;
+    envlight_config c = ENVLIGHT_CONFIG_INIT;
     EXPECT(ENVLIGHT_ERR_NULL_POINTER, envlight_config_default(NULL));
     memset(&c, 0xA5, sizeof c);
+    c.struct_size = sizeof c;
     EXPECT(ENVLIGHT_OK, envlight_config_default(&c));
     CHECK(c.model_path == NULL && c.runtime_path == NULL, "default paths NULL");
     CHECK(c.intra_op_threads == 1 && c.hfov_deg == 75.0f && c.smoothing_half_life_s == 0.0f && c.dering == 1 &&
@@ -684,7 +684,7 @@ static void test_config_and_new(void) {
     }
 
     /* runtime and model errors: CNN without fallback */
-    envlight_config cnn;
+    envlight_config cnn = ENVLIGHT_CONFIG_INIT;
     envlight_config_default(&cnn);
     cnn.method = ENVLIGHT_METHOD_CNN;
     cnn.fallback_to_classical = 0;
@@ -718,7 +718,7 @@ static void test_config_and_new(void) {
         uint8_t *img = make_uniform_rgba(32, 32, 10, 20, 30);
         envlight_frame f = frame_of(img, 32 * 32 * 4, 32, 32, 0, ENVLIGHT_FORMAT_RGBA8, ENVLIGHT_ORIGIN_TOP_LEFT,
                                     ENVLIGHT_ENCODING_SRGB);
-        envlight_result r;
+        envlight_result r = ENVLIGHT_RESULT_INIT;
         EXPECT(ENVLIGHT_OK_FALLBACK, envlight_estimate(e, &f, NULL, NAN, &r));
         CHECK(r.used_fallback == 1, "result.used_fallback = %u", r.used_fallback);
         free(img);
@@ -749,7 +749,7 @@ static void test_config_and_new(void) {
 }
 
 static void test_ort_path(void) {
-    envlight_config cnn;
+    envlight_config cnn = ENVLIGHT_CONFIG_INIT;
     envlight_config_default(&cnn);
     cnn.method = ENVLIGHT_METHOD_CNN;
     cnn.fallback_to_classical = 0;
@@ -775,7 +775,7 @@ static void test_ort_path(void) {
     uint8_t *img = make_uniform_rgba(96, 64, rgb[0], rgb[1], rgb[2]);
     envlight_frame f = frame_of(img, 96 * 64 * 4, 96, 64, 0, ENVLIGHT_FORMAT_RGBA8, ENVLIGHT_ORIGIN_TOP_LEFT,
                                 ENVLIGHT_ENCODING_SRGB);
-    envlight_result r;
+    envlight_result r = ENVLIGHT_RESULT_INIT;
     EXPECT(ENVLIGHT_OK, envlight_estimate(e, &f, NULL, NAN, &r));
     float expect[27] = {0};
     for (int c = 0; c < 3; c++) expect[c * 9] = rgb[c] / 255.0f;
@@ -816,8 +816,9 @@ static void test_ort_path(void) {
     if (e) {
         uint8_t *g = make_uniform_rgba(64, 48, 1, 2, 3);
         envlight_frame gf = frame_of(g, 64 * 48 * 4, 64, 48, 0, 0, 0, 0);
-        envlight_result rr, sent;
+        envlight_result rr = ENVLIGHT_RESULT_INIT, sent = ENVLIGHT_RESULT_INIT;
         memset(&sent, 0xA5, sizeof sent);
+    sent.struct_size = sizeof sent;
         memcpy(&rr, &sent, sizeof rr);
         EXPECT(ENVLIGHT_ERR_INFERENCE, envlight_estimate(e, &gf, NULL, NAN, &rr));
         CHECK(memcmp(&rr, &sent, sizeof rr) == 0, "result untouched after ENVLIGHT_ERR_INFERENCE");
@@ -840,8 +841,9 @@ static void test_estimate_errors(void) {
     uint8_t *rgba = layout(img, 64, 48, ENVLIGHT_FORMAT_RGBA8, 64 * 4, ENVLIGHT_ORIGIN_TOP_LEFT, &len);
     envlight_frame good = frame_of(rgba, len, 64, 48, 0, ENVLIGHT_FORMAT_RGBA8, ENVLIGHT_ORIGIN_TOP_LEFT,
                                    ENVLIGHT_ENCODING_SRGB);
-    envlight_result r, sentinel;
+    envlight_result r = ENVLIGHT_RESULT_INIT, sentinel = ENVLIGHT_RESULT_INIT;
     memset(&sentinel, 0xA5, sizeof sentinel);
+    sentinel.struct_size = sizeof sentinel;
     const float qid[4] = {0, 0, 0, 1};
 #define EXPECT_UNTOUCHED(expected, estimator, frame, q, t)                                 \
     do {                                                                                   \
@@ -940,7 +942,7 @@ static void test_layouts(envlight_estimator *e, const char *label) {
     uint8_t *ref_buf = layout(img, W, H, ENVLIGHT_FORMAT_RGBA8, W * 4, ENVLIGHT_ORIGIN_TOP_LEFT, &len);
     envlight_frame rf = frame_of(ref_buf, len, W, H, 0, ENVLIGHT_FORMAT_RGBA8, ENVLIGHT_ORIGIN_TOP_LEFT,
                                  ENVLIGHT_ENCODING_SRGB);
-    envlight_result ref, r;
+    envlight_result ref = ENVLIGHT_RESULT_INIT, r = ENVLIGHT_RESULT_INIT;
     int32_t st0 = envlight_estimate(e, &rf, NULL, NAN, &ref);
     CHECK(st0 >= 0, "%s reference estimate -> %s", label, envlight_status_name(st0));
     /* the one-call API agrees for the tight RGBA top-left sRGB layout */
@@ -983,7 +985,7 @@ static void test_layouts(envlight_estimator *e, const char *label) {
 
 static void test_classical_closed_forms(void) {
     /* every frame alone (no world probe), so an oriented frame is the same estimate, rotated */
-    envlight_config pc;
+    envlight_config pc = ENVLIGHT_CONFIG_INIT;
     envlight_config_default(&pc);
     pc.method = ENVLIGHT_METHOD_CLASSICAL;
     pc.world_probe = 0;
@@ -992,7 +994,7 @@ static void test_classical_closed_forms(void) {
     /* uniform frames: the whole sphere gets radiance L; c0 = 2 sqrt(pi) L, others 0 */
     const uint8_t v = 128;
     uint8_t *img = make_uniform_rgba(64, 48, v, v, v);
-    envlight_result r;
+    envlight_result r = ENVLIGHT_RESULT_INIT;
     const uint32_t enc[2] = {ENVLIGHT_ENCODING_SRGB, ENVLIGHT_ENCODING_LINEAR};
     for (int k = 0; k < 2; k++) {
         envlight_frame f = frame_of(img, 64 * 48 * 4, 64, 48, 0, ENVLIGHT_FORMAT_RGBA8, ENVLIGHT_ORIGIN_TOP_LEFT, enc[k]);
@@ -1022,7 +1024,7 @@ static void test_classical_closed_forms(void) {
     uint8_t *bl = layout(rgb, 64, 48, ENVLIGHT_FORMAT_RGBA8, 64 * 4, ENVLIGHT_ORIGIN_BOTTOM_LEFT, &len);
     envlight_frame fb = frame_of(bl, len, 64, 48, 0, ENVLIGHT_FORMAT_RGBA8, ENVLIGHT_ORIGIN_BOTTOM_LEFT,
                                  ENVLIGHT_ENCODING_SRGB);
-    envlight_result r2;
+    envlight_result r2 = ENVLIGHT_RESULT_INIT;
     EXPECT(ENVLIGHT_OK, envlight_estimate(e, &fb, NULL, NAN, &r2));
     CHECK(memcmp(r2.sh_camera, r.sh_camera, sizeof r.sh_camera) == 0, "bottom-left buffer gives the same SH");
     /* orientation: world = rotate(camera, q); dominant light and ambient describe the world SH */
@@ -1050,7 +1052,7 @@ static void test_classical_closed_forms(void) {
     EXPECT(ENVLIGHT_OK, envlight_estimator_free(e));
 
     /* temporal smoothing: half-life 1 s; a step from dark to bright moves halfway after 1 s */
-    envlight_config c;
+    envlight_config c = ENVLIGHT_CONFIG_INIT;
     envlight_config_default(&c);
     c.method = ENVLIGHT_METHOD_CLASSICAL;
     c.smoothing_half_life_s = 1.0f;
@@ -1059,7 +1061,7 @@ static void test_classical_closed_forms(void) {
     EXPECT(ENVLIGHT_OK, envlight_estimator_new(&c, &s));
     uint8_t *dark = make_uniform_rgba(32, 32, 40, 40, 40), *bright = make_uniform_rgba(32, 32, 200, 200, 200);
     envlight_frame fd = frame_of(dark, 32 * 32 * 4, 32, 32, 0, 0, 0, 0), fbr = frame_of(bright, 32 * 32 * 4, 32, 32, 0, 0, 0, 0);
-    envlight_result rd, rb, rm, rraw;
+    envlight_result rd = ENVLIGHT_RESULT_INIT, rb = ENVLIGHT_RESULT_INIT, rm = ENVLIGHT_RESULT_INIT, rraw = ENVLIGHT_RESULT_INIT;
     EXPECT(ENVLIGHT_OK, envlight_estimate(s, &fd, NULL, 10.0, &rd));
     EXPECT(ENVLIGHT_OK, envlight_estimate(s, &fbr, NULL, NAN, &rb)); /* no smoothing step: raw */
     EXPECT(ENVLIGHT_OK, envlight_estimate(s, &fbr, NULL, 11.0, &rm));
@@ -1082,7 +1084,7 @@ static void test_classical_closed_forms(void) {
     EXPECT(ENVLIGHT_OK, envlight_estimator_new(&c, &s));
     uint8_t *dark2 = make_uniform_rgba(32, 32, 41, 41, 41), *mid = make_uniform_rgba(32, 32, 80, 80, 80);
     envlight_frame fd2 = frame_of(dark2, 32 * 32 * 4, 32, 32, 0, 0, 0, 0), fmid = frame_of(mid, 32 * 32 * 4, 32, 32, 0, 0, 0, 0);
-    envlight_result h0, h1, h2, hraw;
+    envlight_result h0 = ENVLIGHT_RESULT_INIT, h1 = ENVLIGHT_RESULT_INIT, h2 = ENVLIGHT_RESULT_INIT, hraw = ENVLIGHT_RESULT_INIT;
     EXPECT(ENVLIGHT_OK, envlight_estimate(s, &fd, NULL, 1.0, &h0));
     EXPECT(ENVLIGHT_OK, envlight_estimate(s, &fd2, NULL, 1.1, &h1));
     EXPECT(ENVLIGHT_OK, envlight_estimate(s, &fd2, NULL, NAN, &hraw)); /* one-off: raw, state untouched */
@@ -1103,7 +1105,7 @@ static void test_classical_closed_forms(void) {
    rest 0) in each frame's units, count the frames and grow its coverage; host exposures are
    used as given; bad exposures, orientations and clocks give their documented statuses. */
 static void test_world_probe(void) {
-    envlight_config c;
+    envlight_config c = ENVLIGHT_CONFIG_INIT;
     envlight_config_default(&c);
     CHECK(c.world_probe == 1, "world_probe is on by default (%u)", c.world_probe);
     c.method = ENVLIGHT_METHOD_CLASSICAL;
@@ -1119,7 +1121,7 @@ static void test_world_probe(void) {
                                  ENVLIGHT_ENCODING_LINEAR);
     envlight_frame fb = fa;
     fb.data = b;
-    envlight_result r;
+    envlight_result r = ENVLIGHT_RESULT_INIT;
     EXPECT(ENVLIGHT_OK, envlight_estimate(e, &fa, NULL, NAN, &r));
     CHECK(r.coverage == 0.0f && r.frames_fused == 0, "no orientation: estimated alone");
     float last_cov = 0, worst = 0;
@@ -1144,8 +1146,9 @@ static void test_world_probe(void) {
     CHECK(last_cov > 0.4, "a 345-degree turn covers %.2f of the sphere", last_cov);
     printf("  world probe: uniform world over a 24-frame turn, c0 error %.3g, coverage %.2f\n", worst, last_cov);
     /* bad exposures, orientations: documented statuses, result untouched */
-    envlight_result sentinel, rr;
+    envlight_result sentinel = ENVLIGHT_RESULT_INIT, rr = ENVLIGHT_RESULT_INIT;
     memset(&sentinel, 0xA5, sizeof sentinel);
+    sentinel.struct_size = sizeof sentinel;
     const float qid[4] = {0, 0, 0, 1}, qn[4] = {NAN, 0, 0, 1}, q0[4] = {0, 0, 0, 0};
     envlight_frame f = fa;
     const struct { float exposure; const float *q; double t; int32_t status; } bad[] = {
@@ -1193,7 +1196,7 @@ static void *worker(void *p) {
     for (int it = 0; it < NITER; it++) {
         int k = (a->id + it) % NIMG;
         envlight_frame f = frame_of(t_imgs[k], 96 * 72 * 4, 96, 72, 0, 0, 0, 0);
-        envlight_result r;
+        envlight_result r = ENVLIGHT_RESULT_INIT;
         float out[27];
         if (envlight_estimate(t_shared, &f, NULL, NAN, &r) != ENVLIGHT_OK) a->errors++;
         else if (memcmp(r.sh_camera, t_expect_handle[k], sizeof out) != 0) a->mismatches++;
@@ -1217,7 +1220,7 @@ static void test_threads(void) {
         t_imgs[k] = layout(rgb, 96, 72, ENVLIGHT_FORMAT_RGBA8, 96 * 4, ENVLIGHT_ORIGIN_TOP_LEFT, &len);
         free(rgb);
         envlight_frame f = frame_of(t_imgs[k], len, 96, 72, 0, 0, 0, 0);
-        envlight_result r;
+        envlight_result r = ENVLIGHT_RESULT_INIT;
         EXPECT(ENVLIGHT_OK, envlight_estimate(t_shared, &f, NULL, NAN, &r));
         memcpy(t_expect_handle[k], r.sh_camera, sizeof r.sh_camera);
         t_status_one = envlight_estimate_sh(t_imgs[k], 96, 72, t_expect_one[k]);
@@ -1248,12 +1251,12 @@ static void test_create_free_cycles(void) {
     uint8_t *img = make_uniform_rgba(16, 16, 90, 120, 150);
     envlight_frame f = frame_of(img, 16 * 16 * 4, 16, 16, 0, 0, 0, 0);
     for (int i = 0; i < 1000; i++) {
-        envlight_config c;
+        envlight_config c = ENVLIGHT_CONFIG_INIT;
         envlight_config_default(&c);
         c.method = ENVLIGHT_METHOD_CLASSICAL;
         c.smoothing_half_life_s = (float)(i % 3);
         envlight_estimator *e = NULL;
-        envlight_result r;
+        envlight_result r = ENVLIGHT_RESULT_INIT;
         if (envlight_estimator_new(&c, &e) == ENVLIGHT_OK && envlight_estimate(e, &f, NULL, (double)i, &r) == ENVLIGHT_OK &&
             envlight_estimator_free(e) == ENVLIGHT_OK)
             ok++;
@@ -1261,14 +1264,14 @@ static void test_create_free_cycles(void) {
     CHECK(ok == 1000, "1000 create/estimate/free cycles: %d ok", ok);
     if (g_have_ort) {
         int okc = 0;
-        envlight_config c;
+        envlight_config c = ENVLIGHT_CONFIG_INIT;
         envlight_config_default(&c);
         c.method = ENVLIGHT_METHOD_CNN;
         c.model_path = g_fixture;
         c.fallback_to_classical = 0;
         for (int i = 0; i < 50; i++) {
             envlight_estimator *e = NULL;
-            envlight_result r;
+            envlight_result r = ENVLIGHT_RESULT_INIT;
             if (envlight_estimator_new(&c, &e) == ENVLIGHT_OK && envlight_estimate(e, &f, NULL, NAN, &r) == ENVLIGHT_OK &&
                 envlight_estimator_free(e) == ENVLIGHT_OK)
                 okc++;
@@ -1307,7 +1310,7 @@ static void expect_new_refused(envlight_config cfg, int32_t expected, double lim
 static int32_t t_stack_new = 99, t_stack_est = 99;
 static void *small_stack_worker(void *p) {
     (void)p;
-    envlight_config c;
+    envlight_config c = ENVLIGHT_CONFIG_INIT;
     envlight_config_default(&c);
     c.method = ENVLIGHT_METHOD_CNN; /* the embedded model: the deepest path */
     c.fallback_to_classical = 0;
@@ -1317,7 +1320,7 @@ static void *small_stack_worker(void *p) {
     uint8_t *img = make_uniform_rgba(320, 240, 90, 120, 150);
     envlight_frame f = frame_of(img, 320 * 240 * 4, 320, 240, 0, ENVLIGHT_FORMAT_RGBA8, ENVLIGHT_ORIGIN_TOP_LEFT,
                                 ENVLIGHT_ENCODING_SRGB);
-    envlight_result r;
+    envlight_result r = ENVLIGHT_RESULT_INIT;
     t_stack_est = envlight_estimate(e, &f, NULL, 0.0, &r);
     free(img);
     envlight_estimator_free(e);
@@ -1325,7 +1328,7 @@ static void *small_stack_worker(void *p) {
 }
 
 static void test_hardening(void) {
-    envlight_config cnn;
+    envlight_config cnn = ENVLIGHT_CONFIG_INIT;
     envlight_config_default(&cnn);
     cnn.method = ENVLIGHT_METHOD_CNN;
     cnn.model_path = g_fixture;
@@ -1441,7 +1444,7 @@ int main(int argc, char **argv) {
     test_layouts(cl, "classical");
     envlight_estimator_free(cl);
     if (g_have_ort) {
-        envlight_config c;
+        envlight_config c = ENVLIGHT_CONFIG_INIT;
         envlight_config_default(&c);
         c.method = ENVLIGHT_METHOD_CNN;
         c.model_path = g_fixture;

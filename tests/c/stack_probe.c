@@ -21,7 +21,7 @@ static int32_t st_new = 99, st_est = 99, st_sh = 99;
 
 static void *body(void *arg) {
     (void)arg;
-    envlight_config c;
+    envlight_config c = ENVLIGHT_CONFIG_INIT;
     envlight_config_default(&c);
     c.method = ENVLIGHT_METHOD_CNN;
     c.fallback_to_classical = 0;
@@ -30,9 +30,9 @@ static void *body(void *arg) {
     if (st_new != ENVLIGHT_OK) return NULL;
     static uint8_t px[256 * 192 * 4];
     for (size_t i = 0; i < sizeof px; i++) px[i] = (uint8_t)(i * 7 % 251);
-    envlight_frame f = {px, sizeof px, 256, 192, 0, ENVLIGHT_FORMAT_RGBA8, ENVLIGHT_ORIGIN_TOP_LEFT,
-                        ENVLIGHT_ENCODING_SRGB, 0.0f};
-    envlight_result r;
+    envlight_frame f = ENVLIGHT_FRAME_INIT;
+    f.data = px, f.data_len = sizeof px, f.width = 256, f.height = 192; /* RGBA8, top-left, sRGB: 0 */
+    envlight_result r = ENVLIGHT_RESULT_INIT;
     st_est = envlight_estimate(e, &f, NULL, 0.0, &r);
     float sh[27];
     st_sh = envlight_estimate_sh(px, 256, 192, sh);

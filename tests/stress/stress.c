@@ -24,7 +24,7 @@ static uint8_t frames[NFRAMES][W * H * 4];
 static float reference[NFRAMES][27];
 static float reference_global[NFRAMES][27];
 static envlight_estimator *shared;
-static envlight_config config;
+static envlight_config config = ENVLIGHT_CONFIG_INIT;
 static long per_thread = 10000;
 static int failures;
 static pthread_mutex_t fail_lock = PTHREAD_MUTEX_INITIALIZER;
@@ -58,9 +58,10 @@ static int finite27(const float *v) {
 }
 
 static int estimate_handle(envlight_estimator *e, int k, float out[27]) {
-    envlight_frame f = {frames[k], sizeof frames[k], W, H, 0, ENVLIGHT_FORMAT_RGBA8,
-                        ENVLIGHT_ORIGIN_TOP_LEFT, ENVLIGHT_ENCODING_SRGB, 0.0f /* exposure: unknown */};
-    envlight_result r;
+    envlight_frame f = ENVLIGHT_FRAME_INIT;
+    f.data = frames[k], f.data_len = sizeof frames[k], f.width = W, f.height = H;
+    f.format = ENVLIGHT_FORMAT_RGBA8, f.origin = ENVLIGHT_ORIGIN_TOP_LEFT, f.encoding = ENVLIGHT_ENCODING_SRGB;
+    envlight_result r = ENVLIGHT_RESULT_INIT;
     int32_t st = envlight_estimate(e, &f, NULL, NAN, &r);
     if (st < 0) return st;
     memcpy(out, r.sh_camera, sizeof r.sh_camera);

@@ -10,17 +10,17 @@
 
 int main(void) {
     S(envlight_config);
-    F(envlight_config, method); F(envlight_config, model_path); F(envlight_config, runtime_path);
+    F(envlight_config, struct_size); F(envlight_config, method); F(envlight_config, model_path); F(envlight_config, runtime_path);
     F(envlight_config, intra_op_threads); F(envlight_config, hfov_deg); F(envlight_config, smoothing_half_life_s);
     F(envlight_config, dering); F(envlight_config, fallback_to_classical);
     F(envlight_config, hysteresis_enter); F(envlight_config, hysteresis_exit); F(envlight_config, world_probe);
     F(envlight_config, runtime_search_system);
     S(envlight_frame);
-    F(envlight_frame, data); F(envlight_frame, data_len); F(envlight_frame, width); F(envlight_frame, height);
+    F(envlight_frame, struct_size); F(envlight_frame, data); F(envlight_frame, data_len); F(envlight_frame, width); F(envlight_frame, height);
     F(envlight_frame, stride_bytes); F(envlight_frame, format); F(envlight_frame, origin); F(envlight_frame, encoding);
     F(envlight_frame, exposure);
     S(envlight_result);
-    F(envlight_result, sh_camera); F(envlight_result, sh_world); F(envlight_result, light_direction);
+    F(envlight_result, struct_size); F(envlight_result, sh_camera); F(envlight_result, sh_world); F(envlight_result, light_direction);
     F(envlight_result, light_color); F(envlight_result, ambient_world); F(envlight_result, used_fallback);
     F(envlight_result, coverage); F(envlight_result, frames_fused);
     return 0;

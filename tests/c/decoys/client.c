@@ -12,7 +12,7 @@ int main(int argc, char **argv) {
         fprintf(stderr, "usage: %s SEARCH_SYSTEM MODEL [RUNTIME_PATH]\n", argv[0]);
         return 2;
     }
-    envlight_config c;
+    envlight_config c = ENVLIGHT_CONFIG_INIT;
     envlight_config_default(&c);
     c.method = ENVLIGHT_METHOD_CNN;
     c.fallback_to_classical = 0;

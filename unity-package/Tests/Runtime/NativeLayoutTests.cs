@@ -29,7 +29,30 @@ namespace EnvLight.Tests
                 Assert.AreEqual(expected, actual, parts[0]);
                 checkedCount++;
             }
-            Assert.AreEqual(3 + 12 + 9 + 8, checkedCount, "every struct and field was compared");
+            Assert.AreEqual(3 + 13 + 10 + 9, checkedCount, "every struct and field was compared");
+        }
+
+        [Test]
+        public void EveryStructBeginsWithItsSizeAndTheLibraryChecksIt()
+        {
+            // struct_size first; Sized() sets it to the mirror's size (the C header's ENVLIGHT_*_INIT).
+            foreach (var t in new[] { typeof(envlight_config), typeof(envlight_frame), typeof(envlight_result) })
+                Assert.AreEqual(0, Marshal.OffsetOf(t, "struct_size").ToInt64(), t.Name + ".struct_size");
+            Assert.AreEqual((uint)Marshal.SizeOf(typeof(envlight_config)), envlight_config.Sized().struct_size);
+            Assert.AreEqual((uint)Marshal.SizeOf(typeof(envlight_frame)), envlight_frame.Sized().struct_size);
+            Assert.AreEqual((uint)Marshal.SizeOf(typeof(envlight_result)), envlight_result.Sized().struct_size);
+            // A struct without its size is refused by the library, and nothing is written into it.
+            var bare = default(envlight_config);
+            Assert.AreEqual((int)EnvLightStatus.InvalidArgument, Native.envlight_config_default(ref bare));
+            Assert.AreEqual(0u, bare.intra_op_threads, "nothing written");
+            var cfg = envlight_config.Sized();
+            Assert.AreEqual((int)EnvLightStatus.Ok, Native.envlight_config_default(ref cfg));
+            Assert.AreEqual(1u, cfg.intra_op_threads, "defaults written");
+            Assert.AreEqual(EnvLightAbi.SizeOf<envlight_config>(), cfg.struct_size, "struct_size is never written");
+            // The library is of this mirror's major version and at least its minor version.
+            var v = Native.Version.Split('.');
+            Assert.AreEqual(EnvLightAbi.VersionMajor, int.Parse(v[0]), "major version of " + Native.Version);
+            Assert.GreaterOrEqual(int.Parse(v[1]), EnvLightAbi.VersionMinor, "minor version of " + Native.Version);
         }
     }
 }
@@ -84,6 +107,9 @@ namespace EnvLight.Tests
                 string name = m.Groups[1].Value;
                 long value = long.Parse(m.Groups[2].Value);
                 if (name == "ENVLIGHT_SH_FLOATS") { Assert.AreEqual(Native.ShFloats, value); continue; }
+                if (name == "ENVLIGHT_VERSION_MAJOR") { Assert.AreEqual(EnvLightAbi.VersionMajor, value, name); continue; }
+                if (name == "ENVLIGHT_VERSION_MINOR") { Assert.AreEqual(EnvLightAbi.VersionMinor, value, name); continue; }
+                if (name == "ENVLIGHT_VERSION_PATCH") { Assert.AreEqual(EnvLightAbi.VersionPatch, value, name); continue; }
                 Type t = null; string rest = null;
                 foreach (var kv in prefixes)
                 {

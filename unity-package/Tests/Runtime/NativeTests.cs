@@ -264,8 +264,8 @@ namespace EnvLight.Tests
             // The raw native call, past the managed check: the library's own bound is the same number.
             foreach (uint n in new[] { max, max + 1 })
             {
-                envlight_config cfg;
-                Native.Check(Native.envlight_config_default(out cfg), "envlight_config_default");
+                var cfg = envlight_config.Sized();
+                Native.Check(Native.envlight_config_default(ref cfg), "envlight_config_default");
                 cfg.method = (uint)EnvLightMethod.Classical;
                 cfg.intra_op_threads = n;
                 EstimatorHandle h;

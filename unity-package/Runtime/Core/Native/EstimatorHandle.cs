@@ -96,8 +96,8 @@ namespace EnvLight
             if (options.IntraOpThreads < 1 || options.IntraOpThreads > EstimatorOptions.MaxIntraOpThreads)
                 throw new EnvLightException(EnvLightStatus.InvalidArgument, "ENVLIGHT_ERR_INVALID_ARGUMENT", "EstimatorHandle.Create",
                     "IntraOpThreads is " + options.IntraOpThreads + "; must be 1.." + EstimatorOptions.MaxIntraOpThreads);
-            envlight_config cfg;
-            Native.Check(Native.envlight_config_default(out cfg), "envlight_config_default");
+            var cfg = envlight_config.Sized();
+            Native.Check(Native.envlight_config_default(ref cfg), "envlight_config_default");
             if (options.Method.HasValue) cfg.method = (uint)options.Method.Value;
             cfg.intra_op_threads = options.IntraOpThreads;
             cfg.hfov_deg = options.HorizontalFovDegrees;
@@ -211,12 +211,13 @@ namespace EnvLight
             if (rgba == null) throw new ArgumentNullException("rgba");
             if (into == null) throw new ArgumentNullException("into");
             if (orientationXyzw != null && orientationXyzw.Length < 4) throw new ArgumentException("orientation needs 4 floats", "orientationXyzw");
-            envlight_result res;
+            var res = envlight_result.Sized();
             int status;
             fixed (byte* px = rgba)
             {
                 var frame = new envlight_frame
                 {
+                    struct_size = EnvLightAbi.SizeOf<envlight_frame>(),
                     data = (IntPtr)px,
                     data_len = (UIntPtr)(ulong)rgba.Length,
                     width = (uint)Math.Max(0, width),
@@ -230,11 +231,11 @@ namespace EnvLight
                 if (orientationXyzw != null)
                 {
                     fixed (float* q = orientationXyzw)
-                        status = Native.envlight_estimate(estimator, ref frame, q, timestampSeconds, out res);
+                        status = Native.envlight_estimate(estimator, ref frame, q, timestampSeconds, ref res);
                 }
                 else
                 {
-                    status = Native.envlight_estimate(estimator, ref frame, null, timestampSeconds, out res);
+                    status = Native.envlight_estimate(estimator, ref frame, null, timestampSeconds, ref res);
                 }
             }
             into.Status = Native.Check(status, "envlight_estimate");

@@ -37,13 +37,13 @@ namespace EnvLight
         public static extern int envlight_estimate_sh(byte[] rgba, uint width, uint height, [Out] float[] out27);
 
         [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
-        public static extern int envlight_config_default(out envlight_config config);
+        public static extern int envlight_config_default(ref envlight_config config);
 
         [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
         public static extern int envlight_estimator_new(ref envlight_config config, out EstimatorHandle estimator);
 
         [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
-        public static extern unsafe int envlight_estimate(EstimatorHandle estimator, ref envlight_frame frame, float* orientationXyzw, double timestampS, out envlight_result result);
+        public static extern unsafe int envlight_estimate(EstimatorHandle estimator, ref envlight_frame frame, float* orientationXyzw, double timestampS, ref envlight_result result);
 
         [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
         public static extern int envlight_estimator_reset(EstimatorHandle estimator);

@@ -1,6 +1,8 @@
 // 1:1 blittable mirrors of the structs and constants in include/envlight.h (generated from
-// src/ffi.rs). Field order, types and sizes must match the header exactly; NativeLayoutTests
-// checks the sizes and offsets against the C ABI.
+// src/ffi/). Field order, types and sizes must match the header exactly; NativeLayoutTests
+// checks the sizes and offsets against the C ABI. Each struct begins with struct_size, which the
+// library reads to know how much of the struct this mirror has: create them with Sized() (the C
+// header's ENVLIGHT_*_INIT), never with a bare `new` or `default`.
 using System;
 using System.Runtime.InteropServices;
 
@@ -56,14 +58,27 @@ namespace EnvLight
         Linear = 1,
     }
 
+    /// <summary>The C ABI's version this mirror was written for (ENVLIGHT_VERSION_* in the header).</summary>
+    public static class EnvLightAbi
+    {
+        public const int VersionMajor = 1;
+        public const int VersionMinor = 0;
+        public const int VersionPatch = 0;
+
+        /// <summary>sizeof(T) of a mirror: the struct_size the library must be told.</summary>
+        public static uint SizeOf<T>() where T : struct { return (uint)Marshal.SizeOf(typeof(T)); }
+    }
+
     /// <summary>
-    /// envlight_config. Always start from <see cref="Native.envlight_config_default"/> so fields
-    /// added later keep their defaults. The two string fields are UTF-8, NUL-terminated, borrowed
-    /// only during envlight_estimator_new (see <see cref="EstimatorHandle.Create"/>).
+    /// envlight_config. Start from <see cref="Sized"/> and <see cref="Native.envlight_config_default"/>
+    /// so fields added later keep their defaults. The two string fields are UTF-8, NUL-terminated,
+    /// borrowed only during envlight_estimator_new (see <see cref="EstimatorHandle.Create"/>).
     /// </summary>
     [StructLayout(LayoutKind.Sequential)]
     public struct envlight_config
     {
+        /// <summary>sizeof(envlight_config) as this mirror declares it; set by <see cref="Sized"/>.</summary>
+        public uint struct_size;
         public uint method;
         public IntPtr model_path;
         public IntPtr runtime_path;
@@ -77,12 +92,17 @@ namespace EnvLight
         /// <summary>1 = fuse oriented frames into the world-space probe (default), 0 = per frame.</summary>
         public uint world_probe;
         public uint runtime_search_system;
+
+        /// <summary>All zero but struct_size (ENVLIGHT_CONFIG_INIT).</summary>
+        public static envlight_config Sized() { return new envlight_config { struct_size = EnvLightAbi.SizeOf<envlight_config>() }; }
     }
 
     /// <summary>envlight_frame: a frame descriptor; the pixels are borrowed for the call only.</summary>
     [StructLayout(LayoutKind.Sequential)]
     public struct envlight_frame
     {
+        /// <summary>sizeof(envlight_frame) as this mirror declares it; set by <see cref="Sized"/>.</summary>
+        public uint struct_size;
         public IntPtr data;
         public UIntPtr data_len;
         public uint width;
@@ -94,12 +114,17 @@ namespace EnvLight
         public uint encoding;
         /// <summary>Relative exposure (pixel = radiance × exposure); 0 = unknown, estimated.</summary>
         public float exposure;
+
+        /// <summary>All zero but struct_size (ENVLIGHT_FRAME_INIT).</summary>
+        public static envlight_frame Sized() { return new envlight_frame { struct_size = EnvLightAbi.SizeOf<envlight_frame>() }; }
     }
 
     /// <summary>envlight_result: SH arrays follow the SH contract (sh[c*9+i], radiance, Unity axes).</summary>
     [StructLayout(LayoutKind.Sequential)]
     public unsafe struct envlight_result
     {
+        /// <summary>sizeof(envlight_result) as this mirror declares it; set by <see cref="Sized"/>, never written by the library.</summary>
+        public uint struct_size;
         public fixed float sh_camera[27];
         public fixed float sh_world[27];
         public fixed float light_direction[3];
@@ -110,5 +135,8 @@ namespace EnvLight
         public float coverage;
         /// <summary>Frames fused into the world probe since it last started (0 when alone).</summary>
         public uint frames_fused;
+
+        /// <summary>All zero but struct_size (ENVLIGHT_RESULT_INIT).</summary>
+        public static envlight_result Sized() { return new envlight_result { struct_size = EnvLightAbi.SizeOf<envlight_result>() }; }
     }
 }
