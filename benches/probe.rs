@@ -82,6 +82,7 @@ fn probe(c: &mut Criterion) {
                 exposure: None,
                 prior,
                 clip_radiance: None,
+                hidden: None,
             };
             black_box(p.update(black_box(&obs)).unwrap())
         })

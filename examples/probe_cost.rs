@@ -71,6 +71,7 @@ fn main() {
                     exposure: None,
                     prior,
                     clip_radiance: None,
+                    hidden: None,
                 };
                 black_box(p.update(black_box(&obs)).unwrap());
             }

@@ -41,6 +41,7 @@ use crate::frame::{CellSaturation, Frame};
 pub use crate::model::ModelSource;
 use crate::model::{check_intra_op_threads, embedded_model, Model, ModelOptions};
 use crate::pose;
+use crate::probe::hidden::HiddenLight;
 use crate::probe::{Observation, ProbeConfig, WorkingImage, WorldProbe};
 use crate::sh::{self, DominantLight, ShCoefficients};
 use crate::temporal::{Hysteresis, TemporalFilter};
@@ -166,6 +167,8 @@ struct ProbeState {
     probe: WorldProbe,
     input: Vec<f32>,
     cells: Vec<CellSaturation>,
+    /// The hidden-light model (`None` if its embedded trees did not load: the probe's rule).
+    hidden: Option<HiddenLight>,
 }
 
 /// The one check on a backend's raw SH (camera-only and probe paths alike): never pass
@@ -234,6 +237,7 @@ impl Estimator {
             probe: WorldProbe::new(ProbeConfig { hfov_deg: config.hfov_deg, ..ProbeConfig::default() })?,
             input: Vec::new(),
             cells: Vec::new(),
+            hidden: HiddenLight::new().ok(),
         };
         Ok(Estimator {
             config,
@@ -312,6 +316,8 @@ impl Estimator {
         st.cells.resize(n, CellSaturation::default());
         frame.write_model_input(w, h, &mut st.input);
         frame.scan_saturation(w, h, &mut st.cells);
+        let hfov = st.probe.config().hfov_deg;
+        let hidden = st.hidden.as_mut().map(|m| &*m.estimate(frame, hfov, w, h));
         // A model with the `clip` output (docs/DESIGN.md) tells the probe the radiance behind
         // the clipped pixels (its log, in frame units); without it the probe uses its own rule.
         let (prior, clip_radiance) = match &self.backend {
@@ -330,6 +336,7 @@ impl Estimator {
             exposure: frame.exposure(),
             prior,
             clip_radiance,
+            hidden,
         })?;
         Ok((out.sh_world, out.coverage, out.frames_fused))
     }

@@ -398,8 +398,18 @@ impl<'a> Frame<'a> {
         total
     }
 
+    /// The 8-bit → linear table of the frame's encoding and the byte offsets of R, G, B in one
+    /// pixel, for scans that read pixels in place ([`crate::probe::blobs`]).
+    pub(crate) fn linear_table_and_offsets(&self) -> (&'static [f32; 256], [usize; 3]) {
+        let lut = match self.encoding {
+            Encoding::Srgb => colour::srgb8_to_linear_table(),
+            Encoding::Linear => identity_table(),
+        };
+        (lut, self.format.rgb_offsets())
+    }
+
     /// Image row `y` (0 = top) of the caller's buffer: `width × bpp` bytes.
-    fn row_bytes(&self, y: usize) -> &[u8] {
+    pub(crate) fn row_bytes(&self, y: usize) -> &[u8] {
         let buf_row = if self.origin == Origin::BottomLeft { self.height as usize - 1 - y } else { y };
         let start = buf_row * self.stride;
         &self.data[start..start + self.width as usize * self.format.bytes_per_pixel()]
@@ -489,14 +499,14 @@ fn samples_along(len: usize, step: usize) -> u32 {
 /// The bytes of a 64-byte block of pixels that hold an R, G or B channel (0xFF) and those that
 /// do not (0: alpha). A block holds whole 4-byte pixels; with 3 bytes per pixel every byte is a
 /// channel.
-fn channel_mask(bpp: usize, offs: [usize; 3]) -> [u8; 64] {
+pub(crate) fn channel_mask(bpp: usize, offs: [usize; 3]) -> [u8; 64] {
     std::array::from_fn(|i| if bpp != 4 || offs.contains(&(i % 4)) { 0xFF } else { 0 })
 }
 
 /// True when any pixel of `row` has a channel at [`CLIPPED_CODE`] (`mask` from
 /// [`channel_mask`]). Branch-free over 64-byte blocks, so it vectorises: the bytewise maximum of
 /// the channel bytes reaches 0xFF exactly when a channel is clipped.
-fn row_has_clipped(row: &[u8], mask: &[u8; 64]) -> bool {
+pub(crate) fn row_has_clipped(row: &[u8], mask: &[u8; 64]) -> bool {
     debug_assert_eq!(CLIPPED_CODE, u8::MAX, "the maximum test below assumes a clipped code of 0xFF");
     let (blocks, rest) = row.as_chunks::<64>();
     let mut acc = [0u8; 64];

@@ -53,6 +53,7 @@ fn probe_updates_do_not_allocate_after_warm_up() {
             exposure: None,
             prior,
             clip_radiance: None,
+            hidden: None,
         };
         probe.update(&obs).unwrap()
     };
@@ -91,6 +92,7 @@ fn probe_updates_do_not_allocate_after_warm_up() {
             exposure: Some(1.0),
             prior,
             clip_radiance: Some([4.0; 3]),
+            hidden: None,
         };
         probe.update(&obs).unwrap();
     }

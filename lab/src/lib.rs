@@ -1,6 +1,7 @@
 //! envlight's lab: everything that produces evidence for the shipped library but does not ship.
 //!
 //! * [`panorama`]: HDR equirect panoramas (`.hdr`/`.exr`), sanitised and sampled by direction.
+//! * [`clipdata`]: training rows of the hidden-light model (`envlight clip-features`).
 //! * [`dataset`]: mixed-reality training views with exact ground truth (`envlight dataset`).
 //! * [`synth`]: procedural HDR scenes for training (`envlight synth`).
 //! * [`eval`]: metrics, baselines and the evaluator (`envlight eval`).
@@ -9,6 +10,7 @@
 //!
 //! The shipped library is the `envlight` crate; this crate depends on it, never the reverse.
 
+pub mod clipdata;
 pub mod dataset;
 pub mod eval;
 pub mod panorama;

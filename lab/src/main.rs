@@ -24,6 +24,8 @@ enum Command {
     ProjectSh(cli::project_sh::Args),
     /// Time every model against the paper replica and join with evaluation metrics.
     BenchModels(cli::bench_models::Args),
+    /// Dump the clipped blobs of varied views with their features and exact targets (hidden-light model).
+    ClipFeatures(cli::clip_features::Args),
     /// Render procedural HDR panoramas (indoor rooms with radiosity, outdoor skies) for training.
     Synth(cli::synth::Args),
 }
@@ -38,6 +40,7 @@ fn main() {
         Command::ProjectSh(a) => cli::project_sh::run(a),
         Command::BenchModels(a) => cli::bench_models::run(a),
         Command::Synth(a) => cli::synth::run(a),
+        Command::ClipFeatures(a) => cli::clip_features::run(a),
     };
     if let Err(e) = result {
         eprintln!("envlight: error: {e}");

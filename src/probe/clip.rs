@@ -78,6 +78,21 @@ impl ClipRule {
     }
 }
 
+/// What the probe's irradiance match (`crate::probe` module docs, step 6) may do to the
+/// hidden-light model's estimate ([`crate::probe::hidden`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum HiddenMatch {
+    /// Nothing: the estimate is taken as given.
+    None,
+    /// Scale all of it, as it scales the area rule's (the model only places the light).
+    Scale,
+    /// Keep it, and add only the light the prior wants beyond it, spread over the share of the
+    /// saturated texels that may be the bright tail (the sun, sunlit windows, bare bulbs: what
+    /// local context under-predicts).
+    #[default]
+    Tail,
+}
+
 /// The clipped pixels of one frame, as the saturation scan saw them.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ClippedReading {

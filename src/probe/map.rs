@@ -8,7 +8,9 @@
 //! * `radiance` — their weighted mean RGB, clipped pixels restored;
 //! * `clipped` — their weighted mean clipped share (the saturation state: 0 = measured,
 //!   1 = every pixel behind it was saturated, so its value is the restoration's guess);
-//! * `last_seen` — the frame counter of the last observation (its age).
+//! * `last_seen` — the frame counter of the last observation (its age);
+//! * `far` — their weighted mean share of samples that the hidden-light model
+//!   ([`super::hidden`]) thinks may be the bright tail (merged as `clipped` is).
 //!
 //! # One observation `o` of texel `j` (coverage κ, clipped share c), after the frame's exposure
 //! is known — the first rule that applies:
@@ -75,9 +77,10 @@ struct Splat {
     /// Σ Ω_p · L_p as read (clipped pixels at their reading), once `read_apart`; until the
     /// texel's first clipped pixel the two sums are the same numbers, so only `radiance` is kept.
     read: [f32; 3],
-    /// Σ Ω_p and Σ Ω_p · c_p.
+    /// Σ Ω_p, Σ Ω_p · c_p and Σ Ω_p · far_p.
     omega: f32,
     clipped: f32,
+    far: f32,
     read_apart: bool,
 }
 
@@ -92,7 +95,7 @@ impl Splat {
                     add_scaled(&mut self.read, omega, v);
                 }
             }
-            PixelValue::Clipped { restored, read, share } => {
+            PixelValue::Clipped { restored, read, share, far } => {
                 if !self.read_apart {
                     self.read = self.radiance;
                     self.read_apart = true;
@@ -100,6 +103,7 @@ impl Splat {
                 add_scaled(&mut self.radiance, omega, restored);
                 add_scaled(&mut self.read, omega, read);
                 self.clipped += omega * share;
+                self.far += omega * far;
             }
         }
         self.omega += omega;
@@ -120,8 +124,9 @@ impl Splat {
 pub enum PixelValue {
     /// No clipped sample: the reading is the radiance.
     Measured([f32; 3]),
-    /// Some samples clipped: the restored radiance, the mean as read and the clipped share.
-    Clipped { restored: [f32; 3], read: [f32; 3], share: f32 },
+    /// Some samples clipped: the restored radiance, the mean as read, the clipped share and the
+    /// share that may be the bright tail (0 without the hidden-light model).
+    Clipped { restored: [f32; 3], read: [f32; 3], share: f32, far: f32 },
 }
 
 /// `sum += w · v`, per channel.
@@ -161,6 +166,7 @@ pub struct RadianceMap {
     pub read: Vec<[f32; 3]>,
     pub clipped: Vec<f32>,
     pub last_seen: Vec<u32>,
+    pub far: Vec<f32>,
     splat: Vec<Splat>,
     /// Texels the current frame touched, in first-touch order.
     touched: Vec<u32>,
@@ -179,6 +185,7 @@ impl RadianceMap {
             read: vec![[0.0; 3]; texels],
             clipped: vec![0.0; texels],
             last_seen: vec![0; texels],
+            far: vec![0.0; texels],
             splat: vec![Splat::default(); texels],
             touched: Vec::with_capacity(texels),
             pixel_texel: Vec::new(),
@@ -193,6 +200,7 @@ impl RadianceMap {
         self.read.fill([0.0; 3]);
         self.clipped.fill(0.0);
         self.last_seen.fill(0);
+        self.far.fill(0.0);
     }
 
     /// True when no texel holds an observation.
@@ -226,6 +234,12 @@ impl RadianceMap {
             }
             s.add(omega, pixel(p));
         }
+    }
+
+    /// The current splat's share of texel `t` that may be the bright tail.
+    fn far_share(&self, t: usize) -> f32 {
+        let s = &self.splat[t];
+        (s.far / s.omega).clamp(0.0, 1.0)
     }
 
     /// The current splat of texel `t`: (restored mean, read mean, coverage κ ≤ 1, clipped share).
@@ -352,6 +366,7 @@ impl RadianceMap {
             let m_read = self.read[t];
             self.read[t] = std::array::from_fn(|ch| a * m_read[ch] + b * o_read[ch]);
             self.clipped[t] = a * self.clipped[t] + b * c;
+            self.far[t] = a * self.far[t] + b * self.far_share(t);
             self.weight[t] = w_new.min(WEIGHT_MAX);
             self.last_seen[t] = frame;
         }
@@ -378,6 +393,7 @@ impl RadianceMap {
                 self.read[t] = [0.0; 3];
                 self.clipped[t] = 0.0;
                 self.last_seen[t] = 0;
+                self.far[t] = 0.0;
             } else {
                 newest = newest.max(Some(self.last_seen[t]));
             }
@@ -411,7 +427,7 @@ mod tests {
     fn splat_uniform(map: &mut RadianceMap, cube: &CubeMap, rays: &CameraRays, q: Quat, v: f32, clip: f32) {
         map.splat_frame(cube, rays, Mat3::from_quat(q), |_| {
             if clip > 0.0 {
-                PixelValue::Clipped { restored: [v; 3], read: [v.min(1.0); 3], share: clip }
+                PixelValue::Clipped { restored: [v; 3], read: [v.min(1.0); 3], share: clip, far: 0.0 }
             } else {
                 PixelValue::Measured([v; 3])
             }

@@ -19,8 +19,13 @@
 //!    camera-to-world orientation, and lands in that direction's texel.
 //! 2. **Clipped pixels** are found at the source resolution ([`crate::frame::Frame::scan_saturation`]):
 //!    the working pixels that contain any get their exact linear mean rebuilt with the clipped
-//!    part at the frame's **clipped radiance** ([`clip`]: given by the caller — a learned model
-//!    output — or the model-free area rule).
+//!    part at the **hidden light** of the cell: the hidden-light model's estimate for the blobs
+//!    that fall in it ([`hidden`], [`Observation::hidden`]: per 8-connected clipped blob at the
+//!    frame's resolution, from its clip pattern, size, rim and falloff), else the frame's
+//!    **clipped radiance** ([`clip`]: given by the caller — a learned model output — or the
+//!    model-free area rule). With the model, each pixel also carries the share of its samples
+//!    that may be the **bright tail** (the model's probability that its blob is more than 55×
+//!    the clip level), merged per texel like the clipped share ([`map`]).
 //! 3. **Exposure.** `e_t` (frame units per map unit: pixel = map radiance × `e_t`) is the host's
 //!    exposure when it gives one (one unknown factor between host and map units, fixed by the
 //!    first frame that has both); otherwise the median luminance ratio between the frame and
@@ -68,6 +73,13 @@
 //!    not just its total, so hidden light is kept where the CNN sees the light come from and
 //!    not elsewhere. The factor is in [0, 50]: the estimate never drops below what the frames
 //!    read. A caller's clipped radiance (a learned `clip` output) is taken as given.
+//!    **With the hidden-light model** ([`ProbeConfig::hidden_match`], default
+//!    [`HiddenMatch::Tail`]) the model's estimate is kept as it is — per blob it is several
+//!    times closer than the area rule — and the match only *adds*: the least-squares luminance
+//!    per steradian of bright-tail share that brings the irradiance closest to the target, at
+//!    least 0. Light the local context cannot see (the sun behind a small clipped disc) is then
+//!    still found where the CNN's prior says it is, and where the prior asks for no more than
+//!    the model restored, the model's estimate stands alone.
 //!
 //! # Time
 //! Timestamps only detect interruptions: time going backwards (a new clock, a replayed stream)
@@ -86,8 +98,11 @@
 //! Every buffer is allocated when the probe is built or when the working size or field of view
 //! changes; none per frame.
 
+pub mod blobs;
 pub mod clip;
+pub mod forest;
 pub mod geometry;
+pub mod hidden;
 pub mod map;
 
 use std::sync::{Arc, OnceLock};
@@ -98,8 +113,9 @@ use crate::colour::{luminance, srgb8_to_linear_table};
 use crate::error::Error;
 use crate::frame::CellSaturation;
 use crate::sh::{self, ShCoefficients};
-use clip::{clipped_radiance, ClipRestoration, ClippedReading};
+use clip::{clipped_radiance, ClipRestoration, ClippedReading, HiddenMatch};
 use geometry::{CameraRays, CubeMap};
+use hidden::HiddenCell;
 use map::{Overlap, PixelValue, RadianceMap, WEIGHT_FULL};
 
 /// Texels per cube-face side: 6 × 16² = 1536 texels, 5.6° at the face centres — several
@@ -165,6 +181,9 @@ pub struct ProbeConfig {
     /// scaled to bring the estimate's irradiance closest to `irradiance_match ×` the prior's
     /// once half of the sphere is seen. 0 = off (the restoration as it is).
     pub irradiance_match: f32,
+    /// What the irradiance match may do to the hidden-light model's estimate, when a frame
+    /// comes with one ([`Observation::hidden`]).
+    pub hidden_match: HiddenMatch,
 }
 
 impl Default for ProbeConfig {
@@ -179,6 +198,7 @@ impl Default for ProbeConfig {
             gap_s: 2.0,
             fill: PriorFill::Plain,
             irradiance_match: IRRADIANCE_MATCH,
+            hidden_match: HiddenMatch::default(),
         }
     }
 }
@@ -210,6 +230,10 @@ pub struct Observation<'a> {
     /// The mean true linear radiance of the frame's clipped pixels per channel, in frame units
     /// (the model's `clip` output, exponentiated); `None` = the probe's own rule.
     pub clip_radiance: Option<[f32; 3]>,
+    /// The hidden-light model's estimate on the working grid ([`hidden::HiddenLight::estimate`]
+    /// with the working image's size), used for the cells it covers; `None` = the probe's own
+    /// rule. A `clip_radiance` takes precedence.
+    pub hidden: Option<&'a [HiddenCell]>,
 }
 
 /// The probe's estimate after one frame.
@@ -311,6 +335,9 @@ pub struct WorldProbe {
     /// A frame since the last restart came with the caller's clipped radiance: the restoration
     /// is the caller's knowledge, not the area rule's guess, and the irradiance match leaves it be.
     clip_given: bool,
+    /// A frame since the last restart came with the hidden-light model's estimate: the match
+    /// follows [`ProbeConfig::hidden_match`].
+    learned: bool,
 }
 
 /// The shared default cube map (its basis integrals take a few milliseconds to build).
@@ -348,6 +375,7 @@ impl WorldProbe {
             epoch: None,
             evidence: 0,
             clip_given: false,
+            learned: false,
         })
     }
 
@@ -376,6 +404,7 @@ impl WorldProbe {
         self.epoch = None;
         self.evidence = 0;
         self.clip_given = false;
+        self.learned = false;
     }
 
     /// Fuses one frame and returns the estimate (module docs). Errors: `NonFinite` /
@@ -429,6 +458,7 @@ impl WorldProbe {
         }
         if !held {
             self.clip_given |= obs.clip_radiance.is_some();
+            self.learned |= obs.clip_radiance.is_none() && obs.hidden.is_some();
             self.fused += 1;
             self.stamp += 1;
             self.map.merge(&self.cube, e, self.stamp);
@@ -489,9 +519,15 @@ impl WorldProbe {
             }
             let inv = 1.0 / cell.samples as f32;
             let n = cell.clipped as f32;
-            let restored = std::array::from_fn(|c| (cell.unclipped_linear[c] + n * clip_r[c]) * inv);
-            let read = std::array::from_fn(|c| (cell.unclipped_linear[c] + cell.clipped_linear[c]) * inv);
-            PixelValue::Clipped { restored, read, share: n * inv }
+            // The model's estimate for the cell where it has one (not with a caller's clip).
+            let learned =
+                obs.hidden.filter(|_| obs.clip_radiance.is_none()).and_then(|h| Some((h[p].mean()?, h[p])));
+            let (r, far) = learned.map_or((clip_r, 0.0), |(m, h)| (m, h.far / h.clipped as f32));
+            let read: [f32; 3] =
+                std::array::from_fn(|c| (cell.unclipped_linear[c] + cell.clipped_linear[c]) * inv);
+            let restored =
+                std::array::from_fn(|c| ((cell.unclipped_linear[c] + n * r[c]) * inv).max(read[c]));
+            PixelValue::Clipped { restored, read, share: n * inv, far: far * n * inv }
         });
     }
 
@@ -555,6 +591,7 @@ impl WorldProbe {
     fn restart(&mut self, obs: &Observation<'_>) -> (f32, ExposureSource) {
         self.evidence = 0;
         self.clip_given = false;
+        self.learned = false;
         let kept = self.epoch.take().map_or(0, |since| self.map.forget_before(since));
         let exposure = if kept > 0 {
             self.fused = kept;
@@ -612,21 +649,28 @@ impl WorldProbe {
                 let ym = luminance(*m);
                 let colour = if ym > 0.0 { m.map(|v| v / ym) } else { [1.0; 3] };
                 add_projection(&mut sums.spread, &colour, share, b);
+                let far = a * map.far[t];
+                if far > 0.0 {
+                    add_projection(&mut sums.far, &colour, far, b);
+                    sums.far_sr += far * omega;
+                }
             }
         }
         let coverage = (sums.covered / (4.0 * std::f32::consts::PI)).clamp(0.0, 1.0);
         let (hidden_scale, per_sr) = self.irradiance_match(&sums, coverage);
+        // The extra light goes to the saturated share, or to the share that may be the bright
+        // tail when the hidden-light model restored it (clip.rs, `HiddenMatch::Tail`).
+        let tail = self.learned && self.config.hidden_match == HiddenMatch::Tail;
+        let (extra, extra_sr) = if tail { (&sums.far, sums.far_sr) } else { (&sums.spread, sums.saturated) };
         let rgb = std::array::from_fn(|c| {
-            std::array::from_fn(|i| {
-                sums.base[c][i] + hidden_scale * sums.hidden[c][i] + per_sr * sums.spread[c][i]
-            })
+            std::array::from_fn(|i| sums.base[c][i] + hidden_scale * sums.hidden[c][i] + per_sr * extra[c][i])
         });
         let energies = ProbeEnergies {
             prior: sums.prior_energy,
             read: sums.base_energy,
             hidden: sums.hidden_energy,
             saturated_sr: sums.saturated,
-            estimate: sums.base_energy + hidden_scale * sums.hidden_energy + per_sr * sums.saturated,
+            estimate: sums.base_energy + hidden_scale * sums.hidden_energy + per_sr * extra_sr,
         };
         (ShCoefficients { rgb }, coverage, energies)
     }
@@ -677,7 +721,8 @@ impl WorldProbe {
     /// − base⟩ / ⟨extra, extra⟩`, at least 0. `(1, 0)` when off.
     fn irradiance_match(&self, sums: &EstimateSums, coverage: f32) -> (f32, f32) {
         let beta = self.config.irradiance_match;
-        if beta <= 0.0 || self.clip_given || sums.saturated <= 0.0 || sums.prior_energy <= 0.0 {
+        let given = self.learned && self.config.hidden_match == HiddenMatch::None;
+        if beta <= 0.0 || self.clip_given || given || sums.saturated <= 0.0 || sums.prior_energy <= 0.0 {
             return (1.0, 0.0);
         }
         let target = 1.0 + (beta - 1.0) * (coverage / MATCH_RAMP_COVERAGE).min(1.0);
@@ -690,6 +735,11 @@ impl WorldProbe {
                 0.0
             }
         };
+        if self.learned && self.config.hidden_match == HiddenMatch::Tail {
+            // The model's estimate stands; only light the prior wants beyond it is added, where
+            // the bright tail may be.
+            return (1.0, if sums.far_sr > 0.0 { fit(&sums.far, clip::R_MAX) } else { 0.0 });
+        }
         if sums.hidden_energy > 0.0 {
             (fit(&sums.hidden, MATCH_SCALE_MAX), 0.0)
         } else {
@@ -712,6 +762,10 @@ struct EstimateSums {
     /// Saturated share in the texels' own colour, `α_j · clipped_j · colour_j`, and its solid angle.
     spread: [[f32; 9]; 3],
     saturated: f32,
+    /// The share that may be the bright tail in the texels' colour, `α_j · far_j · colour_j`,
+    /// and its solid angle.
+    far: [[f32; 9]; 3],
+    far_sr: f32,
     prior_energy: f32,
     covered: f32,
 }
@@ -793,6 +847,14 @@ fn validate(obs: &Observation<'_>) -> Result<Quat, Error> {
     }
     if !obs.prior.is_finite() {
         return Err(Error::non_finite("prior SH"));
+    }
+    if let Some(h) = obs.hidden {
+        if h.len() != n {
+            return Err(Error::invalid_size(format!("probe hidden light has {} cells; needs {n}", h.len())));
+        }
+        if h.iter().any(|c| !(c.radiance.iter().all(|v| v.is_finite() && *v >= 0.0) && c.far.is_finite())) {
+            return Err(Error::non_finite("hidden light"));
+        }
     }
     if let Some(r) = obs.clip_radiance {
         if r.iter().any(|v| !v.is_finite()) {

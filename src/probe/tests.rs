@@ -147,6 +147,7 @@ impl Feeder {
             exposure,
             prior,
             clip_radiance: clip,
+            hidden: None,
         };
         self.probe.update(&obs)
     }
@@ -503,6 +504,7 @@ fn bad_inputs_return_statuses_and_leave_the_probe_alone() {
         exposure: None,
         prior,
         clip_radiance: None,
+        hidden: None,
     };
     assert_eq!(wrong.probe.update(&obs).unwrap_err().status, Status::InvalidSize);
     assert!(WorldProbe::new(ProbeConfig { hfov_deg: f32::NAN, ..ProbeConfig::default() }).is_err());
@@ -565,4 +567,71 @@ fn srgb_codes_match_the_rounding_they_replace() {
     for (&v, &c) in values.iter().zip(&codes) {
         assert_eq!(c, reference(v), "{v}");
     }
+}
+
+/// The sun-room turn with the hidden light given per cell: every clipped cell's mean at
+/// `lum` (white) with a bright-tail share `far` of its clipped pixels.
+fn hidden_turn(config: ProbeConfig, room: &Room, lum: f32, far: f32, prior_gain: f32) -> ProbeEstimate {
+    let mut f = Feeder::new(config);
+    let mut last = None;
+    for i in 0..24 {
+        let q = pose(15.0 * i as f32, if i % 2 == 0 { 20.0 } else { -20.0 });
+        let (px, _) = room.frame(q, 1.5);
+        let frame = Frame::rgb_tight(&px, W, H).unwrap();
+        frame.write_model_input(WORK.0, WORK.1, &mut f.input);
+        frame.scan_saturation(WORK.0, WORK.1, &mut f.cells);
+        let hidden: Vec<HiddenCell> = f
+            .cells
+            .iter()
+            .map(|c| HiddenCell {
+                clipped: c.clipped,
+                radiance: [lum * c.clipped as f32; 3],
+                far: far * c.clipped as f32,
+            })
+            .collect();
+        let obs = Observation {
+            image: WorkingImage { width: WORK.0, height: WORK.1, srgb_planar: &f.input },
+            saturation: &f.cells,
+            orientation: q,
+            timestamp_s: Some(i as f64 / 30.0),
+            exposure: None,
+            prior: sh::rotate(&room.sh(), q.inverse()).scale(1.5 * prior_gain),
+            clip_radiance: None,
+            hidden: Some(&hidden),
+        };
+        last = Some(f.probe.update(&obs).unwrap());
+    }
+    last.unwrap()
+}
+
+#[test]
+fn the_hidden_light_is_kept_and_the_match_only_adds_where_the_tail_may_be() {
+    let room = Room::a();
+    let base = ProbeConfig { hfov_deg: HFOV, ..ProbeConfig::default() };
+    let given = ProbeConfig { hidden_match: HiddenMatch::None, ..base };
+    // The sun (150 × 1.5 = 225 in frame units) restored exactly, no tail: every mode agrees,
+    // and the turn recovers the room.
+    let exact = hidden_turn(given, &room, 225.0, 0.0, 0.85);
+    assert_eq!(hidden_turn(base, &room, 225.0, 0.0, 0.85).sh_world, exact.sh_world);
+    let truth = room.sh().scale(1.5);
+    let err = irradiance_nrmse(&exact.sh_world, &truth);
+    assert!(err < 0.1, "nrmse {err}");
+    // The model says 20 (far too dark) with a tail share: taken as given the sun is lost; the
+    // tail match puts light back toward 1.3 × the prior (here the truth × 0.85) ...
+    let dark = hidden_turn(given, &room, 20.0, 0.5, 0.85);
+    let tail = hidden_turn(base, &room, 20.0, 0.5, 0.85);
+    let (e_dark, e_tail) =
+        (irradiance_nrmse(&dark.sh_world, &truth), irradiance_nrmse(&tail.sh_world, &truth));
+    eprintln!("hidden light 20: given {e_dark}, tail-matched {e_tail}, exact {err}");
+    assert!(e_tail < 0.5 * e_dark, "tail {e_tail} vs given {e_dark}");
+    // ... but never takes away what the model restored: with a prior 10× too dark it stands,
+    // and without a tail share there is nothing to add to.
+    let low = hidden_turn(base, &room, 225.0, 0.5, 0.1);
+    let given_low = hidden_turn(given, &room, 225.0, 0.5, 0.1);
+    eprintln!("prior 10x too dark: {} vs {} given", energy(&low.sh_world), energy(&given_low.sh_world));
+    assert!(energy(&low.sh_world) >= 0.999 * energy(&given_low.sh_world));
+    assert_eq!(hidden_turn(base, &room, 20.0, 0.0, 0.85).sh_world, dark.sh_world);
+    // The scaling mode treats the model's estimate as the area rule's: it can take it away.
+    let scale = ProbeConfig { hidden_match: HiddenMatch::Scale, ..base };
+    assert!(energy(&hidden_turn(scale, &room, 225.0, 0.5, 0.1).sh_world) < 0.9 * energy(&exact.sh_world));
 }

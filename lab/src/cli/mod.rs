@@ -1,5 +1,6 @@
 //! CLI subcommands. Each module exposes `Args` (clap) and `run(Args) -> CliResult`.
 pub mod bench_models;
+pub mod clip_features;
 pub mod dataset;
 pub mod estimate;
 pub mod eval;

@@ -42,7 +42,8 @@ use envlight::error::{Error, Status};
 use envlight::estimator::{Estimator, EstimatorConfig, Method};
 use envlight::frame::{CellSaturation, Frame};
 use envlight::model::{Model, ModelSource};
-use envlight::probe::clip::{ClipRestoration, ClipRule};
+use envlight::probe::clip::{ClipRestoration, ClipRule, HiddenMatch};
+use envlight::probe::hidden::{BlobEstimate, HiddenCell, HiddenLight};
 use envlight::probe::{Observation, ProbeConfig, ProbeEstimate, WorkingImage, WorldProbe};
 use envlight::sh::{self, ShCoefficients};
 
@@ -86,10 +87,39 @@ pub struct Variant {
     pub model_clip: bool,
     /// Give the probe the true exposure as the host's.
     pub host_exposure: bool,
+    /// Which hidden-light estimate the probe gets ([`HiddenSource`]).
+    pub hidden: HiddenSource,
 }
+
+/// The hidden-light estimate a variant feeds the probe (issue #23's ablation).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum HiddenSource {
+    /// The library's model (the default, what `Estimator::estimate` does).
+    Learned,
+    /// None: the probe's area rule and irradiance match (`area`).
+    Off,
+    /// Every blob at one constant luminance, in the model's colour (`constant`).
+    Constant,
+    /// Every blob at its true mean radiance (`blob-oracle`).
+    Oracle,
+    /// The model's estimate plus its bright-tail probability times the tail's mean excess
+    /// (`expected`): the mean, not the median, of a two-part prior, with no CNN.
+    Expected,
+}
+
+/// The area-weighted mean luminance of the training blobs above e⁴ (frame units; the
+/// `envlight clip-features` rows of the 100 training panoramas): what a blob that is the bright
+/// tail hides, on average over its pixels.
+pub const FAR_MEAN_LUM: f32 = 640.0;
+
+/// The `constant` ablation's luminance: e^0.76, the mean ln luminance of the training blobs
+/// (`training/clip_trees.py` report, `train_ln_lum_mean`).
+pub const CONSTANT_LN_LUM: f32 = 0.76;
 
 impl Variant {
     /// `probe` (library defaults) or `+`-joined modifiers of the defaults: `as-read`, `oracle`,
+    /// `area` (no hidden-light model: the area rule), `constant`, `blob-oracle`,
+    /// `hidden-match:none|scale|tail`,
     /// `host` (the true exposure as the host's), `match-seen`, `rule:SCALE:EXPONENT`,
     /// `match:X` (irradiance match target, 0 = off), `prior-frames:N`, `share:X` / `spread:X` (change evidence), `no-model-clip` (ignore
     /// the model's `clip` output), e.g.
@@ -101,13 +131,24 @@ impl Variant {
             oracle_clip: false,
             model_clip: true,
             host_exposure: false,
+            hidden: HiddenSource::Learned,
         };
         let number =
             |s: &str| s.parse::<f32>().map_err(|_| invalid(format!("bad number in variant '{name}'")));
         for token in name.split('+').filter(|t| *t != "probe") {
             let parts: Vec<&str> = token.split(':').collect();
             match parts.as_slice() {
-                ["as-read"] => v.probe.clip = ClipRestoration::AsRead,
+                ["as-read"] => {
+                    v.probe.clip = ClipRestoration::AsRead;
+                    v.hidden = HiddenSource::Off;
+                }
+                ["area"] => v.hidden = HiddenSource::Off,
+                ["constant"] => v.hidden = HiddenSource::Constant,
+                ["blob-oracle"] => v.hidden = HiddenSource::Oracle,
+                ["expected"] => v.hidden = HiddenSource::Expected,
+                ["hidden-match", "none"] => v.probe.hidden_match = HiddenMatch::None,
+                ["hidden-match", "scale"] => v.probe.hidden_match = HiddenMatch::Scale,
+                ["hidden-match", "tail"] => v.probe.hidden_match = HiddenMatch::Tail,
                 ["oracle"] => v.oracle_clip = true,
                 ["no-model-clip"] => v.model_clip = false,
                 ["host"] | ["host-exposure"] => v.host_exposure = true,
@@ -195,6 +236,12 @@ pub struct TurnFrame {
     pub pixels: Option<Vec<u8>>,
     pub input: Vec<f32>,
     pub cells: Vec<CellSaturation>,
+    /// The hidden-light model's cells ([`HiddenLight::estimate`]), and the same blobs at one
+    /// constant luminance or at their true means.
+    pub hidden: Vec<HiddenCell>,
+    pub hidden_constant: Vec<HiddenCell>,
+    pub hidden_oracle: Vec<HiddenCell>,
+    pub hidden_expected: Vec<HiddenCell>,
     pub oracle_clip: Option<[f32; 3]>,
     /// The model's `clip` output, exponentiated (frame units), when the model has one.
     pub model_clip: Option<[f32; 3]>,
@@ -273,6 +320,7 @@ pub fn render_turn(
     };
     let mut locked_k = None;
     let mut frames = Vec::with_capacity(n);
+    let mut hidden_light = HiddenLight::new()?;
     let (fw, fh) = (FRAME_W as u32, FRAME_H as u32);
     for i in 0..n {
         let room = if spec.change && i >= n / 2 { second } else { prep };
@@ -321,6 +369,8 @@ pub fn render_turn(
         frame.write_model_input(WORK_W, WORK_H, &mut input);
         let mut cells = vec![CellSaturation::default(); (WORK_W * WORK_H) as usize];
         frame.scan_saturation(WORK_W, WORK_H, &mut cells);
+        let hidden = hidden_light.estimate(&frame, opts.hfov_deg, WORK_W, WORK_H).to_vec();
+        let (hidden_constant, hidden_oracle, hidden_expected) = blob_ablations(&hidden_light, &lin, k);
         let (cnn_raw, model_clip) = model.run_with_clip(&input)?;
         let model_clip = model_clip.map(|c| c.map(f32::exp));
         frames.push(TurnFrame {
@@ -331,6 +381,10 @@ pub fn render_turn(
             pixels: keep_pixels.then_some(pixels),
             input,
             cells,
+            hidden,
+            hidden_constant,
+            hidden_oracle,
+            hidden_expected,
             oracle_clip,
             model_clip,
             tail,
@@ -340,6 +394,39 @@ pub fn render_turn(
         });
     }
     Ok(Turn { panorama: prep.name.clone(), spec: spec.clone(), frames })
+}
+
+/// The cells of the last frame of `hidden` with every blob at [`CONSTANT_LN_LUM`] (in the
+/// model's colour), at its true mean (`lin` × `k`, the exposed render), and with its expected
+/// bright-tail excess ([`HiddenSource::Expected`]).
+fn blob_ablations(
+    hidden: &HiddenLight,
+    lin: &[f32],
+    k: f32,
+) -> (Vec<HiddenCell>, Vec<HiddenCell>, Vec<HiddenCell>) {
+    let scan = hidden.scan();
+    let constant = hidden.cells_with(|_, e| {
+        let s = CONSTANT_LN_LUM.exp() / envlight::colour::luminance(e.radiance).max(1e-6);
+        BlobEstimate { radiance: e.radiance.map(|v| v * s), ..*e }
+    });
+    let (step, gw, _) = scan.grid();
+    let oracle = hidden.cells_with(|i, e| {
+        let b = scan.blobs()[i];
+        let mut sum = [0.0f64; 3];
+        for &p in &scan.pixels()[b.start as usize..(b.start + b.len) as usize] {
+            let o = ((p as usize / gw) * step * FRAME_W + (p as usize % gw) * step) * 3;
+            for c in 0..3 {
+                sum[c] += f64::from(lin[o + c] * k);
+            }
+        }
+        BlobEstimate { radiance: sum.map(|v| (v / f64::from(b.len)) as f32), ..*e }
+    });
+    let expected = hidden.cells_with(|_, e| {
+        let y = envlight::colour::luminance(e.radiance).max(1e-6);
+        let s = 1.0 + e.p_far * (FAR_MEAN_LUM - y).max(0.0) / y;
+        BlobEstimate { radiance: e.radiance.map(|v| v * s), ..*e }
+    });
+    (constant, oracle, expected)
 }
 
 /// The probe's per-frame outputs for one turn.
@@ -373,6 +460,13 @@ pub fn run_probe(
                 f.model_clip
             } else {
                 None
+            },
+            hidden: match variant.hidden {
+                HiddenSource::Learned => Some(&f.hidden),
+                HiddenSource::Off => None,
+                HiddenSource::Constant => Some(&f.hidden_constant),
+                HiddenSource::Oracle => Some(&f.hidden_oracle),
+                HiddenSource::Expected => Some(&f.hidden_expected),
             },
         };
         let estimate = probe.update(&obs)?;

@@ -16,7 +16,7 @@ use glam::Vec3;
 use serde::Serialize;
 
 use super::{FusedFrame, Turn};
-use crate::eval::{best_scale, goes_negative, nrmse, sh_irradiance, si_nrmse, Stats};
+use crate::eval::{best_scale, chroma_deg, goes_negative, nrmse, sh_irradiance, si_nrmse, Stats};
 use envlight::colour::luminance;
 use envlight::probe::clip::ClipRule;
 use envlight::probe::ExposureSource;
@@ -51,6 +51,8 @@ pub struct TurnScores {
     /// over estimate.
     pub fused_ln_energy: Vec<f64>,
     pub single_ln_energy: Vec<f64>,
+    /// Angle between the mean RGB irradiance of the fused estimate and of the truth (degrees).
+    pub fused_chroma: Vec<f64>,
     pub coverage: Vec<f32>,
     /// Per frame: the share of the frame's samples that were clipped, and the probe's luminous
     /// energies (map units, [`envlight::probe::ProbeEnergies`]).
@@ -83,6 +85,7 @@ pub fn score_turn(turn: &Turn, variant: &str, fused: &[FusedFrame]) -> TurnScore
         single_ln_scale: Vec::new(),
         fused_ln_energy: Vec::new(),
         single_ln_energy: Vec::new(),
+        fused_chroma: Vec::new(),
         coverage: Vec::new(),
         clipped_share: Vec::new(),
         energies: Vec::new(),
@@ -105,6 +108,7 @@ pub fn score_turn(turn: &Turn, variant: &str, fused: &[FusedFrame]) -> TurnScore
         s.single_ln_scale.push(best_scale(&es, &f.gt_irr).ln());
         s.fused_ln_energy.push((mean_luminance(&f.gt_irr) / mean_luminance(&ef)).ln());
         s.single_ln_energy.push((mean_luminance(&f.gt_irr) / mean_luminance(&es)).ln());
+        s.fused_chroma.push(chroma_deg(&ef, &f.gt_irr));
         s.coverage.push(out.estimate.coverage);
         s.clipped_share.push(out.estimate.clipped_share);
         let en = out.estimate.energies;

@@ -1,0 +1,602 @@
+//! The clipped blobs of a frame and what their surroundings say (issue #23): the 8-connected
+//! regions of clipped pixels at (about) the frame's source resolution, and the local features the
+//! hidden-light model ([`super::hidden`]) reads. The lab's `envlight clip-features` dumps the same
+//! rows with their exact targets for training, so the features the model learned from and the
+//! ones it is fed at run time are computed by this one file.
+//!
+//! # The grid
+//! A frame of `W × H` pixels is read every `step = max(1, ⌊min(W / 256, H / 192)⌋)` pixels in
+//! both directions (nearest sampling, no resize: a resize would average a small source away),
+//! giving a grid of `⌊W / step⌋ × ⌊H / step⌋` pixels — every pixel of a 256×192 frame, the
+//! resolution the model was trained at. A grid pixel is clipped under [`crate::frame::is_clipped`].
+//!
+//! # A blob and its features ([`FEATURE_NAMES`])
+//! A blob is a maximal 8-connected set of clipped grid pixels. A clipped pixel only bounds its
+//! radiance from below; what the frame still tells (the study `../shared/notes/clipped-light.md`,
+//! in order of importance) is
+//! 1. the blob's own clip pattern: which channels are at 255 and how often, and the decoded
+//!    values (lower bounds);
+//! 2. its size and shape;
+//! 3. the colour of its unclipped rim;
+//! 4. the falloff in the first [`RINGS`] grid pixels around it (ring `d` = the pixels at
+//!    Chebyshev distance `d` from the blob; farther rings add nothing at 256×192);
+//! 5. a little of the frame: its clipped share, its number of blobs, its mean level and bright
+//!    tail (read on a sparse subsample).
+//!
+//! Luminances are floored at [`LUM_FLOOR`] before their log, so every feature is finite.
+//!
+//! # Cost
+//! Rows without a clipped pixel are skipped by one vectorised test ([`crate::frame::row_has_clipped`]);
+//! the labelling visits each clipped pixel once with its 8 neighbours, the rings only grow from the
+//! blob's boundary. Label and ring marks are stamps that are never cleared per frame, so nothing
+//! is allocated or cleared per frame once the buffers have the grid's size. At most
+//! [`MAX_BLOBS`] blobs (the largest) are described; the rest — specks in a noisy frame — take
+//! the estimate of the smallest described one ([`super::hidden`]).
+
+use crate::colour::luminance;
+use crate::frame::{channel_mask, is_clipped, row_has_clipped, Frame, CLIPPED_CODE};
+
+/// The grid the frame is sampled to (module docs): its nominal width and height.
+pub const GRID_W: usize = 256;
+pub const GRID_H: usize = 192;
+/// Rings of falloff read around a blob, in grid pixels.
+pub const RINGS: usize = 4;
+/// The most blobs described per frame (the largest ones).
+pub const MAX_BLOBS: usize = 256;
+/// Floor of every luminance before its logarithm (sRGB code ≈ 1).
+pub const LUM_FLOOR: f32 = 1e-4;
+/// Spacing of the frame-statistics subsample, in grid pixels.
+const FRAME_SAMPLE: usize = 4;
+/// Largest 8-bit code of a "bright" pixel of the frame's tail (linear 0.75).
+const BRIGHT_CODE: u8 = 225;
+
+/// Number of features per blob.
+pub const N_FEATURES: usize = 31;
+/// The features, in the order of a feature row. Names are part of the model file
+/// ([`super::forest`]): a model trained on another list does not load.
+pub const FEATURE_NAMES: [&str; N_FEATURES] = [
+    "ln_pixels",
+    "ln_share",
+    "ln_solid_angle",
+    "ln_bbox_aspect",
+    "fill",
+    "boundary_share",
+    "border_share",
+    "centre_v",
+    "clip_r",
+    "clip_g",
+    "clip_b",
+    "clip_all",
+    "read_r",
+    "read_g",
+    "read_b",
+    "read_min",
+    "ln_ring1",
+    "ln_ring2",
+    "ln_ring3",
+    "ln_ring4",
+    "ln_ring1_max",
+    "falloff_12",
+    "falloff_14",
+    "rim_ln_rg",
+    "rim_ln_bg",
+    "ln_ring1_per_pixel",
+    "frame_ln_clipped",
+    "frame_ln_blobs",
+    "frame_ln_mean",
+    "frame_bright",
+    "share_of_clipped",
+];
+
+/// One feature row.
+pub type Features = [f32; N_FEATURES];
+
+/// One blob of the current frame.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Blob {
+    /// Its grid pixels: `BlobScan::pixels()[start..start + len]` (index `y · grid_w + x`).
+    pub start: u32,
+    pub len: u32,
+    /// Mean linear RGB of its pixels as read (each channel ≤ 1).
+    pub read: [f32; 3],
+    /// Index of its feature row, when described (one of the [`MAX_BLOBS`] largest).
+    pub row: Option<u32>,
+}
+
+/// Per-blob pixel statistics gathered while labelling.
+#[derive(Clone, Copy, Debug, Default)]
+struct PixelStats {
+    n: u32,
+    read: [f32; 3],
+    read_min: f32,
+    clipped: [u32; 3],
+    all: u32,
+    border: u32,
+    sum_y: f32,
+    x0: u32,
+    x1: u32,
+    y0: u32,
+    y1: u32,
+    boundary_start: u32,
+    boundary_len: u32,
+}
+
+/// The blob scanner (module docs): owns every buffer, reused from frame to frame.
+#[derive(Clone, Debug, Default)]
+pub struct BlobScan {
+    step: usize,
+    gw: usize,
+    gh: usize,
+    /// Label stamps: pixel `p` belongs to blob `b` of this frame when `label[p] == base + b`.
+    label: Vec<u32>,
+    base: u32,
+    next_label: u32,
+    /// Ring stamps: pixel `p` has been reached by the current blob's rings when `ring[p] == ring_stamp`.
+    ring: Vec<u32>,
+    ring_stamp: u32,
+    stack: Vec<u32>,
+    frontier: Vec<u32>,
+    next: Vec<u32>,
+    pixels: Vec<u32>,
+    boundary: Vec<u32>,
+    stats: Vec<PixelStats>,
+    blobs: Vec<Blob>,
+    order: Vec<u32>,
+    features: Vec<Features>,
+    clipped_total: usize,
+}
+
+impl BlobScan {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Grid step and size of the last scan.
+    pub fn grid(&self) -> (usize, usize, usize) {
+        (self.step, self.gw, self.gh)
+    }
+    /// The blobs of the last scan, in scan order (first pixel in row-major order).
+    pub fn blobs(&self) -> &[Blob] {
+        &self.blobs
+    }
+    /// Grid pixel indices of all blobs, blob after blob.
+    pub fn pixels(&self) -> &[u32] {
+        &self.pixels
+    }
+    /// The feature rows of the described blobs ([`Blob::row`]).
+    pub fn features(&self) -> &[Features] {
+        &self.features
+    }
+    /// Clipped grid pixels of the last scan.
+    pub fn clipped_pixels(&self) -> usize {
+        self.clipped_total
+    }
+
+    /// Labels the clipped blobs of `frame` and describes the largest (module docs); `hfov_deg`
+    /// is the camera's horizontal field of view (for the blobs' solid angle). Allocates only
+    /// when the grid grows or a frame has more blobs than any before.
+    pub fn scan(&mut self, frame: &Frame<'_>, hfov_deg: f32) {
+        self.prepare(frame);
+        self.label_blobs(frame);
+        self.describe(frame, hfov_deg);
+    }
+
+    /// Sizes the buffers for `frame`'s grid and starts a new set of stamps.
+    fn prepare(&mut self, frame: &Frame<'_>) {
+        let (w, h) = (frame.width() as usize, frame.height() as usize);
+        let step = (w / GRID_W).min(h / GRID_H).max(1);
+        let (gw, gh) = (w / step, h / step);
+        let n = gw * gh;
+        if (step, gw, gh) != (self.step, self.gw, self.gh) || self.label.len() != n {
+            (self.step, self.gw, self.gh) = (step, gw, gh);
+            self.label = vec![0; n];
+            self.ring = vec![0; n];
+            self.next_label = 1;
+            self.ring_stamp = 0;
+        }
+        // Stamps are never cleared per frame; before they could wrap, start over.
+        if self.next_label > u32::MAX - n as u32 - 1 {
+            self.label.fill(0);
+            self.next_label = 1;
+        }
+        self.base = self.next_label;
+        self.blobs.clear();
+        self.stats.clear();
+        self.pixels.clear();
+        self.boundary.clear();
+        self.features.clear();
+        self.clipped_total = 0;
+    }
+
+    /// The 8-bit R, G, B of grid pixel `(x, y)`.
+    #[inline]
+    fn codes(&self, frame: &Frame<'_>, offs: [usize; 3], bpp: usize, x: usize, y: usize) -> [u8; 3] {
+        let row = frame.row_bytes(y * self.step);
+        let o = x * self.step * bpp;
+        [row[o + offs[0]], row[o + offs[1]], row[o + offs[2]]]
+    }
+
+    /// The labelling pass: every 8-connected set of clipped grid pixels becomes a blob, with its
+    /// pixel statistics and boundary (the pixels with an unclipped or missing neighbour).
+    fn label_blobs(&mut self, frame: &Frame<'_>) {
+        let (lut, offs) = frame.linear_table_and_offsets();
+        let bpp = frame.format().bytes_per_pixel();
+        let mask = channel_mask(bpp, offs);
+        let (gw, gh) = (self.gw, self.gh);
+        for y in 0..gh {
+            if !row_has_clipped(frame.row_bytes(y * self.step), &mask) {
+                continue;
+            }
+            for x in 0..gw {
+                let p = y * gw + x;
+                if self.label[p] >= self.base || !is_clipped(self.codes(frame, offs, bpp, x, y)) {
+                    continue;
+                }
+                let stamp = self.base + self.blobs.len() as u32;
+                let start = self.pixels.len() as u32;
+                let mut st = PixelStats {
+                    x0: x as u32,
+                    x1: x as u32,
+                    y0: y as u32,
+                    y1: y as u32,
+                    boundary_start: self.boundary.len() as u32,
+                    ..PixelStats::default()
+                };
+                self.label[p] = stamp;
+                self.stack.push(p as u32);
+                while let Some(q) = self.stack.pop() {
+                    let (qx, qy) = (q as usize % gw, q as usize / gw);
+                    self.pixels.push(q);
+                    let c = self.codes(frame, offs, bpp, qx, qy);
+                    let lin = c.map(|v| lut[v as usize]);
+                    st.n += 1;
+                    for ch in 0..3 {
+                        st.read[ch] += lin[ch];
+                        st.clipped[ch] += u32::from(c[ch] == CLIPPED_CODE);
+                    }
+                    st.read_min += lin[0].min(lin[1]).min(lin[2]);
+                    st.all += u32::from(c.iter().all(|&v| v == CLIPPED_CODE));
+                    st.sum_y += qy as f32;
+                    (st.x0, st.x1) = (st.x0.min(qx as u32), st.x1.max(qx as u32));
+                    (st.y0, st.y1) = (st.y0.min(qy as u32), st.y1.max(qy as u32));
+                    let on_border = qx == 0 || qy == 0 || qx + 1 == gw || qy + 1 == gh;
+                    st.border += u32::from(on_border);
+                    let mut boundary = on_border;
+                    for ny in qy.saturating_sub(1)..=(qy + 1).min(gh - 1) {
+                        for nx in qx.saturating_sub(1)..=(qx + 1).min(gw - 1) {
+                            let r = ny * gw + nx;
+                            if self.label[r] == stamp {
+                                continue;
+                            }
+                            if is_clipped(self.codes(frame, offs, bpp, nx, ny)) {
+                                self.label[r] = stamp;
+                                self.stack.push(r as u32);
+                            } else {
+                                boundary = true;
+                            }
+                        }
+                    }
+                    if boundary {
+                        self.boundary.push(q);
+                    }
+                }
+                st.boundary_len = self.boundary.len() as u32 - st.boundary_start;
+                let inv = 1.0 / st.n as f32;
+                self.blobs.push(Blob { start, len: st.n, read: st.read.map(|v| v * inv), row: None });
+                self.stats.push(st);
+                self.clipped_total += st.n as usize;
+            }
+        }
+        self.next_label = self.base + self.blobs.len() as u32;
+    }
+
+    /// Features of the [`MAX_BLOBS`] largest blobs (module docs).
+    fn describe(&mut self, frame: &Frame<'_>, hfov_deg: f32) {
+        if self.blobs.is_empty() {
+            return;
+        }
+        let (lut, offs) = frame.linear_table_and_offsets();
+        let bpp = frame.format().bytes_per_pixel();
+        let (gw, gh) = (self.gw, self.gh);
+        // The frame: mean luminance and bright tail on a sparse subsample.
+        let (mut sum, mut bright, mut count) = (0.0f32, 0u32, 0u32);
+        for y in (FRAME_SAMPLE / 2..gh).step_by(FRAME_SAMPLE) {
+            for x in (FRAME_SAMPLE / 2..gw).step_by(FRAME_SAMPLE) {
+                let c = self.codes(frame, offs, bpp, x, y);
+                sum += luminance(c.map(|v| lut[v as usize]));
+                bright += u32::from(c[0].max(c[1]).max(c[2]) >= BRIGHT_CODE);
+                count += 1;
+            }
+        }
+        let count = count.max(1) as f32;
+        let grid_px = (gw * gh) as f32;
+        let pixel_sr = {
+            let t = 2.0 * (hfov_deg.to_radians() * 0.5).tan() / gw as f32;
+            t * t
+        };
+        let frame_features = [
+            (self.clipped_total as f32 / grid_px).ln(),
+            (1.0 + self.blobs.len() as f32).ln(),
+            (sum / count).max(LUM_FLOOR).ln(),
+            bright as f32 / count,
+        ];
+        // The largest blobs, ties by scan order.
+        self.order.clear();
+        self.order.extend(0..self.blobs.len() as u32);
+        if self.order.len() > MAX_BLOBS {
+            let stats = &self.stats;
+            self.order.select_nth_unstable_by(MAX_BLOBS - 1, |&a, &b| {
+                stats[b as usize].n.cmp(&stats[a as usize].n).then(a.cmp(&b))
+            });
+            self.order.truncate(MAX_BLOBS);
+            self.order.sort_unstable();
+        }
+        for i in 0..self.order.len() {
+            let b = self.order[i] as usize;
+            let rings = self.rings(frame, b);
+            let st = self.stats[b];
+            let n = st.n as f32;
+            let (bw, bh) = ((st.x1 - st.x0 + 1) as f32, (st.y1 - st.y0 + 1) as f32);
+            let read = self.blobs[b].read;
+            let ring_ln = rings.lum.map(|l| l.max(LUM_FLOOR).ln());
+            let rim = rings.rim;
+            let (rim_g, rim_r, rim_b) = (rim[1].max(LUM_FLOOR), rim[0].max(LUM_FLOOR), rim[2].max(LUM_FLOOR));
+            let row: Features = [
+                n.ln(),
+                (n / grid_px).ln(),
+                (n * pixel_sr).ln(),
+                (bw / bh).ln(),
+                n / (bw * bh),
+                st.boundary_len as f32 / n,
+                st.border as f32 / n,
+                (st.sum_y / n + 0.5) / gh as f32,
+                st.clipped[0] as f32 / n,
+                st.clipped[1] as f32 / n,
+                st.clipped[2] as f32 / n,
+                st.all as f32 / n,
+                read[0],
+                read[1],
+                read[2],
+                st.read_min / n,
+                ring_ln[0],
+                ring_ln[1],
+                ring_ln[2],
+                ring_ln[3],
+                rings.ring1_max.max(LUM_FLOOR).ln(),
+                ring_ln[0] - ring_ln[1],
+                ring_ln[0] - ring_ln[3],
+                (rim_r / rim_g).ln(),
+                (rim_b / rim_g).ln(),
+                (rings.ring1_count.max(1) as f32 / n).ln(),
+                frame_features[0],
+                frame_features[1],
+                frame_features[2],
+                frame_features[3],
+                n / self.clipped_total as f32,
+            ];
+            self.blobs[b].row = Some(self.features.len() as u32);
+            self.features.push(row);
+        }
+    }
+
+    /// The rings of blob `b` (module docs): mean luminance of each, the brightest pixel of the
+    /// first, the mean RGB of the first two (the rim), and the first ring's size.
+    fn rings(&mut self, frame: &Frame<'_>, b: usize) -> Rings {
+        let (lut, offs) = frame.linear_table_and_offsets();
+        let bpp = frame.format().bytes_per_pixel();
+        let (gw, gh) = (self.gw, self.gh);
+        if self.ring_stamp == u32::MAX {
+            self.ring.fill(0);
+            self.ring_stamp = 0;
+        }
+        self.ring_stamp += 1;
+        let stamp = self.ring_stamp;
+        let st = self.stats[b];
+        let blob = self.blobs[b];
+        for &p in &self.pixels[blob.start as usize..(blob.start + blob.len) as usize] {
+            self.ring[p as usize] = stamp;
+        }
+        self.frontier.clear();
+        self.frontier.extend_from_slice(
+            &self.boundary[st.boundary_start as usize..(st.boundary_start + st.boundary_len) as usize],
+        );
+        let mut out = Rings::default();
+        let (mut rim, mut rim_n) = ([0.0f32; 3], 0u32);
+        for d in 0..RINGS {
+            self.next.clear();
+            let (mut sum, mut count) = (0.0f32, 0u32);
+            for i in 0..self.frontier.len() {
+                let p = self.frontier[i] as usize;
+                let (px, py) = (p % gw, p / gw);
+                for ny in py.saturating_sub(1)..=(py + 1).min(gh - 1) {
+                    for nx in px.saturating_sub(1)..=(px + 1).min(gw - 1) {
+                        let q = ny * gw + nx;
+                        if self.ring[q] == stamp {
+                            continue;
+                        }
+                        self.ring[q] = stamp;
+                        self.next.push(q as u32);
+                        let c = self.codes(frame, offs, bpp, nx, ny).map(|v| lut[v as usize]);
+                        let l = luminance(c);
+                        sum += l;
+                        count += 1;
+                        if d == 0 {
+                            out.ring1_max = out.ring1_max.max(l);
+                        }
+                        if d < 2 {
+                            for ch in 0..3 {
+                                rim[ch] += c[ch];
+                            }
+                            rim_n += 1;
+                        }
+                    }
+                }
+            }
+            // A ring with no pixel (a blob filling the frame) reads as the clip level.
+            out.lum[d] = if count > 0 { sum / count as f32 } else { 1.0 };
+            if d == 0 {
+                out.ring1_count = count;
+            }
+            std::mem::swap(&mut self.frontier, &mut self.next);
+        }
+        out.rim = if rim_n > 0 { rim.map(|v| v / rim_n as f32) } else { [1.0; 3] };
+        out
+    }
+}
+
+/// What the rings around one blob read.
+#[derive(Clone, Copy, Debug, Default)]
+struct Rings {
+    lum: [f32; RINGS],
+    ring1_max: f32,
+    ring1_count: u32,
+    rim: [f32; 3],
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::frame::{Encoding, Origin, PixelFormat};
+
+    /// A `w × h` RGB8 frame of code `bg` with the listed pixels set to `code`.
+    fn frame_with(w: usize, h: usize, bg: [u8; 3], px: &[(usize, usize, [u8; 3])]) -> Vec<u8> {
+        let mut buf: Vec<u8> = (0..w * h).flat_map(|_| bg).collect();
+        for &(x, y, c) in px {
+            buf[(y * w + x) * 3..][..3].copy_from_slice(&c);
+        }
+        buf
+    }
+
+    fn square(x0: usize, y0: usize, side: usize, c: [u8; 3]) -> Vec<(usize, usize, [u8; 3])> {
+        (0..side * side).map(|i| (x0 + i % side, y0 + i / side, c)).collect()
+    }
+
+    fn feature(scan: &BlobScan, blob: usize, name: &str) -> f32 {
+        let i = FEATURE_NAMES.iter().position(|n| *n == name).unwrap();
+        scan.features()[scan.blobs()[blob].row.unwrap() as usize][i]
+    }
+
+    #[test]
+    fn a_white_square_on_grey_has_its_closed_form_features() {
+        let (w, h) = (256, 192);
+        let grey = [100u8, 120, 140];
+        let buf = frame_with(w, h, grey, &square(103, 51, 3, [255; 3]));
+        let frame = Frame::rgb_tight(&buf, w as u32, h as u32).unwrap();
+        let mut scan = BlobScan::new();
+        scan.scan(&frame, 75.0);
+        assert_eq!(scan.grid(), (1, 256, 192));
+        assert_eq!(scan.blobs().len(), 1);
+        assert_eq!(scan.clipped_pixels(), 9);
+        let lut = crate::colour::srgb8_to_linear_table();
+        let g = grey.map(|v| lut[v as usize]);
+        let f = |n: &str| feature(&scan, 0, n);
+        assert!((f("ln_pixels") - 9f32.ln()).abs() < 1e-6);
+        assert!((f("ln_share") - (9.0 / (256.0 * 192.0f32)).ln()).abs() < 1e-5);
+        let t = 2.0 * 37.5f32.to_radians().tan() / 256.0;
+        assert!((f("ln_solid_angle") - (9.0 * t * t).ln()).abs() < 1e-5);
+        assert_eq!((f("ln_bbox_aspect"), f("fill")), (0.0, 1.0));
+        assert!((f("boundary_share") - 8.0 / 9.0).abs() < 1e-6);
+        assert_eq!(f("border_share"), 0.0);
+        assert!((f("centre_v") - 52.5 / 192.0).abs() < 1e-6);
+        for n in ["clip_r", "clip_g", "clip_b", "clip_all", "read_r", "read_g", "read_b", "read_min"] {
+            assert_eq!(f(n), 1.0, "{n}");
+        }
+        // Every ring is the grey background: no falloff, the grey's colour, and a first ring of
+        // the 16 pixels around a 3×3 square.
+        for d in 1..=4 {
+            assert!((f(&format!("ln_ring{d}")) - luminance(g).ln()).abs() < 1e-5);
+        }
+        assert!((f("ln_ring1_max") - luminance(g).ln()).abs() < 1e-5);
+        assert!(f("falloff_12").abs() < 1e-6 && f("falloff_14").abs() < 1e-6);
+        assert!((f("rim_ln_rg") - (g[0] / g[1]).ln()).abs() < 1e-5);
+        assert!((f("rim_ln_bg") - (g[2] / g[1]).ln()).abs() < 1e-5);
+        assert!((f("ln_ring1_per_pixel") - (16.0f32 / 9.0).ln()).abs() < 1e-6);
+        assert!((f("frame_ln_blobs") - 2f32.ln()).abs() < 1e-6);
+        assert!(
+            (f("frame_ln_mean") - luminance(g).ln()).abs() < 1e-4,
+            "the subsample (every 4th pixel from 2) misses the square"
+        );
+        assert_eq!((f("frame_bright"), f("share_of_clipped")), (0.0, 1.0));
+    }
+
+    #[test]
+    fn clip_pattern_falloff_connectivity_and_the_frame_edge() {
+        let (w, h) = (64, 48);
+        let mut px = vec![(10, 10, [255, 200, 255]), (11, 11, [255, 255, 255])]; // diagonal: one blob
+        px.extend([(12, 10, [255, 128, 0])]); // touches (11, 11) diagonally
+        px.extend(square(0, 30, 3, [255, 255, 0])); // on the left edge
+        for x in 9..=13 {
+            // A bright first ring above the first blob.
+            px.push((x, 9, [250, 250, 250]));
+        }
+        let buf = frame_with(w, h, [20, 20, 20], &px);
+        let frame = Frame::rgb_tight(&buf, w as u32, h as u32).unwrap();
+        let mut scan = BlobScan::new();
+        scan.scan(&frame, 75.0);
+        assert_eq!(scan.blobs().len(), 2);
+        let f = |b, n| feature(&scan, b, n);
+        assert!((f(0, "clip_r") - 1.0).abs() < 1e-6);
+        assert!((f(0, "clip_g") - 1.0 / 3.0).abs() < 1e-6 && (f(0, "clip_b") - 2.0 / 3.0).abs() < 1e-6);
+        assert!((f(0, "clip_all") - 1.0 / 3.0).abs() < 1e-6);
+        let lut = crate::colour::srgb8_to_linear_table();
+        assert!((f(0, "read_min") - (lut[200] + 1.0) / 3.0).abs() < 1e-6);
+        assert!(f(0, "falloff_12") > 1.0, "a bright rim falls off");
+        assert!(f(0, "ln_ring1_max") > f(0, "ln_ring2"));
+        assert!((f(1, "border_share") - 3.0 / 9.0).abs() < 1e-6);
+        assert_eq!(f(1, "clip_b"), 0.0);
+        assert!((f(1, "share_of_clipped") - 9.0 / 12.0).abs() < 1e-6);
+        // Labels are stamps: a second scan of another frame starts afresh.
+        let buf2 = frame_with(w, h, [20, 20, 20], &square(30, 30, 2, [255; 3]));
+        scan.scan(&Frame::rgb_tight(&buf2, w as u32, h as u32).unwrap(), 75.0);
+        assert_eq!((scan.blobs().len(), scan.clipped_pixels()), (1, 4));
+    }
+
+    #[test]
+    fn a_large_frame_reads_its_grid_and_layouts_agree() {
+        // 1024×768 = 4 × (256×192): step 4, the grid is every 4th pixel.
+        let (w, h) = (1024usize, 768usize);
+        let buf = frame_with(w, h, [60, 60, 60], &square(400, 200, 20, [255; 3]));
+        let frame = Frame::rgb_tight(&buf, w as u32, h as u32).unwrap();
+        let mut scan = BlobScan::new();
+        scan.scan(&frame, 75.0);
+        assert_eq!(scan.grid(), (4, 256, 192));
+        assert_eq!(scan.clipped_pixels(), 25, "a 20-pixel square is 5×5 grid pixels");
+        // The same pixels as BGRA, bottom-up: the same features.
+        let mut bgra = vec![0u8; w * h * 4];
+        for y in 0..h {
+            for x in 0..w {
+                let s = &buf[(y * w + x) * 3..][..3];
+                bgra[((h - 1 - y) * w + x) * 4..][..4].copy_from_slice(&[s[2], s[1], s[0], 7]);
+            }
+        }
+        let f2 = Frame::new(
+            &bgra,
+            w as u32,
+            h as u32,
+            w * 4,
+            PixelFormat::Bgra8,
+            Origin::BottomLeft,
+            Encoding::Srgb,
+        )
+        .unwrap();
+        let mut scan2 = BlobScan::new();
+        scan2.scan(&f2, 75.0);
+        assert_eq!(scan.features(), scan2.features());
+    }
+
+    #[test]
+    fn only_the_largest_blobs_are_described() {
+        let (w, h) = (256, 192);
+        // 400 isolated specks (every 4th pixel of a 80×20 block region) and one 3×3 lamp.
+        let mut px: Vec<_> = (0..400).map(|i| (4 * (i % 50) + 20, 4 * (i / 50) + 100, [255u8; 3])).collect();
+        px.extend(square(10, 10, 3, [255; 3]));
+        let buf = frame_with(w, h, [30, 30, 30], &px);
+        let mut scan = BlobScan::new();
+        scan.scan(&Frame::rgb_tight(&buf, w as u32, h as u32).unwrap(), 75.0);
+        assert_eq!(scan.blobs().len(), 401);
+        assert_eq!(scan.features().len(), MAX_BLOBS);
+        assert!(scan.blobs()[0].row.is_some(), "the lamp is described");
+        assert_eq!(scan.blobs().iter().filter(|b| b.row.is_some()).count(), MAX_BLOBS);
+        assert!(scan.features().iter().flatten().all(|v| v.is_finite()));
+    }
+}

@@ -1,0 +1,274 @@
+//! The hidden light: the radiance behind a frame's clipped pixels, estimated blob by blob from
+//! what surrounds it (issue #23). A clipped pixel only says "at least full white"; a dim
+//! lampshade and the sun both read 255. The clipped blobs' clip pattern, size, rim colour and
+//! falloff ([`super::blobs`]) tell them apart far better than the frame's clipped area: on the
+//! validation panoramas, per blob, the trees' ln residual is a fraction of the area rule's
+//! (model card, "The hidden-light model").
+//!
+//! # Per blob ([`BlobEstimate`])
+//! The embedded trees ([`super::forest`], `model/clip_trees.bin`) give, from the blob's
+//! feature row:
+//! * `ln_lum` — the ln of its mean luminance in frame units (1 = full white);
+//! * `ln_rg`, `ln_bg` — its colour (ln R/G, ln B/G);
+//! * `far` — the log-odds that it is the bright tail, more than e⁴ ≈ 55× the clip level (the
+//!   sun, a sunlit window, a bare bulb: 0.6% of blobs, most of the hidden energy, and what local
+//!   context under-predicts);
+//! * `ln_sd` — the ln of the expected |error| of `ln_lum`.
+//!
+//! Its radiance is `exp(ln_lum)` in that colour, never below what the blob reads in any
+//! channel. Blobs beyond [`super::blobs::MAX_BLOBS`] (specks of a noisy frame) take the estimate
+//! of the smallest described blob.
+//!
+//! # Per cell ([`HiddenCell`])
+//! The probe works on a coarser grid (the CNN's input, [`crate::frame::Frame::scan_saturation`]'s
+//! cells). Each clipped grid pixel adds its blob's radiance and its probability of being the
+//! bright tail to the cell that holds it, so that the probe rebuilds a cell as
+//! `(unclipped sum + clipped samples × mean hidden radiance) / samples`.
+
+use std::sync::OnceLock;
+
+use super::blobs::{BlobScan, FEATURE_NAMES};
+use super::forest::Forest;
+use crate::colour::luminance;
+use crate::error::Error;
+use crate::frame::Frame;
+
+/// The embedded model (`training/clip_trees.py --export model/clip_trees.bin`).
+pub static EMBEDDED_TREES: &[u8] = include_bytes!("../../model/clip_trees.bin");
+
+/// The heads the model must have, in the order [`BlobEstimate`] reads them.
+const HEADS: [&str; 5] = ["ln_lum", "ln_rg", "ln_bg", "far", "ln_sd"];
+
+/// The embedded model, parsed once and checked against the library's feature list.
+pub fn embedded_trees() -> Result<&'static Forest, &'static Error> {
+    static F: OnceLock<Result<Forest, Error>> = OnceLock::new();
+    F.get_or_init(|| {
+        let f = Forest::parse(EMBEDDED_TREES)?;
+        if f.features != FEATURE_NAMES {
+            return Err(Error::model_invalid(
+                "clip trees: trained on other features than this library computes",
+            ));
+        }
+        if HEADS.iter().any(|h| f.head(h).is_none()) {
+            return Err(Error::model_invalid(format!("clip trees: heads {HEADS:?} are required")));
+        }
+        Ok(f)
+    })
+    .as_ref()
+}
+
+/// One blob's estimate (module docs).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BlobEstimate {
+    /// Mean linear RGB behind the blob, frame units.
+    pub radiance: [f32; 3],
+    pub ln_lum: f32,
+    /// Expected |error| of `ln_lum` (ln units).
+    pub sd: f32,
+    /// Probability of the bright tail.
+    pub p_far: f32,
+}
+
+/// One cell of the probe's grid (module docs).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct HiddenCell {
+    /// Clipped grid pixels in the cell.
+    pub clipped: u32,
+    /// Σ of their estimated radiance (frame units).
+    pub radiance: [f32; 3],
+    /// Σ of their probability of being the bright tail.
+    pub far: f32,
+}
+
+impl HiddenCell {
+    /// The mean estimated radiance of the cell's clipped pixels (none: `None`).
+    pub fn mean(&self) -> Option<[f32; 3]> {
+        (self.clipped > 0).then(|| self.radiance.map(|v| v / self.clipped as f32))
+    }
+}
+
+/// The estimator (module docs): the blob scan, the model and every buffer, reused per frame.
+#[derive(Debug)]
+pub struct HiddenLight {
+    forest: &'static Forest,
+    heads: [usize; 5],
+    scan: BlobScan,
+    estimates: Vec<BlobEstimate>,
+    cells: Vec<HiddenCell>,
+    /// Grid column / row → cell column / row of the last layout.
+    col_cell: Vec<u32>,
+    row_cell: Vec<u32>,
+    layout: (usize, usize, usize, usize),
+}
+
+impl HiddenLight {
+    /// The estimator with the embedded model; the model's error when it does not load.
+    pub fn new() -> Result<HiddenLight, Error> {
+        let forest = embedded_trees().map_err(Clone::clone)?;
+        let heads = HEADS.map(|h| forest.head(h).expect("checked in embedded_trees"));
+        Ok(HiddenLight {
+            forest,
+            heads,
+            scan: BlobScan::new(),
+            estimates: Vec::new(),
+            cells: Vec::new(),
+            col_cell: Vec::new(),
+            row_cell: Vec::new(),
+            layout: (0, 0, 0, 0),
+        })
+    }
+
+    /// Estimates the hidden light of `frame` (camera field of view `hfov_deg`) and gathers it
+    /// on a `cols × rows` grid of cells laid over the frame as [`Frame::scan_saturation`] lays
+    /// its own. Allocates only when the sizes grow.
+    pub fn estimate(&mut self, frame: &Frame<'_>, hfov_deg: f32, cols: u32, rows: u32) -> &[HiddenCell] {
+        self.scan.scan(frame, hfov_deg);
+        self.estimate_blobs();
+        self.gather(frame, cols as usize, rows as usize);
+        &self.cells
+    }
+
+    /// The blob scan of the last frame.
+    pub fn scan(&self) -> &BlobScan {
+        &self.scan
+    }
+    /// The estimate of every blob of the last frame, in [`BlobScan::blobs`] order.
+    pub fn blob_estimates(&self) -> &[BlobEstimate] {
+        &self.estimates
+    }
+    /// The cells of the last frame.
+    pub fn cells(&self) -> &[HiddenCell] {
+        &self.cells
+    }
+
+    fn estimate_blobs(&mut self) {
+        self.estimates.clear();
+        let f = self.forest;
+        let [h_lum, h_rg, h_bg, h_far, h_sd] = self.heads;
+        let (mut smallest, mut fallback) = (u32::MAX, BlobEstimate::default());
+        for blob in self.scan.blobs() {
+            let Some(row) = blob.row else {
+                self.estimates.push(BlobEstimate::default());
+                continue;
+            };
+            let x = &self.scan.features()[row as usize];
+            let ln_lum = f.predict(h_lum, x).clamp(-10.0, 12.0);
+            let chroma =
+                [f.predict(h_rg, x).clamp(-5.0, 5.0).exp(), 1.0, f.predict(h_bg, x).clamp(-5.0, 5.0).exp()];
+            let y = ln_lum.exp() / luminance(chroma);
+            let radiance = std::array::from_fn(|c| (chroma[c] * y).max(blob.read[c]));
+            let est = BlobEstimate {
+                radiance,
+                ln_lum,
+                sd: f.predict(h_sd, x).clamp(-7.0, 3.0).exp(),
+                p_far: 1.0 / (1.0 + (-f.predict(h_far, x).clamp(-30.0, 30.0)).exp()),
+            };
+            if blob.len < smallest {
+                (smallest, fallback) = (blob.len, est);
+            }
+            self.estimates.push(est);
+        }
+        for (e, blob) in self.estimates.iter_mut().zip(self.scan.blobs()) {
+            if blob.row.is_none() {
+                *e = BlobEstimate {
+                    radiance: std::array::from_fn(|c| fallback.radiance[c].max(blob.read[c])),
+                    ..fallback
+                };
+            }
+        }
+    }
+
+    /// The cells of the last frame (of `cols × rows`, as given to [`HiddenLight::estimate`]) with
+    /// blob `i`'s estimate replaced by `f(i, estimate)`: the lab's oracles and ablations.
+    pub fn cells_with(&self, f: impl Fn(usize, &BlobEstimate) -> BlobEstimate) -> Vec<HiddenCell> {
+        let estimates: Vec<BlobEstimate> = self.estimates.iter().enumerate().map(|(i, e)| f(i, e)).collect();
+        let mut cells = Vec::new();
+        self.gather_into(&estimates, &mut cells);
+        cells
+    }
+
+    /// Sets the grid → cell tables for `frame` and `cols × rows`, then gathers the estimates.
+    fn gather(&mut self, frame: &Frame<'_>, cols: usize, rows: usize) {
+        let (step, gw, gh) = self.scan.grid();
+        let (w, h) = (frame.width() as usize, frame.height() as usize);
+        if self.layout != (gw, gh, cols, rows) {
+            // The cell of source column x is the largest c with ⌊c·W/cols⌋ ≤ x.
+            self.col_cell = (0..gw).map(|gx| (((gx * step + 1) * cols - 1) / w) as u32).collect();
+            self.row_cell = (0..gh).map(|gy| (((gy * step + 1) * rows - 1) / h) as u32).collect();
+            self.layout = (gw, gh, cols, rows);
+        }
+        let mut cells = std::mem::take(&mut self.cells);
+        self.gather_into(&self.estimates, &mut cells);
+        self.cells = cells;
+    }
+
+    /// Adds every clipped grid pixel's estimate to its cell of `cells` (the last layout).
+    fn gather_into(&self, estimates: &[BlobEstimate], cells: &mut Vec<HiddenCell>) {
+        let (gw, _, cols, rows) = self.layout;
+        cells.clear();
+        cells.resize(cols * rows, HiddenCell::default());
+        let pixels = self.scan.pixels();
+        for (blob, est) in self.scan.blobs().iter().zip(estimates) {
+            for &p in &pixels[blob.start as usize..(blob.start + blob.len) as usize] {
+                let (gx, gy) = (p as usize % gw, p as usize / gw);
+                let cell = &mut cells[self.row_cell[gy] as usize * cols + self.col_cell[gx] as usize];
+                cell.clipped += 1;
+                for c in 0..3 {
+                    cell.radiance[c] += est.radiance[c];
+                }
+                cell.far += est.p_far;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::frame::CellSaturation;
+
+    #[test]
+    fn the_embedded_model_reproduces_lightgbm_on_its_checks() {
+        let f = embedded_trees().unwrap();
+        assert!(f.checks.len() >= 32);
+        for (x, want) in &f.checks {
+            for (h, w) in want.iter().enumerate() {
+                let got = f.predict(h, x);
+                assert!((got - w).abs() <= 1e-4 * w.abs().max(1.0), "head {h}: {got} vs LightGBM's {w}");
+            }
+        }
+    }
+
+    #[test]
+    fn cells_hold_every_clipped_pixel_at_no_less_than_its_reading() {
+        // The probe-benchmark lamp: a saturated disc on a noisy gradient.
+        let (w, h) = (256usize, 192usize);
+        let mut s = 7u32;
+        let buf: Vec<u8> = (0..w * h * 4)
+            .map(|i| {
+                s = s.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+                let (x, y) = ((i / 4) % w, (i / 4) / w);
+                if (x as i32 - 180).pow(2) + (y as i32 - 40).pow(2) < 40 {
+                    255
+                } else {
+                    ((x * 160 / w) as u8).wrapping_add((s >> 28) as u8)
+                }
+            })
+            .collect();
+        let frame = Frame::rgba_tight(&buf, w as u32, h as u32).unwrap();
+        let mut hidden = HiddenLight::new().unwrap();
+        let cells = hidden.estimate(&frame, 75.0, 64, 48).to_vec();
+        let mut sat = vec![CellSaturation::default(); 64 * 48];
+        let n = frame.scan_saturation(64, 48, &mut sat);
+        assert_eq!(cells.iter().map(|c| c.clipped).sum::<u32>(), n);
+        for (c, s) in cells.iter().zip(&sat) {
+            assert_eq!(c.clipped, s.clipped, "the same pixels, cell by cell");
+            if let Some(m) = c.mean() {
+                assert!(m.iter().all(|v| v.is_finite() && *v >= 1.0), "{m:?}");
+                assert!((0.0..=c.clipped as f32).contains(&c.far));
+            }
+        }
+        let est = hidden.blob_estimates()[0];
+        assert!(est.sd > 0.0 && (0.0..=1.0).contains(&est.p_far) && est.ln_lum.is_finite());
+    }
+}
