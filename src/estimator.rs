@@ -41,6 +41,7 @@ use crate::frame::{CellSaturation, Frame};
 pub use crate::model::ModelSource;
 use crate::model::{check_intra_op_threads, embedded_model, Model, ModelOptions};
 use crate::pose;
+use crate::probe::clip::HiddenMatch;
 use crate::probe::hidden::HiddenLight;
 use crate::probe::{Observation, ProbeConfig, WorkingImage, WorldProbe};
 use crate::sh::{self, DominantLight, ShCoefficients};
@@ -237,7 +238,11 @@ impl Estimator {
             probe: WorldProbe::new(ProbeConfig { hfov_deg: config.hfov_deg, ..ProbeConfig::default() })?,
             input: Vec::new(),
             cells: Vec::new(),
-            hidden: HiddenLight::new().ok(),
+            hidden: HiddenLight::new().ok().map(|mut h| {
+                // The default match reads only the radiance.
+                h.set_uncertainty(ProbeConfig::default().hidden_match != HiddenMatch::Scale);
+                h
+            }),
         };
         Ok(Estimator {
             config,
@@ -317,7 +322,7 @@ impl Estimator {
         frame.write_model_input(w, h, &mut st.input);
         frame.scan_saturation(w, h, &mut st.cells);
         let hfov = st.probe.config().hfov_deg;
-        let hidden = st.hidden.as_mut().map(|m| &*m.estimate(frame, hfov, w, h));
+        let hidden = st.hidden.as_mut().map(|m| m.estimate(frame, hfov, w, h));
         // A model with the `clip` output (docs/DESIGN.md) tells the probe the radiance behind
         // the clipped pixels (its log, in frame units); without it the probe uses its own rule.
         let (prior, clip_radiance) = match &self.backend {

@@ -1,5 +1,6 @@
 //! The world-space probe allocates nothing per frame once warmed up: a counting global
-//! allocator watches `WorldProbe::update` and the saturation scan over a head turn.
+//! allocator watches `WorldProbe::update`, the saturation scan and the hidden-light model over
+//! a head turn.
 mod common;
 
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -40,10 +41,13 @@ fn probe_updates_do_not_allocate_after_warm_up() {
     let mut cells = vec![CellSaturation::default(); 64 * 48];
     let mut prior = ShCoefficients::zero();
     prior.rgb[1][0] = 1.0;
+    // The hidden-light model (blob scan, features, trees) runs on every frame too.
+    let mut hidden = envlight::probe::hidden::HiddenLight::new().unwrap();
     let mut step = |i: usize, input: &mut Vec<f32>, cells: &mut Vec<CellSaturation>| {
         let frame = Frame::rgba_tight(&frames[i % frames.len()], w as u32, h as u32).unwrap();
         frame.write_model_input(64, 48, input);
         frame.scan_saturation(64, 48, cells);
+        let hidden_cells = hidden.estimate(&frame, 75.0, 64, 48);
         let obs = Observation {
             image: WorkingImage { width: 64, height: 48, srgb_planar: input },
             saturation: cells,
@@ -53,7 +57,7 @@ fn probe_updates_do_not_allocate_after_warm_up() {
             exposure: None,
             prior,
             clip_radiance: None,
-            hidden: None,
+            hidden: Some(hidden_cells),
         };
         probe.update(&obs).unwrap()
     };

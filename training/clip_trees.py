@@ -31,6 +31,8 @@ LUM = np.array([0.2126, 0.7152, 0.0722])
 FLOOR = 1e-4
 FAR_LN = 4.0
 SEED = 0
+TINY = 4
+FOLDS = 2
 
 PARAMS = {
     "ln_lum": dict(objective="regression", num_leaves=31, learning_rate=0.05, n_estimators=160,
@@ -78,7 +80,7 @@ def raw(model, x):
     return model.predict(x, raw_score=True)
 
 
-def grouped_folds(groups, k=5):
+def grouped_folds(groups, k):
     panos = np.unique(groups[:, 0])
     rng = np.random.default_rng(SEED)
     rng.shuffle(panos)
@@ -86,11 +88,13 @@ def grouped_folds(groups, k=5):
     return np.array([fold_of[p] for p in groups[:, 0]])
 
 
-def area_rule_fit(f, y, names):
-    """The area-rule family: ln Y linear in the log area (pixels and share of the frame)."""
+def area_rule_fit(f, y, names, w):
+    """The area-rule family: ln Y linear in the log area (pixels and share of the frame),
+    weighted like the trees."""
     cols = [names.index("ln_pixels"), names.index("ln_share")]
     a = np.c_[np.ones(len(f)), f[:, cols]]
-    coef, *_ = np.linalg.lstsq(a, y, rcond=None)
+    sw = np.sqrt(w)
+    coef, *_ = np.linalg.lstsq(a * sw[:, None], y * sw, rcond=None)
     return lambda g: np.c_[np.ones(len(g)), g[:, cols]] @ coef
 
 
@@ -101,12 +105,15 @@ def frame_rule(f, names):
 
 
 def blob_table(y, preds, n, far):
+    """Per blob: (sd, median |r|, mean r) of the ln residual, and the sd per pixel (weighted by
+    the blob's pixels)."""
     rows = {}
     masks = {"all blobs": np.ones(len(y), bool), "blobs > 20 px": n > 20,
              "bright tail (> e^4)": far, "not the tail": ~far}
     for name, p in preds.items():
         r = p - y
-        rows[name] = {m: (float(np.std(r[k])), float(np.median(np.abs(r[k]))), float(np.mean(r[k])))
+        rows[name] = {m: (float(np.std(r[k])), float(np.median(np.abs(r[k]))), float(np.mean(r[k])),
+                          float(np.sqrt(np.average((r[k] - np.average(r[k], weights=n[k])) ** 2, weights=n[k]))))
                       for m, k in masks.items() if k.any()}
     return rows
 
@@ -233,27 +240,42 @@ def main():
     print(f"train {len(ftr)} blobs ({len(np.unique(gtr[:, 0]))} panoramas), val {len(fva)} blobs")
 
     report = {"features": names, "params": PARAMS, "train_blobs": len(ftr), "val_blobs": len(fva)}
-    # Out-of-fold ln_lum on train (grouped by panorama): the residuals the sd head learns from.
-    folds = grouped_folds(gtr)
+    # Blobs of at most TINY pixels are 60% of the rows and 0.02% of the hidden energy: a
+    # quarter of them (drawn with the seed) stand for all, at 4x the weight. Every row is
+    # weighted by its pixels, so the fit is per pixel of clipped area, as the energy is.
+    rng = np.random.default_rng(SEED)
+    keep = (ntr > TINY) | (rng.random(len(ntr)) < 0.25)
+    wtr = np.where(ntr > TINY, ntr, 4.0 * ntr)[keep]
+    ftr, ttr, gtr, ntr = ftr[keep], ttr[keep], gtr[keep], ntr[keep]
+    ytr = {k: v[keep] for k, v in ytr.items()}
+    print(f"kept {len(ftr)} training rows")
+    # Out-of-fold ln_lum on train (2 folds grouped by panorama): the residuals the sd head
+    # learns from, and the cross-validated table.
+    folds = grouped_folds(gtr, FOLDS)
     oof = np.zeros(len(ftr))
-    for k in range(5):
+    for k in range(FOLDS):
         tr = folds != k
-        oof[~tr] = fit("ln_lum", ftr[tr], ytr["ln_lum"][tr]).predict(ftr[~tr])
+        oof[~tr] = fit("ln_lum", ftr[tr], ytr["ln_lum"][tr], wtr[tr]).predict(ftr[~tr])
+        print(f"fold {k} done, {time.time() - start:.0f} s", flush=True)
     resid = np.abs(oof - ytr["ln_lum"])
-    models = {h: fit(h, ftr, ytr[h]) for h in ["ln_lum", "ln_rg", "ln_bg", "far"]}
-    models["ln_sd"] = fit("ln_sd", ftr, np.log(np.maximum(resid, 1e-3)))
+    models = {}
+    for h in ["ln_lum", "ln_rg", "ln_bg", "far"]:
+        models[h] = fit(h, ftr, ytr[h], wtr)
+        print(f"{h} done, {time.time() - start:.0f} s", flush=True)
+    models["ln_sd"] = fit("ln_sd", ftr, np.log(np.maximum(resid, 1e-3)), wtr)
     report["train_seconds"] = time.time() - start
 
-    const = np.full(len(fva), ytr["ln_lum"].mean())
-    area = area_rule_fit(ftr, ytr["ln_lum"], names)
+    const = np.full(len(fva), np.average(ytr["ln_lum"], weights=wtr))
+    area = area_rule_fit(ftr, ytr["ln_lum"], names, wtr)
     p_val = models["ln_lum"].predict(fva)
     report["train_ln_lum_mean"] = float(ytr["ln_lum"].mean())
+    report["train_ln_lum_mean_per_pixel"] = float(np.average(ytr["ln_lum"], weights=wtr))
     preds = {"constant": const, "area rule (fit)": area(fva), "probe's frame rule (2 f^-0.5)": frame_rule(fva, names),
              "trees": p_val}
     far_va = yva["far"] > 0.5
     report["val_blobs_table"] = blob_table(yva["ln_lum"], preds, nva, far_va)
     report["train_cv_blobs_table"] = blob_table(
-        ytr["ln_lum"], {"constant": np.full(len(ftr), ytr["ln_lum"].mean()), "trees (5-fold)": oof},
+        ytr["ln_lum"], {"constant": np.full(len(ftr), ytr["ln_lum"].mean()), f"trees ({FOLDS}-fold)": oof},
         ntr, ytr["far"] > 0.5)
     report["val_energy"] = {k: summarise_energy(*frame_energy(gva, nva, yva["ln_lum"], p), k)
                             for k, p in preds.items()}

@@ -39,6 +39,9 @@ use envlight::error::Error;
 use envlight::frame::Frame;
 use envlight::probe::blobs::{BlobScan, FEATURE_NAMES, N_FEATURES};
 
+/// One training row: a blob's features and its targets ([`TARGET_COLUMNS`]).
+pub type ClipRow = ([f32; N_FEATURES], [f32; 7]);
+
 /// Columns of `SPLIT_targets.npy`.
 pub const TARGET_COLUMNS: [&str; 7] = ["true_r", "true_g", "true_b", "pixels", "read_r", "read_g", "read_b"];
 
@@ -168,7 +171,7 @@ pub fn render_clip_view(prep: &PreparedPanorama, seed: u64, view: usize) -> Clip
 }
 
 /// The feature rows and targets of one view's blobs (described blobs only).
-pub fn view_rows(scan: &mut BlobScan, view: &ClipView) -> Result<Vec<([f32; N_FEATURES], [f32; 7])>, Error> {
+pub fn view_rows(scan: &mut BlobScan, view: &ClipView) -> Result<Vec<ClipRow>, Error> {
     let frame = Frame::rgb_tight(&view.frame, FRAME_W as u32, FRAME_H as u32)?;
     scan.scan(&frame, view.hfov_deg);
     let (step, gw, _) = scan.grid();
@@ -179,8 +182,8 @@ pub fn view_rows(scan: &mut BlobScan, view: &ClipView) -> Result<Vec<([f32; N_FE
         for &p in &scan.pixels()[blob.start as usize..(blob.start + blob.len) as usize] {
             let (x, y) = ((p as usize % gw) * step, (p as usize / gw) * step);
             let o = (y * FRAME_W + x) * 3;
-            for c in 0..3 {
-                sum[c] += f64::from(view.truth[o + c]);
+            for (s, v) in sum.iter_mut().zip(&view.truth[o..o + 3]) {
+                *s += f64::from(*v);
             }
         }
         let n = blob.len as f64;
@@ -231,7 +234,7 @@ pub fn generate(opts: &ClipFeatureOptions, progress: &indicatif::ProgressBar) ->
     let mut out = Vec::new();
     for split in &opts.splits {
         let names = pool.members(split);
-        let per_pano: Vec<Vec<([f32; N_FEATURES], [f32; 7], [i32; 3])>> = names
+        let per_pano: Vec<Vec<(ClipRow, [i32; 3])>> = names
             .par_iter()
             .enumerate()
             .map(|(i, name)| {
@@ -240,8 +243,8 @@ pub fn generate(opts: &ClipFeatureOptions, progress: &indicatif::ProgressBar) ->
                 let mut rows = Vec::new();
                 for v in 0..opts.views {
                     let view = render_clip_view(&prep, opts.seed, v);
-                    for (b, (f, t)) in view_rows(&mut scan, &view)?.into_iter().enumerate() {
-                        rows.push((f, t, [i as i32, v as i32, b as i32]));
+                    for (b, row) in view_rows(&mut scan, &view)?.into_iter().enumerate() {
+                        rows.push((row, [i as i32, v as i32, b as i32]));
                     }
                 }
                 progress.inc(1);
@@ -253,7 +256,7 @@ pub fn generate(opts: &ClipFeatureOptions, progress: &indicatif::ProgressBar) ->
         let mut fw = NpyWriter::create(&path("features"), "<f4", 4, &[n, N_FEATURES])?;
         let mut tw = NpyWriter::create(&path("targets"), "<f4", 4, &[n, TARGET_COLUMNS.len()])?;
         let mut gw = NpyWriter::create(&path("groups"), "<i4", 4, &[n, 3])?;
-        for (f, t, g) in per_pano.iter().flatten() {
+        for ((f, t), g) in per_pano.iter().flatten() {
             fw.write_f32(f)?;
             tw.write_f32(t)?;
             gw.write(&g.iter().flat_map(|v| v.to_le_bytes()).collect::<Vec<u8>>())?;

@@ -26,9 +26,12 @@
 //! Luminances are floored at [`LUM_FLOOR`] before their log, so every feature is finite.
 //!
 //! # Cost
-//! Rows without a clipped pixel are skipped by one vectorised test ([`crate::frame::row_has_clipped`]);
-//! the labelling visits each clipped pixel once with its 8 neighbours, the rings only grow from the
-//! blob's boundary. Label and ring marks are stamps that are never cleared per frame, so nothing
+//! Rows without a clipped pixel are skipped by one vectorised test (the saturation scan's),
+//! and only the rows within [`RINGS`] of one are copied into the grid; the labelling visits each
+//! clipped pixel once with its 8 neighbours, the rings only grow from the blob's boundary. The
+//! labelling's cost grows with the clipped area (about 50 ns a clipped pixel on one core: a
+//! frame with 13% of it clipped spends a few hundred microseconds here — README, "The world
+//! probe", cost). Label and ring marks are stamps that are never cleared per frame, so nothing
 //! is allocated or cleared per frame once the buffers have the grid's size. At most
 //! [`MAX_BLOBS`] blobs (the largest) are described; the rest — specks in a noisy frame — take
 //! the estimate of the smallest described one ([`super::hidden`]).
@@ -134,6 +137,10 @@ pub struct BlobScan {
     /// Ring stamps: pixel `p` has been reached by the current blob's rings when `ring[p] == ring_stamp`.
     ring: Vec<u32>,
     ring_stamp: u32,
+    /// The grid's 8-bit R, G, B, filled for the rows within [`RINGS`] of a row with a clipped
+    /// pixel (the only rows the labelling and the rings read), and which rows have one.
+    grid_codes: Vec<[u8; 3]>,
+    row_clipped: Vec<bool>,
     stack: Vec<u32>,
     frontier: Vec<u32>,
     next: Vec<u32>,
@@ -191,6 +198,8 @@ impl BlobScan {
             (self.step, self.gw, self.gh) = (step, gw, gh);
             self.label = vec![0; n];
             self.ring = vec![0; n];
+            self.grid_codes = vec![[0; 3]; n];
+            self.row_clipped = vec![false; gh];
             self.next_label = 1;
             self.ring_stamp = 0;
         }
@@ -208,9 +217,44 @@ impl BlobScan {
         self.clipped_total = 0;
     }
 
-    /// The 8-bit R, G, B of grid pixel `(x, y)`.
+    /// The 8-bit R, G, B of grid pixel `(x, y)` of a row that [`BlobScan::fill_rows`] filled.
     #[inline]
-    fn codes(&self, frame: &Frame<'_>, offs: [usize; 3], bpp: usize, x: usize, y: usize) -> [u8; 3] {
+    fn codes(&self, x: usize, y: usize) -> [u8; 3] {
+        self.grid_codes[y * self.gw + x]
+    }
+
+    /// Marks the grid rows with a clipped pixel and copies the codes of the rows within
+    /// [`RINGS`] of one: a table read per neighbour instead of a walk into the caller's buffer.
+    fn fill_rows(&mut self, frame: &Frame<'_>, offs: [usize; 3], bpp: usize, mask: &[u8; 64]) {
+        let (gw, gh, step) = (self.gw, self.gh, self.step);
+        for y in 0..gh {
+            self.row_clipped[y] = row_has_clipped(frame.row_bytes(y * step), mask);
+        }
+        let mut last_clipped: Option<usize> = None;
+        let mut next_clipped = (0..gh).find(|&y| self.row_clipped[y]);
+        for y in 0..gh {
+            if self.row_clipped[y] {
+                last_clipped = Some(y);
+            }
+            if next_clipped.is_some_and(|n| n < y) {
+                next_clipped = (y..gh).find(|&r| self.row_clipped[r]);
+            }
+            let near =
+                last_clipped.is_some_and(|l| y - l <= RINGS) || next_clipped.is_some_and(|n| n - y <= RINGS);
+            if !near {
+                continue;
+            }
+            let row = frame.row_bytes(y * step);
+            for (x, c) in self.grid_codes[y * gw..(y + 1) * gw].iter_mut().enumerate() {
+                let o = x * step * bpp;
+                *c = [row[o + offs[0]], row[o + offs[1]], row[o + offs[2]]];
+            }
+        }
+    }
+
+    /// The 8-bit R, G, B of grid pixel `(x, y)`, read from the frame (any row).
+    #[inline]
+    fn frame_codes(&self, frame: &Frame<'_>, offs: [usize; 3], bpp: usize, x: usize, y: usize) -> [u8; 3] {
         let row = frame.row_bytes(y * self.step);
         let o = x * self.step * bpp;
         [row[o + offs[0]], row[o + offs[1]], row[o + offs[2]]]
@@ -222,14 +266,15 @@ impl BlobScan {
         let (lut, offs) = frame.linear_table_and_offsets();
         let bpp = frame.format().bytes_per_pixel();
         let mask = channel_mask(bpp, offs);
+        self.fill_rows(frame, offs, bpp, &mask);
         let (gw, gh) = (self.gw, self.gh);
         for y in 0..gh {
-            if !row_has_clipped(frame.row_bytes(y * self.step), &mask) {
+            if !self.row_clipped[y] {
                 continue;
             }
             for x in 0..gw {
                 let p = y * gw + x;
-                if self.label[p] >= self.base || !is_clipped(self.codes(frame, offs, bpp, x, y)) {
+                if self.label[p] >= self.base || !is_clipped(self.codes(x, y)) {
                     continue;
                 }
                 let stamp = self.base + self.blobs.len() as u32;
@@ -247,7 +292,7 @@ impl BlobScan {
                 while let Some(q) = self.stack.pop() {
                     let (qx, qy) = (q as usize % gw, q as usize / gw);
                     self.pixels.push(q);
-                    let c = self.codes(frame, offs, bpp, qx, qy);
+                    let c = self.codes(qx, qy);
                     let lin = c.map(|v| lut[v as usize]);
                     st.n += 1;
                     for ch in 0..3 {
@@ -268,7 +313,7 @@ impl BlobScan {
                             if self.label[r] == stamp {
                                 continue;
                             }
-                            if is_clipped(self.codes(frame, offs, bpp, nx, ny)) {
+                            if is_clipped(self.codes(nx, ny)) {
                                 self.label[r] = stamp;
                                 self.stack.push(r as u32);
                             } else {
@@ -302,7 +347,7 @@ impl BlobScan {
         let (mut sum, mut bright, mut count) = (0.0f32, 0u32, 0u32);
         for y in (FRAME_SAMPLE / 2..gh).step_by(FRAME_SAMPLE) {
             for x in (FRAME_SAMPLE / 2..gw).step_by(FRAME_SAMPLE) {
-                let c = self.codes(frame, offs, bpp, x, y);
+                let c = self.frame_codes(frame, offs, bpp, x, y);
                 sum += luminance(c.map(|v| lut[v as usize]));
                 bright += u32::from(c[0].max(c[1]).max(c[2]) >= BRIGHT_CODE);
                 count += 1;
@@ -382,8 +427,7 @@ impl BlobScan {
     /// The rings of blob `b` (module docs): mean luminance of each, the brightest pixel of the
     /// first, the mean RGB of the first two (the rim), and the first ring's size.
     fn rings(&mut self, frame: &Frame<'_>, b: usize) -> Rings {
-        let (lut, offs) = frame.linear_table_and_offsets();
-        let bpp = frame.format().bytes_per_pixel();
+        let (lut, _) = frame.linear_table_and_offsets();
         let (gw, gh) = (self.gw, self.gh);
         if self.ring_stamp == u32::MAX {
             self.ring.fill(0);
@@ -416,7 +460,7 @@ impl BlobScan {
                         }
                         self.ring[q] = stamp;
                         self.next.push(q as u32);
-                        let c = self.codes(frame, offs, bpp, nx, ny).map(|v| lut[v as usize]);
+                        let c = self.codes(nx, ny).map(|v| lut[v as usize]);
                         let l = luminance(c);
                         sum += l;
                         count += 1;

@@ -84,13 +84,19 @@ impl ClipRule {
 pub enum HiddenMatch {
     /// Nothing: the estimate is taken as given.
     None,
-    /// Scale all of it, as it scales the area rule's (the model only places the light).
+    /// Scale all of it, as it scales the area rule's: the model places the hidden light
+    /// (blob by blob, in its colour), the CNN's prior sets how much there is (the default: on
+    /// the validation turns it beats every other use, README "The world probe").
+    #[default]
     Scale,
     /// Keep it, and add only the light the prior wants beyond it, spread over the share of the
     /// saturated texels that may be the bright tail (the sun, sunlit windows, bare bulbs: what
     /// local context under-predicts).
-    #[default]
     Tail,
+    /// Keep the part of it the model is sure of, and let the match rescale the rest (the
+    /// blobs with a large expected error or a bright-tail probability,
+    /// [`crate::probe::hidden::BlobEstimate::unsure`]).
+    Unsure,
 }
 
 /// The clipped pixels of one frame, as the saturation scan saw them.

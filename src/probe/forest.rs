@@ -177,6 +177,24 @@ impl Forest {
         sum
     }
 
+    /// Head `h` at every row of `rows` into `out` (`out.len() == rows.len()`), tree after tree:
+    /// each tree's nodes are read once for all the rows, so they stay in cache (walking the
+    /// whole forest row by row misses it on every tree).
+    pub fn predict_rows<const N: usize>(&self, h: usize, rows: &[[f32; N]], out: &mut [f32]) {
+        let head = &self.heads[h];
+        out.fill(head.base);
+        for &root in &head.roots {
+            for (x, o) in rows.iter().zip(out.iter_mut()) {
+                let mut n = &self.nodes[root as usize];
+                while n.feature != LEAF {
+                    let next = if x[n.feature as usize] <= n.value { n.left } else { n.right };
+                    n = &self.nodes[next as usize];
+                }
+                *o += n.value;
+            }
+        }
+    }
+
     /// Total nodes (for the cost note).
     pub fn node_count(&self) -> usize {
         self.nodes.len()
@@ -220,6 +238,9 @@ mod tests {
         assert_eq!(f.predict(0, &[0.5]), 0.0, "x <= threshold goes left");
         assert_eq!(f.predict(0, &[0.500_001]), 3.0);
         assert_eq!(f.checks, vec![(vec![0.25], vec![0.0])]);
+        let mut out = [9.0; 3];
+        f.predict_rows(0, &[[0.5], [0.6], [-1.0]], &mut out);
+        assert_eq!(out, [0.0, 3.0, 0.0], "rows at once: the same sums");
     }
 
     #[test]

@@ -67,7 +67,14 @@ pub struct BlobEstimate {
     pub sd: f32,
     /// Probability of the bright tail.
     pub p_far: f32,
+    /// How uncertain the estimate is, 0..1: `max(p_far, sd / SD_UNSURE)` (the share of its
+    /// light the probe's match may rescale, [`crate::probe::clip::HiddenMatch::Unsure`]).
+    pub unsure: f32,
 }
+
+/// An expected |ln error| at which a blob's estimate counts as wholly uncertain: a factor
+/// e^0.5 ≈ 1.65, the spread of the area rule on ordinary blobs.
+pub const SD_UNSURE: f32 = 0.5;
 
 /// One cell of the probe's grid (module docs).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -78,6 +85,8 @@ pub struct HiddenCell {
     pub radiance: [f32; 3],
     /// Σ of their probability of being the bright tail.
     pub far: f32,
+    /// Σ of their blobs' uncertainty ([`BlobEstimate::unsure`]).
+    pub unsure: f32,
 }
 
 impl HiddenCell {
@@ -99,6 +108,11 @@ pub struct HiddenLight {
     col_cell: Vec<u32>,
     row_cell: Vec<u32>,
     layout: (usize, usize, usize, usize),
+    /// Per head, its output for every described blob (scratch).
+    outputs: [Vec<f32>; 5],
+    /// Evaluate the uncertainty heads (`far`, `ln_sd`); without them `p_far`, `sd` and
+    /// `unsure` are 0 (the probe's default match does not read them).
+    uncertainty: bool,
 }
 
 impl HiddenLight {
@@ -115,7 +129,16 @@ impl HiddenLight {
             col_cell: Vec::new(),
             row_cell: Vec::new(),
             layout: (0, 0, 0, 0),
+            outputs: Default::default(),
+            uncertainty: true,
         })
+    }
+
+    /// Whether to evaluate the uncertainty heads (default true). The probe's default match
+    /// ([`crate::probe::clip::HiddenMatch::Scale`]) reads only the radiance, and the two heads
+    /// are a third of the trees.
+    pub fn set_uncertainty(&mut self, on: bool) {
+        self.uncertainty = on;
     }
 
     /// Estimates the hidden light of `frame` (camera field of view `hfov_deg`) and gathers it
@@ -144,25 +167,34 @@ impl HiddenLight {
     fn estimate_blobs(&mut self) {
         self.estimates.clear();
         let f = self.forest;
-        let [h_lum, h_rg, h_bg, h_far, h_sd] = self.heads;
+        let rows = self.scan.features();
+        let heads = if self.uncertainty { 5 } else { 3 };
+        for (k, out) in self.outputs.iter_mut().enumerate() {
+            out.clear();
+            out.resize(rows.len(), 0.0);
+            if k < heads {
+                f.predict_rows(self.heads[k], rows, out);
+            }
+        }
+        let [ln_lum, ln_rg, ln_bg, far, ln_sd] = &self.outputs;
         let (mut smallest, mut fallback) = (u32::MAX, BlobEstimate::default());
         for blob in self.scan.blobs() {
             let Some(row) = blob.row else {
                 self.estimates.push(BlobEstimate::default());
                 continue;
             };
-            let x = &self.scan.features()[row as usize];
-            let ln_lum = f.predict(h_lum, x).clamp(-10.0, 12.0);
-            let chroma =
-                [f.predict(h_rg, x).clamp(-5.0, 5.0).exp(), 1.0, f.predict(h_bg, x).clamp(-5.0, 5.0).exp()];
-            let y = ln_lum.exp() / luminance(chroma);
+            let r = row as usize;
+            let lum = ln_lum[r].clamp(-10.0, 12.0);
+            let chroma = [ln_rg[r].clamp(-5.0, 5.0).exp(), 1.0, ln_bg[r].clamp(-5.0, 5.0).exp()];
+            let y = lum.exp() / luminance(chroma);
             let radiance = std::array::from_fn(|c| (chroma[c] * y).max(blob.read[c]));
-            let est = BlobEstimate {
-                radiance,
-                ln_lum,
-                sd: f.predict(h_sd, x).clamp(-7.0, 3.0).exp(),
-                p_far: 1.0 / (1.0 + (-f.predict(h_far, x).clamp(-30.0, 30.0)).exp()),
+            let (sd, p_far) = if self.uncertainty {
+                (ln_sd[r].clamp(-7.0, 3.0).exp(), 1.0 / (1.0 + (-far[r].clamp(-30.0, 30.0)).exp()))
+            } else {
+                (0.0, 0.0)
             };
+            let unsure = p_far.max((sd / SD_UNSURE).min(1.0));
+            let est = BlobEstimate { radiance, ln_lum: lum, sd, p_far, unsure };
             if blob.len < smallest {
                 (smallest, fallback) = (blob.len, est);
             }
@@ -217,6 +249,7 @@ impl HiddenLight {
                     cell.radiance[c] += est.radiance[c];
                 }
                 cell.far += est.p_far;
+                cell.unsure += est.unsure;
             }
         }
     }

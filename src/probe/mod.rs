@@ -74,12 +74,14 @@
 //!    not elsewhere. The factor is in [0, 50]: the estimate never drops below what the frames
 //!    read. A caller's clipped radiance (a learned `clip` output) is taken as given.
 //!    **With the hidden-light model** ([`ProbeConfig::hidden_match`], default
-//!    [`HiddenMatch::Tail`]) the model's estimate is kept as it is — per blob it is several
-//!    times closer than the area rule — and the match only *adds*: the least-squares luminance
-//!    per steradian of bright-tail share that brings the irradiance closest to the target, at
-//!    least 0. Light the local context cannot see (the sun behind a small clipped disc) is then
-//!    still found where the CNN's prior says it is, and where the prior asks for no more than
-//!    the model restored, the model's estimate stands alone.
+//!    [`HiddenMatch::Scale`]) the model's estimate takes the area rule's place: it decides
+//!    where the hidden light is and in what colour, blob by blob, and the match still sets how
+//!    much. Per blob the model is far closer than the area rule, but the blobs that carry the
+//!    energy (large windows and skies, the sun) are the ones it knows least well, so its
+//!    totals per turn spread as widely as the rule's; taken as given (`HiddenMatch::None`), or
+//!    kept with the match only adding light where the bright tail may be
+//!    (`HiddenMatch::Tail`), or rescaling only its uncertain part (`HiddenMatch::Unsure`), it
+//!    was worse or no better on the validation turns (README, "The world probe").
 //!
 //! # Time
 //! Timestamps only detect interruptions: time going backwards (a new clock, a replayed stream)
@@ -522,7 +524,10 @@ impl WorldProbe {
             // The model's estimate for the cell where it has one (not with a caller's clip).
             let learned =
                 obs.hidden.filter(|_| obs.clip_radiance.is_none()).and_then(|h| Some((h[p].mean()?, h[p])));
-            let (r, far) = learned.map_or((clip_r, 0.0), |(m, h)| (m, h.far / h.clipped as f32));
+            let unsure = self.config.hidden_match == HiddenMatch::Unsure;
+            let (r, far) = learned.map_or((clip_r, 0.0), |(m, h)| {
+                (m, if unsure { h.unsure } else { h.far } / h.clipped as f32)
+            });
             let read: [f32; 3] =
                 std::array::from_fn(|c| (cell.unclipped_linear[c] + cell.clipped_linear[c]) * inv);
             let restored =
@@ -650,7 +655,12 @@ impl WorldProbe {
                 let colour = if ym > 0.0 { m.map(|v| v / ym) } else { [1.0; 3] };
                 add_projection(&mut sums.spread, &colour, share, b);
                 let far = a * map.far[t];
-                if far > 0.0 {
+                if far > 0.0 && self.config.hidden_match == HiddenMatch::Unsure {
+                    // The uncertain part of the texel's hidden light.
+                    let u = (map.far[t] / map.clipped[t]).min(1.0);
+                    add_projection(&mut sums.far, &hidden, a * u, b);
+                    sums.far_sr += a * u * omega * luminance(hidden);
+                } else if far > 0.0 {
                     add_projection(&mut sums.far, &colour, far, b);
                     sums.far_sr += far * omega;
                 }
@@ -660,7 +670,8 @@ impl WorldProbe {
         let (hidden_scale, per_sr) = self.irradiance_match(&sums, coverage);
         // The extra light goes to the saturated share, or to the share that may be the bright
         // tail when the hidden-light model restored it (clip.rs, `HiddenMatch::Tail`).
-        let tail = self.learned && self.config.hidden_match == HiddenMatch::Tail;
+        let tail =
+            self.learned && matches!(self.config.hidden_match, HiddenMatch::Tail | HiddenMatch::Unsure);
         let (extra, extra_sr) = if tail { (&sums.far, sums.far_sr) } else { (&sums.spread, sums.saturated) };
         let rgb = std::array::from_fn(|c| {
             std::array::from_fn(|i| sums.base[c][i] + hidden_scale * sums.hidden[c][i] + per_sr * extra[c][i])
@@ -726,24 +737,34 @@ impl WorldProbe {
             return (1.0, 0.0);
         }
         let target = 1.0 + (beta - 1.0) * (coverage / MATCH_RAMP_COVERAGE).min(1.0);
-        let gap = self.prior.scale(target).sub(&ShCoefficients { rgb: sums.base }).rgb;
-        let fit = |extra: &[[f32; 9]; 3], most: f32| {
+        let mut gap = self.prior.scale(target).sub(&ShCoefficients { rgb: sums.base });
+        let fit = |extra: &[[f32; 9]; 3], gap: &ShCoefficients, range: (f32, f32)| {
             let norm = sh::irradiance_inner(extra, extra);
             if norm > 0.0 {
-                ((sh::irradiance_inner(extra, &gap) / norm) as f32).clamp(0.0, most)
+                ((sh::irradiance_inner(extra, &gap.rgb) / norm) as f32).clamp(range.0, range.1)
             } else {
                 0.0
             }
         };
-        if self.learned && self.config.hidden_match == HiddenMatch::Tail {
-            // The model's estimate stands; only light the prior wants beyond it is added, where
-            // the bright tail may be.
-            return (1.0, if sums.far_sr > 0.0 { fit(&sums.far, clip::R_MAX) } else { 0.0 });
+        match self.config.hidden_match {
+            // The model's estimate stands (the gap is what remains beyond it); the extra light
+            // goes where the bright tail may be (added: at least 0) or rescales the uncertain
+            // part of the estimate (between none of it and 50×).
+            HiddenMatch::Tail | HiddenMatch::Unsure if self.learned => {
+                gap = gap.sub(&ShCoefficients { rgb: sums.hidden });
+                let range = if self.config.hidden_match == HiddenMatch::Tail {
+                    (0.0, clip::R_MAX)
+                } else {
+                    (-1.0, MATCH_SCALE_MAX - 1.0)
+                };
+                return (1.0, if sums.far_sr > 0.0 { fit(&sums.far, &gap, range) } else { 0.0 });
+            }
+            _ => {}
         }
         if sums.hidden_energy > 0.0 {
-            (fit(&sums.hidden, MATCH_SCALE_MAX), 0.0)
+            (fit(&sums.hidden, &gap, (0.0, MATCH_SCALE_MAX)), 0.0)
         } else {
-            (1.0, fit(&sums.spread, clip::R_MAX))
+            (1.0, fit(&sums.spread, &gap, (0.0, clip::R_MAX)))
         }
     }
 }
@@ -763,7 +784,8 @@ struct EstimateSums {
     spread: [[f32; 9]; 3],
     saturated: f32,
     /// The share that may be the bright tail in the texels' colour, `α_j · far_j · colour_j`,
-    /// and its solid angle.
+    /// and its solid angle ([`HiddenMatch::Tail`]); or the uncertain part of the hidden light,
+    /// `α_j · u_j · (L_j − read_j)`, and its luminous energy ([`HiddenMatch::Unsure`]).
     far: [[f32; 9]; 3],
     far_sr: f32,
     prior_energy: f32,

@@ -587,6 +587,7 @@ fn hidden_turn(config: ProbeConfig, room: &Room, lum: f32, far: f32, prior_gain:
                 clipped: c.clipped,
                 radiance: [lum * c.clipped as f32; 3],
                 far: far * c.clipped as f32,
+                unsure: far * c.clipped as f32,
             })
             .collect();
         let obs = Observation {
@@ -605,33 +606,36 @@ fn hidden_turn(config: ProbeConfig, room: &Room, lum: f32, far: f32, prior_gain:
 }
 
 #[test]
-fn the_hidden_light_is_kept_and_the_match_only_adds_where_the_tail_may_be() {
+fn the_hidden_light_places_the_light_and_each_match_mode_does_what_it_says() {
     let room = Room::a();
     let base = ProbeConfig { hfov_deg: HFOV, ..ProbeConfig::default() };
+    assert_eq!(base.hidden_match, HiddenMatch::Scale, "the default");
     let given = ProbeConfig { hidden_match: HiddenMatch::None, ..base };
-    // The sun (150 × 1.5 = 225 in frame units) restored exactly, no tail: every mode agrees,
-    // and the turn recovers the room.
-    let exact = hidden_turn(given, &room, 225.0, 0.0, 0.85);
-    assert_eq!(hidden_turn(base, &room, 225.0, 0.0, 0.85).sh_world, exact.sh_world);
+    let tail_mode = ProbeConfig { hidden_match: HiddenMatch::Tail, ..base };
     let truth = room.sh().scale(1.5);
+    // The sun (150 × 1.5 = 225 in frame units) restored exactly and taken as given: the turn
+    // recovers the room; with no tail share the tail mode adds nothing.
+    let exact = hidden_turn(given, &room, 225.0, 0.0, 0.85);
+    assert_eq!(hidden_turn(tail_mode, &room, 225.0, 0.0, 0.85).sh_world, exact.sh_world);
     let err = irradiance_nrmse(&exact.sh_world, &truth);
     assert!(err < 0.1, "nrmse {err}");
-    // The model says 20 (far too dark) with a tail share: taken as given the sun is lost; the
-    // tail match puts light back toward 1.3 × the prior (here the truth × 0.85) ...
+    // The model says 20 (far too dark): taken as given the sun is lost; the default match
+    // scales the hidden light toward 1.3 × the prior (here the truth × 0.85), as it does the
+    // area rule's, and the tail mode adds light where the tail share is.
     let dark = hidden_turn(given, &room, 20.0, 0.5, 0.85);
-    let tail = hidden_turn(base, &room, 20.0, 0.5, 0.85);
-    let (e_dark, e_tail) =
-        (irradiance_nrmse(&dark.sh_world, &truth), irradiance_nrmse(&tail.sh_world, &truth));
-    eprintln!("hidden light 20: given {e_dark}, tail-matched {e_tail}, exact {err}");
-    assert!(e_tail < 0.5 * e_dark, "tail {e_tail} vs given {e_dark}");
-    // ... but never takes away what the model restored: with a prior 10× too dark it stands,
-    // and without a tail share there is nothing to add to.
-    let low = hidden_turn(base, &room, 225.0, 0.5, 0.1);
+    let scaled = hidden_turn(base, &room, 20.0, 0.5, 0.85);
+    let tail = hidden_turn(tail_mode, &room, 20.0, 0.5, 0.85);
+    let nrmse = |e: &ProbeEstimate| irradiance_nrmse(&e.sh_world, &truth);
+    let (e_dark, e_scaled, e_tail) = (nrmse(&dark), nrmse(&scaled), nrmse(&tail));
+    eprintln!("hidden light 20: given {e_dark}, scaled {e_scaled}, tail-matched {e_tail}, exact {err}");
+    assert!(e_scaled < 0.5 * e_dark && e_tail < 0.5 * e_dark, "{e_scaled} {e_tail} vs given {e_dark}");
+    // The tail mode never takes away what the model restored, even with a prior 10× too dark;
+    // the default can (the prior sets the amount), never below the reading.
+    let low = hidden_turn(tail_mode, &room, 225.0, 0.5, 0.1);
     let given_low = hidden_turn(given, &room, 225.0, 0.5, 0.1);
-    eprintln!("prior 10x too dark: {} vs {} given", energy(&low.sh_world), energy(&given_low.sh_world));
     assert!(energy(&low.sh_world) >= 0.999 * energy(&given_low.sh_world));
-    assert_eq!(hidden_turn(base, &room, 20.0, 0.0, 0.85).sh_world, dark.sh_world);
-    // The scaling mode treats the model's estimate as the area rule's: it can take it away.
-    let scale = ProbeConfig { hidden_match: HiddenMatch::Scale, ..base };
-    assert!(energy(&hidden_turn(scale, &room, 225.0, 0.5, 0.1).sh_world) < 0.9 * energy(&exact.sh_world));
+    let scaled_low = hidden_turn(base, &room, 225.0, 0.5, 0.1);
+    assert!(energy(&scaled_low.sh_world) < 0.9 * energy(&given_low.sh_world));
+    let read = hidden_turn(ProbeConfig { irradiance_match: 0.0, ..given }, &room, 1.0, 0.0, 0.1);
+    assert!(energy(&scaled_low.sh_world) >= 0.999 * energy(&read.sh_world));
 }

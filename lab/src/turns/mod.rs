@@ -149,6 +149,7 @@ impl Variant {
                 ["hidden-match", "none"] => v.probe.hidden_match = HiddenMatch::None,
                 ["hidden-match", "scale"] => v.probe.hidden_match = HiddenMatch::Scale,
                 ["hidden-match", "tail"] => v.probe.hidden_match = HiddenMatch::Tail,
+                ["hidden-match", "unsure"] => v.probe.hidden_match = HiddenMatch::Unsure,
                 ["oracle"] => v.oracle_clip = true,
                 ["no-model-clip"] => v.model_clip = false,
                 ["host"] | ["host-exposure"] => v.host_exposure = true,
