@@ -147,6 +147,7 @@ impl Feeder {
             exposure,
             prior,
             clip_radiance: clip,
+            hidden: None,
         };
         self.probe.update(&obs)
     }
@@ -503,6 +504,7 @@ fn bad_inputs_return_statuses_and_leave_the_probe_alone() {
         exposure: None,
         prior,
         clip_radiance: None,
+        hidden: None,
     };
     assert_eq!(wrong.probe.update(&obs).unwrap_err().status, Status::InvalidSize);
     assert!(WorldProbe::new(ProbeConfig { hfov_deg: f32::NAN, ..ProbeConfig::default() }).is_err());
@@ -565,4 +567,75 @@ fn srgb_codes_match_the_rounding_they_replace() {
     for (&v, &c) in values.iter().zip(&codes) {
         assert_eq!(c, reference(v), "{v}");
     }
+}
+
+/// The sun-room turn with the hidden light given per cell: every clipped cell's mean at
+/// `lum` (white) with a bright-tail share `far` of its clipped pixels.
+fn hidden_turn(config: ProbeConfig, room: &Room, lum: f32, far: f32, prior_gain: f32) -> ProbeEstimate {
+    let mut f = Feeder::new(config);
+    let mut last = None;
+    for i in 0..24 {
+        let q = pose(15.0 * i as f32, if i % 2 == 0 { 20.0 } else { -20.0 });
+        let (px, _) = room.frame(q, 1.5);
+        let frame = Frame::rgb_tight(&px, W, H).unwrap();
+        frame.write_model_input(WORK.0, WORK.1, &mut f.input);
+        frame.scan_saturation(WORK.0, WORK.1, &mut f.cells);
+        let hidden: Vec<HiddenCell> = f
+            .cells
+            .iter()
+            .map(|c| HiddenCell {
+                clipped: c.clipped,
+                radiance: [lum * c.clipped as f32; 3],
+                far: far * c.clipped as f32,
+                unsure: far * c.clipped as f32,
+            })
+            .collect();
+        let obs = Observation {
+            image: WorkingImage { width: WORK.0, height: WORK.1, srgb_planar: &f.input },
+            saturation: &f.cells,
+            orientation: q,
+            timestamp_s: Some(i as f64 / 30.0),
+            exposure: None,
+            prior: sh::rotate(&room.sh(), q.inverse()).scale(1.5 * prior_gain),
+            clip_radiance: None,
+            hidden: Some(&hidden),
+        };
+        last = Some(f.probe.update(&obs).unwrap());
+    }
+    last.unwrap()
+}
+
+#[test]
+fn the_hidden_light_places_the_light_and_each_match_mode_does_what_it_says() {
+    let room = Room::a();
+    let base = ProbeConfig { hfov_deg: HFOV, ..ProbeConfig::default() };
+    assert_eq!(base.hidden_match, HiddenMatch::Scale, "the default");
+    let given = ProbeConfig { hidden_match: HiddenMatch::None, ..base };
+    let tail_mode = ProbeConfig { hidden_match: HiddenMatch::Tail, ..base };
+    let truth = room.sh().scale(1.5);
+    // The sun (150 × 1.5 = 225 in frame units) restored exactly and taken as given: the turn
+    // recovers the room; with no tail share the tail mode adds nothing.
+    let exact = hidden_turn(given, &room, 225.0, 0.0, 0.85);
+    assert_eq!(hidden_turn(tail_mode, &room, 225.0, 0.0, 0.85).sh_world, exact.sh_world);
+    let err = irradiance_nrmse(&exact.sh_world, &truth);
+    assert!(err < 0.1, "nrmse {err}");
+    // The model says 20 (far too dark): taken as given the sun is lost; the default match
+    // scales the hidden light toward 1.3 × the prior (here the truth × 0.85), as it does the
+    // area rule's, and the tail mode adds light where the tail share is.
+    let dark = hidden_turn(given, &room, 20.0, 0.5, 0.85);
+    let scaled = hidden_turn(base, &room, 20.0, 0.5, 0.85);
+    let tail = hidden_turn(tail_mode, &room, 20.0, 0.5, 0.85);
+    let nrmse = |e: &ProbeEstimate| irradiance_nrmse(&e.sh_world, &truth);
+    let (e_dark, e_scaled, e_tail) = (nrmse(&dark), nrmse(&scaled), nrmse(&tail));
+    eprintln!("hidden light 20: given {e_dark}, scaled {e_scaled}, tail-matched {e_tail}, exact {err}");
+    assert!(e_scaled < 0.5 * e_dark && e_tail < 0.5 * e_dark, "{e_scaled} {e_tail} vs given {e_dark}");
+    // The tail mode never takes away what the model restored, even with a prior 10× too dark;
+    // the default can (the prior sets the amount), never below the reading.
+    let low = hidden_turn(tail_mode, &room, 225.0, 0.5, 0.1);
+    let given_low = hidden_turn(given, &room, 225.0, 0.5, 0.1);
+    assert!(energy(&low.sh_world) >= 0.999 * energy(&given_low.sh_world));
+    let scaled_low = hidden_turn(base, &room, 225.0, 0.5, 0.1);
+    assert!(energy(&scaled_low.sh_world) < 0.9 * energy(&given_low.sh_world));
+    let read = hidden_turn(ProbeConfig { irradiance_match: 0.0, ..given }, &room, 1.0, 0.0, 0.1);
+    assert!(energy(&scaled_low.sh_world) >= 0.999 * energy(&read.sh_world));
 }
