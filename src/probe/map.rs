@@ -66,6 +66,12 @@ pub const FULL_VIEW: f32 = 0.8;
 /// A measured texel explains a clipped reading when it is at least this share of the
 /// reading's lower bound (8-bit rounding and the sRGB-domain resize blur the bound by a few %).
 pub const BOUND_SLACK: f32 = 0.9;
+/// The mid-tones in which a texel's colour is compared for the white balance: every channel
+/// within `[CHROMA_DARK, CHROMA_BRIGHT]` (linear, frame units; sRGB codes ≈ 23 and 188). Below,
+/// a code step is over 4% of the value and noise dominates; above, a camera's tone curve rolls
+/// off toward white (a filmic shoulder, an S-curve) and compresses the ratio of two channels.
+pub const CHROMA_DARK: f32 = 2.0 * DARK;
+pub const CHROMA_BRIGHT: f32 = 0.5;
 
 /// One texel's observation by the current frame, accumulated over its pixels (frame units).
 #[derive(Clone, Copy, Debug, Default)]
@@ -124,6 +130,12 @@ pub enum PixelValue {
     Clipped { restored: [f32; 3], read: [f32; 3], share: f32 },
 }
 
+/// The element of rank ⌊n/2⌋ of a non-empty slice (reordered).
+fn median(v: &mut [f32]) -> f32 {
+    let n = v.len();
+    *v.select_nth_unstable_by(n / 2, f32::total_cmp).1
+}
+
 /// `sum += w · v`, per channel.
 #[inline(always)]
 fn add_scaled(sum: &mut [f32; 3], w: f32, v: [f32; 3]) {
@@ -166,8 +178,10 @@ pub struct RadianceMap {
     touched: Vec<u32>,
     /// The texel of each working pixel in the current frame.
     pixel_texel: Vec<u32>,
-    /// Scratch for the median of the log exposure ratios.
+    /// Scratch for the median of the log exposure ratios (and of the red chroma ratios).
     ratios: Vec<f32>,
+    /// Scratch for the median of the blue chroma ratios.
+    ratios_blue: Vec<f32>,
 }
 
 impl RadianceMap {
@@ -183,6 +197,7 @@ impl RadianceMap {
             touched: Vec::with_capacity(texels),
             pixel_texel: Vec::new(),
             ratios: Vec::with_capacity(texels),
+            ratios_blue: Vec::with_capacity(texels),
         }
     }
 
@@ -240,6 +255,19 @@ impl RadianceMap {
         )
     }
 
+    /// The current frame's observation of texel `t` (restored mean, frame units) when the two
+    /// can be compared for the exposure and the white balance: the texel is measured well in the
+    /// map (weight ≥ [`COMPARE_WEIGHT`], unclipped) and seen well (κ ≥ [`COMPARE_COVERAGE`]) and
+    /// unclipped by the frame.
+    #[inline]
+    fn comparable(&self, cube: &CubeMap, t: usize) -> Option<[f32; 3]> {
+        if self.weight[t] < COMPARE_WEIGHT || self.clipped[t] > C_LOW {
+            return None;
+        }
+        let (o, _, kappa, c) = self.observation(cube, t);
+        (kappa >= COMPARE_COVERAGE && c <= C_LOW).then_some(o)
+    }
+
     /// The log exposure ratio (frame / map) from the median over texels seen well and unclipped
     /// in both, with luminance in `[DARK, BRIGHT]` in the frame and above `DARK·e` in the map;
     /// `None` with fewer than `min_texels` such texels.
@@ -247,12 +275,9 @@ impl RadianceMap {
         self.ratios.clear();
         for &t in &self.touched {
             let t = t as usize;
-            if self.weight[t] < COMPARE_WEIGHT || self.clipped[t] > C_LOW {
-                continue;
-            }
-            let (o, _, kappa, c) = self.observation(cube, t);
+            let Some(o) = self.comparable(cube, t) else { continue };
             let (lo, lm) = (luminance(o), luminance(self.radiance[t]));
-            if kappa >= COMPARE_COVERAGE && c <= C_LOW && (DARK..=BRIGHT).contains(&lo) && lm > 0.0 {
+            if (DARK..=BRIGHT).contains(&lo) && lm > 0.0 {
                 self.ratios.push(lo.ln() - lm.ln());
             }
         }
@@ -260,8 +285,54 @@ impl RadianceMap {
         if n < min_texels.max(1) {
             return (None, n);
         }
-        let (_, m, _) = self.ratios.select_nth_unstable_by(n / 2, f32::total_cmp);
-        (Some(*m), n)
+        (Some(median(&mut self.ratios)), n)
+    }
+
+    /// The frame's white balance relative to the map: the log ratios (frame / map) of red to
+    /// green and of blue to green, `ln(o_R / o_G) − ln(m_R / m_G)` and the same for blue, each
+    /// the median over the texels comparable as for the exposure with every channel in
+    /// `[CHROMA_DARK, CHROMA_BRIGHT]` both in the frame and in the map at `expected` (frame
+    /// units per map unit per channel: the previous frame's exposure and white balance), and
+    /// how many there were; `None` with fewer than `min_texels`. Ratios to green cancel the
+    /// exposure and each texel's own colour: under per-channel gains every texel measures the
+    /// same two numbers. The window applies to both sides alike: on the frame alone it would
+    /// pick the texels that noise lifted above its floor and bias a dark channel upward, frame
+    /// after frame.
+    pub fn chroma_from_overlap(
+        &mut self,
+        cube: &CubeMap,
+        min_texels: usize,
+        expected: [f32; 3],
+    ) -> (Option<[f32; 2]>, usize) {
+        let mid = |v: f32| (CHROMA_DARK..=CHROMA_BRIGHT).contains(&v);
+        self.ratios.clear();
+        self.ratios_blue.clear();
+        for &t in &self.touched {
+            let t = t as usize;
+            let Some(o) = self.comparable(cube, t) else { continue };
+            let m = self.radiance[t];
+            if (0..3).all(|c| mid(o[c]) && mid(m[c] * expected[c])) {
+                self.ratios.push((o[0] / o[1]).ln() - (m[0] / m[1]).ln());
+                self.ratios_blue.push((o[2] / o[1]).ln() - (m[2] / m[1]).ln());
+            }
+        }
+        let n = self.ratios.len();
+        if n < min_texels.max(1) {
+            return (None, n);
+        }
+        (Some([median(&mut self.ratios), median(&mut self.ratios_blue)]), n)
+    }
+
+    /// Multiplies the current frame's splat by `k` per channel (brings it to another white
+    /// balance); the clipped shares are unchanged.
+    pub fn scale_splat(&mut self, k: [f32; 3]) {
+        for &t in &self.touched {
+            let s = &mut self.splat[t as usize];
+            for (c, k) in k.iter().enumerate() {
+                s.radiance[c] *= k;
+                s.read[c] *= k;
+            }
+        }
     }
 
     /// Compares the frame with the map at exposure `e` (frame units per map unit) over texels
@@ -290,8 +361,7 @@ impl RadianceMap {
         if n == 0 {
             return (0, 0, 0.0);
         }
-        let (_, m, _) = self.ratios.select_nth_unstable_by(n / 2, f32::total_cmp);
-        (n, disagreeing, *m)
+        (n, disagreeing, median(&mut self.ratios))
     }
 
     /// Texel `t` as [`Self::disagreement`] sees it, when it takes part: `(ln` luminance of the frame's
@@ -454,6 +524,37 @@ mod tests {
         let (compared, disagreeing, spread) = map.disagreement(&cube, 1.0, u32::MAX);
         assert_eq!(disagreeing, compared, "a factor 4 disagrees");
         assert!((spread - 4f32.ln()).abs() < 1e-5);
+    }
+
+    #[test]
+    fn white_balance_of_a_pair_and_the_texels_it_uses() {
+        let (cube, rays, mut map) = setup();
+        // Coloured texture: every texel its own colour, all in the mid-tones.
+        let colour = |p: usize| {
+            [0.05 + 0.002 * (p % 100) as f32, 0.08 + 0.001 * (p % 37) as f32, 0.03 + 0.003 * (p % 41) as f32]
+        };
+        map.splat_frame(&cube, &rays, Mat3::IDENTITY, |p| PixelValue::Measured(colour(p)));
+        map.merge(&cube, 1.0, 1);
+        // The same pixels (so the same texels) through gains 1.2, 1, 0.7 at twice the exposure.
+        let gains = [1.2f32, 1.0, 0.7];
+        map.splat_frame(&cube, &rays, Mat3::IDENTITY, |p| {
+            PixelValue::Measured(std::array::from_fn(|c| 2.0 * gains[c] * colour(p)[c]))
+        });
+        let (u, n) = map.chroma_from_overlap(&cube, 4, [1.0; 3]);
+        let u = u.unwrap();
+        assert!(n > 20, "{n}");
+        assert!((u[0] - 1.2f32.ln()).abs() < 1e-4 && (u[1] - 0.7f32.ln()).abs() < 1e-4, "{u:?}");
+        // Dividing the splat by the gains leaves the exposure alone.
+        map.scale_splat([1.0 / 1.2, 1.0, 1.0 / 0.7]);
+        assert!((map.chroma_from_overlap(&cube, 4, [1.0; 3]).0.unwrap()[0]).abs() < 1e-5);
+        assert!((map.exposure_from_overlap(&cube, 4).0.unwrap() - 2f32.ln()).abs() < 1e-4);
+        // Too dark or too bright a channel, or a clipped frame: nothing to compare.
+        for v in [[0.3, 0.3, 0.005], [0.6, 0.4, 0.3]] {
+            map.splat_frame(&cube, &rays, Mat3::IDENTITY, |_| PixelValue::Measured(v));
+            assert_eq!(map.chroma_from_overlap(&cube, 1, [1.0; 3]), (None, 0), "{v:?}");
+        }
+        splat_uniform(&mut map, &cube, &rays, Quat::IDENTITY, 0.2, 1.0);
+        assert_eq!(map.chroma_from_overlap(&cube, 1, [1.0; 3]), (None, 0));
     }
 
     #[test]

@@ -31,6 +31,23 @@
 //!    exposure of dark locked turns by factors up to 3.4), else (no overlap: the pose jumped) the
 //!    ratio of the CNN's DC term to the prior's. The first frame after a reset defines the map
 //!    units (`e = 1`).
+//!    **White balance.** A camera's auto white balance changes its per-channel gains from frame
+//!    to frame as the view changes, so before the exposure each frame gets gains `w_t` (frame
+//!    over map per channel on top of `e_t`, luminance 1, so that `e_t` stays a luminance
+//!    ratio): the medians over the overlap of `ln(o_R/o_G) − ln(m_R/m_G)` and of the same for
+//!    blue ([`map::RadianceMap::chroma_from_overlap`]). Ratios to green cancel the exposure and
+//!    each texel's own colour, so every texel under a pure gain change measures the same two
+//!    numbers; only mid-tone texels take part (every channel within [`map::CHROMA_DARK`],
+//!    [`map::CHROMA_BRIGHT`]), where a camera's tone curve, sRGB or not, is closest to a power
+//!    law and a ratio observed in one frame holds in the next (the map then stores what a frame
+//!    shows, as it does for the exposure). With fewer than [`EXPOSURE_MIN_TEXELS`] such texels
+//!    the previous frame's gains carry on (white balance drifts slowly). The splat is divided
+//!    by `w_t` at once, so the exposure, the change rules and the merge compare and store the
+//!    frame in the map's white balance; the prior is merged as `rotate(cnn_t, q_t) / (e_t·w_t)`
+//!    and the estimate leaves as `e_t·w_t` per channel, in the current frame's white balance. A
+//!    restart that keeps part of the map re-estimates `w_t` against that part; one that starts
+//!    afresh takes the frame's own (`w = 1`). A host's exposure replaces `e_t` only: the gains
+//!    still come from the overlap.
 //! 4. **Change.** At `e_t`, a texel disagrees when its luminance differs from the map's by more
 //!    than a factor 2 ([`map::DISAGREE_LN`]). When more than [`ProbeConfig::change_share`] of at
 //!    least [`CHANGE_MIN_TEXELS`] compared texels disagree, the frame is evidence of a new
@@ -50,12 +67,12 @@
 //!    so a new room that was first seen unchecked keeps its frames when it is finally compared
 //!    with the old one. Without an epoch a restart starts from the current frame.
 //! 5. **Merge** ([`map`] module docs: saturation-aware rules) and prior update: the prior is
-//!    the running mean of `rotate(cnn_t, q_t) / e_t` over the last [`ProbeConfig::prior_frames`]
-//!    frames.
+//!    the running mean of `rotate(cnn_t, q_t) / (e_t·w_t)` over the last
+//!    [`ProbeConfig::prior_frames`] frames.
 //! 6. **Estimate.** Texel `j` is trusted in proportion to its weight, `α_j = min(1, w_j /
 //!    WEIGHT_FULL)`, and its radiance is `α_j·L_j + (1 − α_j)·max(0, prior(ω_j))`; the SH is
-//!    `Σ_j radiance_j ∫_j Y_i dω`, multiplied by `e_t` so that it is in the current frame's units,
-//!    as the SH contract wants. The caller rotates it into the camera (`rotate(sh, q⁻¹)`).
+//!    `Σ_j radiance_j ∫_j Y_i dω`, multiplied by `e_t·w_t` so that it is in the current frame's
+//!    units and white balance, as the SH contract wants. The caller rotates it into the camera (`rotate(sh, q⁻¹)`).
 //!    Coverage = `Σ_j α_j Ω_j / 4π`.
 //!    **Irradiance match.** How much light clipping hides varies by orders of magnitude
 //!    between scenes, and nothing in a frame's clipped area predicts it well (the area rule's
@@ -128,6 +145,15 @@ pub const IRRADIANCE_MATCH: f32 = 1.3;
 /// reference frame, beyond any camera's exposure range and far inside f32's (2^±126), so that
 /// map radiance × exposure cannot overflow.
 const LN_EXPOSURE_LIMIT: f32 = 16.6;
+/// The weight of the previous frame's white balance in the next one's, in texels: a frame whose
+/// overlap has `n` comparable texels moves the gains `n / (n + 16)` of the way to its medians.
+/// A camera's white balance moves slowly, while the median of a few dark or strongly coloured
+/// texels is noisy (on the realistic camera of `envlight eval-turns`, this halves the frames'
+/// white-balance error in the few turns where few texels are comparable).
+const WHITE_BALANCE_PRIOR_TEXELS: f32 = 16.0;
+/// Largest |ln| of a white-balance ratio (red or blue over green, frame over map): a factor 2,
+/// beyond the gap between a camera's tungsten and daylight settings seen from one room.
+const LN_WHITE_BALANCE_LIMIT: f32 = std::f32::consts::LN_2;
 /// Largest multiplier of the hidden light under the irradiance match: 50× the area rule, about the
 /// rule's spread (ln sd 1.3, so ±3σ ≈ 50×) on the training turns.
 const MATCH_SCALE_MAX: f32 = 50.0;
@@ -165,6 +191,9 @@ pub struct ProbeConfig {
     /// scaled to bring the estimate's irradiance closest to `irradiance_match ×` the prior's
     /// once half of the sphere is seen. 0 = off (the restoration as it is).
     pub irradiance_match: f32,
+    /// Follow the camera's white balance: per-channel gains of each frame from its overlap
+    /// with the map (module docs, step 3). Off = every frame in the map's white balance.
+    pub white_balance: bool,
 }
 
 impl Default for ProbeConfig {
@@ -179,6 +208,7 @@ impl Default for ProbeConfig {
             gap_s: 2.0,
             fill: PriorFill::Plain,
             irradiance_match: IRRADIANCE_MATCH,
+            white_balance: true,
         }
     }
 }
@@ -223,6 +253,9 @@ pub struct ProbeEstimate {
     pub frames_fused: u32,
     /// The exposure used: frame units per map unit.
     pub exposure: f32,
+    /// The white balance used: per-channel gains of the frame over the map on top of the
+    /// exposure (frame units per map unit are `exposure × white_balance[c]`; luminance ≈ 1).
+    pub white_balance: [f32; 3],
     /// How the exposure was found.
     pub exposure_source: ExposureSource,
     /// The comparison with the map.
@@ -301,6 +334,9 @@ pub struct WorldProbe {
     last_time: Option<f64>,
     /// The previous frame's exposure (frame units per map unit).
     last_exposure: f32,
+    /// The current (until it is estimated: the previous) frame's white balance, per channel on
+    /// top of the exposure; the splat is divided by it once estimated.
+    white_balance: [f32; 3],
     /// Frames merged since the last restart.
     fused: u32,
     /// Frames merged since the last reset: the texels' age stamp (`last_seen`).
@@ -343,6 +379,7 @@ impl WorldProbe {
             host_scale: None,
             last_time: None,
             last_exposure: 1.0,
+            white_balance: [1.0; 3],
             fused: 0,
             stamp: 0,
             epoch: None,
@@ -371,6 +408,7 @@ impl WorldProbe {
         self.host_scale = None;
         self.last_time = None;
         self.last_exposure = 1.0;
+        self.white_balance = [1.0; 3];
         self.fused = 0;
         self.stamp = 0;
         self.epoch = None;
@@ -392,6 +430,11 @@ impl WorldProbe {
         let reading = clipped_reading(obs.saturation);
         let clip_r = clipped_radiance(&reading, obs.clip_radiance, self.config.clip);
         self.splat(obs, q, clip_r);
+        if self.fused > 0 {
+            self.balance_splat(None);
+        } else {
+            self.white_balance = [1.0; 3];
+        }
 
         let (mut e, mut source, ln_overlap) = self.exposure(obs);
         let mut overlap =
@@ -436,7 +479,7 @@ impl WorldProbe {
         }
         self.last_exposure = e;
         let (sh_map, coverage, energies) = self.estimate_map_units();
-        let sh_world = sh_map.scale(e);
+        let sh_world = sh_map.scale_rgb(self.white_balance.map(|g| g * e));
         if !sh_world.is_finite() {
             return Err(Error::inference("the probe's estimate is not finite"));
         }
@@ -445,6 +488,7 @@ impl WorldProbe {
             coverage,
             frames_fused: self.fused,
             exposure: e,
+            white_balance: self.white_balance,
             exposure_source: source,
             overlap,
             held,
@@ -523,6 +567,31 @@ impl WorldProbe {
         (clamp_exposure(e), source, overlap)
     }
 
+    /// The frame's white balance (module docs, step 3), with the splat divided by it so that
+    /// it is in the map's. `applied`: the gains the splat is already divided by (a restart that
+    /// keeps part of the map re-estimates against that part); `None`: the splat is raw.
+    fn balance_splat(&mut self, applied: Option<[f32; 3]>) {
+        let base = applied.unwrap_or([1.0; 3]);
+        // The previous frame's gains relative to what is applied: the expectation.
+        let previous: [f32; 3] = std::array::from_fn(|c| self.white_balance[c] / base[c]);
+        let relative = if self.config.white_balance {
+            let expected = previous.map(|g| g * self.last_exposure);
+            match self.map.chroma_from_overlap(&self.cube, EXPOSURE_MIN_TEXELS, expected) {
+                (Some(u), n) => {
+                    // The previous gains count as WHITE_BALANCE_PRIOR_TEXELS texels of evidence.
+                    let k = n as f32 / (n as f32 + WHITE_BALANCE_PRIOR_TEXELS);
+                    let was = [(previous[0] / previous[1]).ln(), (previous[2] / previous[1]).ln()];
+                    gains_from_chroma(std::array::from_fn(|i| was[i] + k * (u[i] - was[i])))
+                }
+                (None, _) => previous,
+            }
+        } else {
+            previous
+        };
+        self.map.scale_splat(relative.map(|g| 1.0 / g));
+        self.white_balance = std::array::from_fn(|c| base[c] * relative[c]);
+    }
+
     /// The exposure of a frame that starts the map: 1 (it defines the units); the host's
     /// exposure, if any, fixes the host-to-map factor.
     fn reference_exposure(&mut self, host: Option<f32>) -> (f32, ExposureSource) {
@@ -530,9 +599,12 @@ impl WorldProbe {
         (1.0, ExposureSource::Reference)
     }
 
-    /// No overlap: luminance DC of the CNN (frame units) over that of the prior (map units).
+    /// No overlap: luminance DC of the CNN (frame units, in the map's white balance) over that
+    /// of the prior (map units).
     fn prior_ratio(&self, cnn: &ShCoefficients) -> f64 {
-        let (a, b) = (luminance(cnn.dc()), luminance(self.prior.dc()));
+        let dc = cnn.dc();
+        let (a, b) =
+            (luminance(std::array::from_fn(|c| dc[c] / self.white_balance[c])), luminance(self.prior.dc()));
         if self.prior_count > 0 && a > 0.0 && b > 0.0 {
             f64::from(a) / f64::from(b)
         } else {
@@ -541,7 +613,7 @@ impl WorldProbe {
     }
 
     fn merge_prior(&mut self, cnn_camera: &ShCoefficients, q: Quat, e: f32) {
-        let world = sh::rotate(cnn_camera, q).scale(1.0 / e);
+        let world = sh::rotate(cnn_camera, q).scale_rgb(self.white_balance.map(|g| 1.0 / (g * e)));
         if !world.is_finite() {
             return;
         }
@@ -558,11 +630,16 @@ impl WorldProbe {
         let kept = self.epoch.take().map_or(0, |since| self.map.forget_before(since));
         let exposure = if kept > 0 {
             self.fused = kept;
+            // The white balance against what is kept (the splat is in the whole map's).
+            self.balance_splat(Some(self.white_balance));
             let (e, source, _) = self.exposure(obs);
             (e, source)
         } else {
             self.map.clear();
             self.fused = 0;
+            // The frame defines the units: back to its own white balance.
+            self.map.scale_splat(self.white_balance);
+            self.white_balance = [1.0; 3];
             self.reference_exposure(obs.exposure)
         };
         self.prior = ShCoefficients::zero();
@@ -730,6 +807,15 @@ fn add_projection(acc: &mut [[f32; 9]; 3], value: &[f32; 3], k: f32, b: &[f32; 9
 #[inline]
 fn trust(w: f32) -> f32 {
     (w / WEIGHT_FULL).min(1.0)
+}
+
+/// White-balance gains from the chroma log ratios `[ln R/G, ln B/G]` (frame over map), each
+/// within ±[`LN_WHITE_BALANCE_LIMIT`]: `(e^u_R, 1, e^u_B)` scaled to luminance 1, so that the
+/// exposure stays a luminance ratio.
+fn gains_from_chroma(u: [f32; 2]) -> [f32; 3] {
+    let [r, b] = u.map(|x| x.clamp(-LN_WHITE_BALANCE_LIMIT, LN_WHITE_BALANCE_LIMIT).exp());
+    let y = luminance([r, 1.0, b]);
+    [r / y, 1.0 / y, b / y]
 }
 
 fn clamp_exposure(e: f64) -> f32 {

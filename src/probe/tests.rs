@@ -86,11 +86,17 @@ impl Room {
 
     /// An 8-bit sRGB frame at exposure `k` and the oracle clipped radiance.
     fn frame(&self, q: Quat, k: f32) -> (Vec<u8>, Option<[f32; 3]>) {
+        self.frame_rgb(q, [k; 3])
+    }
+
+    /// The same with a per-channel exposure `k` (an exposure times white-balance gains).
+    fn frame_rgb(&self, q: Quat, k: [f32; 3]) -> (Vec<u8>, Option<[f32; 3]>) {
         let rays = CameraRays::new(W, H, HFOV);
         let mut out = Vec::with_capacity((W * H * 3) as usize);
         let (mut sum, mut n) = ([0.0f64; 3], 0usize);
         for ray in (0..rays.len()).map(|p| rays.ray(p)) {
-            let l = self.radiance(q * ray).map(|v| v * k);
+            let r = self.radiance(q * ray);
+            let l: [f32; 3] = std::array::from_fn(|c| r[c] * k[c]);
             let codes = l.map(|v| (crate::colour::linear_to_srgb(v.clamp(0.0, 1.0)) * 255.0 + 0.5) as u8);
             if codes.contains(&255) {
                 n += 1;
@@ -153,8 +159,21 @@ impl Feeder {
 
     /// A frame of `room` with a CNN-like prior (the true camera SH, `prior_gain` × too bright).
     fn look(&mut self, room: &Room, q: Quat, k: f32, t: f64, oracle: bool, prior_gain: f32) -> ProbeEstimate {
-        let (px, clip) = room.frame(q, k);
-        let prior = sh::rotate(&room.sh(), q.inverse()).scale(k * prior_gain);
+        self.look_rgb(room, q, [k; 3], t, oracle, prior_gain)
+    }
+
+    /// [`Feeder::look`] at a per-channel exposure.
+    fn look_rgb(
+        &mut self,
+        room: &Room,
+        q: Quat,
+        k: [f32; 3],
+        t: f64,
+        oracle: bool,
+        prior_gain: f32,
+    ) -> ProbeEstimate {
+        let (px, clip) = room.frame_rgb(q, k);
+        let prior = sh::rotate(&room.sh(), q.inverse()).scale_rgb(k.map(|v| v * prior_gain));
         self.feed(&px, q, Some(t), None, prior, if oracle { clip } else { None }).unwrap()
     }
 }
@@ -399,6 +418,64 @@ fn a_stable_room_never_restarts() {
             f.look(&room, pose(yaw, if i % 3 == 0 { 18.0 } else { -5.0 }), k, i as f64 / 10.0, false, 0.7);
         assert!(!e.restarted && !e.held, "frame {i}: {e:?}");
     }
+}
+
+/// Angle between the DC colours of two SH (the mean colour of their light), degrees.
+fn dc_colour_angle(a: &ShCoefficients, b: &ShCoefficients) -> f32 {
+    let (a, b) = (Vec3::from_array(a.dc()), Vec3::from_array(b.dc()));
+    a.angle_between(b).to_degrees()
+}
+
+/// A camera's white balance drifting through a turn, warm to cool: gains of luminance 1.
+fn drifting_gains(i: usize, frames: usize) -> [f32; 3] {
+    let t = i as f32 / (frames - 1) as f32;
+    let g = [1.15 - 0.3 * t, 1.0, 0.85 + 0.35 * t];
+    let y = luminance(g);
+    g.map(|v| v / y)
+}
+
+#[test]
+fn the_estimate_follows_the_camera_white_balance() {
+    let room = Room::a();
+    let (k, frames) = (1.5, 24);
+    let run = |white_balance: bool, gains: &dyn Fn(usize) -> [f32; 3]| {
+        let mut f = Feeder::new(ProbeConfig { hfov_deg: HFOV, white_balance, ..ProbeConfig::default() });
+        let mut last = None;
+        for i in 0..frames {
+            let (yaw, pitch) = (360.0 * i as f32 / frames as f32, if i % 2 == 0 { 20.0 } else { -20.0 });
+            let kg = gains(i).map(|g| g * k);
+            last = Some(f.look_rgb(&room, pose(yaw, pitch), kg, i as f64 / 30.0, true, 1.0));
+        }
+        last.unwrap()
+    };
+    // The truth is in the last frame's white balance.
+    let (g0, g_last) = (drifting_gains(0, frames), drifting_gains(frames - 1, frames));
+    let truth = room.sh().scale_rgb(g_last.map(|g| g * k));
+    let drifting = |i| drifting_gains(i, frames);
+    let (followed, ignored) = (run(true, &drifting), run(false, &drifting));
+    let (a_on, a_off) =
+        (dc_colour_angle(&followed.sh_world, &truth), dc_colour_angle(&ignored.sh_world, &truth));
+    eprintln!("colour error: followed {a_on}°, ignored {a_off}°; gains {:?}", followed.white_balance);
+    assert!(a_on < 0.5 && a_off > 3.0, "followed {a_on}°, ignored {a_off}°");
+    assert!(irradiance_nrmse(&followed.sh_world, &truth) < 0.1);
+    // The gains found are the camera's, relative to the first frame (the map's units), but for
+    // the lag of the previous frame's weight (WHITE_BALANCE_PRIOR_TEXELS): this room has few
+    // mid-tone texels, and the camera drifts by 1.3% a frame.
+    for c in [0, 2] {
+        let (got, want) = (
+            followed.white_balance[c] / followed.white_balance[1],
+            (g_last[c] / g0[c]) / (g_last[1] / g0[1]),
+        );
+        assert!((got / want - 1.0).abs() < 0.03, "channel {c}: {got} vs {want}");
+    }
+    // A camera that keeps its white balance: the gains stay 1 and nothing changes.
+    let fixed = run(true, &|_| g0);
+    assert!(fixed.white_balance.iter().all(|g| (g - 1.0).abs() < 0.005), "{:?}", fixed.white_balance);
+    let plain = run(false, &|_| g0);
+    let truth0 = room.sh().scale_rgb(g0.map(|g| g * k));
+    let (e_on, e_off) =
+        (irradiance_nrmse(&fixed.sh_world, &truth0), irradiance_nrmse(&plain.sh_world, &truth0));
+    assert!((e_on - e_off).abs() < 0.005, "{e_on} vs {e_off}");
 }
 
 #[test]
