@@ -1,12 +1,14 @@
 //! `envlight eval-turns` scores the probe by driving `WorldProbe` directly (so that it can try
 //! variants and oracles); the product path is `Estimator::estimate` with an orientation and a
 //! timestamp, which is what a host calls through `envlight_estimate`. This test feeds the same
-//! rendered turn (a real validation panorama, auto exposure, and a scene change half-way) through
-//! both and requires the same camera-space SH, so the turn tables measure the library's defaults.
+//! rendered turn (a real validation panorama, auto exposure, and a scene change half-way; and the
+//! realistic camera, whose white balance moves and whose reported pose is off) through both and
+//! requires the same camera-space SH, so the turn tables measure the library's defaults.
 use envlight::estimator::{Estimator, EstimatorConfig, Method};
 use envlight::frame::Frame;
 use envlight::sh;
 use envlight_lab::dataset::{PreparedPanorama, FRAME_H, FRAME_W};
+use envlight_lab::turns::camera::Camera;
 use envlight_lab::turns::{self, render_turn, run_probe, standard_specs, TurnOptions, Variant};
 use std::path::PathBuf;
 
@@ -23,8 +25,14 @@ fn eval_turns_drive_the_probe_exactly_as_the_library_does() {
     let cnn = turns::load_model(&opts).expect("embedded model (is ONNX Runtime fetched?)");
     let model = cnn.model().expect("a CNN backend");
     let variant = Variant::named("probe", opts.hfov_deg).unwrap();
-    for spec in standard_specs().iter().filter(|s| s.name == "360 auto" || s.name == "change locked") {
-        let turn = render_turn(&first, &second, spec, &opts, model, true).unwrap();
+    let realistic = TurnOptions { camera: Camera::named("realistic").unwrap(), ..opts.clone() };
+    let runs = standard_specs()
+        .into_iter()
+        .filter(|s| s.name == "360 auto" || s.name == "change locked")
+        .map(|s| (s, &opts))
+        .chain(standard_specs().into_iter().filter(|s| s.name == "360 auto").map(|s| (s, &realistic)));
+    for (spec, opts) in runs {
+        let turn = render_turn(&first, &second, &spec, opts, model, true).unwrap();
         let fused = run_probe(&turn, &variant, |_, _, _| {}).unwrap();
         // A fresh estimator with the library's defaults apart from hfov, as the judge runs it.
         let library = Estimator::new(EstimatorConfig {

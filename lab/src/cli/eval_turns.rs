@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 use std::sync::Mutex;
 
+use envlight_lab::turns::camera::Camera;
 use envlight_lab::turns::score::{self, TurnScores};
 use envlight_lab::turns::{self, figure, standard_specs, TurnOptions, Variant};
 
@@ -47,6 +48,12 @@ pub struct Args {
     /// rule:SCALE:EXPONENT, no-model-clip (ignore the model's `clip` output), `+`-joined.
     #[arg(long, value_delimiter = ',', default_value = "probe,as-read,oracle,host-exposure")]
     pub variants: Vec<String>,
+    /// The camera of the frames: ideal (the exposure applied exactly, sRGB, the true pose) or
+    /// realistic (lagging auto-exposure and white balance, an S-curve on sRGB, noise, 4:2:0
+    /// chroma, motion blur, a pose error of about 1°), `+no-EFFECT` to switch one off (ae, awb,
+    /// tone, noise, blur, 420, pose), e.g. realistic+no-awb.
+    #[arg(long, default_value = "ideal")]
+    pub camera: String,
     /// ONNX model (default: the embedded one).
     #[arg(long)]
     pub model: Option<PathBuf>,
@@ -97,6 +104,7 @@ pub fn run(a: Args) -> CliResult {
         limit: a.limit,
         specs,
         variants,
+        camera: Camera::named(a.camera.trim())?,
         model: a.model.clone(),
         runtime: a.runtime.clone(),
         ..TurnOptions::default()
@@ -135,17 +143,19 @@ pub fn run(a: Args) -> CliResult {
         }
     }
     println!(
-        "{} panoramas ({} split, seed {}{}), {} frames per turn at {} fps, hfov {}°, pitch ±{}°; medians over turns\n",
+        "{} panoramas ({} split, seed {}{}), {} camera, {} frames per turn at {} fps, hfov {}°, pitch ±{}°; medians over turns\n",
         panoramas.len(),
         opts.split,
         opts.seed,
         opts.turn_seed.map_or(String::new(), |t| format!(", turn seed {t}")),
+        a.camera.trim(),
         opts.frames,
         opts.fps,
         opts.hfov_deg,
         opts.pitch_jitter_deg
     );
     print!("{}", score::markdown(&summaries));
+    print!("\n{}", score::last_frame_markdown(&summaries));
     let clip_samples_out = clip_samples.into_inner().unwrap();
     if a.calibrate_clip {
         let samples = &clip_samples_out;

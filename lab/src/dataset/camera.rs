@@ -116,7 +116,9 @@ impl Quantiser {
         Quantiser::from_inverse(|e| e.powf(g as f64))
     }
 
-    fn from_inverse(inv: impl Fn(f64) -> f64) -> Quantiser {
+    /// The quantiser of any increasing response `f` on [0, 1] with `f(0) = 0`, `f(1) = 1`, given
+    /// by its inverse `inv(y) = f⁻¹(y)` (code fraction → linear value).
+    pub fn from_inverse(inv: impl Fn(f64) -> f64) -> Quantiser {
         let mut thresholds = [0.0f32; 255];
         for (k, t) in thresholds.iter_mut().enumerate() {
             *t = inv((k as f64 + 0.5) / 255.0) as f32;
@@ -184,11 +186,7 @@ pub fn develop(lin: &mut [f32], params: &ViewParams) -> Result<Vec<u8>, Error> {
     if params.noise != [0.0; 2] {
         // Its own stream, seeded by the view, so noise never moves any other draw.
         let mut r = Rng::new(view_seed(0x6e6f697365, &params.panorama, params.view), 2);
-        let [a, b] = params.noise;
-        for v in lin.iter_mut() {
-            let sigma = (a * v.max(0.0) + b * b).sqrt();
-            *v += sigma * r.normal();
-        }
+        add_sensor_noise(lin, params.noise, &mut r);
     }
     let gq;
     let quant = if params.gamma > 0.0 {
@@ -202,6 +200,33 @@ pub fn develop(lin: &mut [f32], params: &ViewParams) -> Result<Vec<u8>, Error> {
         return jpeg_roundtrip(&frame, FRAME_W, FRAME_H, params.jpeg_quality);
     }
     Ok(frame)
+}
+
+/// Sensor noise on linear values (before clipping and the response curve): shot noise and read
+/// noise, `σ² = a·x + b²` for `noise = [a, b]`, Gaussian.
+pub fn add_sensor_noise(lin: &mut [f32], noise: [f32; 2], rng: &mut Rng) {
+    let [a, b] = noise;
+    for v in lin.iter_mut() {
+        let sigma = (a * v.max(0.0) + b * b).sqrt();
+        *v += sigma * rng.normal();
+    }
+}
+
+/// Motion blur along the rows of a `w × h` RGB image: a box of `length_px` pixels (the image
+/// motion during the exposure), its two end taps weighted by the fraction they cover, edges
+/// clamped. Lengths below one pixel leave the image as it is.
+pub fn motion_blur_rows(img: &mut [f32], w: usize, h: usize, length_px: f32) {
+    // Also NaN.
+    if length_px.is_nan() || length_px <= 1.0 {
+        return;
+    }
+    // Odd taps: ⌈L⌉ rounded up to odd, the excess split between the two end taps.
+    let taps = (length_px.ceil() as usize) | 1;
+    let end = (length_px - (taps - 2) as f32) / 2.0;
+    let mut kernel = vec![1.0 / length_px; taps];
+    kernel[0] = end / length_px;
+    kernel[taps - 1] = end / length_px;
+    blur_lines(img, h, w, w, 1, &kernel);
 }
 
 /// Gaussian blur of an RGB image, σ in pixels: a separable kernel over ±⌈3σ⌉ taps, edges
@@ -331,5 +356,26 @@ mod tests {
         let mut flat = vec![0.25f32; w * h * 3];
         gaussian_blur(&mut flat, w, h, 1.0);
         assert!(flat.iter().all(|v| (v - 0.25).abs() < 1e-6));
+    }
+
+    /// Motion blur spreads an impulse over `length` pixels of its row, ends weighted by the
+    /// fraction they cover, and keeps the energy.
+    #[test]
+    fn motion_blur_is_a_box_along_the_rows() {
+        let (w, h) = (21usize, 3usize);
+        let mut img = vec![0.0f32; w * h * 3];
+        let c = (w + 10) * 3;
+        img[c] = 1.0;
+        motion_blur_rows(&mut img, w, h, 4.4);
+        let row: Vec<f32> = (0..w).map(|x| img[(w + x) * 3]).collect();
+        let want = [0.7 / 4.4, 1.0 / 4.4, 1.0 / 4.4, 1.0 / 4.4, 0.7 / 4.4];
+        for (d, wv) in want.iter().enumerate() {
+            assert!((row[8 + d] - wv).abs() < 1e-6, "{row:?}");
+        }
+        assert!((row.iter().sum::<f32>() - 1.0).abs() < 1e-6);
+        assert!(img[..w * 3].iter().chain(&img[2 * w * 3..]).all(|&v| v == 0.0), "rows stay apart");
+        let before = img.clone();
+        motion_blur_rows(&mut img, w, h, 0.9);
+        assert_eq!(img, before, "under a pixel: no blur");
     }
 }

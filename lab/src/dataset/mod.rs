@@ -119,7 +119,8 @@ use serde::Serialize;
 
 pub use crate::random::{fnv1a64, splitmix64};
 pub use camera::{
-    auto_exposure, develop, frame_luv, median_luminance, render_linear, render_linear_sized, Quantiser,
+    add_sensor_noise, auto_exposure, develop, frame_luv, median_luminance, motion_blur_rows, render_linear,
+    render_linear_sized, Quantiser,
 };
 pub use emitters::{
     detect_emitters, EditedPanorama, Emitter, EMITTER_MIN_PIXELS, EMITTER_REL_THRESHOLD, MAX_EMITTERS,

@@ -13,6 +13,12 @@
 //! room) at its own yaw. Ground truth per frame: [`dataset::ground_truth`] × `k_i`, exact
 //! irradiance at the 512 Fibonacci normals of the camera, as `envlight eval`.
 //!
+//! That is the **ideal** camera. `--camera realistic` ([`camera`]) renders the same poses
+//! through a phone-like camera instead: lagging auto-exposure and white balance, an S-curve on
+//! top of sRGB, sensor noise, 4:2:0 chroma, motion blur along the turn and a reported pose off
+//! by about a degree; its ground truth is × `k_i · g_i,c`, the frame's white-balance gains
+//! included.
+//!
 //! # What runs on each frame
 //! * **single-frame**: the CNN on the frame alone, deringed — what `envlight_estimate` returns
 //!   without an orientation (the model input is computed once and shared with the probe);
@@ -25,6 +31,7 @@
 //! The oracle clipped radiance is the mean of `k_i · L` over the pixels with a channel at 255,
 //! per channel — the quantity the model's optional `clip` output is trained to predict.
 
+pub mod camera;
 pub mod figure;
 pub mod score;
 
@@ -35,8 +42,8 @@ use glam::{Quat, Vec3};
 use rayon::prelude::*;
 
 use crate::dataset::{
-    self, assign_splits, auto_exposure, camera_rotation, fnv1a64, list_panoramas, read_indoor_flags,
-    render_linear, splitmix64, PreparedPanorama, Quantiser, ViewParams, World, FRAME_H, FRAME_W, N_NORMALS,
+    self, assign_splits, camera_rotation, fnv1a64, list_panoramas, read_indoor_flags, render_linear,
+    splitmix64, PreparedPanorama, ViewParams, World, FRAME_H, FRAME_W, N_NORMALS,
 };
 use envlight::error::{Error, Status};
 use envlight::estimator::{Estimator, EstimatorConfig, Method};
@@ -92,7 +99,7 @@ impl Variant {
     /// `probe` (library defaults) or `+`-joined modifiers of the defaults: `as-read`, `oracle`,
     /// `host` (the true exposure as the host's), `match-seen`, `rule:SCALE:EXPONENT`,
     /// `match:X` (irradiance match target, 0 = off), `prior-frames:N`, `share:X` / `spread:X` (change evidence), `no-model-clip` (ignore
-    /// the model's `clip` output), e.g.
+    /// the model's `clip` output), `no-wb` (the probe does not follow the white balance), e.g.
     /// `as-read+floor:1`.
     pub fn named(name: &str, hfov_deg: f32) -> Result<Variant, Error> {
         let mut v = Variant {
@@ -119,6 +126,7 @@ impl Variant {
                 ["prior-frames", x] => v.probe.prior_frames = number(x)? as u32,
                 ["share", x] => v.probe.change_share = number(x)?,
                 ["spread", x] => v.probe.change_spread = number(x)?,
+                ["no-wb"] => v.probe.white_balance = false,
                 _ => return Err(invalid(format!("unknown variant modifier '{token}' in '{name}'"))),
             }
         }
@@ -149,6 +157,8 @@ pub struct TurnOptions {
     pub limit: Option<usize>,
     pub specs: Vec<TurnSpec>,
     pub variants: Vec<Variant>,
+    /// The camera that renders the frames ([`camera`]).
+    pub camera: camera::Camera,
 }
 
 impl Default for TurnOptions {
@@ -171,6 +181,7 @@ impl Default for TurnOptions {
             limit: None,
             specs: standard_specs(),
             variants: Vec::new(),
+            camera: camera::Camera::Ideal,
         }
     }
 }
@@ -186,10 +197,15 @@ pub const WORK_H: u32 = 48;
 /// One rendered frame of a turn with everything the estimators and the scores need.
 #[derive(Clone, Debug)]
 pub struct TurnFrame {
+    /// The orientation reported to the estimators: the true one for the ideal camera, off by
+    /// the pose error for the realistic one ([`camera`]); renders and truth use the true one.
     pub q: Quat,
     pub t: f64,
     /// True exposure k.
     pub exposure: f32,
+    /// The camera's white-balance gains (luminance 1; `[1; 3]` for the ideal camera): the
+    /// frame's units are `k · gains[c]` per channel.
+    pub gains: [f32; 3],
     pub panorama: String,
     /// The 8-bit sRGB frame (kept only when a figure wants it).
     pub pixels: Option<Vec<u8>>,
@@ -201,7 +217,7 @@ pub struct TurnFrame {
     /// Share of the frame's pixels whose largest 8-bit channel is at least 128, 186 and 225
     /// (linear 0.22, 0.5, 0.75): the bright tail below the clip, for the clip-rule study.
     pub tail: [f32; 3],
-    /// Camera-space ground truth irradiance at the normals, × k.
+    /// Camera-space ground truth irradiance at the normals, × k · gains (the frame's units).
     pub gt_irr: Vec<[f32; 3]>,
     pub cnn_raw: ShCoefficients,
     pub single: ShCoefficients,
@@ -262,7 +278,8 @@ pub fn render_turn(
     let normals = sh::fibonacci_sphere(N_NORMALS);
     // Deterministic per-turn randomness (panorama and turn name hashed into the seed).
     let seed = opts.turn_seed.unwrap_or(opts.seed);
-    let mut rng = Rng::new(splitmix64(seed ^ fnv1a64(&prep.name) ^ splitmix64(fnv1a64(&spec.name))), 0);
+    let turn_seed = splitmix64(seed ^ fnv1a64(&prep.name) ^ splitmix64(fnv1a64(&spec.name)));
+    let mut rng = Rng::new(turn_seed, 0);
     let yaw0 = rng.uniform(-180.0, 180.0);
     let yaw0_second = rng.uniform(-180.0, 180.0);
     let n = opts.frames.max(1);
@@ -271,7 +288,8 @@ pub fn render_turn(
     } else {
         spec.sweep_deg / (n.max(2) - 1) as f32
     };
-    let mut locked_k = None;
+    // The camera's own stream of the same seed: the poses are the same under either camera.
+    let mut cam = camera::CameraRun::new(&opts.camera, turn_seed);
     let mut frames = Vec::with_capacity(n);
     let (fw, fh) = (FRAME_W as u32, FRAME_H as u32);
     for i in 0..n {
@@ -283,28 +301,14 @@ pub fn render_turn(
         let q = camera_rotation(yaw, pitch, roll);
         let world = World { pano: &room.pano, mirror: false, gains: [1.0; 3], translation: Vec3::ZERO };
         let lin = render_linear(&world, q, opts.hfov_deg, opts.supersample);
-        let k = match (spec.locked, locked_k) {
-            (true, Some(k)) => k,
-            _ => {
-                let k = auto_exposure(&lin, opts.target_median, room.mean_luminance).0;
-                if spec.locked {
-                    locked_k = Some(k);
-                }
-                k
-            }
+        let scene = camera::Scene {
+            locked: spec.locked,
+            target_median: opts.target_median,
+            pano_mean: room.mean_luminance,
+            yaw_step_deg: step,
+            hfov_deg: opts.hfov_deg,
         };
-        let quant = Quantiser::srgb();
-        let pixels: Vec<u8> = lin.iter().map(|v| quant.code(v * k)).collect();
-        let (mut sum, mut clipped) = ([0.0f64; 3], 0usize);
-        for (px, l) in pixels.chunks_exact(3).zip(lin.chunks_exact(3)) {
-            if envlight::frame::is_clipped([px[0], px[1], px[2]]) {
-                clipped += 1;
-                for c in 0..3 {
-                    sum[c] += (l[c] * k) as f64;
-                }
-            }
-        }
-        let oracle_clip = (clipped > 0).then(|| sum.map(|s| (s / clipped as f64) as f32));
+        let camera::Shot { pixels, exposure: k, gains, reported, oracle_clip } = cam.shoot(lin, q, &scene);
         let mut tail = [0.0f32; 3];
         for px in pixels.chunks_exact(3) {
             let m = px[0].max(px[1]).max(px[2]);
@@ -324,9 +328,10 @@ pub fn render_turn(
         let (cnn_raw, model_clip) = model.run_with_clip(&input)?;
         let model_clip = model_clip.map(|c| c.map(f32::exp));
         frames.push(TurnFrame {
-            q,
+            q: reported,
             t: i as f64 / opts.fps,
             exposure: k,
+            gains,
             panorama: room.name.clone(),
             pixels: keep_pixels.then_some(pixels),
             input,
@@ -334,7 +339,7 @@ pub fn render_turn(
             oracle_clip,
             model_clip,
             tail,
-            gt_irr: irr.into_iter().map(|e| e.map(|v| v * k)).collect(),
+            gt_irr: irr.into_iter().map(|e| std::array::from_fn(|c| e[c] * k * gains[c])).collect(),
             cnn_raw,
             single: sh::dering(&cnn_raw).0,
         });

@@ -8,7 +8,13 @@
 //!   nrmse (and of the si_nrmse) to that mean. Meaningful at locked exposure, where the frames
 //!   share units.
 //! * **exposure error** — `|ln e_i − ln(k_i / k_r)|`, `e_i` the probe's exposure and `k_r` the
-//!   true exposure of the frame its map started from.
+//!   true exposure of the frame its map started from; **white-balance error** — the same for
+//!   the probe's white balance against the camera's gains, in the red/green and blue/green
+//!   ratios (the larger of the two), medians over every frame of every turn.
+//! * **last frame** ([`LastFrame`]) — issue #23's terms: ln-scale (ln of the estimate's mean
+//!   irradiance luminance over the truth's), its absolute value, the 80th percentile of nrmse
+//!   and the chroma angle ([`crate::eval::chroma_deg`]; against the truth in the frame's
+//!   white balance).
 //! * Summaries are medians over turns at frames 1, 8, 16 and 48 (1-based), with the ratio of the
 //!   fused median to the single-frame median.
 
@@ -16,7 +22,7 @@ use glam::Vec3;
 use serde::Serialize;
 
 use super::{FusedFrame, Turn};
-use crate::eval::{best_scale, goes_negative, nrmse, sh_irradiance, si_nrmse, Stats};
+use crate::eval::{best_scale, chroma_deg, goes_negative, nrmse, quantile, sh_irradiance, si_nrmse, Stats};
 use envlight::colour::luminance;
 use envlight::probe::clip::ClipRule;
 use envlight::probe::ExposureSource;
@@ -51,6 +57,10 @@ pub struct TurnScores {
     /// over estimate.
     pub fused_ln_energy: Vec<f64>,
     pub single_ln_energy: Vec<f64>,
+    /// [`crate::eval::chroma_deg`]: the angle between the mean RGB irradiances of the estimate
+    /// and of the truth (in the frame's white balance).
+    pub fused_chroma: Vec<f64>,
+    pub single_chroma: Vec<f64>,
     pub coverage: Vec<f32>,
     /// Per frame: the share of the frame's samples that were clipped, and the probe's luminous
     /// energies (map units, [`envlight::probe::ProbeEnergies`]).
@@ -65,6 +75,9 @@ pub struct TurnScores {
     /// Frames whose fused estimate has negative irradiance somewhere.
     pub negative: usize,
     pub exposure_error: Vec<f32>,
+    /// `max(|ln w_R/w_G − ln t_R/t_G|, |ln w_B/w_G − ln t_B/t_G|)`: `w` the probe's white
+    /// balance, `t` the camera's gains over those of the frame its map started from.
+    pub white_balance_error: Vec<f32>,
     pub jitter: Jitter,
 }
 
@@ -83,6 +96,8 @@ pub fn score_turn(turn: &Turn, variant: &str, fused: &[FusedFrame]) -> TurnScore
         single_ln_scale: Vec::new(),
         fused_ln_energy: Vec::new(),
         single_ln_energy: Vec::new(),
+        fused_chroma: Vec::new(),
+        single_chroma: Vec::new(),
         coverage: Vec::new(),
         clipped_share: Vec::new(),
         energies: Vec::new(),
@@ -92,9 +107,11 @@ pub fn score_turn(turn: &Turn, variant: &str, fused: &[FusedFrame]) -> TurnScore
         held: 0,
         negative: 0,
         exposure_error: Vec::new(),
+        white_balance_error: Vec::new(),
         jitter: Jitter { fused: 0.0, fused_si: 0.0, single: 0.0, single_si: 0.0 },
     };
     let mut k_ref = turn.frames.first().map_or(1.0, |f| f.exposure);
+    let mut g_ref = turn.frames.first().map_or([1.0; 3], |f| f.gains);
     for (i, (f, out)) in turn.frames.iter().zip(fused).enumerate() {
         let (ef, es) = (sh_irradiance(&out.camera, &normals), sh_irradiance(&f.single, &normals));
         s.fused.push(nrmse(&ef, &f.gt_irr));
@@ -105,6 +122,8 @@ pub fn score_turn(turn: &Turn, variant: &str, fused: &[FusedFrame]) -> TurnScore
         s.single_ln_scale.push(best_scale(&es, &f.gt_irr).ln());
         s.fused_ln_energy.push((mean_luminance(&f.gt_irr) / mean_luminance(&ef)).ln());
         s.single_ln_energy.push((mean_luminance(&f.gt_irr) / mean_luminance(&es)).ln());
+        s.fused_chroma.push(chroma_deg(&ef, &f.gt_irr));
+        s.single_chroma.push(chroma_deg(&es, &f.gt_irr));
         s.coverage.push(out.estimate.coverage);
         s.clipped_share.push(out.estimate.clipped_share);
         let en = out.estimate.energies;
@@ -118,8 +137,14 @@ pub fn score_turn(turn: &Turn, variant: &str, fused: &[FusedFrame]) -> TurnScore
         }
         if out.estimate.exposure_source == ExposureSource::Reference {
             k_ref = f.exposure;
+            g_ref = f.gains;
         }
         s.exposure_error.push((out.estimate.exposure.ln() - (f.exposure / k_ref).ln()).abs());
+        let w = out.estimate.white_balance;
+        let ln_ratio = |g: [f32; 3], c: usize| (g[c] / g[1]).ln();
+        let t: [f32; 3] = std::array::from_fn(|c| f.gains[c] / g_ref[c]);
+        s.white_balance_error
+            .push([0, 2].map(|c| (ln_ratio(w, c) - ln_ratio(t, c)).abs()).into_iter().fold(0.0, f32::max));
     }
     s.jitter = world_jitter(turn, fused, &normals);
     s
@@ -164,6 +189,23 @@ pub struct SpecSummary {
     pub held_per_turn: f64,
     pub negative: usize,
     pub exposure_error_median: f64,
+    pub white_balance_error_median: f64,
+    /// The last frame in the issue's terms (fused, single).
+    pub last: LastFrame,
+}
+
+/// The scores at the last frame of a turn as issue #23 states them: medians over turns of
+/// nrmse, si_nrmse, ln-scale (ln of the estimate's mean irradiance luminance over the truth's),
+/// its absolute value and the chroma angle, and the 80th percentile of nrmse; each `(fused,
+/// single)`.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct LastFrame {
+    pub nrmse: (f64, f64),
+    pub si_nrmse: (f64, f64),
+    pub ln_scale: (f64, f64),
+    pub abs_ln_scale: (f64, f64),
+    pub nrmse_p80: (f64, f64),
+    pub chroma_deg: (f64, f64),
 }
 
 /// Summarises the turns of one (variant, spec).
@@ -200,7 +242,58 @@ pub fn summarise(scores: &[&TurnScores]) -> Option<SpecSummary> {
             scores.iter().flat_map(|s| s.exposure_error.iter().map(|&e| e as f64)),
         )
         .median,
+        white_balance_error_median: Stats::of(
+            scores.iter().flat_map(|s| s.white_balance_error.iter().map(|&e| e as f64)),
+        )
+        .median,
+        last: last_frame(scores, frames - 1),
     })
+}
+
+/// [`LastFrame`] at frame index `i`.
+fn last_frame(scores: &[&TurnScores], i: usize) -> LastFrame {
+    type Column = fn(&TurnScores) -> &Vec<f64>;
+    let med = |v: Column, g: fn(f64) -> f64| Stats::of(scores.iter().map(|s| g(v(s)[i]))).median;
+    let same = |x| x;
+    let p80 = |v: Column| {
+        let mut x: Vec<f64> = scores.iter().map(|s| v(s)[i]).collect();
+        x.sort_by(f64::total_cmp);
+        quantile(&x, 0.8)
+    };
+    let (fused, single): (Column, Column) = (|s| &s.fused, |s| &s.single);
+    let (fused_e, single_e): (Column, Column) = (|s| &s.fused_ln_energy, |s| &s.single_ln_energy);
+    LastFrame {
+        nrmse: (med(fused, same), med(single, same)),
+        si_nrmse: (med(|s| &s.fused_si, same), med(|s| &s.single_si, same)),
+        // ln_energy is ln(truth / estimate): the scale is its negative.
+        ln_scale: (med(fused_e, |x| -x), med(single_e, |x| -x)),
+        abs_ln_scale: (med(fused_e, f64::abs), med(single_e, f64::abs)),
+        nrmse_p80: (p80(fused), p80(single)),
+        chroma_deg: (med(|s| &s.fused_chroma, same), med(|s| &s.single_chroma, same)),
+    }
+}
+
+/// The table of issue #23's terms at the last frame ([`LastFrame`]): one row per (variant, spec).
+pub fn last_frame_markdown(summaries: &[SpecSummary]) -> String {
+    let mut out = String::from(
+        "| variant | turn | nrmse fused / single | si fused / single | ln-scale fused / single | \
+         abs ln-scale fused / single | 80th pct nrmse fused / single | chroma fused / single | wb err |\n\
+         |---|---|---|---|---|---|---|---|---|\n",
+    );
+    for s in summaries {
+        let l = &s.last;
+        let pair = |p: (f64, f64), d: usize| format!(" {:.d$} / {:.d$} |", p.0, p.1);
+        out.push_str(&format!("| {} | {} |", s.variant, s.spec));
+        for (p, d) in [(l.nrmse, 3), (l.si_nrmse, 3), (l.ln_scale, 2), (l.abs_ln_scale, 2), (l.nrmse_p80, 3)]
+        {
+            out.push_str(&pair(p, d));
+        }
+        out.push_str(&format!(
+            " {:.1}° / {:.1}° | {:.3} |\n",
+            l.chroma_deg.0, l.chroma_deg.1, s.white_balance_error_median
+        ));
+    }
+    out
 }
 
 /// The README table: one row per (variant, spec).
