@@ -136,6 +136,14 @@ fn median(v: &mut [f32]) -> f32 {
     *v.select_nth_unstable_by(n / 2, f32::total_cmp).1
 }
 
+/// The median of a non-empty slice and the median of the absolute deviations from it (the
+/// slice is overwritten).
+fn median_and_spread(v: &mut [f32]) -> (f32, f32) {
+    let m = median(v);
+    v.iter_mut().for_each(|x| *x = (*x - m).abs());
+    (m, median(v))
+}
+
 /// `sum += w · v`, per channel.
 #[inline(always)]
 fn add_scaled(sum: &mut [f32; 3], w: f32, v: [f32; 3]) {
@@ -155,6 +163,10 @@ pub struct Overlap {
     pub disagreeing: usize,
     /// Median |ln luminance ratio| over the compared texels at the exposure used.
     pub spread: f32,
+    /// Texels fit to estimate the white balance, and the spread of their chroma ratios (the
+    /// larger of the red and blue medians of |ratio − median|).
+    pub white_balance_texels: usize,
+    pub white_balance_spread: f32,
 }
 
 impl Overlap {
@@ -303,7 +315,7 @@ impl RadianceMap {
         cube: &CubeMap,
         min_texels: usize,
         expected: [f32; 3],
-    ) -> (Option<[f32; 2]>, usize) {
+    ) -> (Option<[f32; 2]>, usize, f32) {
         let mid = |v: f32| (CHROMA_DARK..=CHROMA_BRIGHT).contains(&v);
         self.ratios.clear();
         self.ratios_blue.clear();
@@ -318,9 +330,11 @@ impl RadianceMap {
         }
         let n = self.ratios.len();
         if n < min_texels.max(1) {
-            return (None, n);
+            return (None, n, 0.0);
         }
-        (Some([median(&mut self.ratios), median(&mut self.ratios_blue)]), n)
+        let (red, red_spread) = median_and_spread(&mut self.ratios);
+        let (blue, blue_spread) = median_and_spread(&mut self.ratios_blue);
+        (Some([red, blue]), n, red_spread.max(blue_spread))
     }
 
     /// Multiplies the current frame's splat by `k` per channel (brings it to another white
@@ -540,9 +554,9 @@ mod tests {
         map.splat_frame(&cube, &rays, Mat3::IDENTITY, |p| {
             PixelValue::Measured(std::array::from_fn(|c| 2.0 * gains[c] * colour(p)[c]))
         });
-        let (u, n) = map.chroma_from_overlap(&cube, 4, [1.0; 3]);
+        let (u, n, spread) = map.chroma_from_overlap(&cube, 4, [1.0; 3]);
         let u = u.unwrap();
-        assert!(n > 20, "{n}");
+        assert!(n > 20 && spread < 1e-4, "{n} {spread}");
         assert!((u[0] - 1.2f32.ln()).abs() < 1e-4 && (u[1] - 0.7f32.ln()).abs() < 1e-4, "{u:?}");
         // Dividing the splat by the gains leaves the exposure alone.
         map.scale_splat([1.0 / 1.2, 1.0, 1.0 / 0.7]);
@@ -551,10 +565,10 @@ mod tests {
         // Too dark or too bright a channel, or a clipped frame: nothing to compare.
         for v in [[0.3, 0.3, 0.005], [0.6, 0.4, 0.3]] {
             map.splat_frame(&cube, &rays, Mat3::IDENTITY, |_| PixelValue::Measured(v));
-            assert_eq!(map.chroma_from_overlap(&cube, 1, [1.0; 3]), (None, 0), "{v:?}");
+            assert_eq!(map.chroma_from_overlap(&cube, 1, [1.0; 3]), (None, 0, 0.0), "{v:?}");
         }
         splat_uniform(&mut map, &cube, &rays, Quat::IDENTITY, 0.2, 1.0);
-        assert_eq!(map.chroma_from_overlap(&cube, 1, [1.0; 3]), (None, 0));
+        assert_eq!(map.chroma_from_overlap(&cube, 1, [1.0; 3]), (None, 0, 0.0));
     }
 
     #[test]

@@ -9,7 +9,8 @@
 //!   saturation state and its age;
 //! * a **prior**: the CNN's estimates rotated to world space and averaged over frames, which
 //!   fills the directions not seen yet (mostly ceiling or sky, and the floor);
-//! * the **exposure** bookkeeping that brings every frame to the map's reference units.
+//! * the **exposure** and **white-balance** bookkeeping that brings every frame to the map's
+//!   reference units.
 //!
 //! # One frame ([`WorldProbe::update`])
 //! 1. **Pixels.** The working image is the frame box-downscaled to the CNN's input (64×48 for
@@ -40,8 +41,13 @@
 //!    numbers; only mid-tone texels take part (every channel within [`map::CHROMA_DARK`],
 //!    [`map::CHROMA_BRIGHT`]), where a camera's tone curve, sRGB or not, is closest to a power
 //!    law and a ratio observed in one frame holds in the next (the map then stores what a frame
-//!    shows, as it does for the exposure). With fewer than [`EXPOSURE_MIN_TEXELS`] such texels
-//!    the previous frame's gains carry on (white balance drifts slowly). The splat is divided
+//!    shows, as it does for the exposure), with the same window on the map's side (a window on
+//!    the frame alone would pick the texels that noise lifted over its floor). The previous
+//!    frame's gains weigh as [`WHITE_BALANCE_PRIOR_TEXELS`] texels in the new ones; with fewer
+//!    than [`EXPOSURE_MIN_TEXELS`] texels, or ratios spread by more than
+//!    [`WHITE_BALANCE_MAX_SPREAD`] (the frame does not look like a colour change of the map: a
+//!    new room), they carry on unchanged (a camera's white balance drifts slowly), and a frame
+//!    held back as evidence of a new scene leaves them as they were. The splat is divided
 //!    by `w_t` at once, so the exposure, the change rules and the merge compare and store the
 //!    frame in the map's white balance; the prior is merged as `rotate(cnn_t, q_t) / (e_t·w_t)`
 //!    and the estimate leaves as `e_t·w_t` per channel, in the current frame's white balance. A
@@ -150,7 +156,13 @@ const LN_EXPOSURE_LIMIT: f32 = 16.6;
 /// A camera's white balance moves slowly, while the median of a few dark or strongly coloured
 /// texels is noisy (on the realistic camera of `envlight eval-turns`, this halves the frames'
 /// white-balance error in the few turns where few texels are comparable).
-const WHITE_BALANCE_PRIOR_TEXELS: f32 = 16.0;
+pub const WHITE_BALANCE_PRIOR_TEXELS: f32 = 16.0;
+/// Largest spread of the texels' chroma ratios (median |ln ratio − median|, red or blue) for
+/// a white-balance estimate: under a pure gain change they agree to a few % (median spread
+/// 0.02–0.04 over the frames of the realistic camera's turns, 90th percentile at most 0.10),
+/// while a frame of another room fit to the map spreads by 0.1–0.2; such a frame keeps the
+/// previous frame's gains, so it cannot recolour the map before the change rules see it.
+pub const WHITE_BALANCE_MAX_SPREAD: f32 = 0.1;
 /// Largest |ln| of a white-balance ratio (red or blue over green, frame over map): a factor 2,
 /// beyond the gap between a camera's tungsten and daylight settings seen from one room.
 const LN_WHITE_BALANCE_LIMIT: f32 = std::f32::consts::LN_2;
@@ -430,15 +442,22 @@ impl WorldProbe {
         let reading = clipped_reading(obs.saturation);
         let clip_r = clipped_radiance(&reading, obs.clip_radiance, self.config.clip);
         self.splat(obs, q, clip_r);
-        if self.fused > 0 {
-            self.balance_splat(None);
+        let previous_white_balance = self.white_balance;
+        let (wb_texels, wb_spread) = if self.fused > 0 {
+            self.balance_splat(None)
         } else {
             self.white_balance = [1.0; 3];
-        }
+            (0, 0.0)
+        };
 
         let (mut e, mut source, ln_overlap) = self.exposure(obs);
-        let mut overlap =
-            Overlap { exposure_texels: ln_overlap.1, ln_exposure: ln_overlap.0, ..Overlap::default() };
+        let mut overlap = Overlap {
+            exposure_texels: ln_overlap.1,
+            ln_exposure: ln_overlap.0,
+            white_balance_texels: wb_texels,
+            white_balance_spread: wb_spread,
+            ..Overlap::default()
+        };
         let (mut held, mut restarted) = (false, false);
         if self.fused > 0 {
             let (compared, disagreeing, spread) = self.map.disagreement(&self.cube, e, u32::MAX);
@@ -479,7 +498,12 @@ impl WorldProbe {
         }
         self.last_exposure = e;
         let (sh_map, coverage, energies) = self.estimate_map_units();
-        let sh_world = sh_map.scale_rgb(self.white_balance.map(|g| g * e));
+        let white_balance = self.white_balance;
+        let sh_world = sh_map.scale_rgb(white_balance.map(|g| g * e));
+        if held {
+            // Evidence of a new scene: its colours say nothing of the camera's white balance.
+            self.white_balance = previous_white_balance;
+        }
         if !sh_world.is_finite() {
             return Err(Error::inference("the probe's estimate is not finite"));
         }
@@ -488,7 +512,7 @@ impl WorldProbe {
             coverage,
             frames_fused: self.fused,
             exposure: e,
-            white_balance: self.white_balance,
+            white_balance,
             exposure_source: source,
             overlap,
             held,
@@ -570,26 +594,30 @@ impl WorldProbe {
     /// The frame's white balance (module docs, step 3), with the splat divided by it so that
     /// it is in the map's. `applied`: the gains the splat is already divided by (a restart that
     /// keeps part of the map re-estimates against that part); `None`: the splat is raw.
-    fn balance_splat(&mut self, applied: Option<[f32; 3]>) {
+    fn balance_splat(&mut self, applied: Option<[f32; 3]>) -> (usize, f32) {
         let base = applied.unwrap_or([1.0; 3]);
         // The previous frame's gains relative to what is applied: the expectation.
         let previous: [f32; 3] = std::array::from_fn(|c| self.white_balance[c] / base[c]);
+        let mut found = (0, 0.0);
         let relative = if self.config.white_balance {
             let expected = previous.map(|g| g * self.last_exposure);
-            match self.map.chroma_from_overlap(&self.cube, EXPOSURE_MIN_TEXELS, expected) {
-                (Some(u), n) => {
+            let (u, n, spread) = self.map.chroma_from_overlap(&self.cube, EXPOSURE_MIN_TEXELS, expected);
+            found = (n, spread);
+            match (u, n) {
+                (Some(u), n) if spread <= WHITE_BALANCE_MAX_SPREAD => {
                     // The previous gains count as WHITE_BALANCE_PRIOR_TEXELS texels of evidence.
                     let k = n as f32 / (n as f32 + WHITE_BALANCE_PRIOR_TEXELS);
                     let was = [(previous[0] / previous[1]).ln(), (previous[2] / previous[1]).ln()];
                     gains_from_chroma(std::array::from_fn(|i| was[i] + k * (u[i] - was[i])))
                 }
-                (None, _) => previous,
+                _ => previous,
             }
         } else {
             previous
         };
         self.map.scale_splat(relative.map(|g| 1.0 / g));
         self.white_balance = std::array::from_fn(|c| base[c] * relative[c]);
+        found
     }
 
     /// The exposure of a frame that starts the map: 1 (it defines the units); the host's

@@ -22,6 +22,8 @@ struct Room {
     sun_radiance: f32,
     /// Wall pattern: cycles around the horizon and phase.
     walls: (f32, f32),
+    /// Colour variation around the horizon: channel c is scaled by `1 + a·sin(2·azimuth + c)`.
+    hues: f32,
 }
 
 impl Room {
@@ -33,6 +35,7 @@ impl Room {
             sun_radius_deg: 2.0,
             sun_radiance: 150.0,
             walls: (3.0, 0.0),
+            hues: 0.0,
         }
     }
     fn b() -> Room {
@@ -43,6 +46,7 @@ impl Room {
             sun_radius_deg: 3.0,
             sun_radiance: 60.0,
             walls: (5.0, 1.0),
+            hues: 0.0,
         }
     }
 
@@ -50,8 +54,9 @@ impl Room {
         // Brighter above, with walls of varying brightness around the horizon (texture for the
         // exposure ratio).
         let (cycles, phase) = self.walls;
-        let k = (0.6 + 0.4 * d.y) * (1.0 + 0.8 * (cycles * d.x.atan2(d.z) + phase).sin() * (1.0 - d.y * d.y));
-        self.tint.map(|t| t * k)
+        let azimuth = d.x.atan2(d.z);
+        let k = (0.6 + 0.4 * d.y) * (1.0 + 0.8 * (cycles * azimuth + phase).sin() * (1.0 - d.y * d.y));
+        std::array::from_fn(|c| self.tint[c] * k * (1.0 + self.hues * (2.0 * azimuth + c as f32).sin()))
     }
 
     fn radiance(&self, d: Vec3) -> [f32; 3] {
@@ -476,6 +481,27 @@ fn the_estimate_follows_the_camera_white_balance() {
     let (e_on, e_off) =
         (irradiance_nrmse(&fixed.sh_world, &truth0), irradiance_nrmse(&plain.sh_world, &truth0));
     assert!((e_on - e_off).abs() < 0.005, "{e_on} vs {e_off}");
+}
+
+#[test]
+fn another_room_does_not_pass_for_a_white_balance_change() {
+    let room = Room::a();
+    // The same room with colours that vary around it: to the first, no gains explain it.
+    let other = Room { hues: 0.7, ..Room::a() };
+    let mut f = Feeder::new(ProbeConfig { hfov_deg: HFOV, ..ProbeConfig::default() });
+    for i in 0..12 {
+        f.look(&room, pose(200.0 + 5.0 * i as f32, 0.0), 1.0, i as f64 / 30.0, false, 1.0);
+    }
+    let e = f.look(&other, pose(260.0, 0.0), 1.0, 0.4, false, 1.0);
+    assert!(e.overlap.white_balance_texels >= EXPOSURE_MIN_TEXELS, "{:?}", e.overlap);
+    assert!(e.overlap.white_balance_spread > WHITE_BALANCE_MAX_SPREAD, "{:?}", e.overlap);
+    assert!(e.white_balance.iter().all(|g| (g - 1.0).abs() < 0.01), "{:?}", e.white_balance);
+    // The first room through other gains: a tight fit, followed.
+    let g = [1.1, 1.0, 0.9].map(|v| v / luminance([1.1, 1.0, 0.9]));
+    let e = f.look_rgb(&room, pose(195.0, 0.0), g, 0.433, false, 1.0);
+    assert!(e.overlap.white_balance_spread < 0.02, "{:?}", e.overlap);
+    let ratio = |w: [f32; 3], c: usize| w[c] / w[1];
+    assert!((ratio(e.white_balance, 0) / ratio(g, 0) - 1.0).abs() < 0.03, "{:?}", e.white_balance);
 }
 
 #[test]
