@@ -7,6 +7,11 @@
 //! compared and merged) and a turn of 7.5° per frame (new texels every frame). Also the probe's
 //! update alone and the source-resolution saturation scan.
 //!
+//! Reflections (issue #26, target: each at most 0.2 ms): the radiance query at 1,000 directions
+//! and the engine cube map at the default size (32² a face, 6 levels, half floats) and at 64²,
+//! each alone on a fresh field and after a new frame (the field rebuilt), against the plain
+//! turning estimate in the same run.
+//!
 //! Run: `cargo bench --bench probe` (the embedded model through ONNX Runtime; without ONNX
 //! Runtime the classical estimator is the backend, said so on stderr).
 
@@ -19,6 +24,7 @@ use std::time::Duration;
 use criterion::{criterion_group, criterion_main, Criterion};
 use envlight::estimator::{Estimator, EstimatorConfig, Method};
 use envlight::frame::{CellSaturation, Frame};
+use envlight::probe::cubemap::{CubemapFormat, CubemapSpec, DEFAULT_FACE_SIZE};
 use envlight::probe::{Observation, ProbeConfig, WorkingImage, WorldProbe};
 use glam::Quat;
 
@@ -96,5 +102,57 @@ fn config() -> Criterion {
         .sample_size(40)
 }
 
-criterion_group! { name = benches; config = config(); targets = probe }
+fn reflections(c: &mut Criterion) {
+    let mut g = c.benchmark_group("reflections");
+    let buf = common::lamp_frame(W, H, 7, 180, 40);
+    let frame = Frame::rgba_tight(&buf, W as u32, H as u32).unwrap();
+    let on = estimator(true);
+    let (mut t, mut k) = (0.0f64, 0u32);
+    let mut turn = || {
+        k += 1;
+        t += 1.0 / 30.0;
+        (Quat::from_rotation_y((7.5 * (k % 48) as f32).to_radians()), t)
+    };
+    for _ in 0..48 {
+        let (q, t) = turn();
+        on.estimate(&frame, Some(q), Some(t)).unwrap();
+    }
+    let dirs: Vec<[f32; 3]> = envlight::sh::fibonacci_sphere(1000).iter().map(|d| d.to_array()).collect();
+    let mut out = vec![[0.0f32; 3]; dirs.len()];
+    let default = CubemapSpec::new(DEFAULT_FACE_SIZE, 0, CubemapFormat::Rgba16F).unwrap();
+    let large = CubemapSpec::new(64, 0, CubemapFormat::Rgba16F).unwrap();
+    let mut cube = vec![0u8; large.byte_len()];
+    g.bench_function("estimate 256x192 turning (baseline)", |b| {
+        b.iter(|| {
+            let (q, t) = turn();
+            black_box(on.estimate(black_box(&frame), Some(q), Some(t)).unwrap())
+        })
+    });
+    g.bench_function("estimate + radiance at 1000 directions", |b| {
+        b.iter(|| {
+            let (q, t) = turn();
+            black_box(on.estimate(black_box(&frame), Some(q), Some(t)).unwrap());
+            on.radiance(black_box(&dirs), &mut out).unwrap()
+        })
+    });
+    g.bench_function("radiance at 1000 directions (field fresh)", |b| {
+        b.iter(|| on.radiance(black_box(&dirs), &mut out).unwrap())
+    });
+    g.bench_function("estimate + cube map 32x32, 6 levels, half (default)", |b| {
+        b.iter(|| {
+            let (q, t) = turn();
+            black_box(on.estimate(black_box(&frame), Some(q), Some(t)).unwrap());
+            on.cubemap(default, &mut cube).unwrap()
+        })
+    });
+    g.bench_function("cube map 32x32, 6 levels, half (field fresh)", |b| {
+        b.iter(|| on.cubemap(default, black_box(&mut cube)).unwrap())
+    });
+    g.bench_function("cube map 64x64, 7 levels, half (field fresh)", |b| {
+        b.iter(|| on.cubemap(large, black_box(&mut cube)).unwrap())
+    });
+    g.finish();
+}
+
+criterion_group! { name = benches; config = config(); targets = probe, reflections }
 criterion_main!(benches);

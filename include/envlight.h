@@ -63,7 +63,7 @@ typedef int32_t envlight_status;
 #define ENVLIGHT_ERR_INVALID_ARGUMENT -2
 
 /**
- * Frame width or height under 16 or over 8192, or a bad panorama size.
+ * Frame width or height under 16 or over 8192, a bad panorama size, a direction count of 0 or over ENVLIGHT_RADIANCE_MAX_DIRECTIONS, or a cube-map face size that is not a power of two up to ENVLIGHT_CUBEMAP_MAX_FACE_SIZE.
  */
 #define ENVLIGHT_ERR_INVALID_SIZE -3
 
@@ -78,7 +78,7 @@ typedef int32_t envlight_status;
 #define ENVLIGHT_ERR_SIZE_OVERFLOW -5
 
 /**
- * The frame buffer is shorter than stride x (height - 1) + width x bytes per pixel.
+ * The frame buffer is shorter than stride x (height - 1) + width x bytes per pixel, or a cube-map buffer shorter than envlight_cubemap_size says.
  */
 #define ENVLIGHT_ERR_BUFFER_TOO_SMALL -6
 
@@ -121,6 +121,11 @@ typedef int32_t envlight_status;
  * A Rust panic was caught at the API boundary (a bug in envlight; please report it).
  */
 #define ENVLIGHT_ERR_PANIC -14
+
+/**
+ * The estimator holds no world probe: no frame with an orientation since it was created or reset, or world_probe is 0.
+ */
+#define ENVLIGHT_ERR_NO_PROBE -15
 
 /*
  * `envlight_config.method`: which estimator produces the SH.
@@ -183,6 +188,21 @@ typedef int32_t envlight_status;
  */
 #define ENVLIGHT_ENCODING_LINEAR 1
 
+/*
+ * Texel formats of `envlight_estimator_cubemap`: R, G, B, A (A = 1) of linear radiance per
+ * texel, native byte order.
+ */
+
+/**
+ * IEEE 754 half floats, 8 bytes a texel (Unity `TextureFormat.RGBAHalf`); values above 65504 are clamped to it.
+ */
+#define ENVLIGHT_CUBEMAP_RGBA16F 0
+
+/**
+ * 32-bit floats, 16 bytes a texel (Unity `TextureFormat.RGBAFloat`).
+ */
+#define ENVLIGHT_CUBEMAP_RGBA32F 1
+
 /**
  * Number of floats in a packed SH27 array: `sh[c*9 + i]`, channel c ∈ {R,G,B}, basis i ∈ 0..9.
  */
@@ -203,6 +223,25 @@ typedef int32_t envlight_status;
  * on a thread with exactly this stack.
  */
 #define ENVLIGHT_MIN_THREAD_STACK_BYTES (256 * 1024)
+
+/**
+ * The most directions one `envlight_estimator_radiance` call takes (2^24, a 4096 × 2048
+ * panorama); split larger queries.
+ */
+#define ENVLIGHT_RADIANCE_MAX_DIRECTIONS 16777216
+
+/**
+ * The largest face size of `envlight_estimator_cubemap`.
+ */
+#define ENVLIGHT_CUBEMAP_MAX_FACE_SIZE 256
+
+/**
+ * The suggested face size of `envlight_estimator_cubemap`: 32 (6 levels, 65,520 bytes in half
+ * floats), the size its cost is measured at. Unity's shaders read mip levels 0..6
+ * (`UNITY_SPECCUBE_LOD_STEPS` = 6), which only 64 and larger hold in full; at 32, materials
+ * rougher than 0.68 read level 5.
+ */
+#define ENVLIGHT_CUBEMAP_DEFAULT_FACE_SIZE 32
 
 /**
  * An estimator (opaque). Create with `envlight_estimator_new`, free with
@@ -593,6 +632,124 @@ int32_t envlight_estimator_uses_fallback(const struct envlight_estimator *estima
  * `estimator` is NULL or a pointer from `envlight_estimator_new` not yet freed.
  */
 int32_t envlight_estimator_free(struct envlight_estimator *estimator);
+
+/**
+ * The radiance of the room in `count` world directions, as the estimator's world probe holds it
+ * after the last `envlight_estimate` with an orientation.
+ *
+ * `directions_xyz[3i..3i+3]` is a direction in the world of the orientations given to
+ * `envlight_estimate` (Unity axes: +x right, +y up, +z forward), of any non-zero length; it is
+ * the direction light arrives FROM, e.g. the reflection vector of a view ray. `out_rgb[3i..3i+3]`
+ * receives the linear RGB radiance from there, in the units of the last frame the probe fused
+ * (the SH contract's: 1.0 = what that frame shows as full white after sRGB decoding), never
+ * negative or non-finite. It is the probe's map where the frames have seen (clipped light
+ * restored, scaled by the same hidden-light multiplier as the SH estimate), the prior where they
+ * have not, blended texel by texel exactly as the probe's SH estimate blends them (so that
+ * estimate is this radiance projected onto the SH basis, before deringing), and interpolated
+ * bilinearly between the 6 × 16² texels, across face edges without a seam. Frames without an
+ * orientation do not change it.
+ *
+ * * Ownership: all buffers are the caller's, borrowed for the call; `out_rgb` is written only
+ *   on success. `directions_xyz` and `out_rgb` may be the same buffer (each direction is read
+ *   before its result is written); unaligned floats are fine.
+ * * Nullability: `estimator` non-NULL (else `ENVLIGHT_ERR_INVALID_HANDLE`), `directions_xyz` and
+ *   `out_rgb` non-NULL.
+ * * Threading: any thread, concurrently with `envlight_estimate` and other calls on the same
+ *   handle: the probe is behind a lock, held for the call (about 20 ns a direction), so a call
+ *   sees the probe after one whole frame. Must not race with `envlight_estimator_free`.
+ * * Returns `ENVLIGHT_OK`; `ENVLIGHT_ERR_INVALID_HANDLE`; `ENVLIGHT_ERR_NULL_POINTER`;
+ *   `ENVLIGHT_ERR_INVALID_SIZE` (`count` is 0 or over `ENVLIGHT_RADIANCE_MAX_DIRECTIONS`);
+ *   `ENVLIGHT_ERR_NON_FINITE` (a direction has NaN or infinity); `ENVLIGHT_ERR_INVALID_ARGUMENT`
+ *   (a direction of zero length); `ENVLIGHT_ERR_NO_PROBE` (no frame with an orientation since the
+ *   estimator was created or `envlight_estimator_reset`, or `world_probe` is 0: keep the
+ *   reflections you had, e.g. the skybox's); `ENVLIGHT_ERR_PANIC`. Every direction is checked
+ *   before anything is written. With the classical estimator (configured or as the fallback) the
+ *   probe works the same, with that estimator's SH as its prior.
+ *
+ * # Safety
+ * `estimator` is NULL or a pointer obtained from `envlight_estimator_new` (a freed one is
+ * detected where cheap; see `envlight_estimator_free`); `directions_xyz` points to `3 × count`
+ * readable floats and `out_rgb` to `3 × count` writable floats.
+ */
+int32_t envlight_estimator_radiance(const struct envlight_estimator *estimator,
+                                    const float *directions_xyz,
+                                    size_t count,
+                                    float *out_rgb);
+
+/**
+ * The size in bytes of the buffer `envlight_estimator_cubemap` fills for these arguments (the
+ * same checks): `Σ_{m < mips} 6 · (face_size >> m)² · texel bytes`, texel bytes 8 for
+ * `ENVLIGHT_CUBEMAP_RGBA16F` and 16 for `ENVLIGHT_CUBEMAP_RGBA32F` (e.g. 65,520 bytes for the
+ * default 32 with its 6 levels in half floats, 262,128 for 64 with 7).
+ *
+ * * Ownership: `*out_bytes` is written only on success.
+ * * Nullability: `out_bytes` non-NULL.
+ * * Threading: any thread, concurrently.
+ * * Returns `ENVLIGHT_OK`; `ENVLIGHT_ERR_NULL_POINTER`; `ENVLIGHT_ERR_INVALID_SIZE` (`face_size`
+ *   not a power of two in 1..=`ENVLIGHT_CUBEMAP_MAX_FACE_SIZE`); `ENVLIGHT_ERR_INVALID_ARGUMENT`
+ *   (`mip_count` over log2(`face_size`) + 1, or an unknown `format`); `ENVLIGHT_ERR_PANIC`.
+ *
+ * # Safety
+ * `out_bytes` points to a writable `size_t`.
+ */
+int32_t envlight_cubemap_size(uint32_t face_size,
+                              uint32_t mip_count,
+                              uint32_t format,
+                              size_t *out_bytes);
+
+/**
+ * Writes the world probe's radiance as a world-space cube map with a prefiltered mip chain, for a
+ * reflection probe (Unity: a `Cubemap` of `face_size`, `mip_count` levels, `RGBAHalf` or
+ * `RGBAFloat`, filled with `SetPixelData` per level and face and `Apply(false)`).
+ *
+ * The radiance is that of `envlight_estimator_radiance` (same units, same probe state).
+ *
+ * Layout of `out`, levels m = 0 .. mip_count − 1, each of `s = face_size >> m` texels a side:
+ * * level by level; within a level the faces +X, −X, +Y, −Y, +Z, −Z (Unity's `CubemapFace` 0..5);
+ *   within a face rows from the top, texels from the left; level m, face f starts at texel
+ *   `Σ_{m' < m} 6 (face_size >> m')² + f s²` (times 4 channels: Unity's `sourceDataStartIndex`
+ *   in elements).
+ * * Orientation (the D3D convention GPUs sample, as Unity's `CUBEMAP_FACE_BASIS_MAPPING` states
+ *   it): texel (column i, row j) of a face looks along `major + u·U + v·V`, with
+ *   `u = 2(i + 0.5)/s − 1`, `v = 2(j + 0.5)/s − 1` and (major, U, V) = +X: (+x, −z, −y);
+ *   −X: (−x, +z, −y); +Y: (+y, +x, +z); −Y: (−y, +x, −z); +Z: (+z, +x, −y); −Z: (−z, −x, −y).
+ * * Texels R, G, B, A (A = 1), linear radiance, native byte order: 16-bit half floats
+ *   (`ENVLIGHT_CUBEMAP_RGBA16F`, values above 65504 clamped to it) or 32-bit floats
+ *   (`ENVLIGHT_CUBEMAP_RGBA32F`).
+ * * Level m is prefiltered for GGX of perceptual roughness r_m, the inverse of Unity's
+ *   `mip = 6 r (1.7 − 0.7 r)`: r = 0, 0.100, 0.215, 0.342, 0.492, 0.681, 1.000 for levels 0..6,
+ *   1 beyond; alpha = r². `L_m(w) = ∫ L(l) D(h) (w·l)+ dl / ∫ D(h) (w·l)+ dl` with
+ *   `h = normalize(w + l)` (the split-sum prefilter with n = v = r). Level 0 is the radiance
+ *   itself; the others are computed at up to 16² texels a face (levels 5 and 6 by quadrature
+ *   over an 8²-a-face box-filtered copy of the map, the rest by filtered importance sampling with
+ *   64 GGX samples a texel) and resampled bilinearly: within 2–8% of exact quadrature of the
+ *   integral (nrmse per level, a lamp 50 times brighter than its walls; tests).
+ *
+ * `mip_count` 0 means the full chain down to 1 × 1 (log2(face_size) + 1 levels).
+ *
+ * * Ownership: `out` is the caller's, borrowed for the call; its first
+ *   `envlight_cubemap_size(...)` bytes are written, only on success.
+ * * Nullability: `estimator` non-NULL (else `ENVLIGHT_ERR_INVALID_HANDLE`), `out` non-NULL.
+ * * Threading: any thread, concurrently with `envlight_estimate` on the same handle (the probe is
+ *   behind a lock, held for the call). Must not race with `envlight_estimator_free`.
+ * * Cost: the first call with a given (face_size, mip_count) builds sample tables (a few
+ *   milliseconds, allocates); later calls with the same arguments allocate nothing (README,
+ *   "Reflections", for the time per call).
+ * * Returns `ENVLIGHT_OK`; `ENVLIGHT_ERR_INVALID_HANDLE`; `ENVLIGHT_ERR_NULL_POINTER`;
+ *   `ENVLIGHT_ERR_INVALID_SIZE`, `ENVLIGHT_ERR_INVALID_ARGUMENT` (as `envlight_cubemap_size`);
+ *   `ENVLIGHT_ERR_BUFFER_TOO_SMALL` (`out_len` under `envlight_cubemap_size`);
+ *   `ENVLIGHT_ERR_NO_PROBE` (as `envlight_estimator_radiance`); `ENVLIGHT_ERR_PANIC`.
+ *
+ * # Safety
+ * `estimator` is NULL or a pointer obtained from `envlight_estimator_new` (a freed one is
+ * detected where cheap; see `envlight_estimator_free`); `out` points to `out_len` writable bytes.
+ */
+int32_t envlight_estimator_cubemap(const struct envlight_estimator *estimator,
+                                   uint32_t face_size,
+                                   uint32_t mip_count,
+                                   uint32_t format,
+                                   void *out,
+                                   size_t out_len);
 
 /**
  * Rotates SH27 by a quaternion: `result(w) = f(q⁻¹ w)` (a light at direction d moves to q·d).

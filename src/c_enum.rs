@@ -116,7 +116,7 @@ fn comment(doc: &str, open: &str) -> String {
 
 /// The C constants of every enum of the ABI, for `include/envlight.h`: the status codes (with the
 /// `envlight_status` typedef every function's `int32_t` result means), then the values of the
-/// `envlight_config` and `envlight_frame` enum fields.
+/// `envlight_config` and `envlight_frame` enum fields and the cube-map formats.
 pub fn header_block() -> String {
     use crate::error::Status;
     use crate::estimator::Method;
@@ -135,6 +135,7 @@ pub fn header_block() -> String {
     block::<PixelFormat>(&mut out);
     block::<Origin>(&mut out);
     block::<Encoding>(&mut out);
+    block::<crate::probe::cubemap::CubemapFormat>(&mut out);
     // cbindgen adds the blank lines that follow the block.
     out.truncate(out.trim_end().len());
     out

@@ -21,13 +21,13 @@ c_enum! {
         NullPointer = -1, "ERR_NULL_POINTER";
         /// An enum value out of range, a bad config field, a zero-length quaternion or normal.
         InvalidArgument = -2, "ERR_INVALID_ARGUMENT";
-        /// Frame width or height under 16 or over 8192, or a bad panorama size.
+        /// Frame width or height under 16 or over 8192, a bad panorama size, a direction count of 0 or over ENVLIGHT_RADIANCE_MAX_DIRECTIONS, or a cube-map face size that is not a power of two up to ENVLIGHT_CUBEMAP_MAX_FACE_SIZE.
         InvalidSize = -3, "ERR_INVALID_SIZE";
         /// Row stride smaller than width x bytes per pixel.
         InvalidStride = -4, "ERR_INVALID_STRIDE";
         /// width x height x bytes per pixel or stride x height overflows size_t.
         SizeOverflow = -5, "ERR_SIZE_OVERFLOW";
-        /// The frame buffer is shorter than stride x (height - 1) + width x bytes per pixel.
+        /// The frame buffer is shorter than stride x (height - 1) + width x bytes per pixel, or a cube-map buffer shorter than envlight_cubemap_size says.
         BufferTooSmall = -6, "ERR_BUFFER_TOO_SMALL";
         /// A float input (SH, quaternion, normal, timestamp) is NaN or infinite, or a result would be.
         NonFinite = -7, "ERR_NON_FINITE";
@@ -45,6 +45,8 @@ c_enum! {
         Io = -13, "ERR_IO";
         /// A Rust panic was caught at the API boundary (a bug in envlight; please report it).
         Panic = -14, "ERR_PANIC";
+        /// The estimator holds no world probe: no frame with an orientation since it was created or reset, or world_probe is 0.
+        NoProbe = -15, "ERR_NO_PROBE";
     }
 }
 
@@ -119,6 +121,7 @@ impl Error {
         invalid_handle => InvalidHandle,
         io => Io,
         panic => Panic,
+        no_probe => NoProbe,
     }
 
     pub fn new(status: Status, message: impl Into<String>) -> Self {
@@ -180,7 +183,7 @@ mod tests {
             assert!(!s.message().is_empty() && !s.message().contains('\n'), "{name}");
         }
         assert_eq!(Status::from_code(2), None);
-        assert_eq!(Status::from_code(-15), None);
+        assert_eq!(Status::from_code(-16), None);
     }
 
     #[test]

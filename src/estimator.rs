@@ -41,6 +41,8 @@ use crate::frame::{CellSaturation, Frame};
 pub use crate::model::ModelSource;
 use crate::model::{check_intra_op_threads, embedded_model, Model, ModelOptions};
 use crate::pose;
+use crate::probe::cubemap::{CubemapSpec, CubemapWriter};
+use crate::probe::radiance::{check_direction, Interpolation, RadianceField, MAX_DIRECTIONS};
 use crate::probe::{Observation, ProbeConfig, WorkingImage, WorldProbe};
 use crate::sh::{self, DominantLight, ShCoefficients};
 use crate::temporal::{Hysteresis, TemporalFilter};
@@ -161,11 +163,13 @@ struct Smoothing {
     world_space: bool,
 }
 
-/// The world probe and its per-frame buffers (allocated for the first frame of a size).
+/// The world probe and its per-frame buffers (allocated for the first frame of a size), and the
+/// cube-map writer's tables (for the last cube-map spec).
 struct ProbeState {
     probe: WorldProbe,
     input: Vec<f32>,
     cells: Vec<CellSaturation>,
+    cubemap: CubemapWriter,
 }
 
 /// The one check on a backend's raw SH (camera-only and probe paths alike): never pass
@@ -234,6 +238,7 @@ impl Estimator {
             probe: WorldProbe::new(ProbeConfig { hfov_deg: config.hfov_deg, ..ProbeConfig::default() })?,
             input: Vec::new(),
             cells: Vec::new(),
+            cubemap: CubemapWriter::default(),
         };
         Ok(Estimator {
             config,
@@ -334,6 +339,72 @@ impl Estimator {
         Ok((out.sh_world, out.coverage, out.frames_fused))
     }
 
+    /// Runs `f` on the world probe's radiance field after the last frame it fused
+    /// ([`crate::probe::radiance`]), under the probe's lock. `NoProbe` when no frame with an
+    /// orientation was fused since the estimator was created or reset (always, with
+    /// `world_probe` off).
+    pub fn with_radiance<R>(&self, f: impl FnOnce(&RadianceField) -> R) -> Result<R, Error> {
+        self.check_world_probe()?;
+        let mut st = self.probe.lock().unwrap_or_else(|e| e.into_inner());
+        Ok(f(st.probe.radiance_field()?))
+    }
+
+    /// The radiance arriving from each world direction of `directions` (Unity axes, any non-zero
+    /// length) into `out`, linear RGB in the units of the last frame the probe fused: the probe's
+    /// map where it has seen, the prior where it has not, blended by the rule of its SH estimate,
+    /// bilinear between texels ([`crate::probe::radiance`]). Errors (`out` untouched):
+    /// `InvalidSize` for 0 or more than [`MAX_DIRECTIONS`] directions or an `out` of another
+    /// length, `NonFinite` / `InvalidArgument` for a non-finite or zero direction, `NoProbe`
+    /// (see [`Estimator::with_radiance`]).
+    pub fn radiance(&self, directions: &[[f32; 3]], out: &mut [[f32; 3]]) -> Result<(), Error> {
+        check_direction_count(directions.len())?;
+        if out.len() != directions.len() {
+            return Err(Error::invalid_size(format!(
+                "{} directions but room for {} results",
+                directions.len(),
+                out.len()
+            )));
+        }
+        for (i, d) in directions.iter().enumerate() {
+            check_direction(*d, i)?;
+        }
+        self.with_radiance(|field| {
+            for (o, d) in out.iter_mut().zip(directions) {
+                *o = field.sample(glam::Vec3::from_array(*d), Interpolation::Bilinear);
+            }
+        })
+    }
+
+    /// Writes the world probe's radiance as an engine cube map with a prefiltered mip chain in
+    /// the layout of `spec` into `out` ([`crate::probe::cubemap`]). Errors (`out` untouched):
+    /// `BufferTooSmall` when `out` is shorter than `spec.byte_len()`, `NoProbe` (see
+    /// [`Estimator::with_radiance`]). The first call with a spec builds its tables (allocates);
+    /// later calls with the same spec do not.
+    pub fn cubemap(&self, spec: CubemapSpec, out: &mut [u8]) -> Result<(), Error> {
+        if out.len() < spec.byte_len() {
+            return Err(Error::buffer_too_small(format!(
+                "the cube map needs {} bytes; the buffer has {}",
+                spec.byte_len(),
+                out.len()
+            )));
+        }
+        self.check_world_probe()?;
+        let mut st = self.probe.lock().unwrap_or_else(|e| e.into_inner());
+        let st = &mut *st;
+        let field = st.probe.radiance_field()?;
+        st.cubemap.write(field, spec, out);
+        Ok(())
+    }
+
+    /// `NoProbe` when this estimator was configured without the world probe.
+    fn check_world_probe(&self) -> Result<(), Error> {
+        if self.config.world_probe {
+            Ok(())
+        } else {
+            Err(Error::no_probe("world_probe is off: this estimator keeps no radiance map"))
+        }
+    }
+
     /// Estimates the lighting of `frame`.
     ///
     /// * `orientation`: camera-to-world rotation (normalised here; must be finite and non-zero:
@@ -410,6 +481,16 @@ impl Estimator {
         }
         Ok(est)
     }
+}
+
+/// A radiance query's direction count: 1..=[`MAX_DIRECTIONS`] (`InvalidSize`).
+pub fn check_direction_count(count: usize) -> Result<(), Error> {
+    if count == 0 || count > MAX_DIRECTIONS {
+        return Err(Error::invalid_size(format!(
+            "{count} directions: a radiance query takes 1..={MAX_DIRECTIONS}"
+        )));
+    }
+    Ok(())
 }
 
 /// Load errors after which the classical estimator may stand in.

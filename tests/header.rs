@@ -46,6 +46,7 @@ fn header_declares_the_fixed_signatures() {
         "int32_t envlight_sh_rotate(const float *in27, const float *quat_xyzw, float *out27);",
         "int32_t envlight_sh_to_unity(const float *in27, float *out27);",
         "int32_t envlight_sh_irradiance(const float *sh27, const float *normal, float *out_rgb);",
+        "int32_t envlight_estimator_radiance(const struct envlight_estimator *estimator, const float *directions_xyz, size_t count, float *out_rgb);",
     ] {
         assert!(h.contains(sig), "header lacks `{sig}`");
     }

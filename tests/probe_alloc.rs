@@ -1,11 +1,14 @@
 //! The world-space probe allocates nothing per frame once warmed up: a counting global
-//! allocator watches `WorldProbe::update` and the saturation scan over a head turn.
+//! allocator watches `WorldProbe::update` and the saturation scan over a head turn, and the
+//! reflection outputs read after each frame (the radiance field and the engine cube map).
 mod common;
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use envlight::frame::{CellSaturation, Frame};
+use envlight::probe::cubemap::{CubemapFormat, CubemapSpec, CubemapWriter};
+use envlight::probe::radiance::Interpolation;
 use envlight::probe::{Observation, ProbeConfig, WorkingImage, WorldProbe};
 use envlight::sh::ShCoefficients;
 use glam::Quat;
@@ -31,8 +34,12 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
+/// The tests count the same allocator: one at a time.
+static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 #[test]
 fn probe_updates_do_not_allocate_after_warm_up() {
+    let _one = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let (w, h) = (256usize, 192usize);
     let frames: Vec<Vec<u8>> = (0..4).map(|k| common::lamp_frame(w, h, 17 + k, 40, 30)).collect();
     let mut probe = WorldProbe::new(ProbeConfig::default()).unwrap();
@@ -99,4 +106,54 @@ fn probe_updates_do_not_allocate_after_warm_up() {
         0,
         "probe + scan allocated (resize alone: {resize_only})"
     );
+}
+
+#[test]
+fn reflections_do_not_allocate_after_warm_up() {
+    let _one = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let (w, h) = (256usize, 192usize);
+    let frame_px = common::lamp_frame(w, h, 5, 120, 50);
+    let frame = Frame::rgba_tight(&frame_px, w as u32, h as u32).unwrap();
+    let mut probe = WorldProbe::new(ProbeConfig::default()).unwrap();
+    let mut input = vec![0.0f32; 3 * 64 * 48];
+    let mut cells = vec![CellSaturation::default(); 64 * 48];
+    frame.write_model_input(64, 48, &mut input);
+    frame.scan_saturation(64, 48, &mut cells);
+    let mut prior = ShCoefficients::zero();
+    prior.rgb[0][0] = 1.0;
+    let spec = CubemapSpec::new(32, 0, CubemapFormat::Rgba16F).unwrap();
+    let mut writer = CubemapWriter::default();
+    let mut cube = vec![0u8; spec.byte_len()];
+    let dirs: Vec<glam::Vec3> = envlight::sh::fibonacci_sphere(1000);
+    let mut out = vec![[0.0f32; 3]; dirs.len()];
+    let mut frame_step = |i: usize| {
+        let obs = Observation {
+            image: WorkingImage { width: 64, height: 48, srgb_planar: &input },
+            saturation: &cells,
+            orientation: Quat::from_rotation_y(0.2 * i as f32),
+            timestamp_s: Some(i as f64 / 30.0),
+            exposure: None,
+            prior,
+            clip_radiance: None,
+        };
+        probe.update(&obs).unwrap();
+        let field = probe.radiance_field().unwrap();
+        for (o, d) in out.iter_mut().zip(&dirs) {
+            *o = field.sample(*d, Interpolation::Bilinear);
+        }
+        writer.write(field, spec, &mut cube);
+    };
+    for i in 0..3 {
+        frame_step(i);
+    }
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    for i in 3..40 {
+        frame_step(i);
+    }
+    assert_eq!(
+        ALLOCATIONS.load(Ordering::Relaxed) - before,
+        0,
+        "the field, the query or the cube map allocated"
+    );
+    assert!(out.iter().flatten().all(|v| v.is_finite() && *v >= 0.0));
 }

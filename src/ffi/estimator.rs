@@ -21,9 +21,9 @@ pub struct envlight_estimator {
 /// What an `envlight_estimator*` really points to. `magic` comes first so that it can be read
 /// (and checked) before the rest of the struct is trusted.
 #[repr(C)]
-struct Handle {
+pub(super) struct Handle {
     magic: u64,
-    estimator: Estimator,
+    pub(super) estimator: Estimator,
 }
 
 const MAGIC_LIVE: u64 = u64::from_le_bytes(*b"envlEst1");
@@ -33,7 +33,7 @@ const MAGIC_DEAD: u64 = u64::from_le_bytes(*b"envlDEAD");
 ///
 /// Safety: `p` is null or points to at least 8 readable bytes (a live handle, or memory the
 /// caller owns); a freed handle is read only "where cheap" — see `envlight_estimator_free`.
-unsafe fn handle<'a>(p: *const envlight_estimator) -> Result<&'a Handle, Error> {
+pub(super) unsafe fn handle<'a>(p: *const envlight_estimator) -> Result<&'a Handle, Error> {
     if p.is_null() {
         return Err(Error::invalid_handle("estimator handle is null"));
     }

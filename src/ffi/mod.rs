@@ -18,7 +18,8 @@
 //!
 //! Files: this one holds the boundary machinery and the library-information functions;
 //! [`types`] the C structs and their conversion into validated Rust values; [`estimator`] the
-//! estimator handle and the estimation functions; [`sh`] the pure SH maths.
+//! estimator handle and the estimation functions; [`reflection`] the world probe's radiance and
+//! cube map; [`sh`] the pure SH maths.
 #![allow(non_camel_case_types)]
 
 use std::cell::RefCell;
@@ -189,10 +190,12 @@ pub extern "C" fn envlight_status_name(status: i32) -> *const c_char {
 // The entry points, after the machinery above: `macro_rules!` macros are visible to the modules
 // declared below them.
 pub mod estimator;
+pub mod reflection;
 pub mod sh;
 pub mod types;
 
 pub use estimator::*;
+pub use reflection::*;
 pub use sh::*;
 pub use types::*;
 

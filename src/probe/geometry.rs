@@ -206,6 +206,33 @@ fn texel_index(n: usize, x: f32, y: f32, z: f32) -> u32 {
     small_int((face * nf + j) * nf + i)
 }
 
+/// The texel of direction `d` (any non-zero length) on a cube of `n × n` faces: [`CubeMap::texel_of`]
+/// for any size, without building the cube's tables (`n·n·6 < 2²²`).
+#[inline]
+pub fn texel_of_dir(n: usize, d: Vec3) -> usize {
+    texel_index(n, d.x, d.y, d.z) as usize
+}
+
+/// The face of direction `d` (any non-zero length, finite) and its position `(s, t)` on the face
+/// plane along the face's `u` and `v` axes ([`FACE_AXES`]), each in `[−1, 1]`: the continuous
+/// coordinates that [`CubeMap::texel_of`] floors (same face choice: the largest-magnitude
+/// component, ties to x, then y). For interpolating between texels.
+#[inline]
+pub fn face_coords(d: Vec3) -> (usize, f32, f32) {
+    let (ax, ay, az) = (d.x.abs(), d.y.abs(), d.z.abs());
+    let (axis, major, positive) = if ax >= ay && ax >= az {
+        (0, ax, d.x >= 0.0)
+    } else if ay >= az {
+        (1, ay, d.y >= 0.0)
+    } else {
+        (2, az, d.z >= 0.0)
+    };
+    let face = 2 * axis + usize::from(!positive);
+    let [_, u, v] = FACE_AXES[face].map(Vec3::from_array);
+    let inv = 1.0 / major.max(f32::MIN_POSITIVE);
+    (face, (d.dot(u) * inv).clamp(-1.0, 1.0), (d.dot(v) * inv).clamp(-1.0, 1.0))
+}
+
 /// The larger of `a` and `b` (`b` when either is NaN): one comparison, which vectorises
 /// without the NaN fix-ups of `f32::max`.
 #[inline(always)]
@@ -418,6 +445,22 @@ mod tests {
                 for (p, t) in out.iter().enumerate() {
                     assert_eq!(*t as usize, cube.texel_of(m * rays.ray(p)), "n = {n}, rotation {k}");
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn face_coords_are_what_texel_of_floors() {
+        let mut rng = crate::sh::test_support::Rng(11);
+        for n in [1usize, 4, 16, 32] {
+            for _ in 0..20_000 {
+                let d = rng.dir() * (0.5 + rng.next());
+                let (face, u, v) = face_coords(d);
+                let cell = |x: f32| (((x + 1.0) * 0.5 * n as f32) as usize).min(n - 1);
+                assert_eq!(texel_of_dir(n, d), (face * n + cell(v)) * n + cell(u), "n = {n}, {d:?}");
+                // The face plane point a + u·u_axis + v·v_axis points along d.
+                let [a, ua, va] = FACE_AXES[face].map(Vec3::from_array);
+                assert!((a + u * ua + v * va).normalize().dot(d.normalize()) > 1.0 - 1e-5);
             }
         }
     }

@@ -87,8 +87,10 @@
 //! changes; none per frame.
 
 pub mod clip;
+pub mod cubemap;
 pub mod geometry;
 pub mod map;
+pub mod radiance;
 
 use std::sync::{Arc, OnceLock};
 
@@ -101,6 +103,7 @@ use crate::sh::{self, ShCoefficients};
 use clip::{clipped_radiance, ClipRestoration, ClippedReading};
 use geometry::{CameraRays, CubeMap};
 use map::{Overlap, PixelValue, RadianceMap, WEIGHT_FULL};
+use radiance::{texel_parts, FieldInputs, MatchScales, RadianceField};
 
 /// Texels per cube-face side: 6 × 16² = 1536 texels, 5.6° at the face centres — several
 /// working pixels (1.2° at 64×48, 75°) per texel, and a few thousand texels in all.
@@ -165,6 +168,9 @@ pub struct ProbeConfig {
     /// scaled to bring the estimate's irradiance closest to `irradiance_match ×` the prior's
     /// once half of the sphere is seen. 0 = off (the restoration as it is).
     pub irradiance_match: f32,
+    /// Texels per cube-face side: [`CUBE_SIZE`] (the library's), or another power of two in
+    /// 8..=64 (for measurements: README, "Reflections").
+    pub cube_size: usize,
 }
 
 impl Default for ProbeConfig {
@@ -179,6 +185,7 @@ impl Default for ProbeConfig {
             gap_s: 2.0,
             fill: PriorFill::Plain,
             irradiance_match: IRRADIANCE_MATCH,
+            cube_size: CUBE_SIZE,
         }
     }
 }
@@ -311,6 +318,8 @@ pub struct WorldProbe {
     /// A frame since the last restart came with the caller's clipped radiance: the restoration
     /// is the caller's knowledge, not the area rule's guess, and the irradiance match leaves it be.
     clip_given: bool,
+    /// The radiance in every direction after the last update ([`radiance`]).
+    field: RadianceField,
 }
 
 /// The shared default cube map (its basis integrals take a few milliseconds to build).
@@ -329,7 +338,13 @@ impl WorldProbe {
         if config.gap_s.is_nan() || config.gap_s <= 0.0 {
             return Err(Error::invalid_argument("probe gap_s must be > 0"));
         }
-        let cube = default_cube();
+        let cube = match config.cube_size {
+            CUBE_SIZE => default_cube(),
+            8 | 32 | 64 => Arc::new(CubeMap::new(config.cube_size)),
+            other => {
+                return Err(Error::invalid_argument(format!("probe cube_size {other}: 8, 16, 32 or 64")))
+            }
+        };
         let n = cube.len();
         Ok(WorldProbe {
             config,
@@ -348,6 +363,7 @@ impl WorldProbe {
             epoch: None,
             evidence: 0,
             clip_given: false,
+            field: RadianceField::new(config.cube_size),
         })
     }
 
@@ -376,6 +392,7 @@ impl WorldProbe {
         self.epoch = None;
         self.evidence = 0;
         self.clip_given = false;
+        self.field.clear();
     }
 
     /// Fuses one frame and returns the estimate (module docs). Errors: `NonFinite` /
@@ -435,11 +452,12 @@ impl WorldProbe {
             self.merge_prior(&obs.prior, q, e);
         }
         self.last_exposure = e;
-        let (sh_map, coverage, energies) = self.estimate_map_units();
+        let (sh_map, coverage, energies, (fill, scales)) = self.estimate_map_units();
         let sh_world = sh_map.scale(e);
         if !sh_world.is_finite() {
             return Err(Error::inference("the probe's estimate is not finite"));
         }
+        self.field.note_estimate(FieldInputs { exposure: e, fill, scales });
         Ok(ProbeEstimate {
             sh_world,
             coverage,
@@ -570,12 +588,12 @@ impl WorldProbe {
         exposure
     }
 
-    /// The fused SH in map units and the coverage (module docs, step 6), in one pass over the
-    /// texels: the SH is linear in the hidden light's multiplier, so it is kept as three sums —
-    /// the texels with saturated ones at their reading (and the prior where the map is not
-    /// trusted), the hidden light, the saturated share — combined once the irradiance match has
-    /// fit the multipliers to them. Only saturated texels pay for the last two.
-    fn estimate_map_units(&mut self) -> (ShCoefficients, f32, ProbeEnergies) {
+    /// The fused SH in map units, the coverage, the energies and what the radiance field needs
+    /// (module docs, step 6), in one pass over the texels: the SH is linear in the hidden light's
+    /// multiplier, so it is kept as the projections of the three parts of every texel
+    /// ([`radiance::texel_parts`], the rule the radiance field shares), combined once the
+    /// irradiance match has fit the multipliers to them. Only saturated texels pay for the last two.
+    fn estimate_map_units(&mut self) -> (ShCoefficients, f32, ProbeEnergies, (f32, MatchScales)) {
         self.eval_prior();
         let fill = match self.config.fill {
             PriorFill::MatchSeen => self.match_seen_fill(),
@@ -588,30 +606,16 @@ impl WorldProbe {
             let pr = [pr_r[t], pr_g[t], pr_b[t]];
             let a = trust(map.weight[t]);
             let (omega, b) = (cube.solid_angle[t], &cube.basis_integral[t]);
-            let lp = luminance(pr);
-            sums.prior_energy += omega * lp;
-            if a < 1.0 {
-                sums.base_energy += omega * (1.0 - a) * fill * lp;
-                add_projection(&mut sums.base, &pr, (1.0 - a) * fill, b);
-            }
-            if a <= 0.0 {
-                continue;
-            }
-            let (m, rd) = (&map.radiance[t], &map.read[t]);
+            sums.prior_energy += omega * luminance(pr);
             sums.covered += a * omega;
-            sums.base_energy += a * omega * luminance(*rd);
-            add_projection(&mut sums.base, rd, a, b);
-            let share = a * map.clipped[t];
-            if share > 0.0 {
-                let hidden: [f32; 3] = std::array::from_fn(|c| (m[c] - rd[c]).max(0.0));
-                sums.hidden_energy += a * omega * luminance(hidden);
-                add_projection(&mut sums.hidden, &hidden, a, b);
-                sums.saturated += share * omega;
-                // Energy added to a map with nothing restored goes to the saturated texels, in
-                // their own colour.
-                let ym = luminance(*m);
-                let colour = if ym > 0.0 { m.map(|v| v / ym) } else { [1.0; 3] };
-                add_projection(&mut sums.spread, &colour, share, b);
+            let parts = texel_parts(a, fill, pr, map.radiance[t], map.read[t], map.clipped[t]);
+            sums.base_energy += omega * luminance(parts.base);
+            add_projection(&mut sums.base, &parts.base, b);
+            if parts.saturated > 0.0 {
+                sums.hidden_energy += omega * luminance(parts.hidden);
+                add_projection(&mut sums.hidden, &parts.hidden, b);
+                sums.saturated += parts.saturated * omega;
+                add_projection(&mut sums.spread, &parts.spread, b);
             }
         }
         let coverage = (sums.covered / (4.0 * std::f32::consts::PI)).clamp(0.0, 1.0);
@@ -628,7 +632,8 @@ impl WorldProbe {
             saturated_sr: sums.saturated,
             estimate: sums.base_energy + hidden_scale * sums.hidden_energy + per_sr * sums.saturated,
         };
-        (ShCoefficients { rgb }, coverage, energies)
+        let scales = MatchScales { hidden: hidden_scale, per_sr };
+        (ShCoefficients { rgb }, coverage, energies, (fill, scales))
     }
 
     /// The [`PriorFill::MatchSeen`] factor: the map's luminous energy over the prior's, over
@@ -716,12 +721,11 @@ struct EstimateSums {
     covered: f32,
 }
 
-/// `acc += k · value ⊗ basis_integral`.
-fn add_projection(acc: &mut [[f32; 9]; 3], value: &[f32; 3], k: f32, b: &[f32; 9]) {
+/// `acc += value ⊗ basis_integral`.
+fn add_projection(acc: &mut [[f32; 9]; 3], value: &[f32; 3], b: &[f32; 9]) {
     for c in 0..3 {
-        let v = k * value[c];
         for i in 0..9 {
-            acc[c][i] += v * b[i];
+            acc[c][i] += value[c] * b[i];
         }
     }
 }

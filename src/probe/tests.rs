@@ -566,3 +566,7 @@ fn srgb_codes_match_the_rounding_they_replace() {
         assert_eq!(c, reference(v), "{v}");
     }
 }
+
+// The radiance field (issue #26) against the same synthetic rooms.
+#[path = "reflection_tests.rs"]
+mod reflection;

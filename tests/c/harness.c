@@ -257,7 +257,7 @@ static void test_info(void) {
         const char *n = envlight_status_name(names[i].code);
         CHECK(n && strcmp(n, names[i].name) == 0, "status_name(%d) = %s", (int)names[i].code, n ? n : "(null)");
     }
-    const int32_t unknown[] = {2, -15, 1000, INT32_MIN, INT32_MAX};
+    const int32_t unknown[] = {2, -16, 1000, INT32_MIN, INT32_MAX};
     for (size_t i = 0; i < 5; i++)
         CHECK(strcmp(envlight_status_name(unknown[i]), "ENVLIGHT_UNKNOWN_STATUS") == 0, "status_name(%d)",
               (int)unknown[i]);
@@ -1175,6 +1175,70 @@ static void test_world_probe(void) {
     free(a), free(b);
 }
 
+/* Reflections (issue #26): a uniform world through the probe is uniform radiance everywhere,
+   in every texel of every level of the cube map; bad input gets its status, output untouched. */
+static void test_reflections(void) {
+    envlight_estimator *e = new_classical();
+    uint8_t *a = make_uniform_rgba(128, 96, 60, 60, 60);
+    envlight_frame fa = frame_of(a, 128 * 96 * 4, 128, 96, 0, ENVLIGHT_FORMAT_RGBA8, ENVLIGHT_ORIGIN_TOP_LEFT,
+                                 ENVLIGHT_ENCODING_LINEAR);
+    float dirs[3 * 200], out[3 * 200], sentinel[3 * 200];
+    for (int i = 0; i < 200; i++) {
+        double z = 1 - (2 * i + 1) / 200.0, r = sqrt(1 - z * z), phi = i * 2.399963;
+        dirs[3 * i] = (float)(r * cos(phi) * 3), dirs[3 * i + 1] = (float)(z * 3), dirs[3 * i + 2] = (float)(r * sin(phi) * 3);
+    }
+    for (int i = 0; i < 600; i++) sentinel[i] = out[i] = 42.0f;
+    EXPECT(ENVLIGHT_ERR_NO_PROBE, envlight_estimator_radiance(e, dirs, 200, out));
+    size_t bytes = 0;
+    EXPECT(ENVLIGHT_OK, envlight_cubemap_size(ENVLIGHT_CUBEMAP_DEFAULT_FACE_SIZE, 0, ENVLIGHT_CUBEMAP_RGBA32F, &bytes));
+    CHECK(bytes == 2 * 65520, "default cube map in floats: %zu bytes", bytes);
+    float *cube = malloc(bytes);
+    EXPECT(ENVLIGHT_ERR_NO_PROBE, envlight_estimator_cubemap(e, 32, 0, ENVLIGHT_CUBEMAP_RGBA32F, cube, bytes));
+    envlight_result r;
+    for (int i = 0; i < 24; i++) {
+        float q[4] = {0, (float)sin(i * 0.13), 0, (float)cos(i * 0.13)};
+        EXPECT(ENVLIGHT_OK, envlight_estimate(e, &fa, q, i / 30.0, &r));
+    }
+    const float nan3[3] = {NAN, 0, 1}, zero3[3] = {0, 0, 0};
+    EXPECT(ENVLIGHT_ERR_INVALID_HANDLE, envlight_estimator_radiance(NULL, dirs, 200, out));
+    EXPECT(ENVLIGHT_ERR_NULL_POINTER, envlight_estimator_radiance(e, NULL, 200, out));
+    EXPECT(ENVLIGHT_ERR_NULL_POINTER, envlight_estimator_radiance(e, dirs, 200, NULL));
+    EXPECT(ENVLIGHT_ERR_INVALID_SIZE, envlight_estimator_radiance(e, dirs, 0, out));
+    EXPECT(ENVLIGHT_ERR_INVALID_SIZE, envlight_estimator_radiance(e, dirs, (size_t)ENVLIGHT_RADIANCE_MAX_DIRECTIONS + 1, out));
+    EXPECT(ENVLIGHT_ERR_NON_FINITE, envlight_estimator_radiance(e, nan3, 1, out));
+    EXPECT(ENVLIGHT_ERR_INVALID_ARGUMENT, envlight_estimator_radiance(e, zero3, 1, out));
+    CHECK(memcmp(out, sentinel, sizeof out) == 0, "radiance output untouched on error");
+    EXPECT(ENVLIGHT_OK, envlight_estimator_radiance(e, dirs, 200, out));
+    double L = 60 / 255.0, worst = 0;
+    for (int i = 0; i < 600; i++) {
+        double d = fabs(out[i] / L - 1);
+        if (!(d <= worst)) worst = d;
+    }
+    CHECK(worst < 0.03, "uniform world: radiance within %.3g of %g everywhere", worst, L);
+    /* cube map: statuses, then every texel of every level is L */
+    EXPECT(ENVLIGHT_ERR_INVALID_SIZE, envlight_estimator_cubemap(e, 48, 0, ENVLIGHT_CUBEMAP_RGBA32F, cube, bytes));
+    EXPECT(ENVLIGHT_ERR_INVALID_ARGUMENT, envlight_estimator_cubemap(e, 32, 7, ENVLIGHT_CUBEMAP_RGBA32F, cube, bytes));
+    EXPECT(ENVLIGHT_ERR_INVALID_ARGUMENT, envlight_estimator_cubemap(e, 32, 0, 9, cube, bytes));
+    EXPECT(ENVLIGHT_ERR_BUFFER_TOO_SMALL, envlight_estimator_cubemap(e, 32, 0, ENVLIGHT_CUBEMAP_RGBA32F, cube, bytes - 1));
+    EXPECT(ENVLIGHT_ERR_NULL_POINTER, envlight_estimator_cubemap(e, 32, 0, ENVLIGHT_CUBEMAP_RGBA32F, NULL, bytes));
+    EXPECT(ENVLIGHT_OK, envlight_estimator_cubemap(e, 32, 0, ENVLIGHT_CUBEMAP_RGBA32F, cube, bytes));
+    double worst_cube = 0;
+    int alpha_ok = 1;
+    for (size_t t = 0; t < bytes / 16; t++) {
+        for (int c = 0; c < 3; c++) {
+            double d = fabs(cube[4 * t + c] / L - 1);
+            if (!(d <= worst_cube)) worst_cube = d;
+        }
+        alpha_ok &= cube[4 * t + 3] == 1.0f;
+    }
+    CHECK(worst_cube < 0.03 && alpha_ok, "uniform world: cube map within %.3g of %g, alpha 1", worst_cube, L);
+    printf("  reflections: uniform world, radiance within %.3g, cube map within %.3g\n", worst, worst_cube);
+    EXPECT(ENVLIGHT_OK, envlight_estimator_reset(e));
+    EXPECT(ENVLIGHT_ERR_NO_PROBE, envlight_estimator_radiance(e, dirs, 200, out));
+    EXPECT(ENVLIGHT_OK, envlight_estimator_free(e));
+    free(cube), free(a);
+}
+
 /* ------------------------------------------------------------------------------------------ */
 /* Threads                                                                                     */
 
@@ -1453,6 +1517,7 @@ int main(int argc, char **argv) {
     }
     test_classical_closed_forms();
     test_world_probe();
+    test_reflections();
     test_threads();
     test_create_free_cycles();
     printf("%d passed, %d failed\n", g_passed, g_failed);

@@ -3,8 +3,9 @@
 use std::path::PathBuf;
 use std::sync::Mutex;
 
+use envlight_lab::dataset::PreparedPanorama;
 use envlight_lab::turns::score::{self, TurnScores};
-use envlight_lab::turns::{self, figure, standard_specs, TurnOptions, Variant};
+use envlight_lab::turns::{self, figure, reflect, standard_specs, TurnOptions, TurnSpec, Variant};
 
 use super::{pair, CliResult};
 
@@ -68,6 +69,13 @@ pub struct Args {
     /// Turn of the figure.
     #[arg(long, default_value = "360 auto")]
     pub figure_spec: String,
+    /// Score reflections after each turn's last frame (README, "Reflections"): glossy lobes of
+    /// the probe's radiance and of the SH's against the truth.
+    #[arg(long)]
+    pub reflections: bool,
+    /// Write the reflections picture of the figure's turn (--figure-panorama, --figure-spec).
+    #[arg(long)]
+    pub reflections_figure: Option<PathBuf>,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -112,13 +120,21 @@ pub fn run(a: Args) -> CliResult {
     };
     let scores: Mutex<Vec<TurnScores>> = Mutex::new(Vec::new());
     let clip_samples: Mutex<Vec<score::ClipSample>> = Mutex::new(Vec::new());
-    turns::for_each_turn(&opts, model, &bar, |turn| {
+    turns::for_each_turn(&opts, model, &bar, |turn, room| {
         if a.calibrate_clip {
             clip_samples.lock().unwrap().extend(score::clip_samples(&turn));
         }
         for v in &opts.variants {
-            let fused = turns::run_probe(&turn, v, |_, _, _| {})?;
-            let s = score::score_turn(&turn, &v.name, &fused);
+            let mut reflections = None;
+            let fused = turns::run_probe(&turn, v, |i, probe, est| {
+                if a.reflections && i + 1 == turn.frames.len() {
+                    reflections = Some(reflect::radiances_after(&turn, room, probe, est));
+                }
+            })?;
+            let mut s = score::score_turn(&turn, &v.name, &fused);
+            if let Some(r) = reflections {
+                s.reflections = Some(reflect::score(&r?, &reflect::seen(&turn, opts.hfov_deg)));
+            }
             scores.lock().unwrap().push(s);
         }
         Ok(())
@@ -146,6 +162,10 @@ pub fn run(a: Args) -> CliResult {
         opts.pitch_jitter_deg
     );
     print!("{}", score::markdown(&summaries));
+    if a.reflections {
+        println!("\nReflections after the last frame (medians over turns):\n");
+        print!("{}", score::reflections_markdown(&scores));
+    }
     let clip_samples_out = clip_samples.into_inner().unwrap();
     if a.calibrate_clip {
         let samples = &clip_samples_out;
@@ -166,9 +186,8 @@ pub fn run(a: Args) -> CliResult {
         std::fs::write(p, serde_json::to_string_pretty(&doc)? + "\n")?;
         eprintln!("wrote {}", p.display());
     }
-    if let Some(p) = &a.figure {
-        write_figure(&opts, model, &panoramas, &a, p)?;
-        eprintln!("wrote {}", p.display());
+    if a.figure.is_some() || a.reflections_figure.is_some() {
+        write_figure(&opts, model, &panoramas, &a)?;
     }
     eprintln!("{:.1} s", start.elapsed().as_secs_f64());
     Ok(())
@@ -179,7 +198,6 @@ fn write_figure(
     model: &envlight::model::Model,
     panoramas: &[PathBuf],
     a: &Args,
-    out: &std::path::Path,
 ) -> CliResult {
     let spec =
         standard_specs().into_iter().find(|s| s.name == a.figure_spec).ok_or("unknown --figure-spec")?;
@@ -196,12 +214,37 @@ fn write_figure(
     let variant = opts.variants.first().ok_or("no variant")?;
     let picks = figure::picked_frames(turn.frames.len());
     let mut maps = Vec::new();
+    let mut reflections = None;
     let fused = turns::run_probe(&turn, variant, |i, probe, est| {
         if picks.contains(&i) {
             maps.push(figure::map_tile(probe, est));
         }
+        if i + 1 == turn.frames.len() {
+            reflections =
+                Some(reflect::radiances_after(&turn, second_or_first(&spec, &prep, &second), probe, est));
+        }
     })?;
-    let s = score::score_turn(&turn, &variant.name, &fused);
-    figure::draw(&turn, &s, &maps).save(out)?;
+    if let Some(out) = &a.figure {
+        let s = score::score_turn(&turn, &variant.name, &fused);
+        figure::draw(&turn, &s, &maps).save(out)?;
+        eprintln!("wrote {}", out.display());
+    }
+    if let (Some(out), Some(r)) = (&a.reflections_figure, reflections) {
+        reflect::picture(&r?).save(out)?;
+        eprintln!("wrote {}", out.display());
+    }
     Ok(())
+}
+
+/// The room of a turn's last frame.
+fn second_or_first<'a>(
+    spec: &TurnSpec,
+    first: &'a PreparedPanorama,
+    second: &'a PreparedPanorama,
+) -> &'a PreparedPanorama {
+    if spec.change {
+        second
+    } else {
+        first
+    }
 }

@@ -26,6 +26,7 @@
 //! per channel — the quantity the model's optional `clip` output is trained to predict.
 
 pub mod figure;
+pub mod reflect;
 pub mod score;
 
 use std::path::{Path, PathBuf};
@@ -91,7 +92,7 @@ pub struct Variant {
 impl Variant {
     /// `probe` (library defaults) or `+`-joined modifiers of the defaults: `as-read`, `oracle`,
     /// `host` (the true exposure as the host's), `match-seen`, `rule:SCALE:EXPONENT`,
-    /// `match:X` (irradiance match target, 0 = off), `prior-frames:N`, `share:X` / `spread:X` (change evidence), `no-model-clip` (ignore
+    /// `match:X` (irradiance match target, 0 = off), `cube:N` (texels a face side), `prior-frames:N`, `share:X` / `spread:X` (change evidence), `no-model-clip` (ignore
     /// the model's `clip` output), e.g.
     /// `as-read+floor:1`.
     pub fn named(name: &str, hfov_deg: f32) -> Result<Variant, Error> {
@@ -116,6 +117,7 @@ impl Variant {
                     v.probe.clip = ClipRestoration::Rule(ClipRule { scale: number(a)?, exponent: number(b)? })
                 }
                 ["match", x] => v.probe.irradiance_match = number(x)?,
+                ["cube", x] => v.probe.cube_size = number(x)? as usize,
                 ["prior-frames", x] => v.probe.prior_frames = number(x)? as u32,
                 ["share", x] => v.probe.change_share = number(x)?,
                 ["spread", x] => v.probe.change_spread = number(x)?,
@@ -355,7 +357,7 @@ pub struct FusedFrame {
 pub fn run_probe(
     turn: &Turn,
     variant: &Variant,
-    mut observe: impl FnMut(usize, &WorldProbe, &ProbeEstimate),
+    mut observe: impl FnMut(usize, &mut WorldProbe, &ProbeEstimate),
 ) -> Result<Vec<FusedFrame>, Error> {
     let mut probe = WorldProbe::new(variant.probe)?;
     let mut out = Vec::with_capacity(turn.frames.len());
@@ -377,20 +379,20 @@ pub fn run_probe(
         };
         let estimate = probe.update(&obs)?;
         let camera = sh::dering(&sh::rotate(&estimate.sh_world, f.q.inverse())).0;
-        observe(i, &probe, &estimate);
+        observe(i, &mut probe, &estimate);
         out.push(FusedFrame { estimate, camera });
     }
     Ok(out)
 }
 
-/// Renders every turn of every panorama of the split and hands each to `visit` (in parallel
-/// over panoramas; `visit` must be thread-safe). The second room of a scene change is the next
-/// panorama of the split.
+/// Renders every turn of every panorama of the split and hands each to `visit` with the room of
+/// its last frame (in parallel over panoramas; `visit` must be thread-safe). The second room of a
+/// scene change is the next panorama of the split.
 pub fn for_each_turn(
     opts: &TurnOptions,
     model: &Model,
     progress: &indicatif::ProgressBar,
-    visit: impl Fn(Turn) -> Result<(), Error> + Sync,
+    visit: impl Fn(Turn, &PreparedPanorama) -> Result<(), Error> + Sync,
 ) -> Result<(), Error> {
     let paths = split_panoramas(opts)?;
     (0..paths.len()).into_par_iter().try_for_each(|i| {
@@ -399,8 +401,9 @@ pub fn for_each_turn(
         let second =
             if needs_second { Some(PreparedPanorama::load(&paths[(i + 1) % paths.len()])?) } else { None };
         for spec in &opts.specs {
+            let room = if spec.change { second.as_ref().unwrap_or(&prep) } else { &prep };
             let turn = render_turn(&prep, second.as_ref().unwrap_or(&prep), spec, opts, model, false)?;
-            visit(turn)?;
+            visit(turn, room)?;
             progress.inc(1);
         }
         Ok(())

@@ -66,6 +66,9 @@ pub struct TurnScores {
     pub negative: usize,
     pub exposure_error: Vec<f32>,
     pub jitter: Jitter,
+    /// Reflections after the last frame (`--reflections`, [`super::reflect`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reflections: Option<super::reflect::ReflectionScores>,
 }
 
 /// Scores one turn.
@@ -93,6 +96,7 @@ pub fn score_turn(turn: &Turn, variant: &str, fused: &[FusedFrame]) -> TurnScore
         negative: 0,
         exposure_error: Vec::new(),
         jitter: Jitter { fused: 0.0, fused_si: 0.0, single: 0.0, single_si: 0.0 },
+        reflections: None,
     };
     let mut k_ref = turn.frames.first().map_or(1.0, |f| f.exposure);
     for (i, (f, out)) in turn.frames.iter().zip(fused).enumerate() {
@@ -364,4 +368,44 @@ pub fn fit_clip_rule(samples: &[ClipSample]) -> Option<(ClipRule, f64)> {
     let a = my - b * mx;
     let sd = (pts.iter().map(|p| (p.1 - a - b * p.0).powi(2)).sum::<f64>() / (n - 2.0)).sqrt();
     Some((ClipRule { scale: a.exp() as f32, exponent: b as f32 }, sd))
+}
+
+/// The reflections table (README, "Reflections"): per (variant, spec) with reflection scores,
+/// medians over turns of the probe's and the SH's glossy-reflection errors and their ratio, the
+/// seen radiance's |ln error|, and the probe's texels without interpolation.
+pub fn reflections_markdown(scores: &[TurnScores]) -> String {
+    let mut groups: Vec<(&str, &str)> =
+        scores.iter().map(|s| (s.variant.as_str(), s.spec.as_str())).collect();
+    groups.dedup();
+    let mut out = String::from(
+        "| variant | turn | n | n=64 si: probe / SH (ratio) | n=64 nrmse: probe / SH (ratio) | n=8 si: probe / SH (ratio) | n=8 nrmse: probe / SH (ratio) | seen median abs ln: probe / SH | nearest texel: n=64 si, n=8 si, seen ln | n=64 si, probe only where seen / only where unseen |\n|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for (variant, spec) in groups {
+        let r: Vec<super::reflect::ReflectionScores> = scores
+            .iter()
+            .filter(|s| s.variant == variant && s.spec == spec)
+            .filter_map(|s| s.reflections)
+            .collect();
+        if r.is_empty() {
+            continue;
+        }
+        let med = |f: &dyn Fn(&super::reflect::ReflectionScores) -> f64| Stats::of(r.iter().map(f)).median;
+        let cell = |p: f64, q: f64| format!("{p:.3} / {q:.3} (**{:.2}×**)", p / q);
+        out.push_str(&format!(
+            "| {variant} | {spec} | {} | {} | {} | {} | {} | {:.3} / {:.3} | {:.3}, {:.3}, {:.3} | {:.3} / {:.3} |\n",
+            r.len(),
+            cell(med(&|x| x.probe.si_nrmse[1]), med(&|x| x.sh.si_nrmse[1])),
+            cell(med(&|x| x.probe.nrmse[1]), med(&|x| x.sh.nrmse[1])),
+            cell(med(&|x| x.probe.si_nrmse[0]), med(&|x| x.sh.si_nrmse[0])),
+            cell(med(&|x| x.probe.nrmse[0]), med(&|x| x.sh.nrmse[0])),
+            med(&|x| x.probe.ln_seen),
+            med(&|x| x.sh.ln_seen),
+            med(&|x| x.nearest.si_nrmse[1]),
+            med(&|x| x.nearest.si_nrmse[0]),
+            med(&|x| x.nearest.ln_seen),
+            med(&|x| x.probe_seen.si_nrmse[1]),
+            med(&|x| x.probe_unseen.si_nrmse[1]),
+        ));
+    }
+    out
 }

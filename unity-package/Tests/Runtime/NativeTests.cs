@@ -36,7 +36,7 @@ namespace EnvLight.Tests
                 Assert.AreEqual("ENVLIGHT_UNKNOWN_STATUS", Native.StatusName(code), "code " + code + " is a native status missing from EnvLightStatus");
                 unknown++;
             }
-            foreach (int code in new[] { int.MinValue, int.MaxValue, -15, 2 })
+            foreach (int code in new[] { int.MinValue, int.MaxValue, -16, 2 })
                 Assert.AreEqual("ENVLIGHT_UNKNOWN_STATUS", Native.StatusName(code), "code " + code);
             Assert.AreEqual(401 - values.Length, unknown);
         }

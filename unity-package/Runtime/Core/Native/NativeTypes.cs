@@ -25,6 +25,7 @@ namespace EnvLight
         InvalidHandle = -12,
         Io = -13,
         Panic = -14,
+        NoProbe = -15,
     }
 
     /// <summary>ENVLIGHT_METHOD_* (envlight_config.method).</summary>
