@@ -365,14 +365,25 @@ impl Level {
         out.clear();
         for r in self.row_start.windows(2) {
             let (a, b) = (r[0] as usize, r[1] as usize);
-            let mut v = [0.0f32; 3];
-            for (&k, &w) in self.source[a..b].iter().zip(&self.weight[a..b]) {
-                let x = sources[k as usize];
+            let (source, weight) = (&self.source[a..b], &self.weight[a..b]);
+            // Two sums, so that the additions of consecutive taps need not wait for each other.
+            let (mut even, mut odd) = ([0.0f32; 3], [0.0f32; 3]);
+            let pairs = source.len() / 2;
+            for p in 0..pairs {
+                let (x, y) = (sources[source[2 * p] as usize], sources[source[2 * p + 1] as usize]);
+                let (wx, wy) = (weight[2 * p], weight[2 * p + 1]);
                 for c in 0..3 {
-                    v[c] += w * x[c];
+                    even[c] += wx * x[c];
+                    odd[c] += wy * y[c];
                 }
             }
-            out.push(v);
+            if source.len() % 2 == 1 {
+                let (x, w) = (sources[source[2 * pairs] as usize], weight[2 * pairs]);
+                for c in 0..3 {
+                    even[c] += w * x[c];
+                }
+            }
+            out.push(std::array::from_fn(|c| even[c] + odd[c]));
         }
     }
 }
