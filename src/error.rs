@@ -19,7 +19,7 @@ c_enum! {
         OkFallback = 1, "OK_FALLBACK";
         /// A required pointer was null.
         NullPointer = -1, "ERR_NULL_POINTER";
-        /// An enum value out of range, a bad config field, a zero-length quaternion or normal.
+        /// An enum value out of range, a bad config field, a struct_size below the struct's minimum, a zero-length quaternion, normal or direction.
         InvalidArgument = -2, "ERR_INVALID_ARGUMENT";
         /// Frame width or height under 16 or over 8192, a bad panorama size, a direction count of 0 or over ENVLIGHT_RADIANCE_MAX_DIRECTIONS, or a cube-map face size that is not a power of two up to ENVLIGHT_CUBEMAP_MAX_FACE_SIZE.
         InvalidSize = -3, "ERR_INVALID_SIZE";

@@ -200,7 +200,7 @@ mod tests {
     /// A classical estimator (no ONNX Runtime needed), `world_probe` as given.
     fn estimator(world_probe: u32) -> *mut envlight_estimator {
         unsafe {
-            let mut cfg: envlight_config = std::mem::zeroed();
+            let mut cfg = envlight_config::sized();
             assert_eq!(envlight_config_default(&mut cfg), 0);
             cfg.method = 1;
             cfg.world_probe = world_probe;
@@ -222,13 +222,10 @@ mod tests {
             width: w,
             height: h,
             stride_bytes: 4 * w as usize,
-            format: 0,
-            origin: 0,
-            encoding: 0,
-            exposure: 0.0,
+            ..envlight_frame::sized()
         };
         let q = [0.0, (0.5 * yaw).sin(), 0.0, (0.5 * yaw).cos()];
-        let mut r: envlight_result = unsafe { std::mem::zeroed() };
+        let mut r = envlight_result::sized();
         assert!(unsafe { envlight_estimate(e, &frame, q.as_ptr(), f64::NAN, &mut r) } >= 0);
     }
 

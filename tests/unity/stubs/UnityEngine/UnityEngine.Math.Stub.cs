@@ -9,7 +9,6 @@ namespace UnityEngine
     {
         public float x, y;
         public Vector2(float x, float y) { this.x = x; this.y = y; }
-        public static implicit operator Vector2(Vector2Int v) { return new Vector2(v.x, v.y); }
         public override string ToString() { return "(" + x + ", " + y + ")"; }
     }
 
@@ -20,6 +19,7 @@ namespace UnityEngine
         public int x { get { return m_X; } set { m_X = value; } }
         public int y { get { return m_Y; } set { m_Y = value; } }
         public static Vector2Int zero { get { return new Vector2Int(0, 0); } }
+        public static implicit operator Vector2(Vector2Int v) { return new Vector2(v.x, v.y); }
         public bool Equals(Vector2Int o) { return m_X == o.m_X && m_Y == o.m_Y; }
         public override bool Equals(object o) { return o is Vector2Int && Equals((Vector2Int)o); }
         public override int GetHashCode() { return m_X * 397 ^ m_Y; }
@@ -173,16 +173,8 @@ namespace UnityEngine
         public Color(float r, float g, float b, float a) { this.r = r; this.g = g; this.b = b; this.a = a; }
         public Color(float r, float g, float b) : this(r, g, b, 1f) { }
         public static Color white { get { return new Color(1, 1, 1, 1); } }
-        public static Color black { get { return new Color(0, 0, 0, 1); } }
         public static Color red { get { return new Color(1, 0, 0, 1); } }
-        public static Color Lerp(Color a, Color b, float t) { t = Mathf.Clamp01(t); return new Color(a.r + (b.r - a.r) * t, a.g + (b.g - a.g) * t, a.b + (b.b - a.b) * t, a.a + (b.a - a.a) * t); }
-        public Color linear { get { return new Color(Mathf.GammaToLinearSpace(r), Mathf.GammaToLinearSpace(g), Mathf.GammaToLinearSpace(b), a); } }
         public Color gamma { get { return new Color(Mathf.LinearToGammaSpace(r), Mathf.LinearToGammaSpace(g), Mathf.LinearToGammaSpace(b), a); } }
-        public static implicit operator Color32(Color c)
-        {
-            Func<float, byte> q = v => (byte)Math.Round(Mathf.Clamp01(v) * 255f);
-            return new Color32(q(c.r), q(c.g), q(c.b), q(c.a));
-        }
         public bool Equals(Color o) { return r == o.r && g == o.g && b == o.b && a == o.a; }
         public override bool Equals(object o) { return o is Color && Equals((Color)o); }
         public override int GetHashCode() { return r.GetHashCode() ^ (g.GetHashCode() << 2) ^ (b.GetHashCode() >> 2) ^ (a.GetHashCode() >> 1); }
@@ -193,6 +185,11 @@ namespace UnityEngine
     {
         public byte r, g, b, a;
         public Color32(byte r, byte g, byte b, byte a) { this.r = r; this.g = g; this.b = b; this.a = a; }
+        public static implicit operator Color32(Color c)
+        {
+            Func<float, byte> q = v => (byte)Math.Round(Mathf.Clamp01(v) * 255f);
+            return new Color32(q(c.r), q(c.g), q(c.b), q(c.a));
+        }
     }
 
     public struct Rect
@@ -203,6 +200,17 @@ namespace UnityEngine
         public float y { get { return m_Y; } set { m_Y = value; } }
         public float width { get { return m_W; } set { m_W = value; } }
         public float height { get { return m_H; } set { m_H = value; } }
+    }
+
+    public struct RectInt : IEquatable<RectInt>
+    {
+        int m_XMin, m_YMin, m_Width, m_Height;
+        public RectInt(int xMin, int yMin, int width, int height) { m_XMin = xMin; m_YMin = yMin; m_Width = width; m_Height = height; }
+        public int x { get { return m_XMin; } set { m_XMin = value; } }
+        public int y { get { return m_YMin; } set { m_YMin = value; } }
+        public int width { get { return m_Width; } set { m_Width = value; } }
+        public int height { get { return m_Height; } set { m_Height = value; } }
+        public bool Equals(RectInt other) { return m_XMin == other.m_XMin && m_YMin == other.m_YMin && m_Width == other.m_Width && m_Height == other.m_Height; }
     }
 
     public struct Bounds
@@ -221,12 +229,6 @@ namespace UnityEngine
         public Pose(Vector3 position, Quaternion rotation) { this.position = position; this.rotation = rotation; }
     }
 
-    public struct Ray
-    {
-        public Ray(Vector3 origin, Vector3 direction) { this.origin = origin; this.direction = direction.normalized; }
-        public Vector3 origin { get; set; }
-        public Vector3 direction { get; set; }
-    }
 
     public struct Mathf
     {
@@ -243,8 +245,6 @@ namespace UnityEngine
         public static float Clamp01(float value) { return value < 0f ? 0f : value > 1f ? 1f : value; }
         public static float Lerp(float a, float b, float t) { return a + (b - a) * Clamp01(t); }
         public static float Sqrt(float f) { return (float)Math.Sqrt(f); }
-        public static float Tan(float f) { return (float)Math.Tan(f); }
-        public static float Atan(float f) { return (float)Math.Atan(f); }
         public static int RoundToInt(float f) { return (int)Math.Round(f, MidpointRounding.ToEven); }
         /// <summary>IEC 61966-2-1 sRGB curves, as Unity's GammaToLinearSpace / LinearToGammaSpace.</summary>
         public static float GammaToLinearSpace(float v) { return v <= 0.04045f ? v / 12.92f : (float)Math.Pow((v + 0.055) / 1.055, 2.4); }
