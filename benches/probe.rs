@@ -151,6 +151,45 @@ fn reflections(c: &mut Criterion) {
     g.bench_function("cube map 64x64, 7 levels, half (field fresh)", |b| {
         b.iter(|| on.cubemap(large, black_box(&mut cube)).unwrap())
     });
+    // Without the CNN (whose run dominates the noise of the differences above): the probe's update
+    // alone, then with the field rebuilt and read after it.
+    let mut input = vec![0.0f32; 3 * 64 * 48];
+    let mut cells = vec![CellSaturation::default(); 64 * 48];
+    frame.write_model_input(64, 48, &mut input);
+    frame.scan_saturation(64, 48, &mut cells);
+    let prior = on.estimate_raw(&frame).unwrap();
+    let mut p = WorldProbe::new(ProbeConfig::default()).unwrap();
+    let mut writer = envlight::probe::cubemap::CubemapWriter::default();
+    let mut update = |p: &mut WorldProbe| {
+        let (q, t) = turn();
+        let obs = Observation {
+            image: WorkingImage { width: 64, height: 48, srgb_planar: &input },
+            saturation: &cells,
+            orientation: q,
+            timestamp_s: Some(t),
+            exposure: None,
+            prior,
+            clip_radiance: None,
+        };
+        black_box(p.update(&obs).unwrap());
+    };
+    let dirs: Vec<glam::Vec3> = dirs.iter().map(|d| glam::Vec3::from_array(*d)).collect();
+    g.bench_function("probe update only (turning)", |b| b.iter(|| update(&mut p)));
+    g.bench_function("probe update + field + radiance at 1000 directions", |b| {
+        b.iter(|| {
+            update(&mut p);
+            let field = p.radiance_field().unwrap();
+            for (o, d) in out.iter_mut().zip(&dirs) {
+                *o = field.sample(*d, envlight::probe::radiance::Interpolation::Bilinear);
+            }
+        })
+    });
+    g.bench_function("probe update + field + cube map 32x32 (default)", |b| {
+        b.iter(|| {
+            update(&mut p);
+            writer.write(p.radiance_field().unwrap(), default, &mut cube);
+        })
+    });
     g.finish();
 }
 

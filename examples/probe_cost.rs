@@ -10,7 +10,10 @@
 //! Paths: `off` (estimate, world_probe off), `fixed` / `turn` (world_probe on, fixed pose /
 //! 7.5° per frame), `scan` (the saturation scan alone), `update` (the probe update alone, fixed
 //! pose), `time` (wall time per frame of off / fixed / turn, interleaved in batches of 10 frames
-//! for `N` rounds so that a loaded machine slows all three alike; medians). Without ONNX Runtime (`ENVLIGHT_ORT_PATH`) the classical estimator is the backend.
+//! for `N` rounds so that a loaded machine slows all three alike; medians), `reflections` (the
+//! same for a turning estimate alone, then followed by `Estimator::radiance` at 1,000 directions,
+//! by the default cube map (32², 6 levels, half floats) and by the 64² one). Without ONNX Runtime
+//! (`ENVLIGHT_ORT_PATH`) the classical estimator is the backend.
 
 #[path = "../tests/common/mod.rs"]
 mod common;
@@ -76,7 +79,8 @@ fn main() {
             }
         }
         "time" => time_interleaved(&frame, n),
-        other => panic!("unknown path {other}: off, fixed, turn, scan, update or time"),
+        "reflections" => time_reflections(&frame, n),
+        other => panic!("unknown path {other}: off, fixed, turn, scan, update, time or reflections"),
     }
 }
 
@@ -111,4 +115,52 @@ fn time_interleaved(frame: &Frame<'_>, rounds: u32) {
     };
     let [a, b, c] = samples.each_mut().map(median);
     println!("per frame (µs, medians of {rounds} batches of 10): off {a:.1}, on fixed {b:.1} (+{:.1}), on turning {c:.1} (+{:.1})", b - a, c - a);
+}
+
+/// Median wall time per frame of a turning estimate alone and followed by each reflection output,
+/// interleaved like [`time_interleaved`].
+fn time_reflections(frame: &Frame<'_>, rounds: u32) {
+    use envlight::probe::cubemap::{CubemapFormat, CubemapSpec, DEFAULT_FACE_SIZE};
+    use std::time::Instant;
+    let estimators: Vec<Estimator> = (0..4).map(|_| estimator(true)).collect();
+    let dirs: Vec<[f32; 3]> = envlight::sh::fibonacci_sphere(1000).iter().map(|d| d.to_array()).collect();
+    let mut out = vec![[0.0f32; 3]; dirs.len()];
+    let small = CubemapSpec::new(DEFAULT_FACE_SIZE, 0, CubemapFormat::Rgba16F).unwrap();
+    let large = CubemapSpec::new(64, 0, CubemapFormat::Rgba16F).unwrap();
+    let mut cube = vec![0u8; large.byte_len()];
+    let mut samples = [Vec::new(), Vec::new(), Vec::new(), Vec::new()];
+    let mut k = 0u32;
+    for round in 0..rounds + 2 {
+        for (path, e) in estimators.iter().enumerate() {
+            let start = Instant::now();
+            for _ in 0..10 {
+                k += 1;
+                let q = Quat::from_rotation_y((7.5 * (k % 48) as f32).to_radians());
+                black_box(e.estimate(black_box(frame), Some(q), Some(f64::from(k) / 30.0)).unwrap());
+                match path {
+                    1 => e.radiance(&dirs, &mut out).unwrap(),
+                    2 => e.cubemap(small, &mut cube).unwrap(),
+                    3 => e.cubemap(large, &mut cube).unwrap(),
+                    _ => {}
+                }
+            }
+            if round >= 2 {
+                samples[path].push(start.elapsed().as_secs_f64() / 10.0 * 1e6);
+            }
+        }
+    }
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let [a, b, c, d] = samples.each_mut().map(median);
+    println!(
+        "per frame (µs, medians of {rounds} batches of 10): estimate {a:.1}; + radiance at 1000 directions {b:.1} (+{:.1}, {:.3}x); + cube map 32² {c:.1} (+{:.1}, {:.3}x); + cube map 64² {d:.1} (+{:.1}, {:.3}x)",
+        b - a,
+        (b - a) / a,
+        c - a,
+        (c - a) / a,
+        d - a,
+        (d - a) / a
+    );
 }
