@@ -68,6 +68,9 @@
 //!    not just its total, so hidden light is kept where the CNN sees the light come from and
 //!    not elsewhere. The factor is in [0, 50]: the estimate never drops below what the frames
 //!    read. A caller's clipped radiance (a learned `clip` output) is taken as given.
+//!    **Radiance.** The texel rule above is written once (`radiance::texel_parts`); the SH
+//!    estimate projects it and [`WorldProbe::radiance_field`] evaluates it with the same
+//!    multipliers, for reflections ([`radiance`], [`cubemap`]).
 //!
 //! # Time
 //! Timestamps only detect interruptions: time going backwards (a new clock, a replayed stream)

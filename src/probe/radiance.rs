@@ -5,7 +5,7 @@
 //!
 //! # One rule per texel (the probe's module docs, step 6)
 //! Texel `j`, trusted `α_j = min(1, w_j / WEIGHT_FULL)`, holds in map units
-//! `L_j = base_j + k_h · hidden_j + k_s · spread_j` ([`texel_parts`]):
+//! `L_j = base_j + k_h · hidden_j + k_s · spread_j` (`texel_parts`):
 //! * `base_j = (1 − α_j) · fill · max(0, prior(ω_j)) + α_j · read_j`: the prior where the map has
 //!   not seen, the reading (clipped pixels as read) where it has;
 //! * `hidden_j = α_j · max(0, restored_j − read_j)`: the light clipping hid, where the
