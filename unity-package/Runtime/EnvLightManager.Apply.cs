@@ -91,6 +91,7 @@ namespace EnvLight
                     if (driveLight) ApplyMainLight(travel);
                 }
                 currentEstimate = estimate;
+                ApplyReflections(o);
                 m_Rate.Record(Time.realtimeSinceStartupAsDouble);
                 status = isUsingClassicalFallback ? "running (classical fallback)" : "running";
                 var handler = estimateUpdated;

@@ -249,6 +249,7 @@ namespace EnvLight
             for (int i = 0; i < s_Targets.Count; i++) if (s_Targets[i] != null) s_Targets[i].Restore();
             m_Lighting.RestoreAll();
             m_Lighting.SetLight(null);          // the next activation captures the light's state afresh
+            ReleaseReflections();
             currentEstimate = null;
             m_IsActive = false;
             if (s_Active == this) s_Active = null;
@@ -486,6 +487,7 @@ namespace EnvLight
                 job.Exposure = ctx.exposure;
                 job.Tag = ctx.tag;
                 job.Options = options;
+                job.CubemapFaceSize = ctx.tag == 0 ? NextReflectionFaceSize() : 0;
                 m_Worker.Submit(job);
             }
         }

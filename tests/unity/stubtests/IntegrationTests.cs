@@ -202,8 +202,17 @@ namespace EnvLight.StubTests
             StubControl.Step();
             StubControl.Step();
             var renderers = StubControl.Objects<MeshRenderer>();
-            Assert.GreaterOrEqual(renderers.Length, 4, "sphere, cube, arrow shaft and head");
+            Assert.GreaterOrEqual(renderers.Length, 6, "three spheres, cube, arrow shaft and head");
             foreach (var r in renderers) Assert.AreEqual("Universal Render Pipeline/Lit", r.sharedMaterial.shader.name, r.name);
+            int chrome = 0, rough = 0;
+            foreach (var r in renderers)
+            {
+                float metallic = r.sharedMaterial.GetFloat(Shader.PropertyToID("_Metallic")), smooth = r.sharedMaterial.GetFloat(Shader.PropertyToID("_Smoothness"));
+                if (metallic == 1f && smooth > 0.9f) chrome++;
+                if (metallic == 1f && smooth > 0.3f && smooth < 0.6f) rough++;
+            }
+            Assert.AreEqual(1, chrome, "a mirror-like metal sphere for the reflections");
+            Assert.AreEqual(1, rough, "and a rough one");
             Assert.AreEqual(1, StubControl.Objects<EnvLightProbeTarget>().Length, "the cube has its own SH");
             Assert.IsTrue(StubScene.RunUntilEstimate(m));
             var text = EnvLightDebugOverlay.Describe(m);

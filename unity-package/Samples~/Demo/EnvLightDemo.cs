@@ -6,8 +6,9 @@ using UnityEngine.Rendering;
 /// Demo for the EnvLight package. Builds its test objects at start from the lit material of the active
 /// render pipeline, both referenced from the scene (EnvLightDemoBuiltInLit.mat: Standard, for the
 /// Built-in RP; EnvLightDemoUniversalLit.mat: URP Lit), so a player build contains them and their
-/// shaders and nothing renders pink or is looked up by name at run time; slowly turns them so the
-/// lighting is easy to judge; keys (legacy Input Manager only): B = blend to the authored lighting,
+/// shaders and nothing renders pink or is looked up by name at run time (a white sphere for the
+/// ambient probe and main light, a chrome and a rough metal sphere for the reflection probe, a cube
+/// with its own SH); slowly turns them so the lighting is easy to judge; keys (legacy Input Manager only): B = blend to the authored lighting,
 /// +/- = intensity multiplier.
 /// </summary>
 public class EnvLightDemo : MonoBehaviour
@@ -30,6 +31,23 @@ public class EnvLightDemo : MonoBehaviour
 
     /// <summary>The scene's lit material for the pipeline in use: Built-in RP without a pipeline asset, URP with one.</summary>
     public Material litMaterial { get { return GraphicsSettings.currentRenderPipeline == null ? m_BuiltInLitMaterial : m_UniversalLitMaterial; } }
+
+    static readonly int s_Metallic = Shader.PropertyToID("_Metallic");
+    // Standard calls its smoothness _Glossiness, URP Lit _Smoothness: both are set, the shader reads its own.
+    static readonly int s_Glossiness = Shader.PropertyToID("_Glossiness");
+    static readonly int s_Smoothness = Shader.PropertyToID("_Smoothness");
+
+    /// <summary>A copy of <see cref="litMaterial"/> in <paramref name="color"/>, with the given metallic and smoothness
+    /// (Standard and URP Lit alike), or null when the scene has none.</summary>
+    public Material CreateLitMaterial(Color color, float metallic, float smoothness)
+    {
+        var m = CreateLitMaterial(color);
+        if (m == null) return null;
+        m.SetFloat(s_Metallic, metallic);
+        m.SetFloat(s_Glossiness, smoothness);
+        m.SetFloat(s_Smoothness, smoothness);
+        return m;
+    }
 
     /// <summary>A copy of <see cref="litMaterial"/> in <paramref name="color"/> (destroyed with the demo), or null when the scene has none.</summary>
     public Material CreateLitMaterial(Color color)
@@ -66,14 +84,30 @@ public class EnvLightDemo : MonoBehaviour
         var sphere = GameObject.CreatePrimitive(PrimitiveType.Sphere);
         sphere.name = "White sphere (ambient probe + main light)";
         sphere.transform.SetParent(m_Turntable, false);
-        sphere.transform.localPosition = new Vector3(-0.35f, 0f, 0f);
+        sphere.transform.localPosition = new Vector3(-0.6f, 0f, 0f);
         sphere.transform.localScale = Vector3.one * 0.4f;
         SetMaterial(sphere, CreateLitMaterial(new Color(0.9f, 0.9f, 0.9f, 1f)));
+
+        // Glossy objects reflect the manager's reflection probe (the world probe's radiance): a mirror-like
+        // metal, and a rough one that reads the blurred mip levels.
+        var chrome = GameObject.CreatePrimitive(PrimitiveType.Sphere);
+        chrome.name = "Chrome sphere (reflection probe, smoothness 0.95)";
+        chrome.transform.SetParent(m_Turntable, false);
+        chrome.transform.localPosition = new Vector3(-0.2f, 0f, 0f);
+        chrome.transform.localScale = Vector3.one * 0.3f;
+        SetMaterial(chrome, CreateLitMaterial(new Color(0.95f, 0.95f, 0.95f, 1f), 1f, 0.95f));
+
+        var rough = GameObject.CreatePrimitive(PrimitiveType.Sphere);
+        rough.name = "Rough metal sphere (reflection probe, smoothness 0.45)";
+        rough.transform.SetParent(m_Turntable, false);
+        rough.transform.localPosition = new Vector3(0.2f, 0f, 0f);
+        rough.transform.localScale = Vector3.one * 0.3f;
+        SetMaterial(rough, CreateLitMaterial(new Color(0.95f, 0.8f, 0.6f, 1f), 1f, 0.45f));
 
         var cube = GameObject.CreatePrimitive(PrimitiveType.Cube);
         cube.name = "Grey cube (EnvLightProbeTarget: its own SH)";
         cube.transform.SetParent(m_Turntable, false);
-        cube.transform.localPosition = new Vector3(0.35f, 0f, 0f);
+        cube.transform.localPosition = new Vector3(0.6f, 0f, 0f);
         cube.transform.localScale = Vector3.one * 0.3f;
         SetMaterial(cube, CreateLitMaterial(new Color(0.6f, 0.6f, 0.6f, 1f)));
         cube.AddComponent<EnvLightProbeTarget>();

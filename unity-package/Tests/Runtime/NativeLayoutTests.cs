@@ -100,6 +100,7 @@ namespace EnvLight.Tests
                 { "ENVLIGHT_ERR_", typeof(EnvLightStatus) }, { "ENVLIGHT_OK", typeof(EnvLightStatus) },
                 { "ENVLIGHT_METHOD_", typeof(EnvLightMethod) }, { "ENVLIGHT_FORMAT_", typeof(EnvLightPixelFormat) },
                 { "ENVLIGHT_ORIGIN_", typeof(EnvLightOrigin) }, { "ENVLIGHT_ENCODING_", typeof(EnvLightEncoding) },
+                { "ENVLIGHT_CUBEMAP_", typeof(EnvLightCubemapFormat) },
             };
             var seen = new Dictionary<Type, int>();
             foreach (Match m in Regex.Matches(header, @"^#define (ENVLIGHT_[A-Z0-9_]+) (-?\d+)\s*$", RegexOptions.Multiline))
@@ -107,6 +108,9 @@ namespace EnvLight.Tests
                 string name = m.Groups[1].Value;
                 long value = long.Parse(m.Groups[2].Value);
                 if (name == "ENVLIGHT_SH_FLOATS") { Assert.AreEqual(Native.ShFloats, value); continue; }
+                if (name == "ENVLIGHT_RADIANCE_MAX_DIRECTIONS") { Assert.AreEqual(Native.RadianceMaxDirections, value, name); continue; }
+                if (name == "ENVLIGHT_CUBEMAP_MAX_FACE_SIZE") { Assert.AreEqual(Native.CubemapMaxFaceSize, value, name); continue; }
+                if (name == "ENVLIGHT_CUBEMAP_DEFAULT_FACE_SIZE") { Assert.AreEqual(Native.CubemapDefaultFaceSize, value, name); continue; }
                 if (name == "ENVLIGHT_VERSION_MAJOR") { Assert.AreEqual(EnvLightAbi.VersionMajor, value, name); continue; }
                 if (name == "ENVLIGHT_VERSION_MINOR") { Assert.AreEqual(EnvLightAbi.VersionMinor, value, name); continue; }
                 if (name == "ENVLIGHT_VERSION_PATCH") { Assert.AreEqual(EnvLightAbi.VersionPatch, value, name); continue; }
@@ -125,7 +129,7 @@ namespace EnvLight.Tests
                 Assert.AreEqual(value, Convert.ToInt64(Enum.Parse(t, pascal, true)), name + " -> " + t.Name + "." + pascal);
                 int n; seen.TryGetValue(t, out n); seen[t] = n + 1;
             }
-            foreach (var t in new[] { typeof(EnvLightStatus), typeof(EnvLightMethod), typeof(EnvLightPixelFormat), typeof(EnvLightOrigin), typeof(EnvLightEncoding) })
+            foreach (var t in new[] { typeof(EnvLightStatus), typeof(EnvLightMethod), typeof(EnvLightPixelFormat), typeof(EnvLightOrigin), typeof(EnvLightEncoding), typeof(EnvLightCubemapFormat) })
             {
                 int n; seen.TryGetValue(t, out n);
                 Assert.AreEqual(Enum.GetValues(t).Length, n, "every " + t.Name + " value has a #define");

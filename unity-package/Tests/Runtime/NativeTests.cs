@@ -203,6 +203,68 @@ namespace EnvLight.Tests
             }
         }
 
+        /// <summary>IEEE half float bits to float (the cube map's texels).</summary>
+        static float Half(byte[] b, int offset)
+        {
+            int h = b[offset] | (b[offset + 1] << 8);
+            int sign = (h >> 15) != 0 ? -1 : 1, exp = (h >> 10) & 31, man = h & 1023;
+            if (exp == 0) return sign * man * (float)Math.Pow(2, -24);
+            if (exp == 31) return man == 0 ? sign * float.PositiveInfinity : float.NaN;
+            return sign * (1f + man / 1024f) * (float)Math.Pow(2, exp - 15);
+        }
+
+        [Test]
+        public void ReflectionsReadTheWorldProbeAfterItsFirstOrientedFrame()
+        {
+            // The top half of the frame bright, the bottom dark, seen looking ahead (+z): brighter a little above
+            // the horizon than a little below it, in the radiance and in the cube map's +Z face (CubemapFace 4),
+            // whose first rows are its top (Unity's orientation).
+            var px = TestUtil.TwoToneFrame(W, H, H / 2, new byte[] { 255, 250, 240 }, new byte[] { 40, 40, 40 });
+            var dirs = new float[] { 0, 0.3f, 1, 0, -0.3f, 1, 0, 0.2f, 2 };
+            var rgb = new float[9];
+            int bytes = Native.CubemapSize(16, 0, EnvLightCubemapFormat.Rgba16F);
+            Assert.AreEqual(8 * 6 * (256 + 64 + 16 + 4 + 1), bytes, "16, 8, 4, 2, 1 a face, 8 bytes a texel");
+            Assert.AreEqual(2 * 262128, Native.CubemapSize(64, 7, EnvLightCubemapFormat.Rgba32F));
+            Assert.AreEqual(5, Native.FullMipChain(16));
+            var cube = new byte[bytes];
+            using (var h = EstimatorHandle.Create(new EstimatorOptions { Method = EnvLightMethod.Classical }))
+            {
+                Assert.IsFalse(h.TryRadiance(dirs, 3, rgb), "no oriented frame yet: ENVLIGHT_ERR_NO_PROBE");
+                Assert.IsFalse(h.TryCubemap(16, 0, EnvLightCubemapFormat.Rgba16F, cube));
+                var o = NativeEstimator.Process(h, new FrameJob
+                {
+                    Pixels = px, Width = W, Height = H, Origin = FrameOrigin.TopLeft, Qw = 1f, Timestamp = 0.0, CubemapFaceSize = 16,
+                });
+                Assert.IsTrue(o.HasCubemap && o.CubemapFaceSize == 16 && o.CubemapMipCount == 5 && o.Cubemap.Length == bytes);
+                Assert.IsTrue(h.TryRadiance(dirs, 3, rgb));
+                foreach (var v in rgb) Assert.IsTrue(v >= 0f && !float.IsNaN(v) && !float.IsInfinity(v), "radiance " + v);
+                Assert.Greater(rgb[1], 2f * rgb[4], "above the horizon is brighter than below");
+                float top = 0f, bottom = 0f;
+                for (int t = 0; t < 4 * 16; t++)
+                {
+                    top += Half(o.Cubemap, 8 * (Native.CubemapFaceOffset(16, 0, 4) + t) + 2);
+                    bottom += Half(o.Cubemap, 8 * (Native.CubemapFaceOffset(16, 0, 4) + 12 * 16 + t) + 2);
+                }
+                Assert.Greater(top, 2f * bottom, "+Z face: its top rows come first");
+                Assert.AreEqual(1f, Half(o.Cubemap, 8 * Native.CubemapFaceOffset(16, 3, 5) + 6), "alpha 1");
+                var ex = Assert.Throws<EnvLightException>(() => h.TryCubemap(48, 0, EnvLightCubemapFormat.Rgba16F, cube));
+                Assert.AreEqual(EnvLightStatus.InvalidSize, ex.Status);
+                ex = Assert.Throws<EnvLightException>(() => h.TryCubemap(16, 0, EnvLightCubemapFormat.Rgba16F, new byte[bytes - 1]));
+                Assert.AreEqual(EnvLightStatus.BufferTooSmall, ex.Status);
+                ex = Assert.Throws<EnvLightException>(() => h.TryRadiance(new float[3], 1, rgb));
+                Assert.AreEqual(EnvLightStatus.InvalidArgument, ex.Status, "a zero direction");
+                h.ResetTemporalState();
+                Assert.IsFalse(h.TryRadiance(dirs, 3, rgb), "after a reset");
+            }
+            using (var alone = NewClassical())
+            {
+                RunJob(alone, px, TestUtil.AngleAxis(0f, 0, 1, 0), 0.0);
+                Assert.IsFalse(alone.TryRadiance(dirs, 3, rgb), "world probe off: ENVLIGHT_ERR_NO_PROBE");
+                var o = NativeEstimator.Process(alone, new FrameJob { Pixels = px, Width = W, Height = H, Qw = 1f, CubemapFaceSize = 16 });
+                Assert.IsFalse(o.HasCubemap, "nothing to write without the world probe");
+            }
+        }
+
         [Test]
         public void FrameExposureReachesTheNativeFrame()
         {

@@ -21,6 +21,7 @@ namespace UnityEngine
     public enum PrimitiveType { Sphere = 0, Capsule = 1, Cylinder = 2, Cube = 3, Plane = 4, Quad = 5 }
     public enum LightType { Spot = 0, Directional = 1, Point = 2 }
     public enum TextAnchor { UpperLeft = 0, UpperCenter = 1, MiddleCenter = 4 }
+    public enum CubemapFace { Unknown = -1, PositiveX = 0, NegativeX = 1, PositiveY = 2, NegativeY = 3, PositiveZ = 4, NegativeZ = 5 }
 
     public class Texture : Object
     {
@@ -79,6 +80,55 @@ namespace UnityEngine
             for (int i = 0; i < colors.Length; i++) { m_Texels[4 * i] = colors[i].r / 255f; m_Texels[4 * i + 1] = colors[i].g / 255f; m_Texels[4 * i + 2] = colors[i].b / 255f; m_Texels[4 * i + 3] = colors[i].a / 255f; }
         }
         public void Apply(bool updateMipmaps) { }
+    }
+
+    /// <summary>
+    /// A cube map holding each (level, face) as the raw bytes SetPixelData gave it (RGBAHalf only: what the
+    /// package writes). As Unity does, SetPixelData needs the whole level of the face from sourceDataStartIndex on.
+    /// </summary>
+    public sealed class Cubemap : Texture
+    {
+        readonly int m_Mips;
+        readonly byte[][] m_Data;
+        int m_Applies;
+
+        public Cubemap(int width, TextureFormat format, int mipCount)
+        {
+            if (format != TextureFormat.RGBAHalf) throw new NotSupportedException("stand-in: RGBAHalf cube maps only");
+            if (width <= 0) throw new ArgumentException("Failed to create Cubemap: invalid width");
+            int full = 1;
+            while ((width >> full) > 0) full++;
+            m_Mips = mipCount <= 0 || mipCount > full ? full : mipCount;
+            m_Width = m_Height = width;
+            m_Format = GraphicsFormat.R16G16B16A16_SFloat;
+            m_Data = new byte[6 * m_Mips][];
+        }
+
+        public void SetPixelData<T>(T[] data, int mipLevel, CubemapFace face, int sourceDataStartIndex = 0)
+        {
+            if (typeof(T) != typeof(byte)) throw new NotSupportedException("stand-in: byte data only");
+            if (sourceDataStartIndex < 0) throw new ArgumentException("SetPixelData: sourceDataStartIndex cannot be less than 0.");
+            if (data == null || data.Length == 0) throw new ArgumentException("No texture data provided to SetPixelData.");
+            if (mipLevel < 0 || mipLevel >= m_Mips || (int)face < 0 || (int)face > 5) throw new ArgumentException("SetPixelData: no such mip level or face");
+            int s = Math.Max(1, m_Width >> mipLevel), need = s * s * 8;
+            var bytes = (byte[])(object)data;
+            if (bytes.Length - sourceDataStartIndex < need) throw new ArgumentException("SetPixelData: not enough data for the mip level");
+            var level = new byte[need];
+            Array.Copy(bytes, sourceDataStartIndex, level, 0, need);
+            m_Data[mipLevel * 6 + (int)face] = level;
+        }
+
+        public void Apply(bool updateMipmaps, bool makeNoLongerReadable)
+        {
+            if (updateMipmaps) throw new NotSupportedException("stand-in: the package writes every level itself");
+            m_Applies++;
+        }
+
+        /// <summary>Test hook: the bytes of a (level, face) last set, or null.</summary>
+        public byte[] StubLevelData(int mipLevel, CubemapFace face) { return m_Data[mipLevel * 6 + (int)face]; }
+        /// <summary>Test hook: mip levels, and Apply calls so far.</summary>
+        public int StubMipCount() { return m_Mips; }
+        public int StubApplies() { return m_Applies; }
     }
 
     public struct RenderTextureDescriptor
@@ -229,6 +279,16 @@ namespace UnityEngine
         public float colorTemperature { get; set; } = 6570f;
     }
 
+    /// <summary>A reflection probe: only the state the package sets (no rendering).</summary>
+    public sealed class ReflectionProbe : Behaviour
+    {
+        public Vector3 size { get; set; } = new Vector3(10f, 10f, 10f);
+        public float intensity { get; set; } = 1f;
+        public Rendering.ReflectionProbeMode mode { get; set; } = Rendering.ReflectionProbeMode.Baked;
+        public int importance { get; set; } = 1;
+        public Texture customBakedTexture { get; set; }
+    }
+
     public class Renderer : Component
     {
         MaterialPropertyBlock m_Block;
@@ -340,6 +400,7 @@ namespace UnityEngine.Experimental.Rendering
 namespace UnityEngine.Rendering
 {
     public enum AmbientMode { Skybox = 0, Trilight = 1, Flat = 3, Custom = 4 }
+    public enum ReflectionProbeMode { Baked = 0, Realtime = 1, Custom = 2 }
     public enum LightProbeUsage { Off = 0, BlendProbes = 1, UseProxyVolume = 2, CustomProvided = 4 }
     public enum ShadowCastingMode { Off = 0, On = 1, TwoSided = 2, ShadowsOnly = 3 }
 

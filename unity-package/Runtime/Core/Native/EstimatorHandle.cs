@@ -156,6 +156,38 @@ namespace EnvLight
         {
             Native.Check(Native.envlight_estimator_reset(this), "envlight_estimator_reset");
         }
+
+        /// <summary>
+        /// envlight_estimator_radiance: the world probe's radiance from <paramref name="count"/> world directions
+        /// (x y z each, any length) into <paramref name="outRgb"/> (3 floats each), frame units. False (nothing written)
+        /// while the probe has no frame (ENVLIGHT_ERR_NO_PROBE); other errors throw.
+        /// </summary>
+        public bool TryRadiance(float[] directionsXyz, int count, float[] outRgb)
+        {
+            if (directionsXyz == null) throw new ArgumentNullException("directionsXyz");
+            if (outRgb == null) throw new ArgumentNullException("outRgb");
+            if (count < 0 || directionsXyz.Length < 3L * count || outRgb.Length < 3L * count)
+                throw new ArgumentException("the arrays must hold 3 floats per direction", "count");
+            int status = Native.envlight_estimator_radiance(this, directionsXyz, (UIntPtr)(uint)count, outRgb);
+            if (status == (int)EnvLightStatus.NoProbe) return false;
+            Native.Check(status, "envlight_estimator_radiance");
+            return true;
+        }
+
+        /// <summary>
+        /// envlight_estimator_cubemap into <paramref name="buffer"/> (at least <see cref="Native.CubemapSize"/> bytes):
+        /// the world probe's radiance as a prefiltered cube map in Unity's face order and orientation. False (nothing
+        /// written) while the probe has no frame; other errors throw.
+        /// </summary>
+        public bool TryCubemap(int faceSize, int mipCount, EnvLightCubemapFormat format, byte[] buffer)
+        {
+            if (buffer == null) throw new ArgumentNullException("buffer");
+            if (faceSize < 0 || mipCount < 0) throw new ArgumentOutOfRangeException(faceSize < 0 ? "faceSize" : "mipCount");
+            int status = Native.envlight_estimator_cubemap(this, (uint)faceSize, (uint)mipCount, (uint)format, buffer, (UIntPtr)(uint)buffer.Length);
+            if (status == (int)EnvLightStatus.NoProbe) return false;
+            Native.Check(status, "envlight_estimator_cubemap");
+            return true;
+        }
     }
 
     /// <summary>Managed copy of envlight_result (reusable: <see cref="NativeEstimator.EstimateInto"/> overwrites it).</summary>
@@ -281,6 +313,25 @@ namespace EnvLight
             // null = "not estimated" (the stream does not fuse a world probe), as in EnvLightEstimate.
             output.Coverage = estimator.WorldProbe ? scratch.Coverage : (float?)null;
             output.FramesFused = estimator.WorldProbe ? scratch.FramesFused : (long?)null;
+            WriteCubemap(estimator, job, output);
+        }
+
+        /// <summary>
+        /// The reflection cube map a job asks for (<see cref="FrameJob.CubemapFaceSize"/> &gt; 0), in half floats, into the
+        /// output's buffer, which is (re)allocated only when the size changes (outputs are pooled). The probe has no frame
+        /// yet, or the stream has no world probe: no cube map (HasCubemap false), not an error.
+        /// </summary>
+        static void WriteCubemap(EstimatorHandle estimator, FrameJob job, EstimationOutput output)
+        {
+            output.HasCubemap = false;
+            if (job.CubemapFaceSize <= 0 || !estimator.WorldProbe) return;
+            int mips = job.CubemapMipCount > 0 ? job.CubemapMipCount : Native.FullMipChain(job.CubemapFaceSize);
+            int bytes = Native.CubemapSize(job.CubemapFaceSize, mips, EnvLightCubemapFormat.Rgba16F);
+            if (output.Cubemap == null || output.Cubemap.Length != bytes) output.Cubemap = new byte[bytes];
+            if (!estimator.TryCubemap(job.CubemapFaceSize, mips, EnvLightCubemapFormat.Rgba16F, output.Cubemap)) return;
+            output.HasCubemap = true;
+            output.CubemapFaceSize = job.CubemapFaceSize;
+            output.CubemapMipCount = mips;
         }
 
         /// <summary>Allocating convenience around <see cref="Process(EstimatorHandle, FrameJob, EstimationOutput, NativeEstimate, float[])"/> (tests).</summary>

@@ -23,6 +23,12 @@ namespace EnvLight
         public const int ShFloats = 27;
         /// <summary>ENVLIGHT_MIN_THREAD_STACK_BYTES: the least stack a thread calling the library may have (NativeTests checks the header's value).</summary>
         public const int MinThreadStackBytes = 256 * 1024;
+        /// <summary>ENVLIGHT_RADIANCE_MAX_DIRECTIONS: the most directions one envlight_estimator_radiance call takes.</summary>
+        public const int RadianceMaxDirections = 16777216;
+        /// <summary>ENVLIGHT_CUBEMAP_MAX_FACE_SIZE: the largest face of envlight_estimator_cubemap.</summary>
+        public const int CubemapMaxFaceSize = 256;
+        /// <summary>ENVLIGHT_CUBEMAP_DEFAULT_FACE_SIZE: the library's suggested face size (6 levels).</summary>
+        public const int CubemapDefaultFaceSize = 32;
 
         // ---- raw C functions (names, parameter order and types exactly as in envlight.h) ----
 
@@ -56,6 +62,15 @@ namespace EnvLight
         /// <summary>Called by <see cref="EstimatorHandle.ReleaseHandle"/>; takes a raw pointer.</summary>
         [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
         public static extern int envlight_estimator_free(IntPtr estimator);
+
+        [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
+        public static extern int envlight_estimator_radiance(EstimatorHandle estimator, float[] directionsXyz, UIntPtr count, [Out] float[] outRgb);
+
+        [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
+        public static extern int envlight_cubemap_size(uint faceSize, uint mipCount, uint format, out UIntPtr outBytes);
+
+        [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
+        public static extern int envlight_estimator_cubemap(EstimatorHandle estimator, uint faceSize, uint mipCount, uint format, [Out] byte[] output, UIntPtr outLen);
 
         [DllImport(Library, CallingConvention = CallingConvention.Cdecl)]
         public static extern int envlight_sh_rotate(float[] in27, float[] quatXyzw, [Out] float[] out27);
@@ -143,6 +158,32 @@ namespace EnvLight
             var o = new float[3];
             Check(envlight_sh_irradiance(sh27, normal3, o), "envlight_sh_irradiance");
             return o;
+        }
+
+        /// <summary>Bytes of the buffer envlight_estimator_cubemap fills (mipCount 0 = the full chain).</summary>
+        public static int CubemapSize(int faceSize, int mipCount, EnvLightCubemapFormat format)
+        {
+            if (faceSize < 0 || mipCount < 0) throw new ArgumentOutOfRangeException(faceSize < 0 ? "faceSize" : "mipCount");
+            UIntPtr bytes;
+            Check(envlight_cubemap_size((uint)faceSize, (uint)mipCount, (uint)format, out bytes), "envlight_cubemap_size");
+            return checked((int)bytes.ToUInt64());
+        }
+
+        /// <summary>Mip levels of a cube map of <paramref name="faceSize"/> when <paramref name="mipCount"/> is 0 (the full chain).</summary>
+        public static int FullMipChain(int faceSize)
+        {
+            int levels = 1;
+            while ((faceSize >> levels) > 0) levels++;
+            return levels;
+        }
+
+        /// <summary>The first texel of <paramref name="face"/> (Unity's CubemapFace order) of level <paramref name="mip"/> in an envlight_estimator_cubemap buffer.</summary>
+        public static int CubemapFaceOffset(int faceSize, int mip, int face)
+        {
+            int texels = 0;
+            for (int m = 0; m < mip; m++) { int s = Math.Max(1, faceSize >> m); texels += 6 * s * s; }
+            int sm = Math.Max(1, faceSize >> mip);
+            return texels + face * sm * sm;
         }
 
         /// <summary>One-shot estimate with the process-wide default estimator: RGBA8 sRGB top-row-first, tightly packed.</summary>

@@ -30,6 +30,15 @@ namespace EnvLight
         NoProbe = -15,
     }
 
+    /// <summary>ENVLIGHT_CUBEMAP_* (the format argument of envlight_estimator_cubemap / envlight_cubemap_size).</summary>
+    public enum EnvLightCubemapFormat : uint
+    {
+        /// <summary>RGBA half floats, 8 bytes a texel (TextureFormat.RGBAHalf).</summary>
+        Rgba16F = 0,
+        /// <summary>RGBA 32-bit floats, 16 bytes a texel (TextureFormat.RGBAFloat).</summary>
+        Rgba32F = 1,
+    }
+
     /// <summary>ENVLIGHT_METHOD_* (envlight_config.method).</summary>
     public enum EnvLightMethod : uint
     {

@@ -55,6 +55,11 @@ namespace EnvLight
         public int Tag;
         /// <summary>The estimator configuration this stream wants; the processor recreates the stream's estimator when it changes.</summary>
         public EstimatorOptions Options;
+        /// <summary>Face size of a reflection cube map to write after this frame (envlight_estimator_cubemap, half floats,
+        /// a power of two up to <see cref="Native.CubemapMaxFaceSize"/>); 0 = none.</summary>
+        public int CubemapFaceSize;
+        /// <summary>Mip levels of that cube map; 0 = the full chain.</summary>
+        public int CubemapMipCount;
     }
 
     /// <summary>The result of one job, in Unity form and world space.</summary>
@@ -85,13 +90,19 @@ namespace EnvLight
         public long? FramesFused;
         /// <summary>Wall time spent in the processor, milliseconds.</summary>
         public double ProcessingMilliseconds;
+        /// <summary>True when <see cref="Cubemap"/> holds the reflection cube map the job asked for.</summary>
+        public bool HasCubemap;
+        /// <summary>The world probe's radiance as envlight_estimator_cubemap writes it (RGBA half floats, level by level,
+        /// faces in CubemapFace order, rows from the top); kept between uses of this pooled output.</summary>
+        public byte[] Cubemap;
+        public int CubemapFaceSize, CubemapMipCount;
 
         public bool Succeeded { get { return Status >= 0; } }
 
         internal void Clear()
         {
             Tag = 0; Timestamp = 0; Status = 0; Error = null; UsedFallback = false; Fatal = false;
-            Coverage = null; FramesFused = null; ProcessingMilliseconds = 0;
+            Coverage = null; FramesFused = null; ProcessingMilliseconds = 0; HasCubemap = false;
         }
     }
 
@@ -226,6 +237,7 @@ namespace EnvLight
             if (job.Pixels == null || job.Pixels.Length < minBytes) job.Pixels = new byte[minBytes];
             job.Origin = FrameOrigin.BottomLeft; job.Encoding = EnvLightEncoding.Srgb;
             job.Qx = job.Qy = job.Qz = 0f; job.Qw = 1f; job.Timestamp = 0; job.Exposure = 0f; job.Tag = 0; job.Options = null;
+            job.CubemapFaceSize = 0; job.CubemapMipCount = 0;
             return job;
         }
 
