@@ -51,7 +51,7 @@ const _: () = {
 /// * Nullability: `estimator` non-NULL (else `ENVLIGHT_ERR_INVALID_HANDLE`), `directions_xyz` and
 ///   `out_rgb` non-NULL.
 /// * Threading: any thread, concurrently with `envlight_estimate` and other calls on the same
-///   handle: the probe is behind a lock, held for the call (about 20 ns a direction), so a call
+///   handle: the probe is behind a lock, held for the call (tens of nanoseconds a direction), so a call
 ///   sees the probe after one whole frame. Must not race with `envlight_estimator_free`.
 /// * Returns `ENVLIGHT_OK`; `ENVLIGHT_ERR_INVALID_HANDLE`; `ENVLIGHT_ERR_NULL_POINTER`;
 ///   `ENVLIGHT_ERR_INVALID_SIZE` (`count` is 0 or over `ENVLIGHT_RADIANCE_MAX_DIRECTIONS`);
