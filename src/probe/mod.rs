@@ -105,6 +105,9 @@
 //!    kept with the match only adding light where the bright tail may be
 //!    (`HiddenMatch::Tail`), or rescaling only its uncertain part (`HiddenMatch::Unsure`), it
 //!    was worse or no better on the validation turns (README, "The world probe").
+//!    **Radiance.** The texel rule above is written once (`radiance::texel_parts`); the SH
+//!    estimate projects it and [`WorldProbe::radiance_field`] evaluates it with the same
+//!    multipliers, for reflections ([`radiance`], [`cubemap`]).
 //!
 //! # Time
 //! Timestamps only detect interruptions: time going backwards (a new clock, a replayed stream)
@@ -126,9 +129,11 @@
 pub mod blobs;
 pub mod clip;
 pub mod forest;
+pub mod cubemap;
 pub mod geometry;
 pub mod hidden;
 pub mod map;
+pub mod radiance;
 
 use std::sync::{Arc, OnceLock};
 
@@ -142,6 +147,7 @@ use clip::{clipped_radiance, ClipRestoration, ClippedReading, HiddenMatch};
 use geometry::{CameraRays, CubeMap};
 use hidden::HiddenCell;
 use map::{Overlap, PixelValue, RadianceMap, WEIGHT_FULL};
+use radiance::{texel_parts, FieldInputs, MatchScales, RadianceField};
 
 /// Texels per cube-face side: 6 × 16² = 1536 texels, 5.6° at the face centres — several
 /// working pixels (1.2° at 64×48, 75°) per texel, and a few thousand texels in all.
@@ -227,6 +233,9 @@ pub struct ProbeConfig {
     /// Follow the camera's white balance: per-channel gains of each frame from its overlap
     /// with the map (module docs, step 3). Off = every frame in the map's white balance.
     pub white_balance: bool,
+    /// Texels per cube-face side: [`CUBE_SIZE`] (the library's), or another power of two in
+    /// 8..=64 (for measurements: README, "Reflections").
+    pub cube_size: usize,
 }
 
 impl Default for ProbeConfig {
@@ -243,6 +252,7 @@ impl Default for ProbeConfig {
             irradiance_match: IRRADIANCE_MATCH,
             hidden_match: HiddenMatch::default(),
             white_balance: true,
+            cube_size: CUBE_SIZE,
         }
     }
 }
@@ -388,6 +398,8 @@ pub struct WorldProbe {
     /// A frame since the last restart came with the hidden-light model's estimate: the match
     /// follows [`ProbeConfig::hidden_match`].
     learned: bool,
+    /// The radiance in every direction after the last update ([`radiance`]).
+    field: RadianceField,
 }
 
 /// The shared default cube map (its basis integrals take a few milliseconds to build).
@@ -406,7 +418,13 @@ impl WorldProbe {
         if config.gap_s.is_nan() || config.gap_s <= 0.0 {
             return Err(Error::invalid_argument("probe gap_s must be > 0"));
         }
-        let cube = default_cube();
+        let cube = match config.cube_size {
+            CUBE_SIZE => default_cube(),
+            8 | 32 | 64 => Arc::new(CubeMap::new(config.cube_size)),
+            other => {
+                return Err(Error::invalid_argument(format!("probe cube_size {other}: 8, 16, 32 or 64")))
+            }
+        };
         let n = cube.len();
         Ok(WorldProbe {
             config,
@@ -427,6 +445,7 @@ impl WorldProbe {
             evidence: 0,
             clip_given: false,
             learned: false,
+            field: RadianceField::new(config.cube_size),
         })
     }
 
@@ -457,6 +476,7 @@ impl WorldProbe {
         self.evidence = 0;
         self.clip_given = false;
         self.learned = false;
+        self.field.clear();
     }
 
     /// Fuses one frame and returns the estimate (module docs). Errors: `NonFinite` /
@@ -529,9 +549,10 @@ impl WorldProbe {
             self.merge_prior(&obs.prior, q, e);
         }
         self.last_exposure = e;
-        let (sh_map, coverage, energies) = self.estimate_map_units();
+        let (sh_map, coverage, energies, (fill, scales)) = self.estimate_map_units();
+        let gains = self.white_balance.map(|g| g * e);
+        let sh_world = sh_map.scale_rgb(gains);
         let white_balance = self.white_balance;
-        let sh_world = sh_map.scale_rgb(white_balance.map(|g| g * e));
         if held {
             // Evidence of a new scene: its colours say nothing of the camera's white balance.
             self.white_balance = previous_white_balance;
@@ -539,6 +560,12 @@ impl WorldProbe {
         if !sh_world.is_finite() {
             return Err(Error::inference("the probe's estimate is not finite"));
         }
+        self.field.note_estimate(FieldInputs {
+            gains,
+            fill,
+            scales,
+            unsure: self.config.hidden_match == HiddenMatch::Unsure,
+        });
         Ok(ProbeEstimate {
             sh_world,
             coverage,
@@ -717,12 +744,12 @@ impl WorldProbe {
         exposure
     }
 
-    /// The fused SH in map units and the coverage (module docs, step 6), in one pass over the
-    /// texels: the SH is linear in the hidden light's multiplier, so it is kept as three sums —
-    /// the texels with saturated ones at their reading (and the prior where the map is not
-    /// trusted), the hidden light, the saturated share — combined once the irradiance match has
-    /// fit the multipliers to them. Only saturated texels pay for the last two.
-    fn estimate_map_units(&mut self) -> (ShCoefficients, f32, ProbeEnergies) {
+    /// The fused SH in map units, the coverage, the energies and what the radiance field needs
+    /// (module docs, step 6), in one pass over the texels: the SH is linear in the hidden light's
+    /// multiplier, so it is kept as the projections of the three parts of every texel
+    /// ([`radiance::texel_parts`], the rule the radiance field shares), combined once the
+    /// irradiance match has fit the multipliers to them. Only saturated texels pay for the last two.
+    fn estimate_map_units(&mut self) -> (ShCoefficients, f32, ProbeEnergies, (f32, MatchScales)) {
         self.eval_prior();
         let fill = match self.config.fill {
             PriorFill::MatchSeen => self.match_seen_fill(),
@@ -731,43 +758,25 @@ impl WorldProbe {
         let (cube, map) = (&*self.cube, &self.map);
         let [pr_r, pr_g, pr_b] = &self.prior_radiance;
         let mut sums = EstimateSums::default();
+        let unsure = self.config.hidden_match == HiddenMatch::Unsure;
         for t in 0..cube.len() {
             let pr = [pr_r[t], pr_g[t], pr_b[t]];
             let a = trust(map.weight[t]);
             let (omega, b) = (cube.solid_angle[t], &cube.basis_integral[t]);
-            let lp = luminance(pr);
-            sums.prior_energy += omega * lp;
-            if a < 1.0 {
-                sums.base_energy += omega * (1.0 - a) * fill * lp;
-                add_projection(&mut sums.base, &pr, (1.0 - a) * fill, b);
-            }
-            if a <= 0.0 {
-                continue;
-            }
-            let (m, rd) = (&map.radiance[t], &map.read[t]);
+            sums.prior_energy += omega * luminance(pr);
             sums.covered += a * omega;
-            sums.base_energy += a * omega * luminance(*rd);
-            add_projection(&mut sums.base, rd, a, b);
-            let share = a * map.clipped[t];
-            if share > 0.0 {
-                let hidden: [f32; 3] = std::array::from_fn(|c| (m[c] - rd[c]).max(0.0));
-                sums.hidden_energy += a * omega * luminance(hidden);
-                add_projection(&mut sums.hidden, &hidden, a, b);
-                sums.saturated += share * omega;
-                // Energy added to a map with nothing restored goes to the saturated texels, in
-                // their own colour.
-                let ym = luminance(*m);
-                let colour = if ym > 0.0 { m.map(|v| v / ym) } else { [1.0; 3] };
-                add_projection(&mut sums.spread, &colour, share, b);
-                let far = a * map.far[t];
-                if far > 0.0 && self.config.hidden_match == HiddenMatch::Unsure {
-                    // The uncertain part of the texel's hidden light.
-                    let u = (map.far[t] / map.clipped[t]).min(1.0);
-                    add_projection(&mut sums.far, &hidden, a * u, b);
-                    sums.far_sr += a * u * omega * luminance(hidden);
-                } else if far > 0.0 {
-                    add_projection(&mut sums.far, &colour, far, b);
-                    sums.far_sr += far * omega;
+            let parts =
+                texel_parts(a, fill, pr, map.radiance[t], map.read[t], map.clipped[t], map.far[t], unsure);
+            sums.base_energy += omega * luminance(parts.base);
+            add_projection(&mut sums.base, &parts.base, b);
+            if parts.saturated > 0.0 {
+                sums.hidden_energy += omega * luminance(parts.hidden);
+                add_projection(&mut sums.hidden, &parts.hidden, b);
+                sums.saturated += parts.saturated * omega;
+                add_projection(&mut sums.spread, &parts.spread, b);
+                if parts.far_sr > 0.0 {
+                    add_projection(&mut sums.far, &parts.far, b);
+                    sums.far_sr += parts.far_sr * omega;
                 }
             }
         }
@@ -788,7 +797,8 @@ impl WorldProbe {
             saturated_sr: sums.saturated,
             estimate: sums.base_energy + hidden_scale * sums.hidden_energy + per_sr * extra_sr,
         };
-        (ShCoefficients { rgb }, coverage, energies)
+        let scales = MatchScales { hidden: hidden_scale, per_sr, tail };
+        (ShCoefficients { rgb }, coverage, energies, (fill, scales))
     }
 
     /// The [`PriorFill::MatchSeen`] factor: the map's luminous energy over the prior's, over
@@ -897,12 +907,11 @@ struct EstimateSums {
     covered: f32,
 }
 
-/// `acc += k · value ⊗ basis_integral`.
-fn add_projection(acc: &mut [[f32; 9]; 3], value: &[f32; 3], k: f32, b: &[f32; 9]) {
+/// `acc += value ⊗ basis_integral`.
+fn add_projection(acc: &mut [[f32; 9]; 3], value: &[f32; 3], b: &[f32; 9]) {
     for c in 0..3 {
-        let v = k * value[c];
         for i in 0..9 {
-            acc[c][i] += v * b[i];
+            acc[c][i] += value[c] * b[i];
         }
     }
 }

@@ -742,3 +742,6 @@ fn the_hidden_light_places_the_light_and_each_match_mode_does_what_it_says() {
     let read = hidden_turn(ProbeConfig { irradiance_match: 0.0, ..given }, &room, 1.0, 0.0, 0.1);
     assert!(energy(&scaled_low.sh_world) >= 0.999 * energy(&read.sh_world));
 }
+// The radiance field (issue #26) against the same synthetic rooms.
+#[path = "reflection_tests.rs"]
+mod reflection;

@@ -27,6 +27,16 @@ namespace EnvLight
         InvalidHandle = -12,
         Io = -13,
         Panic = -14,
+        NoProbe = -15,
+    }
+
+    /// <summary>ENVLIGHT_CUBEMAP_* (the format argument of envlight_estimator_cubemap / envlight_cubemap_size).</summary>
+    public enum EnvLightCubemapFormat : uint
+    {
+        /// <summary>RGBA half floats, 8 bytes a texel (TextureFormat.RGBAHalf).</summary>
+        Rgba16F = 0,
+        /// <summary>RGBA 32-bit floats, 16 bytes a texel (TextureFormat.RGBAFloat).</summary>
+        Rgba32F = 1,
     }
 
     /// <summary>ENVLIGHT_METHOD_* (envlight_config.method).</summary>
@@ -62,7 +72,7 @@ namespace EnvLight
     public static class EnvLightAbi
     {
         public const int VersionMajor = 1;
-        public const int VersionMinor = 0;
+        public const int VersionMinor = 1;
         public const int VersionPatch = 0;
 
         /// <summary>sizeof(T) of a mirror: the struct_size the library must be told.</summary>
