@@ -19,8 +19,7 @@ c_enum! {
         OkFallback = 1, "OK_FALLBACK";
         /// A required pointer was null.
         NullPointer = -1, "ERR_NULL_POINTER";
-        /// An enum value out of range, a bad config field, a struct_size below the struct's minimum,
-        /// a zero-length quaternion or normal.
+        /// An enum value out of range, a bad config field or struct_size, a zero-length quaternion or normal.
         InvalidArgument = -2, "ERR_INVALID_ARGUMENT";
         /// Frame width or height under 16 or over 8192, or a bad panorama size.
         InvalidSize = -3, "ERR_INVALID_SIZE";

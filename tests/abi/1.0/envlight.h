@@ -77,8 +77,7 @@ typedef int32_t envlight_status;
 #define ENVLIGHT_ERR_NULL_POINTER -1
 
 /**
- * An enum value out of range, a bad config field, a struct_size below the struct's minimum,
- * a zero-length quaternion or normal.
+ * An enum value out of range, a bad config field or struct_size, a zero-length quaternion or normal.
  */
 #define ENVLIGHT_ERR_INVALID_ARGUMENT -2
 
