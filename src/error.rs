@@ -8,7 +8,7 @@
 
 use std::fmt;
 
-use crate::c_enum::{c_enum, CEnum};
+use crate::c_enum::{c_enum, CEnum, UnknownValue};
 
 c_enum! {
     /// Status codes shared by the Rust API and the C ABI (`envlight_status`, `int32_t`).
@@ -154,6 +154,13 @@ impl Error {
 impl From<std::io::Error> for Error {
     fn from(e: std::io::Error) -> Self {
         Error::io(e.to_string())
+    }
+}
+
+/// A C enum field with a value no variant has is `InvalidArgument`.
+impl From<UnknownValue> for Error {
+    fn from(e: UnknownValue) -> Self {
+        Error::invalid_argument(e.0)
     }
 }
 

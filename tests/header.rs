@@ -1,34 +1,14 @@
 //! The checked-in C header `include/envlight.h` must be exactly what cbindgen generates from
-//! `src/ffi/` with `cbindgen.toml`, plus the enum constants declared once by `c_enum!`
-//! (`envlight::c_enum::header_block`). Regenerate with `ENVLIGHT_BLESS=1 cargo test --test header`.
+//! `src/ffi/` with `cbindgen.toml`, plus what cbindgen cannot generate
+//! (`envlight::ffi::header::after_includes`: the enum constants declared once by `c_enum!`, the
+//! struct initialisers). Regenerate with `ENVLIGHT_BLESS=1 cargo test --test header`.
 use std::path::Path;
-
-/// `ENVLIGHT_*_INIT`: `struct_size` = the caller's `sizeof`, every other field zero. A designated
-/// initialiser in C; in C++ (no designated initialisers before C++20, and `{ size }` would warn
-/// under -Wmissing-field-initializers) a value-initialised copy.
-const INIT_MACROS: &str = "
-
-/**
- * Initialisers of the structs the caller allocates: struct_size = sizeof(T) as this header
- * declares T, every other field 0 (see STRUCT SIZES AND VERSIONS above). For example
- * `envlight_result r = ENVLIGHT_RESULT_INIT;`.
- */
-#if defined(__cplusplus)
-#define ENVLIGHT_STRUCT_INIT(T) ([]() { T envlight_v_{}; envlight_v_.struct_size = (uint32_t)sizeof(T); return envlight_v_; }())
-#else
-#define ENVLIGHT_STRUCT_INIT(T) { .struct_size = (uint32_t)sizeof(T) }
-#endif
-#define ENVLIGHT_CONFIG_INIT ENVLIGHT_STRUCT_INIT(envlight_config)
-#define ENVLIGHT_FRAME_INIT ENVLIGHT_STRUCT_INIT(envlight_frame)
-#define ENVLIGHT_RESULT_INIT ENVLIGHT_STRUCT_INIT(envlight_result)";
 
 fn generate() -> String {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut config = cbindgen::Config::from_file(root.join("cbindgen.toml")).expect("cbindgen.toml");
-    // cbindgen does not expand macros: the constants of the C enums come from their declaration;
-    // the initialisers of the caller-allocated structs are macros of their own (they expand where
-    // they are used, after the structs).
-    config.after_includes = Some(envlight::c_enum::header_block() + INIT_MACROS);
+    // What cbindgen cannot generate (the C enums' constants, the initialiser macros).
+    config.after_includes = Some(envlight::ffi::header::after_includes());
     // cbindgen follows `pub mod` from mod.rs to types.rs, estimator.rs and sh.rs; naming those
     // files again would declare every item twice.
     let builder = cbindgen::Builder::new().with_config(config).with_src(root.join("src/ffi/mod.rs"));

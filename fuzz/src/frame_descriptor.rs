@@ -44,7 +44,7 @@ pub fn run(data: &[u8]) {
         (f, o, e) => {
             // Out of range: the error names the field.
             for err in [f.err(), o.err(), e.err()].into_iter().flatten() {
-                assert_eq!(err.status, envlight::Status::InvalidArgument);
+                assert_eq!(envlight::Error::from(err).status, envlight::Status::InvalidArgument);
             }
             return;
         }

@@ -1,5 +1,5 @@
 //! The C ABI of envlight (header: `include/envlight.h`, generated from these files by cbindgen,
-//! plus the enum constants of [`crate::c_enum::header_block`]).
+//! plus what [`header`] adds: the enum constants and the struct initialisers).
 //!
 //! This module only checks and converts: every `extern "C"` body runs inside
 //! `ffi_panic_boundary!`, which catches panics (→ `ENVLIGHT_ERR_PANIC`), stores the message of
@@ -202,6 +202,7 @@ pub extern "C" fn envlight_status_name(status: i32) -> *const c_char {
 // The entry points, after the machinery above: `macro_rules!` macros are visible to the modules
 // declared below them.
 pub mod estimator;
+pub mod header;
 pub mod sh;
 pub mod sized;
 pub mod types;
