@@ -38,6 +38,23 @@
  *     break any of this. So an application built against header X.Y runs, unchanged and without
  *     recompiling, against every library X.Z with Z >= Y. ENVLIGHT_VERSION_MAJOR/_MINOR/_PATCH
  *     give this header's version, envlight_version() the library's.
+ *
+ * PROCESS STATE (what envlight changes in the host's process; nothing else is changed: no signal
+ * handlers, no locale, no files written, no network)
+ *   - The environment variable ORT_DISABLE_TELEMETRY. ONNX Runtime starts its telemetry (a
+ *     device id and event cache under the user's cache directory, an uploader) when its first
+ *     environment is created, unless this variable says otherwise, and it offers no API call that
+ *     acts earlier. So the first envlight call that loads ONNX Runtime (envlight_estimator_new
+ *     with the CNN, or the first envlight_estimate_sh) sets ORT_DISABLE_TELEMETRY=1, once per
+ *     process, under envlight's runtime-initialisation lock, before any ONNX Runtime library is
+ *     opened, and only when the variable is not set at all: a value the host set, 0 included, is
+ *     left alone. Like any setenv, this is process-wide (other ONNX Runtime users in the process
+ *     and child processes see it) and, in C, not safe against getenv/setenv running at the same
+ *     moment on another thread. For full thread safety, set ORT_DISABLE_TELEMETRY yourself (1, or
+ *     0 to keep ONNX Runtime's telemetry) before starting threads: envlight then never writes the
+ *     environment.
+ *   - Threads: ONNX Runtime threads only as intra_op_threads asks, within one process-wide budget
+ *     (see envlight_config.intra_op_threads).
  */
 
 
@@ -538,7 +555,8 @@ const char *envlight_status_name(int32_t status);
  * ONNX Runtime found by the lookup order of `envlight_estimator_new`. When ONNX Runtime or the
  * model cannot be loaded the classical estimator stands in and the status is
  * `ENVLIGHT_OK_FALLBACK`, never `ENVLIGHT_OK`: `ENVLIGHT_OK` always means the CNN produced the
- * result. No temporal smoothing, no world probe; deringing on.
+ * result. No temporal smoothing, no world probe; deringing on. The first call loads ONNX Runtime
+ * like `envlight_estimator_new` (and so may set `ORT_DISABLE_TELEMETRY`, see "PROCESS STATE").
  *
  * * Ownership: `rgba` (`width × height × 4` bytes) is borrowed for the call; `out27` is written
  *   only on success.
@@ -578,7 +596,8 @@ int32_t envlight_config_default(struct envlight_config *out);
 /**
  * Creates an estimator. Loading the CNN initialises ONNX Runtime (lookup order: `runtime_path`,
  * `ENVLIGHT_ORT_PATH`, next to the envlight library, the system) and the model; this is the slow
- * call, do it once.
+ * call, do it once. The first call that loads ONNX Runtime sets `ORT_DISABLE_TELEMETRY=1` unless
+ * the host has set that variable (see "PROCESS STATE" at the top of this header).
  *
  * * Ownership: `config` and its strings are borrowed for the call; only the fields within
  *   `config->struct_size` are read (the others take their defaults). On success `*out` receives

@@ -7,7 +7,9 @@
 //! drops `ORT_DISABLE_TELEMETRY` and the CI variables with which ONNX Runtime turns telemetry off
 //! by itself, so the test does not pass merely because it runs in CI. The control case creates the
 //! ORT environment the way envlight used to (through `ort` with `with_telemetry(false)` only) and
-//! must leave files behind: that is what makes the other cases able to fail.
+//! must leave files behind: that is what makes the other cases able to fail. Two more children
+//! check the rule of `src/runtime/telemetry.rs` itself: envlight sets the variable once when it
+//! is unset, and leaves a host's value (`0` here) alone.
 mod common;
 
 use std::path::{Path, PathBuf};
@@ -57,6 +59,10 @@ fn contents(dir: &Path) -> Vec<PathBuf> {
 
 /// Runs `mode` in a child; returns the paths it left in (HOME, XDG_CACHE_HOME, working dir).
 fn run_child(mode: &str, with_xdg: bool) -> Vec<PathBuf> {
+    run_child_with(mode, with_xdg, &[])
+}
+
+fn run_child_with(mode: &str, with_xdg: bool, env: &[(&str, &str)]) -> Vec<PathBuf> {
     let (home, xdg, cwd) = (
         empty_dir(&format!("{mode}-home")),
         empty_dir(&format!("{mode}-xdg")),
@@ -73,6 +79,9 @@ fn run_child(mode: &str, with_xdg: bool) -> Vec<PathBuf> {
     }
     for v in SUPPRESSING {
         cmd.env_remove(v);
+    }
+    for (k, v) in env {
+        cmd.env(k, v);
     }
     let out = cmd.output().unwrap();
     let log = format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
@@ -102,7 +111,22 @@ fn a_cnn_estimate_leaves_home_xdg_cache_and_the_working_directory_empty() {
     );
 }
 
-/// The child's work (a no-op unless started by the test above).
+#[test]
+fn the_switch_is_set_once_when_unset_and_a_hosts_value_is_left_alone() {
+    if std::env::var_os(CHILD).is_some() {
+        return;
+    }
+    assert!(run_child("rule_unset", false).is_empty());
+    if !common::ort_available() {
+        return;
+    }
+    // A host's 0 through the whole CNN path; ONNX Runtime's own test switch keeps its telemetry off
+    // meanwhile, so that this test sends nothing either.
+    let env = [("ORT_DISABLE_TELEMETRY", "0"), ("ORT_RUNNING_UNIT_TESTS", "1")];
+    assert!(run_child_with("rule_host_zero", false, &env).is_empty());
+}
+
+/// The child's work (a no-op unless started by the tests above).
 #[test]
 fn child_entry() {
     let Some(mode) = std::env::var_os(CHILD) else { return };
@@ -127,6 +151,21 @@ fn child_entry() {
             let env =
                 ort::init_from(&path).unwrap().with_name("control").with_telemetry(false).build().unwrap();
             drop(env);
+        }
+        Some("rule_unset") => {
+            use envlight::runtime::telemetry::{disable_unless_set, Switch, DISABLE_VAR};
+            assert_eq!(std::env::var_os(DISABLE_VAR), None);
+            assert_eq!(disable_unless_set(), Switch::SetByEnvlight);
+            assert_eq!(std::env::var(DISABLE_VAR).as_deref(), Ok("1"));
+            std::env::remove_var(DISABLE_VAR);
+            assert_eq!(disable_unless_set(), Switch::AlreadyDecided, "once per process");
+            assert_eq!(std::env::var_os(DISABLE_VAR), None, "not set again");
+        }
+        Some("rule_host_zero") => {
+            use envlight::runtime::telemetry::{disable_unless_set, Switch, DISABLE_VAR};
+            envlight::runtime::runtime(None, false).expect("ONNX Runtime loads");
+            assert_eq!(std::env::var(DISABLE_VAR).as_deref(), Ok("0"), "the loader left the host's value");
+            assert_eq!(disable_unless_set(), Switch::AlreadyDecided, "the loader applied the rule");
         }
         other => panic!("unknown child mode {other:?}"),
     }

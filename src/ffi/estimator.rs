@@ -74,7 +74,8 @@ fn fallback_status(used_fallback: bool) -> Status {
 /// ONNX Runtime found by the lookup order of `envlight_estimator_new`. When ONNX Runtime or the
 /// model cannot be loaded the classical estimator stands in and the status is
 /// `ENVLIGHT_OK_FALLBACK`, never `ENVLIGHT_OK`: `ENVLIGHT_OK` always means the CNN produced the
-/// result. No temporal smoothing, no world probe; deringing on.
+/// result. No temporal smoothing, no world probe; deringing on. The first call loads ONNX Runtime
+/// like `envlight_estimator_new` (and so may set `ORT_DISABLE_TELEMETRY`, see "PROCESS STATE").
 ///
 /// * Ownership: `rgba` (`width × height × 4` bytes) is borrowed for the call; `out27` is written
 ///   only on success.
@@ -140,7 +141,8 @@ pub unsafe extern "C" fn envlight_config_default(out: *mut envlight_config) -> i
 
 /// Creates an estimator. Loading the CNN initialises ONNX Runtime (lookup order: `runtime_path`,
 /// `ENVLIGHT_ORT_PATH`, next to the envlight library, the system) and the model; this is the slow
-/// call, do it once.
+/// call, do it once. The first call that loads ONNX Runtime sets `ORT_DISABLE_TELEMETRY=1` unless
+/// the host has set that variable (see "PROCESS STATE" at the top of this header).
 ///
 /// * Ownership: `config` and its strings are borrowed for the call; only the fields within
 ///   `config->struct_size` are read (the others take their defaults). On success `*out` receives

@@ -52,7 +52,8 @@
 //!
 //! # Telemetry
 //!
-//! Switched off before the ORT environment exists: see [`telemetry`].
+//! Switched off before the first library is opened, unless the host decided (`ORT_DISABLE_TELEMETRY`
+//! set): see [`telemetry`].
 
 mod platform;
 pub mod telemetry;
@@ -372,6 +373,8 @@ fn with_sources(e: &dyn std::error::Error) -> String {
 }
 
 fn load(explicit: Option<&Path>, search_system: bool) -> Result<Runtime, Error> {
+    // Before any candidate is opened (loading runs its initialisers), under INIT_LOCK.
+    telemetry::disable_unless_set();
     let mut tried = Vec::new();
     let mut incompatible: Option<Error> = None;
     for c in candidates(explicit, search_system)? {
@@ -413,7 +416,6 @@ fn load(explicit: Option<&Path>, search_system: bool) -> Result<Runtime, Error> 
 fn init_ort(p: Probe, source: Source) -> Result<Runtime, Error> {
     let path = p.path.clone();
     let api = p.api;
-    telemetry::disable_before_environment();
     let result = std::panic::catch_unwind(|| -> Result<ort::environment::Environment, String> {
         // An absolute, resolved path: ort opens exactly this file (the loader returns the image the
         // probe mapped) and cannot re-resolve it.
