@@ -59,7 +59,8 @@ pub enum OutputEncoding {
 
 /// The most ONNX Runtime intra-op threads an estimator may ask for. A host's thread budget is its
 /// own: envlight runs on one thread by default, and an unbounded request is a denial of service
-/// (ONNX Runtime crashes creating 100 000 threads and stalls for a minute on 1 000).
+/// (ONNX Runtime crashes creating 100 000 threads and stalls for a minute on 1 000). All the
+/// estimators of a process together are bounded as well ([`crate::runtime::threads`]).
 pub const MAX_INTRA_OP_THREADS: usize = 64;
 
 /// The rule for `intra_op_threads` (1..=[`MAX_INTRA_OP_THREADS`]): `InvalidArgument` otherwise.
@@ -91,6 +92,9 @@ impl Default for ModelOptions {
 /// A loaded, validated model.
 pub struct Model {
     session: Mutex<Session>,
+    /// The session's ONNX Runtime threads, drawn from the process budget ([`crate::runtime::threads`]);
+    /// returned when the model drops.
+    threads: crate::runtime::threads::ThreadGrant,
     /// The one preprocessed-input buffer of [`Model::estimate`], reused under this lock so that
     /// concurrent callers wait for it rather than each allocating `3 × H × W` floats.
     input: Mutex<Vec<f32>>,
@@ -158,22 +162,23 @@ impl Model {
         crate::model_limits::check_model_size(bytes.len() as u64, "the model")?;
         crate::model_limits::check_self_contained(bytes)?;
         let rt = crate::runtime::runtime(options.runtime_path.as_deref(), options.runtime_search_system)?;
+        let threads = crate::runtime::threads::grant(options.intra_op_threads);
         let session = guarded("creating the ONNX Runtime session", || {
             let builder = Session::builder(rt.environment())
                 .map_err(|e| Error::model_invalid(format!("cannot create a session builder: {e}")))?;
             let threads_error = |e: ort::Error<_>| {
                 Error::invalid_argument(format!("cannot set the session threads: {}", e.message()))
             };
-            let builder = builder.with_intra_threads(options.intra_op_threads).map_err(threads_error)?;
+            let builder = builder.with_intra_threads(threads.intra_op_threads()).map_err(threads_error)?;
             let mut builder = builder.with_inter_threads(1).map_err(threads_error)?;
             builder
                 .commit_from_memory(bytes)
                 .map_err(|e| Error::model_invalid(format!("ONNX Runtime rejected the model: {e}")))
         })?;
-        Self::validate(session)
+        Self::validate(session, threads)
     }
 
-    fn validate(session: Session) -> Result<Model, Error> {
+    fn validate(session: Session, threads: crate::runtime::threads::ThreadGrant) -> Result<Model, Error> {
         let inputs = session.inputs();
         let outputs = session.outputs();
         if inputs.len() != 1 || inputs[0].name() != "frame" {
@@ -262,6 +267,7 @@ impl Model {
         }
         Ok(Model {
             session: Mutex::new(session),
+            threads,
             input: Mutex::new(vec![0.0; 3 * ishape[2] as usize * ishape[3] as usize]),
             input_width: ishape[3] as u32,
             input_height: ishape[2] as u32,
@@ -271,6 +277,12 @@ impl Model {
             output_len,
             has_clip,
         })
+    }
+
+    /// The intra-op threads its session runs with: the configured count, or fewer when the
+    /// process budget was short ([`crate::runtime::threads`]).
+    pub fn intra_op_threads(&self) -> usize {
+        self.threads.intra_op_threads()
     }
 
     /// The model's input size `(width, height)`.

@@ -67,6 +67,12 @@ pub struct envlight_config {
     /// classical fallback) and that file is not loaded.
     pub runtime_path: *const c_char,
     /// ONNX Runtime intra-op threads, 1..=64 (`ENVLIGHT_ERR_INVALID_ARGUMENT` outside). Default 1.
+    /// n threads work on one inference: the calling thread and n − 1 threads of the estimator's
+    /// ONNX Runtime pool. Those pool threads come from one budget for the whole process: all live
+    /// CNN estimators together hold at most 63 (as many as one estimator at 64); an estimator
+    /// created while the budget is short gets the pool threads that are left (down to none, i.e.
+    /// it runs on its caller's thread alone, as with 1), and freeing an estimator returns its
+    /// threads. With the default 1, envlight starts no thread.
     pub intra_op_threads: u32,
     /// Horizontal field of view of the camera in degrees, used by the classical estimator.
     /// Default 75.

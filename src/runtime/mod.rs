@@ -50,6 +50,10 @@
 //! `RuntimeNotFound`, a relative one `InvalidArgument`). Failures are not cached, so a caller can
 //! retry with a corrected path.
 //!
+//! # Threads
+//!
+//! One process-wide budget of ONNX Runtime pool threads: see [`threads`].
+//!
 //! # Telemetry
 //!
 //! Switched off before the first library is opened, unless the host decided (`ORT_DISABLE_TELEMETRY`
@@ -57,6 +61,7 @@
 
 mod platform;
 pub mod telemetry;
+pub mod threads;
 
 use std::ffi::{c_char, c_void, CStr};
 use std::path::{Path, PathBuf};
