@@ -173,6 +173,12 @@ pub fn read_model_file(path: &Path) -> Result<Vec<u8>, Error> {
     let shown = path.display();
     let mut file =
         open_nonblocking(path).map_err(|e| Error::io(format!("cannot open model file {shown}: {e}")))?;
+    #[cfg(windows)]
+    if let Some(what) = windows_non_disk(&file) {
+        return Err(Error::invalid_argument(format!(
+            "model_path {shown} is not a regular file (it is {what})"
+        )));
+    }
     let meta = file.metadata().map_err(|e| Error::io(format!("cannot stat model file {shown}: {e}")))?;
     if !meta.is_file() {
         return Err(Error::invalid_argument(format!(
@@ -193,7 +199,8 @@ pub fn read_model_file(path: &Path) -> Result<Vec<u8>, Error> {
 
 /// Opens for reading without waiting: on Unix `O_NONBLOCK` (a FIFO with no writer would block
 /// `open` forever) and `O_NOCTTY` (a terminal never becomes our controlling terminal). Reads of a
-/// regular file ignore `O_NONBLOCK`.
+/// regular file ignore `O_NONBLOCK`. On Windows `FILE_FLAG_BACKUP_SEMANTICS`, without which a
+/// directory cannot be opened at all (it would be an I/O error rather than "not a regular file").
 fn open_nonblocking(path: &Path) -> std::io::Result<std::fs::File> {
     let mut options = std::fs::OpenOptions::new();
     options.read(true);
@@ -202,7 +209,29 @@ fn open_nonblocking(path: &Path) -> std::io::Result<std::fs::File> {
         use std::os::unix::fs::OpenOptionsExt;
         options.custom_flags(libc::O_NONBLOCK | libc::O_NOCTTY);
     }
+    #[cfg(windows)]
+    {
+        use std::os::windows::fs::OpenOptionsExt;
+        options.custom_flags(windows_sys::Win32::Storage::FileSystem::FILE_FLAG_BACKUP_SEMANTICS);
+    }
     options.open(path)
+}
+
+/// What an open Windows handle is when it is not a file on a disk (a device such as `NUL` or
+/// `CON`, a pipe), whose metadata Windows may not even report.
+#[cfg(windows)]
+fn windows_non_disk(file: &std::fs::File) -> Option<&'static str> {
+    use std::os::windows::io::AsRawHandle;
+    use windows_sys::Win32::Storage::FileSystem::{
+        GetFileType, FILE_TYPE_CHAR, FILE_TYPE_DISK, FILE_TYPE_PIPE,
+    };
+    // SAFETY: the handle is open for the duration of the call.
+    match unsafe { GetFileType(file.as_raw_handle() as _) } {
+        FILE_TYPE_DISK => None,
+        FILE_TYPE_CHAR => Some("a character device"),
+        FILE_TYPE_PIPE => Some("a pipe"),
+        _ => Some("not a regular file"),
+    }
 }
 
 fn describe(t: &std::fs::FileType) -> &'static str {

@@ -16,6 +16,7 @@
  * Last line of output: "N passed, N failed"; exit status 0 only when nothing failed.
  */
 #define _POSIX_C_SOURCE 200809L
+#include <errno.h>
 #include <float.h>
 #include <math.h>
 #include <pthread.h>
@@ -30,11 +31,17 @@
 #include "envlight.h"
 
 /* The bare name of a shared library every system has that is not ONNX Runtime: a bare name is never
-   searched for, so it must be refused as a configuration error. */
+   searched for, so it must be refused as a configuration error. MISSING is an absolute path that does
+   not exist (on Windows, "/nonexistent" has no drive and is not absolute). */
 #ifdef _WIN32
+#include <direct.h>
 #define NOT_ONNX_RUNTIME_LIBRARY "kernel32.dll"
+#define MISSING "C:\\envlight-nonexistent"
+#define PATH_SEP "\\"
 #else
 #define NOT_ONNX_RUNTIME_LIBRARY "libm.so.6"
+#define MISSING "/nonexistent"
+#define PATH_SEP "/"
 #endif
 
 static int g_passed = 0, g_failed = 0;
@@ -107,6 +114,17 @@ static double urand(void) { /* xorshift64*, uniform in [0, 1) */
     return (double)((rng_state * 2685821657736338717ull) >> 11) / 9007199254740992.0;
 }
 static int last_error_nonempty(void) { return envlight_last_error_message()[0] != '\0'; }
+/* `name` in the system's temporary directory (TMPDIR, TEMP or TMP, else /tmp). */
+static void temp_path(char *out, size_t n, const char *name) {
+    const char *dirs[] = {getenv("TMPDIR"), getenv("TEMP"), getenv("TMP")};
+    const char *dir = "/tmp";
+    for (size_t i = 0; i < 3; i++)
+        if (dirs[i] && dirs[i][0]) {
+            dir = dirs[i];
+            break;
+        }
+    snprintf(out, n, "%s" PATH_SEP "%s", dir, name);
+}
 static int last_error_empty(void) { return envlight_last_error_message()[0] == '\0'; }
 
 /* ------------------------------------------------------------------------------------------ */
@@ -688,10 +706,10 @@ static void test_config_and_new(void) {
     envlight_config_default(&cnn);
     cnn.method = ENVLIGHT_METHOD_CNN;
     cnn.fallback_to_classical = 0;
-    cnn.model_path = "/nonexistent/envlight/model.onnx";
+    cnn.model_path = MISSING PATH_SEP "envlight" PATH_SEP "model.onnx";
     EXPECT(ENVLIGHT_ERR_IO, envlight_estimator_new(&cnn, &e));
     cnn.model_path = g_fixture;
-    cnn.runtime_path = "/nonexistent/libonnxruntime.so";
+    cnn.runtime_path = MISSING PATH_SEP "libonnxruntime.so";
     EXPECT(ENVLIGHT_ERR_RUNTIME_NOT_FOUND, envlight_estimator_new(&cnn, &e));
     if (g_non_ort_lib) { /* loads, but is not ONNX Runtime */
         cnn.runtime_path = g_non_ort_lib;
@@ -707,7 +725,7 @@ static void test_config_and_new(void) {
     /* ... and with fallback: OK_FALLBACK, flagged on the handle and in every result */
     cnn.fallback_to_classical = 1;
     cnn.model_path = g_fixture;
-    cnn.runtime_path = "/nonexistent/libonnxruntime.so";
+    cnn.runtime_path = MISSING PATH_SEP "libonnxruntime.so";
     e = NULL;
     EXPECT(ENVLIGHT_OK_FALLBACK, envlight_estimator_new(&cnn, &e));
     CHECK(e != NULL, "fallback estimator created");
@@ -792,7 +810,8 @@ static void test_ort_path(void) {
     EXPECT(ENVLIGHT_OK, envlight_estimator_free(e));
 
     /* a file that is not ONNX */
-    char path[] = "/tmp/envlight_harness_XXXXXX";
+    char path[4096];
+    temp_path(path, sizeof path, "envlight_harness_XXXXXX");
     FILE *fp = NULL;
     int fd = mkstemp(path);
     if (fd >= 0) fp = fdopen(fd, "wb");
@@ -830,7 +849,7 @@ static void test_ort_path(void) {
     /* an explicit bad runtime path is reported even with ORT already loaded */
     cnn.model_path = g_fixture;
     cnn.fallback_to_classical = 0;
-    cnn.runtime_path = "/nonexistent/libonnxruntime.so";
+    cnn.runtime_path = MISSING PATH_SEP "libonnxruntime.so";
     EXPECT(ENVLIGHT_ERR_RUNTIME_NOT_FOUND, envlight_estimator_new(&cnn, &e));
 }
 
@@ -1347,7 +1366,19 @@ static void test_hardening(void) {
     }
 
     /* Special files as model_path: never read (a FIFO without a writer would block forever). */
-    char dir[] = "/tmp/envlight_harness_dir_XXXXXX";
+    char dir[4096];
+#ifdef _WIN32
+    temp_path(dir, sizeof dir, "envlight_harness_dir");
+    if (_mkdir(dir) == 0 || errno == EEXIST) {
+        envlight_config c = cnn;
+        c.model_path = dir;
+        expect_new_refused(c, ENVLIGHT_ERR_INVALID_ARGUMENT, 3.0, "model_path = a directory");
+        c.model_path = "NUL"; /* the null device */
+        expect_new_refused(c, ENVLIGHT_ERR_INVALID_ARGUMENT, 3.0, "model_path = NUL");
+        _rmdir(dir);
+    }
+#else
+    temp_path(dir, sizeof dir, "envlight_harness_dir_XXXXXX");
     if (mkdtemp(dir)) {
         char fifo[sizeof dir + 16];
         snprintf(fifo, sizeof fifo, "%s/model.fifo", dir);
@@ -1362,6 +1393,7 @@ static void test_hardening(void) {
         unlink(fifo);
         rmdir(dir);
     }
+#endif
 
     if (!g_have_ort) {
         printf("  hardening: ORT not available -> model-bound, second-runtime and stack checks skipped\n");
