@@ -5,6 +5,13 @@
 # with the toolchain's own TSan runtime (gcc's libtsan lacks __tsan_memcpy, which LLVM-instrumented
 # code calls). Fails on any ThreadSanitizer report.
 #
+# history_size=7: with the default, TSan v3 recycles its per-thread trace so often on a busy 2-core
+# machine (threads interleaved by the scheduler, each running long instrumented stretches) that it
+# misses races (a two-thread counter race with 10^5 increments each was found in 2 of 6 runs at
+# the default, 6 of 6 at 7). Checked by hand on this code: reset() taking the probe's lock only to
+# get a pointer and resetting the probe after releasing it gave 72 reports (8 threads x 60
+# iterations, CNN); the code as it is gives 0.
+#
 #   tests/stress/tsan.sh [threads] [iterations] [cnn|classical]     default 8 60 cnn
 #
 # Needs: rustup toolchain nightly with rust-src (installed when missing), gcc. Writes target/tsan/.
@@ -33,7 +40,7 @@ cc "$EXE.o" -o "$EXE" -Wl,--whole-archive "$RT" -Wl,--no-whole-archive -Wl,--exp
     -L"$LIB" -Wl,-rpath,"$LIB" -lenvlight -lpthread -ldl -lm -lrt -lstdc++
 LOG="$LIB/reset_race.tsan.log"
 set +e
-TSAN_OPTIONS="halt_on_error=0 exitcode=66 ${TSAN_OPTIONS:-}" "$EXE" "${1:-8}" "${2:-60}" "${3:-cnn}" > "$LOG" 2>&1
+TSAN_OPTIONS="halt_on_error=0 exitcode=66 history_size=7 ${TSAN_OPTIONS:-}" "$EXE" "${1:-8}" "${2:-60}" "${3:-cnn}" > "$LOG" 2>&1
 rc=$?
 set -e
 reports=$(grep -c '^WARNING: ThreadSanitizer' "$LOG" || true)
