@@ -7,34 +7,37 @@
 #   Windows x64    Runtime/Plugins/Windows/x86_64/envlight.dll      cargo, target x86_64-pc-windows-gnu, MinGW-w64 linker
 #                  Runtime/Plugins/Windows/x86_64/onnxruntime.dll   the pinned PyPI win_amd64 wheel (sha256 below)
 #
-# then checks that envlight.dll exports every function of include/envlight.h (objdump -p), writes
-# Runtime/Plugins/SHA256SUMS for every plugin binary present (sha256sum format, paths relative to
-# Runtime/Plugins; `cd unity-package/Runtime/Plugins && sha256sum -c --ignore-missing SHA256SUMS`
-# verifies them, as tests/unity/run.sh does), and, with --wine, cross-compiles the C harness
-# (tests/c/harness.c) and runs it under wine64 next to envlight.dll and onnxruntime.dll.
-# The binaries are git-ignored (unity-package/.gitignore); the script, SHA256SUMS and the metas are
-# committed. Android and Apple plugins need the NDK / Xcode: see unity-package/Documentation~/index.md.
+# then checks that envlight.dll exports every function of include/envlight.h (objdump -p), updates
+# Runtime/Plugins/SHA256SUMS for the plugin binaries it installed, keeping every other platform's
+# entries (sha256sum format, paths relative to Runtime/Plugins, `#` comment lines saying what built
+# them; `cd unity-package/Runtime/Plugins && sha256sum -c --ignore-missing SHA256SUMS` verifies
+# them, as tests/unity/run.sh does), and, with --wine, runs the C harness under Wine
+# (tests/c/wine.sh). The binaries are git-ignored (unity-package/.gitignore); the script,
+# SHA256SUMS and the metas are committed. Android and Apple plugins need the NDK / Xcode: see
+# unity-package/Documentation~/index.md.
+#
+# Reproducible: envlight's binaries are built in their own target folder (target/unity-plugins/)
+# with fixed flags (release profile, no debug info, 4 codegen units, debug info stripped by rustc),
+# every build path remapped (--remap-path-prefix: the repository, $CARGO_HOME, the Rust sysroot),
+# no PE timestamp (-Wl,--no-insert-timestamp) and SOURCE_DATE_EPOCH=0, so that the same commit
+# built with the same toolchain (rustc and MinGW-w64 versions are recorded in SHA256SUMS) gives the
+# same bytes in any directory. ONNX Runtime's binaries are the pinned wheels' own files.
 #
 # It also installs ONNX Runtime's ThirdPartyNotices.txt as Runtime/Plugins/onnxruntime-ThirdPartyNotices.txt.
 #
 #   scripts/build_unity_plugins.sh [--linux] [--windows] [--wine] [--no-build] [--verify]
-#     no platform flag = --linux --windows; --no-build copies what cargo built before;
+#     no platform flag = --linux --windows; --no-build copies what the script built before;
 #     --verify only checks the present binaries against SHA256SUMS.
 # Debian packages: gcc-mingw-w64-x86-64 (MinGW-w64), wine64 (for --wine); rustup target
 # x86_64-pc-windows-gnu; python3 with pip (wheel download). Writes only under target/,
 # third_party/ and unity-package/Runtime/Plugins/.
 set -euo pipefail
 
-ORT_VERSION="1.31.1"
-WIN_WHEEL="onnxruntime-${ORT_VERSION}-cp311-cp311-win_amd64.whl"
-# sha256 of the wheel as downloaded from PyPI with pip (which checks it against the index's digest).
-WIN_WHEEL_SHA256="c3d91b5de31e2fc82d71bd65b2b22bddee8b49057a3a36338e9a868e0ea90c05"
 WIN_TARGET="x86_64-pc-windows-gnu"
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-TARGET_DIR="${CARGO_TARGET_DIR:-${ROOT}/target}"
+BUILD_DIR="${ROOT}/target/unity-plugins"
 PLUGINS="${ROOT}/unity-package/Runtime/Plugins"
-WIN_CACHE="${ROOT}/third_party/onnxruntime-win"
 SUMS="${PLUGINS}/SHA256SUMS"
 
 LINUX=0; WINDOWS=0; WINE=0; BUILD=1; VERIFY=0
@@ -45,7 +48,7 @@ for a in "$@"; do
     --wine) WINE=1 ;;
     --no-build) BUILD=0 ;;
     --verify) VERIFY=1 ;;
-    -h|--help) sed -n '2,26p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,34p' "$0"; exit 0 ;;
     *) echo "unknown option $a (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -56,24 +59,51 @@ die() { printf 'error: %s\n' "$*" >&2; exit 1; }
 sha() { sha256sum "$1" | cut -d' ' -f1; }
 size() { stat -c %s "$1"; }
 
-install_plugin() { # install_plugin <src> <path relative to Plugins> [strip-tool]
-  local src="$1" rel="$2" strip_tool="${3:-}" dst="${PLUGINS}/$2"
+INSTALLED=()   # paths (relative to Plugins) installed by this run
+install_plugin() { # install_plugin <src> <path relative to Plugins>
+  local src="$1" rel="$2" dst="${PLUGINS}/$2"
   [ -f "${dst}.meta" ] || die "no committed meta for ${rel} (tests/unity/gen_metas.py knows the plugin slots)"
   mkdir -p "$(dirname "$dst")"
   cp -f "$src" "${dst}.tmp"
-  # The release profile keeps debug info (debug = 1); the plugin does not need it. SOURCE_DATE_EPOCH=0
-  # makes strip write a fixed PE timestamp, so the same input always gives the same bytes (SHA256SUMS).
-  if [ -n "$strip_tool" ]; then SOURCE_DATE_EPOCH=0 "$strip_tool" --strip-debug "${dst}.tmp"; fi
   mv -f "${dst}.tmp" "$dst"
+  INSTALLED+=("$rel")
   printf '   %-42s %10s bytes  sha256 %s\n' "$rel" "$(size "$dst")" "$(sha "$dst")"
 }
 
+# The same bytes for the same commit and toolchain, wherever the repository lies (header).
+reproducible_cargo() { # reproducible_cargo <extra rustflags> <cargo build args...>
+  local extra="$1"; shift
+  local sysroot; sysroot="$(rustc --print sysroot)"
+  RUSTFLAGS="--remap-path-prefix=${ROOT}=/envlight --remap-path-prefix=${CARGO_HOME:-$HOME/.cargo}=/cargo \
+--remap-path-prefix=${sysroot}=/rust ${extra}" \
+  CARGO_PROFILE_RELEASE_DEBUG=0 CARGO_PROFILE_RELEASE_STRIP=debuginfo CARGO_PROFILE_RELEASE_CODEGEN_UNITS=4 \
+  CARGO_PROFILE_RELEASE_INCREMENTAL=false SOURCE_DATE_EPOCH=0 \
+    cargo build --release --target-dir "$BUILD_DIR" -p envlight --lib "$@"
+}
+
+# Updates the entries of the binaries this run installed and keeps every other line (other
+# platforms' binaries, built elsewhere or earlier), then the comment lines saying what built them.
 write_sums() {
-  local tmp="${SUMS}.tmp"
-  ( cd "$PLUGINS" && find . -type f \( -name '*.so' -o -name '*.dll' -o -name '*.a' -o -name '*.dylib' \) -printf '%P\n' | LC_ALL=C sort \
-      | while read -r f; do printf '%s  %s\n' "$(sha "$f")" "$f"; done ) > "$tmp"
-  mv -f "$tmp" "$SUMS"
-  say "wrote ${SUMS#$ROOT/} ($(wc -l < "$SUMS") binaries)"
+  local tmp="${SUMS}.tmp" rel
+  : > "$tmp"
+  for rel in "${INSTALLED[@]}"; do
+    printf '%s  %s\n' "$(sha "${PLUGINS}/${rel}")" "$rel" >> "$tmp"
+  done
+  if [ -f "$SUMS" ]; then
+    while read -r sum path; do
+      [ -z "$sum" ] && continue
+      case "$sum" in \#*) continue ;; esac
+      printf '%s\n' "${INSTALLED[@]}" | grep -qxF "$path" || printf '%s  %s\n' "$sum" "$path" >> "$tmp"
+    done < "$SUMS"
+  fi
+  { LC_ALL=C sort -k2 "$tmp"
+    printf '# envlight binaries: scripts/build_unity_plugins.sh (reproducible) at %s, %s' \
+      "$(git -C "$ROOT" describe --always --dirty 2>/dev/null || echo unknown)" "$(rustc --version)"
+    if [ "$WINDOWS" = 1 ]; then printf ', %s' "$(x86_64-w64-mingw32-gcc --version | head -1)"; fi
+    printf '\n# onnxruntime binaries: the pinned PyPI wheels of scripts/fetch_onnxruntime.sh\n'
+  } > "${tmp}.sorted"
+  mv -f "${tmp}.sorted" "$SUMS"; rm -f "$tmp"
+  say "updated ${SUMS#$ROOT/}: ${#INSTALLED[@]} binaries from this run, $(grep -cv '^#' "$SUMS") listed"
 }
 
 if [ "$VERIFY" = 1 ]; then
@@ -82,42 +112,18 @@ if [ "$VERIFY" = 1 ]; then
   exit $?
 fi
 
-# onnxruntime.dll, its LICENSE and ThirdPartyNotices.txt from the pinned win_amd64 wheel (cached under
-# third_party/; the wheel's sha256 is checked before anything is unpacked).
-fetch_win_ort() {
-  mkdir -p "$WIN_CACHE"
-  if [ -f "${WIN_CACHE}/onnxruntime.dll" ] && [ "$(cat "${WIN_CACHE}/.wheel_sha256" 2>/dev/null)" = "$WIN_WHEEL_SHA256" ]; then return 0; fi
-  local tmp got
-  tmp="$(mktemp -d)"
-  python3 -m pip download --quiet --no-deps --only-binary=:all: --platform win_amd64 --python-version 3.11 \
-    --implementation cp --abi cp311 "onnxruntime==${ORT_VERSION}" -d "$tmp"
-  [ -f "${tmp}/${WIN_WHEEL}" ] || { rm -rf "$tmp"; die "pip did not produce ${WIN_WHEEL}"; }
-  got="$(sha "${tmp}/${WIN_WHEEL}")"
-  [ "$got" = "$WIN_WHEEL_SHA256" ] || { rm -rf "$tmp"; die "sha256 mismatch for ${WIN_WHEEL}: expected ${WIN_WHEEL_SHA256}, got ${got}"; }
-  python3 - "${tmp}/${WIN_WHEEL}" "$WIN_CACHE" <<'PY'
-import os, shutil, sys, zipfile
-wheel, out = sys.argv[1:3]
-with zipfile.ZipFile(wheel) as z:
-    for member, name in (("onnxruntime/capi/onnxruntime.dll", "onnxruntime.dll"), ("onnxruntime/LICENSE", "LICENSE"),
-                         ("onnxruntime/ThirdPartyNotices.txt", "ThirdPartyNotices.txt")):
-        with z.open(member) as src, open(os.path.join(out, name + ".tmp"), "wb") as dst:
-            shutil.copyfileobj(src, dst)
-        os.replace(os.path.join(out, name + ".tmp"), os.path.join(out, name))
-PY
-  rm -rf "$tmp"
-  echo "$WIN_WHEEL_SHA256" > "${WIN_CACHE}/.wheel_sha256"
-}
-
 header_functions() { grep -oE '^[a-z_ 0-9]+[ *]+(envlight_[a-z_0-9]+)\(' "${ROOT}/include/envlight.h" | grep -oE 'envlight_[a-z_0-9]+' | LC_ALL=C sort -u; }
 
 # ---------------------------------------------------------------- Linux x86-64
 if [ "$LINUX" = 1 ]; then
   say "Linux x86-64"
-  if [ "$BUILD" = 1 ]; then cargo build --release -p envlight --lib; fi
-  [ -f "${TARGET_DIR}/release/libenvlight.so" ] || die "${TARGET_DIR}/release/libenvlight.so missing"
-  "${ROOT}/scripts/fetch_onnxruntime.sh" > /dev/null
-  install_plugin "${TARGET_DIR}/release/libenvlight.so" Linux/x86_64/libenvlight.so strip
-  install_plugin "${ROOT}/third_party/onnxruntime/lib/libonnxruntime.so" Linux/x86_64/libonnxruntime.so
+  HOST="$(rustc -vV | sed -n 's/^host: //p')"
+  if [ "$BUILD" = 1 ]; then reproducible_cargo "" --target "$HOST"; fi
+  SO="${BUILD_DIR}/${HOST}/release/libenvlight.so"
+  [ -f "$SO" ] || die "$SO missing"
+  ORT_SO="$("${ROOT}/scripts/fetch_onnxruntime.sh" --print-path)"
+  install_plugin "$SO" Linux/x86_64/libenvlight.so
+  install_plugin "$ORT_SO" Linux/x86_64/libonnxruntime.so
 fi
 
 # ---------------------------------------------------------------- Windows x64
@@ -127,17 +133,18 @@ if [ "$WINDOWS" = 1 ]; then
   if [ "$BUILD" = 1 ]; then
     rustup target list --installed 2>/dev/null | grep -qx "$WIN_TARGET" || die "Rust target missing: rustup target add ${WIN_TARGET}"
     # No .cargo/config.toml: the linker is chosen here, for this build only.
-    CARGO_TARGET_X86_64_PC_WINDOWS_GNU_LINKER=x86_64-w64-mingw32-gcc cargo build --release --target "$WIN_TARGET" -p envlight --lib
+    CARGO_TARGET_X86_64_PC_WINDOWS_GNU_LINKER=x86_64-w64-mingw32-gcc \
+      reproducible_cargo "-Clink-arg=-Wl,--no-insert-timestamp" --target "$WIN_TARGET"
   fi
-  DLL="${TARGET_DIR}/${WIN_TARGET}/release/envlight.dll"
+  DLL="${BUILD_DIR}/${WIN_TARGET}/release/envlight.dll"
   [ -f "$DLL" ] || die "$DLL missing"
 
-  fetch_win_ort
-  install_plugin "$DLL" Windows/x86_64/envlight.dll x86_64-w64-mingw32-strip
-  install_plugin "${WIN_CACHE}/onnxruntime.dll" Windows/x86_64/onnxruntime.dll
+  ORT_DLL="$("${ROOT}/scripts/fetch_onnxruntime.sh" --target "$WIN_TARGET" --print-path)"
+  install_plugin "$DLL" Windows/x86_64/envlight.dll
+  install_plugin "$ORT_DLL" Windows/x86_64/onnxruntime.dll
 
   # The DLL must export the whole C ABI (and is checked against the header, not a hand-written list).
-  EXPORTS="${TARGET_DIR}/unity-plugins/envlight.dll.exports"
+  EXPORTS="${BUILD_DIR}/envlight.dll.exports"
   mkdir -p "$(dirname "$EXPORTS")"
   x86_64-w64-mingw32-objdump -p "${PLUGINS}/Windows/x86_64/envlight.dll" > "${EXPORTS}.objdump"
   grep -oE '\] envlight_[a-z_0-9]+' "${EXPORTS}.objdump" | cut -c3- | LC_ALL=C sort -u > "$EXPORTS"
@@ -148,36 +155,12 @@ if [ "$WINDOWS" = 1 ]; then
 fi
 
 # ONNX Runtime's own third-party notices travel with its binaries (Third Party Notices.md points here).
-fetch_win_ort
-cp -f "${WIN_CACHE}/ThirdPartyNotices.txt" "${PLUGINS}/onnxruntime-ThirdPartyNotices.txt"
+ORT_NOTICES="$(dirname "$("${ROOT}/scripts/fetch_onnxruntime.sh" --target "$WIN_TARGET" --print-path)")/ThirdPartyNotices.txt"
+cp -f "$ORT_NOTICES" "${PLUGINS}/onnxruntime-ThirdPartyNotices.txt"
 write_sums
 
 # ---------------------------------------------------------------- the C harness under Wine
 if [ "$WINE" = 1 ]; then
   say "C harness (tests/c/harness.c) for Windows, under Wine"
-  WINE_BIN="$(command -v wine64 || command -v wine || true)"
-  [ -n "$WINE_BIN" ] || die "wine64 not found: apt-get install wine64"
-  RUN="${TARGET_DIR}/unity-plugins/wine-run"
-  rm -rf "$RUN"; mkdir -p "$RUN"
-  cp "${PLUGINS}/Windows/x86_64/envlight.dll" "${PLUGINS}/Windows/x86_64/onnxruntime.dll" "$RUN/"
-  # Linked against envlight.dll through cargo's import library (not the static libenvlight.a), with the
-  # C runtime and winpthreads static, so only envlight.dll (and system DLLs) must be found at run time.
-  x86_64-w64-mingw32-gcc -std=c11 -Wall -Wextra -Werror -O1 -I"${ROOT}/include" "${ROOT}/tests/c/harness.c" \
-    "${TARGET_DIR}/${WIN_TARGET}/release/libenvlight.dll.a" -static -lpthread -lm -o "${RUN}/envlight_c_harness.exe"
-  export WINEPREFIX="${WINEPREFIX:-${TARGET_DIR}/wine-prefix}" WINEDEBUG="${WINEDEBUG:-err+module,-all}" WINEDLLOVERRIDES="${WINEDLLOVERRIDES:-mscoree,mshtml=}"
-  # envlight.dll imports bcryptprimitives.dll (ProcessPrng, used by Rust's std; Windows 10+). Wine 8.0
-  # lacks it: a test-only shim goes next to the harness then, and the log says so. Never shipped.
-  "$WINE_BIN" wineboot -u > /dev/null 2>&1 || true
-  if [ ! -f "${WINEPREFIX}/drive_c/windows/system32/bcryptprimitives.dll" ]; then
-    x86_64-w64-mingw32-gcc -shared -O1 -o "${RUN}/bcryptprimitives.dll" "${ROOT}/tests/unity/wine/bcryptprimitives_shim.c" -lbcrypt
-    say "this Wine ($("$WINE_BIN" --version 2>/dev/null)) has no bcryptprimitives.dll: using the test-only shim tests/unity/wine/bcryptprimitives_shim.c"
-  fi
-  set +e
-  ( cd "$RUN" && timeout 600 "$WINE_BIN" envlight_c_harness.exe --fixture "${ROOT}/tests/fixtures/mean_color.onnx" \
-      --nonfinite-model "${ROOT}/tests/c/nonfinite.onnx" ) > "${RUN}/harness.log" 2>&1
-  rc=$?
-  set -e
-  tail -n 25 "${RUN}/harness.log"
-  say "harness under Wine: exit ${rc} (full log: ${RUN#$ROOT/}/harness.log)"
-  exit "$rc"
+  exec bash "${ROOT}/tests/c/wine.sh"
 fi

@@ -1,6 +1,8 @@
 //! Ground truth of `envlight dataset` against independent direct computations, augmentations,
 //! determinism, splits and the shard format.
 #![allow(clippy::needless_range_loop)]
+mod common;
+
 use std::path::{Path, PathBuf};
 
 use envlight::colour::luminance;
@@ -133,20 +135,18 @@ fn rotated_sh_error(
     rel(&gt, direct)
 }
 
-/// A panorama of the shared pool (`../shared/hdri`), or None (with a note) when it is absent.
-fn shared_panorama(name: &str) -> Option<Panorama> {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/hdri").join(name);
-    if !path.exists() {
-        eprintln!("skipped: {} not found", path.display());
-        return None;
-    }
-    Some(Panorama::load(&path).unwrap())
+/// A panorama of the shared pool (`../shared/hdri`) for `test`, or None (said) when it is absent.
+fn shared_panorama(test: &str, name: &str) -> Option<Panorama> {
+    Some(Panorama::load(&common::shared_hdri(test)?.join(name)).unwrap())
 }
 
 #[test]
 fn rotated_sh_on_a_real_panorama() {
     // The same check on a real HDR file of the shared pool (skipped when it is absent).
-    let Some(p) = shared_panorama("aircraft_workshop_01.hdr") else { return };
+    let Some(p) = shared_panorama("dataset::rotated_sh_on_a_real_panorama", "aircraft_workshop_01.hdr")
+    else {
+        return;
+    };
     let (yaw, pitch, roll) = (-121.0, 14.0, -3.5);
     let r = rotated_sh_error("real", &p, (yaw, pitch, roll), &direct_camera_sh(&p, yaw, pitch, roll));
     eprintln!("real panorama: rotated vs direct SH {r:.3e}");
@@ -429,7 +429,10 @@ fn light_edit_ground_truth_equals_direct_recomputation() {
 #[test]
 fn light_edit_on_a_real_panorama() {
     // The shared pool's file has 8 fragmented emitters (skipped when it is absent).
-    let Some(p) = shared_panorama("aircraft_workshop_01.hdr") else { return };
+    let Some(p) = shared_panorama("dataset::light_edit_on_a_real_panorama", "aircraft_workshop_01.hdr")
+    else {
+        return;
+    };
     let prep = PreparedPanorama::new("real", p.clone()).unwrap();
     assert!(!prep.emitters.is_empty());
     let gains: Vec<[f32; 3]> =

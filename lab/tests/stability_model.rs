@@ -2,14 +2,16 @@
 //! noise per pixel moves `nrmse` by less than 0.01) and low-light frames (median under 5/255)
 //! whose ambient level stays within a documented factor of the truth. Views are rendered by the
 //! dataset generator from validation panoramas of the shipped model (see model/MODEL_CARD.md)
-//! in `../shared/hdri`. `REPORT` lines feed docs/robustness.md.
+//! in `../shared/hdri` (skipped, saying so, when a clone has no `../shared`). `REPORT` lines feed
+//! docs/robustness.md.
+mod common;
+
 use envlight::estimator::{Estimator, EstimatorConfig, Method};
 use envlight::frame::Frame;
 use envlight::sh;
 use envlight_lab::dataset::{self, PreparedPanorama, ViewParams};
 use envlight_lab::eval;
 use envlight_lab::random::Rng;
-use std::path::PathBuf;
 
 /// Validation panoramas of the shipped model (never trained on), indoor and outdoor.
 const VAL: [&str; 6] = [
@@ -22,10 +24,6 @@ const VAL: [&str; 6] = [
 ];
 const POSES: [(f32, f32, f32); 4] =
     [(0.0, 0.0, 75.0), (90.0, 15.0, 60.0), (-135.0, -20.0, 90.0), (180.0, 5.0, 75.0)];
-
-fn hdri_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/hdri")
-}
 
 fn cnn() -> Estimator {
     assert!(envlight::model::embedded_model().is_some(), "this build embeds no model");
@@ -47,11 +45,13 @@ fn predict(est: &Estimator, rgb: &[u8]) -> sh::ShCoefficients {
     est.estimate(&f, None, None).unwrap().sh_camera
 }
 
-fn views(target_median: f32) -> Vec<dataset::View> {
+/// The views of the validation panoramas, or `None` (said) without the shared pool.
+fn views(test: &str, target_median: f32) -> Option<Vec<dataset::View>> {
+    let hdri = common::shared_hdri(test)?;
     let normals = sh::fibonacci_sphere(dataset::N_NORMALS);
     let mut out = Vec::new();
     for name in VAL {
-        let prep = PreparedPanorama::load(&hdri_dir().join(name)).expect("panorama in ../shared/hdri");
+        let prep = PreparedPanorama::load(&hdri.join(name)).expect("panorama in ../shared/hdri");
         for (yaw, pitch, hfov) in POSES {
             let mut p = ViewParams::pose(yaw, pitch, 0.0, hfov);
             p.panorama = name.into();
@@ -59,20 +59,21 @@ fn views(target_median: f32) -> Vec<dataset::View> {
             out.push(dataset::render_view(&prep, p, &normals, 2).unwrap());
         }
     }
-    out
+    Some(out)
 }
 
 /// How much the shipped model's `nrmse` moves when a view's frame is perturbed: over the views
 /// at median 0.18, `|nrmse(perturbed) − nrmse(clean)|` for every frame `perturb` makes of each
-/// view's frame. Returns (cases, mean, worst).
-fn nrmse_changes(mut perturb: impl FnMut(&[u8]) -> Vec<Vec<u8>>) -> (usize, f64, f64) {
+/// view's frame. Returns (cases, mean, worst), or `None` without the shared pool.
+fn nrmse_changes(test: &str, mut perturb: impl FnMut(&[u8]) -> Vec<Vec<u8>>) -> Option<(usize, f64, f64)> {
+    let views = views(test, 0.18)?;
     let est = cnn();
     let normals = sh::fibonacci_sphere(dataset::N_NORMALS);
     let nrmse = |frame: &[u8], v: &dataset::View| {
         eval::nrmse(&eval::sh_irradiance(&predict(&est, frame), &normals), &v.irr)
     };
     let (mut sum, mut worst, mut n) = (0.0f64, 0.0f64, 0);
-    for v in views(0.18) {
+    for v in views {
         let clean = nrmse(&v.frame, &v);
         for frame in perturb(&v.frame) {
             let d = (nrmse(&frame, &v) - clean).abs();
@@ -81,17 +82,19 @@ fn nrmse_changes(mut perturb: impl FnMut(&[u8]) -> Vec<Vec<u8>>) -> (usize, f64,
             n += 1;
         }
     }
-    (n, sum / n as f64, worst)
+    Some((n, sum / n as f64, worst))
 }
 
 #[test]
 fn a_one_level_shift_moves_nrmse_by_less_than_0_01() {
-    let (n, mean, worst) = nrmse_changes(|frame| {
+    let Some((n, mean, worst)) = nrmse_changes("stability_model::a_one_level_shift", |frame| {
         vec![
             frame.iter().map(|b| b.saturating_add(1)).collect(),
             frame.iter().map(|b| b.saturating_sub(1)).collect(),
         ]
-    });
+    }) else {
+        return;
+    };
     println!(
         "REPORT quantisation_shift cases={n} mean_abs_nrmse_change={mean:.5} max_abs_nrmse_change={worst:.5}"
     );
@@ -102,9 +105,11 @@ fn a_one_level_shift_moves_nrmse_by_less_than_0_01() {
 fn one_level_of_noise_moves_nrmse_by_less_than_0_01() {
     // −1, 0 or +1 per value, uniformly, from the lab's generator.
     let mut r = Rng::new(0x853c_49e6_748f_ea9b, 0);
-    let (n, mean, worst) = nrmse_changes(|frame| {
+    let Some((n, mean, worst)) = nrmse_changes("stability_model::one_level_of_noise", |frame| {
         vec![frame.iter().map(|&b| (b as i32 + r.int(0..=2) as i32 - 1).clamp(0, 255) as u8).collect()]
-    });
+    }) else {
+        return;
+    };
     println!(
         "REPORT quantisation_noise views={n} mean_abs_nrmse_change={mean:.5} max_abs_nrmse_change={worst:.5}"
     );
@@ -119,11 +124,12 @@ const LOW_LIGHT_FACTOR: f64 = 6.0;
 
 #[test]
 fn low_light_frames_keep_ambient_within_a_factor_of_the_truth() {
+    let Some(views) = views("stability_model::low_light_frames", 0.0012) else { return };
     let est = cnn();
     let normals = sh::fibonacci_sphere(dataset::N_NORMALS);
     let mut ratios = Vec::new();
     // Linear median 0.0012 is sRGB code ≈ 4/255.
-    for v in views(0.0012) {
+    for v in views {
         let mut codes: Vec<u8> = v.frame.clone();
         codes.sort_unstable();
         let median = codes[codes.len() / 2];

@@ -3,20 +3,23 @@
 //! timestamp, which is what a host calls through `envlight_estimate`. This test feeds the same
 //! rendered turn (a real validation panorama, auto exposure, and a scene change half-way) through
 //! both and requires the same camera-space SH, so the turn tables measure the library's defaults.
+//! It needs the shared panoramas (skipped, saying so, when a clone has no `../shared`).
+mod common;
+
 use envlight::estimator::{Estimator, EstimatorConfig, Method};
 use envlight::frame::Frame;
 use envlight::sh;
 use envlight_lab::dataset::{PreparedPanorama, FRAME_H, FRAME_W};
 use envlight_lab::turns::{self, render_turn, run_probe, standard_specs, TurnOptions, Variant};
-use std::path::PathBuf;
-
-fn hdri_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/hdri")
-}
 
 #[test]
 fn eval_turns_drive_the_probe_exactly_as_the_library_does() {
-    let opts = TurnOptions { panoramas: hdri_dir(), frames: 16, ..TurnOptions::default() };
+    let Some(panoramas) =
+        common::shared_hdri("turns::eval_turns_drive_the_probe_exactly_as_the_library_does")
+    else {
+        return;
+    };
+    let opts = TurnOptions { panoramas, frames: 16, ..TurnOptions::default() };
     let paths = turns::split_panoramas(&opts).expect("validation panoramas");
     let first = PreparedPanorama::load(&paths[0]).unwrap();
     let second = PreparedPanorama::load(&paths[1]).unwrap();
