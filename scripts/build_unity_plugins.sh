@@ -16,8 +16,10 @@
 # SHA256SUMS and the metas are committed. Android and Apple plugins need the NDK / Xcode: see
 # unity-package/Documentation~/index.md.
 #
-# Reproducible: envlight's binaries are built in their own target folder (target/unity-plugins/)
-# with fixed flags (release profile, no debug info, 4 codegen units, debug info stripped by rustc),
+# Reproducible: envlight's binaries are built in their own target folder, at a fixed absolute path
+# ($ENVLIGHT_PLUGIN_BUILD_DIR, default /tmp/envlight-unity-plugins: GNU ld orders a DLL's import
+# tables by the paths of its input libraries, and rustc writes the raw-dylib import libraries of
+# windows-sys there, so the folder must not depend on where the repository is), with fixed flags (release profile, no debug info, 4 codegen units, debug info stripped by rustc),
 # every build path remapped (--remap-path-prefix: the repository, $CARGO_HOME, the Rust sysroot),
 # no PE timestamp (-Wl,--no-insert-timestamp) and SOURCE_DATE_EPOCH=0, so that the same commit
 # built with the same toolchain (rustc and MinGW-w64 versions are recorded in SHA256SUMS) gives the
@@ -29,14 +31,14 @@
 #     no platform flag = --linux --windows; --no-build copies what the script built before;
 #     --verify only checks the present binaries against SHA256SUMS.
 # Debian packages: gcc-mingw-w64-x86-64 (MinGW-w64), wine64 (for --wine); rustup target
-# x86_64-pc-windows-gnu; python3 with pip (wheel download). Writes only under target/,
-# third_party/ and unity-package/Runtime/Plugins/.
+# x86_64-pc-windows-gnu; python3 with pip (wheel download). Writes only under the build folder,
+# target/, third_party/ and unity-package/Runtime/Plugins/.
 set -euo pipefail
 
 WIN_TARGET="x86_64-pc-windows-gnu"
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-BUILD_DIR="${ROOT}/target/unity-plugins"
+BUILD_DIR="${ENVLIGHT_PLUGIN_BUILD_DIR:-/tmp/envlight-unity-plugins}"
 PLUGINS="${ROOT}/unity-package/Runtime/Plugins"
 SUMS="${PLUGINS}/SHA256SUMS"
 
@@ -71,12 +73,12 @@ install_plugin() { # install_plugin <src> <path relative to Plugins>
 }
 
 # The same bytes for the same commit and toolchain, wherever the repository lies (header).
-reproducible_cargo() { # reproducible_cargo <extra rustflags> <cargo build args...>
-  local extra="$1"; shift
+reproducible_cargo() { # reproducible_cargo <debuginfo|symbols> <extra rustflags> <cargo build args...>
+  local strip="$1" extra="$2"; shift 2
   local sysroot; sysroot="$(rustc --print sysroot)"
   RUSTFLAGS="--remap-path-prefix=${ROOT}=/envlight --remap-path-prefix=${CARGO_HOME:-$HOME/.cargo}=/cargo \
 --remap-path-prefix=${sysroot}=/rust ${extra}" \
-  CARGO_PROFILE_RELEASE_DEBUG=0 CARGO_PROFILE_RELEASE_STRIP=debuginfo CARGO_PROFILE_RELEASE_CODEGEN_UNITS=4 \
+  CARGO_PROFILE_RELEASE_DEBUG=0 CARGO_PROFILE_RELEASE_STRIP="$strip" CARGO_PROFILE_RELEASE_CODEGEN_UNITS=4 \
   CARGO_PROFILE_RELEASE_INCREMENTAL=false SOURCE_DATE_EPOCH=0 \
     cargo build --release --target-dir "$BUILD_DIR" -p envlight --lib "$@"
 }
@@ -118,7 +120,7 @@ header_functions() { grep -oE '^[a-z_ 0-9]+[ *]+(envlight_[a-z_0-9]+)\(' "${ROOT
 if [ "$LINUX" = 1 ]; then
   say "Linux x86-64"
   HOST="$(rustc -vV | sed -n 's/^host: //p')"
-  if [ "$BUILD" = 1 ]; then reproducible_cargo "" --target "$HOST"; fi
+  if [ "$BUILD" = 1 ]; then reproducible_cargo debuginfo "" --target "$HOST"; fi
   SO="${BUILD_DIR}/${HOST}/release/libenvlight.so"
   [ -f "$SO" ] || die "$SO missing"
   ORT_SO="$("${ROOT}/scripts/fetch_onnxruntime.sh" --print-path)"
@@ -134,7 +136,7 @@ if [ "$WINDOWS" = 1 ]; then
     rustup target list --installed 2>/dev/null | grep -qx "$WIN_TARGET" || die "Rust target missing: rustup target add ${WIN_TARGET}"
     # No .cargo/config.toml: the linker is chosen here, for this build only.
     CARGO_TARGET_X86_64_PC_WINDOWS_GNU_LINKER=x86_64-w64-mingw32-gcc \
-      reproducible_cargo "-Clink-arg=-Wl,--no-insert-timestamp" --target "$WIN_TARGET"
+      reproducible_cargo symbols "-Clink-arg=-Wl,--no-insert-timestamp" --target "$WIN_TARGET"
   fi
   DLL="${BUILD_DIR}/${WIN_TARGET}/release/envlight.dll"
   [ -f "$DLL" ] || die "$DLL missing"
