@@ -10,6 +10,9 @@
 //! error is set exactly on error, on error the output is byte-for-byte untouched, on success every
 //! float is finite and `used_fallback` agrees with the status.
 //!
+//! Every struct's `struct_size` is fuzzed too (`SizeChoice`): below the minimum must be an error,
+//! and only the fields within it may be written.
+//!
 //! Speed: estimators made per input never load a model (a CNN configuration names a missing model
 //! file, so it fails or falls back at once; model loading is `model_loader`'s job). CNN inference
 //! runs on handles made once per process — the analytic fixture and the shipped model — and is
@@ -85,6 +88,30 @@ struct Call {
     timestamp_bits: u64,
 }
 
+/// A caller-allocated struct's `struct_size`: the header's (what an up-to-date caller passes and
+/// what inputs without these bytes get), an older caller's (the end of one of its fields), or any
+/// value up to twice the size (0, below the minimum, past the end: a newer caller).
+#[derive(Arbitrary, Debug, Clone, Copy)]
+enum SizeChoice {
+    Full,
+    FieldEnd(u8),
+    Raw(u16),
+}
+
+impl SizeChoice {
+    fn of<T: envlight::ffi::sized::CallerSized>(self) -> u32 {
+        let fields = T::LAYOUT.fields;
+        match self {
+            SizeChoice::Full => std::mem::size_of::<T>() as u32,
+            SizeChoice::FieldEnd(i) => {
+                let f = &fields[i as usize % fields.len()];
+                (f.offset + f.size) as u32
+            }
+            SizeChoice::Raw(v) => u32::from(v) % (2 * std::mem::size_of::<T>() as u32 + 1),
+        }
+    }
+}
+
 #[derive(Arbitrary, Debug)]
 struct Input {
     config: RawConfig,
@@ -92,6 +119,12 @@ struct Input {
     frame: RawFrame,
     calls: [Call; 3],
     ncalls: u8,
+    /// `struct_size` of the config, the frame and the results.
+    sizes: [SizeChoice; 3],
+}
+
+fn below_minimum<T: envlight::ffi::sized::CallerSized>(struct_size: u32) -> bool {
+    (struct_size as usize) < T::LAYOUT.min_size
 }
 
 struct Shared {
@@ -193,7 +226,7 @@ pub fn run(data: &[u8]) {
     let (width, height) =
         if f.small { (16 + f.width % 113, 16 + f.height % 113) } else { (f.width, f.height) };
     let frame = envlight_frame {
-        struct_size: std::mem::size_of::<envlight_frame>() as u32,
+        struct_size: inp.sizes[1].of::<envlight_frame>(),
         data: if f.data_null { std::ptr::null() } else { buf[off..].as_ptr() },
         data_len: if huge { f.data_len as usize } else { len },
         width,
@@ -214,7 +247,7 @@ pub fn run(data: &[u8]) {
             HandleChoice::Created => {
                 let c = &inp.config;
                 let cfg = envlight_config {
-                    struct_size: std::mem::size_of::<envlight_config>() as u32,
+                    struct_size: inp.sizes[0].of::<envlight_config>(),
                     method: c.method,
                     model_path: path_ptr(c.model, true, s),
                     runtime_path: path_ptr(c.runtime, false, s),
@@ -232,6 +265,7 @@ pub fn run(data: &[u8]) {
                 created = sentinel;
                 let st = envlight_estimator_new(&cfg, &mut created);
                 check_last_error(st);
+                assert!(st < 0 || !below_minimum::<envlight_config>(cfg.struct_size), "config size accepted");
                 if st < 0 {
                     assert_eq!(created, sentinel, "handle written on error {st}");
                     return;
@@ -275,7 +309,8 @@ pub fn run(data: &[u8]) {
             });
             let mut out = std::mem::MaybeUninit::<envlight_result>::uninit();
             std::ptr::write_bytes(out.as_mut_ptr() as *mut u8, 0xA5, std::mem::size_of::<envlight_result>());
-            std::ptr::write(out.as_mut_ptr() as *mut u32, std::mem::size_of::<envlight_result>() as u32);
+            let out_size = inp.sizes[2].of::<envlight_result>();
+            std::ptr::write(out.as_mut_ptr() as *mut u32, out_size);
             let st = envlight_estimate(
                 handle,
                 &frame,
@@ -289,6 +324,17 @@ pub fn run(data: &[u8]) {
             if st < 0 {
                 assert!(bytes[4..].iter().all(|b| *b == 0xA5), "result written on error {st}");
                 continue;
+            }
+            assert!(
+                !below_minimum::<envlight_result>(out_size) && !below_minimum::<envlight_frame>(frame.struct_size),
+                "a struct below its minimum size was accepted ({st})"
+            );
+            // Only the fields within struct_size are written (struct_size itself never).
+            let used = <envlight_result as envlight::ffi::sized::CallerSized>::LAYOUT.used_bytes(out_size as usize);
+            assert_eq!(&bytes[..4], &out_size.to_ne_bytes(), "struct_size rewritten");
+            assert!(bytes[used..].iter().all(|b| *b == 0xA5), "result written past struct_size {out_size}");
+            if used < std::mem::size_of::<envlight_result>() {
+                continue; // the later fields are the caller's bytes
             }
             let r = out.assume_init();
             assert!(finite(&r.sh_camera) && finite(&r.sh_world) && finite(&r.ambient_world));

@@ -11,9 +11,14 @@
 //! `Model::from_bytes`, so the size is the shipped one, not a fuzzing-sized stand-in.
 //!
 //! Every input that still parses costs a full ONNX Runtime session of the 711-node graph (about
-//! 0.1-0.3 s here), so this target runs far fewer executions than the others; the fuzzing report
-//! says how many.
-use std::sync::OnceLock;
+//! 0.1 s here), so this target runs far fewer executions than the others. What does not need one:
+//! a model this process has already checked. Session creation, the contract checks and inference
+//! are deterministic functions of the bytes, so a model seen before (most often the shipped model
+//! itself: edit scripts that decode to nothing, or edits that rewrite a byte with its own value)
+//! is not checked again; a 64-bit hash of the bytes ([`seen_before`]) tells, in well under a
+//! millisecond.
+use std::collections::HashSet;
+use std::sync::{Mutex, OnceLock};
 
 use arbitrary::{Arbitrary, Unstructured};
 
@@ -114,6 +119,21 @@ fn walk(b: &[u8], base: usize, out: &mut Vec<u32>, depth: u32) -> bool {
     true
 }
 
+/// True when a model with exactly these bytes was checked by this process already (FNV-1a over
+/// 8-byte words, with the length; a collision would only skip one check).
+fn seen_before(bytes: &[u8]) -> bool {
+    static SEEN: OnceLock<Mutex<HashSet<u64>>> = OnceLock::new();
+    let mut h = 0xcbf2_9ce4_8422_2325u64 ^ bytes.len() as u64;
+    let mut words = bytes.chunks_exact(8);
+    for w in &mut words {
+        h = (h ^ u64::from_le_bytes(w.try_into().expect("8 bytes"))).wrapping_mul(0x0100_0000_01b3);
+    }
+    for &b in words.remainder() {
+        h = (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
+    }
+    !SEEN.get_or_init(Default::default).lock().unwrap_or_else(|e| e.into_inner()).insert(h)
+}
+
 pub fn run(data: &[u8]) {
     crate::use_repo_runtime();
     let s = shipped();
@@ -150,6 +170,9 @@ pub fn run(data: &[u8]) {
                 bytes.truncate(p);
             }
         }
+    }
+    if seen_before(&bytes) {
+        return;
     }
     crate::model_loader::check(&bytes);
 }
