@@ -57,5 +57,9 @@ fn main() {
         n += 1;
     }
     let t = start.elapsed().as_secs_f64();
-    println!("{target}: {n} executions in {t:.1} s: {:.1} exec/s ({} corpus files, mutated)", n as f64 / t, corpus.len());
+    println!(
+        "{target}: {n} executions in {t:.1} s: {:.1} exec/s ({} corpus files, mutated)",
+        n as f64 / t,
+        corpus.len()
+    );
 }

@@ -326,11 +326,13 @@ pub fn run(data: &[u8]) {
                 continue;
             }
             assert!(
-                !below_minimum::<envlight_result>(out_size) && !below_minimum::<envlight_frame>(frame.struct_size),
+                !below_minimum::<envlight_result>(out_size)
+                    && !below_minimum::<envlight_frame>(frame.struct_size),
                 "a struct below its minimum size was accepted ({st})"
             );
             // Only the fields within struct_size are written (struct_size itself never).
-            let used = <envlight_result as envlight::ffi::sized::CallerSized>::LAYOUT.used_bytes(out_size as usize);
+            let used =
+                <envlight_result as envlight::ffi::sized::CallerSized>::LAYOUT.used_bytes(out_size as usize);
             assert_eq!(&bytes[..4], &out_size.to_ne_bytes(), "struct_size rewritten");
             assert!(bytes[used..].iter().all(|b| *b == 0xA5), "result written past struct_size {out_size}");
             if used < std::mem::size_of::<envlight_result>() {
