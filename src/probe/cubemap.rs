@@ -78,7 +78,7 @@ impl CubemapFormat {
 
     /// The format for a value a C caller passed (`InvalidArgument` otherwise).
     pub fn from_c_value(code: u32) -> Result<Self, Error> {
-        <Self as CEnum>::from_c(code.into())
+        Ok(<Self as CEnum>::from_c(code.into())?)
     }
 }
 

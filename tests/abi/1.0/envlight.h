@@ -38,6 +38,23 @@
  *     break any of this. So an application built against header X.Y runs, unchanged and without
  *     recompiling, against every library X.Z with Z >= Y. ENVLIGHT_VERSION_MAJOR/_MINOR/_PATCH
  *     give this header's version, envlight_version() the library's.
+ *
+ * PROCESS STATE (what envlight changes in the host's process; nothing else is changed: no signal
+ * handlers, no locale, no files written, no network)
+ *   - The environment variable ORT_DISABLE_TELEMETRY. ONNX Runtime starts its telemetry (a
+ *     device id and event cache under the user's cache directory, an uploader) when its first
+ *     environment is created, unless this variable says otherwise, and it offers no API call that
+ *     acts earlier. So the first envlight call that loads ONNX Runtime (envlight_estimator_new
+ *     with the CNN, or the first envlight_estimate_sh) sets ORT_DISABLE_TELEMETRY=1, once per
+ *     process, under envlight's runtime-initialisation lock, before any ONNX Runtime library is
+ *     opened, and only when the variable is not set at all: a value the host set, 0 included, is
+ *     left alone. Like any setenv, this is process-wide (other ONNX Runtime users in the process
+ *     and child processes see it) and, in C, not safe against getenv/setenv running at the same
+ *     moment on another thread. For full thread safety, set ORT_DISABLE_TELEMETRY yourself (1, or
+ *     0 to keep ONNX Runtime's telemetry) before starting threads: envlight then never writes the
+ *     environment.
+ *   - Threads: ONNX Runtime threads only as intra_op_threads asks, within one process-wide budget
+ *     (see envlight_config.intra_op_threads).
  */
 
 
@@ -77,8 +94,7 @@ typedef int32_t envlight_status;
 #define ENVLIGHT_ERR_NULL_POINTER -1
 
 /**
- * An enum value out of range, a bad config field, a struct_size below the struct's minimum,
- * a zero-length quaternion or normal.
+ * An enum value out of range, a bad config field or struct_size, a zero-length quaternion or normal.
  */
 #define ENVLIGHT_ERR_INVALID_ARGUMENT -2
 
@@ -321,6 +337,12 @@ typedef struct envlight_config {
   const char *runtime_path;
   /**
    * ONNX Runtime intra-op threads, 1..=64 (`ENVLIGHT_ERR_INVALID_ARGUMENT` outside). Default 1.
+   * n threads work on one inference: the calling thread and n − 1 threads of the estimator's
+   * ONNX Runtime pool. Those pool threads come from one budget for the whole process: all live
+   * CNN estimators together hold at most 63 (as many as one estimator at 64); an estimator
+   * created while the budget is short gets the pool threads that are left (down to none, i.e.
+   * it runs on its caller's thread alone, as with 1), and freeing an estimator returns its
+   * threads. With the default 1, envlight starts no thread.
    */
   uint32_t intra_op_threads;
   /**
@@ -539,7 +561,8 @@ const char *envlight_status_name(int32_t status);
  * ONNX Runtime found by the lookup order of `envlight_estimator_new`. When ONNX Runtime or the
  * model cannot be loaded the classical estimator stands in and the status is
  * `ENVLIGHT_OK_FALLBACK`, never `ENVLIGHT_OK`: `ENVLIGHT_OK` always means the CNN produced the
- * result. No temporal smoothing, no world probe; deringing on.
+ * result. No temporal smoothing, no world probe; deringing on. The first call loads ONNX Runtime
+ * like `envlight_estimator_new` (and so may set `ORT_DISABLE_TELEMETRY`, see "PROCESS STATE").
  *
  * * Ownership: `rgba` (`width × height × 4` bytes) is borrowed for the call; `out27` is written
  *   only on success.
@@ -579,7 +602,8 @@ int32_t envlight_config_default(struct envlight_config *out);
 /**
  * Creates an estimator. Loading the CNN initialises ONNX Runtime (lookup order: `runtime_path`,
  * `ENVLIGHT_ORT_PATH`, next to the envlight library, the system) and the model; this is the slow
- * call, do it once.
+ * call, do it once. The first call that loads ONNX Runtime sets `ORT_DISABLE_TELEMETRY=1` unless
+ * the host has set that variable (see "PROCESS STATE" at the top of this header).
  *
  * * Ownership: `config` and its strings are borrowed for the call; only the fields within
  *   `config->struct_size` are read (the others take their defaults). On success `*out` receives
