@@ -666,6 +666,7 @@ static void test_config_and_new(void) {
 #define BAD(field, value)                        \
     do {                                         \
         bad[nb].what = #field " = " #value;      \
+        bad[nb].cfg.struct_size = sizeof(envlight_config); \
         envlight_config_default(&bad[nb].cfg);   \
         bad[nb].cfg.method = ENVLIGHT_METHOD_CLASSICAL; \
         bad[nb].cfg.field = value;               \
