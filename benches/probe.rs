@@ -79,7 +79,7 @@ fn probe(c: &mut Criterion) {
     });
     // A busier frame: 40 clipped discs of radius 1-12 px (a validation frame has 35 blobs on
     // average, most of them specks), the worst the turns meet being a frame mostly clipped.
-    let busy = busy_frame(W, H, 40);
+    let busy = common::busy_frame(W, H, 40);
     let busy_frame = Frame::rgba_tight(&busy, W as u32, H as u32).unwrap();
     g.bench_function("hidden-light model, 40 blobs", |b| {
         b.iter(|| black_box(hidden.estimate(black_box(&busy_frame), 75.0, 64, 48).len()))
@@ -114,29 +114,6 @@ fn probe(c: &mut Criterion) {
         })
     });
     g.finish();
-}
-
-/// `lamp_frame`'s gradient with `n` saturated discs of radius 1–12 px at fixed pseudo-random
-/// places.
-fn busy_frame(w: usize, h: usize, n: u32) -> Vec<u8> {
-    let mut buf = common::lamp_frame(w, h, 3, -100, -100);
-    let mut s = 12345u32;
-    let mut next = |m: u32| {
-        s = s.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-        (s >> 8) % m
-    };
-    for _ in 0..n {
-        let (cx, cy, r) = (next(w as u32) as i32, next(h as u32) as i32, 1 + next(12) as i32);
-        for y in (cy - r).max(0)..(cy + r + 1).min(h as i32) {
-            for x in (cx - r).max(0)..(cx + r + 1).min(w as i32) {
-                if (x - cx).pow(2) + (y - cy).pow(2) <= r * r {
-                    let o = (y as usize * w + x as usize) * 4;
-                    buf[o..o + 3].copy_from_slice(&[255, 250, 240]);
-                }
-            }
-        }
-    }
-    buf
 }
 
 fn config() -> Criterion {

@@ -9,7 +9,9 @@
 //!
 //! Paths: `off` (estimate, world_probe off), `fixed` / `turn` (world_probe on, fixed pose /
 //! 7.5° per frame), `scan` (the saturation scan alone), `update` (the probe update alone, fixed
-//! pose), `time` (wall time per frame of off / fixed / turn, interleaved in batches of 10 frames
+//! pose), `hidden` / `hidden-busy` (the hidden-light model alone as the library runs it, radiance
+//! heads only, on the lamp frame / on `common::busy_frame`'s 40 clipped discs), `busy-off` /
+//! `busy-turn` (estimate of the busy frame, world_probe off / on turning), `time` (wall time per frame of off / fixed / turn, interleaved in batches of 10 frames
 //! for `N` rounds so that a loaded machine slows all three alike; medians). Without ONNX Runtime (`ENVLIGHT_ORT_PATH`) the classical estimator is the backend.
 
 #[path = "../tests/common/mod.rs"]
@@ -76,8 +78,28 @@ fn main() {
                 black_box(p.update(black_box(&obs)).unwrap());
             }
         }
+        "hidden" | "hidden-busy" => {
+            let busy = common::busy_frame(W, H, 40);
+            let f = if path == "hidden" { frame } else { Frame::rgba_tight(&busy, W as u32, H as u32).unwrap() };
+            let mut hidden = envlight::probe::hidden::HiddenLight::new().unwrap();
+            hidden.set_uncertainty(false);
+            for _ in 0..n {
+                black_box(hidden.estimate(black_box(&f), 75.0, 64, 48).len());
+            }
+        }
+        "busy-off" | "busy-turn" => {
+            let busy = common::busy_frame(W, H, 40);
+            let f = Frame::rgba_tight(&busy, W as u32, H as u32).unwrap();
+            let e = estimator(path == "busy-turn");
+            for k in 0..n {
+                let q = Quat::from_rotation_y((7.5 * (k % 48) as f32).to_radians());
+                black_box(e.estimate(black_box(&f), Some(q), Some(f64::from(k) / 30.0)).unwrap());
+            }
+        }
         "time" => time_interleaved(&frame, n),
-        other => panic!("unknown path {other}: off, fixed, turn, scan, update or time"),
+        other => panic!(
+            "unknown path {other}: off, fixed, turn, scan, update, hidden, hidden-busy, busy-off, busy-turn or time"
+        ),
     }
 }
 

@@ -174,14 +174,13 @@ pub fn render_clip_view(prep: &PreparedPanorama, seed: u64, view: usize) -> Clip
 pub fn view_rows(scan: &mut BlobScan, view: &ClipView) -> Result<Vec<ClipRow>, Error> {
     let frame = Frame::rgb_tight(&view.frame, FRAME_W as u32, FRAME_H as u32)?;
     scan.scan(&frame, view.hfov_deg);
-    let (step, gw, _) = scan.grid();
+    let (step, _, _) = scan.grid();
     let mut out = Vec::new();
     for blob in scan.blobs() {
         let Some(row) = blob.row else { continue };
         let mut sum = [0.0f64; 3];
-        for &p in &scan.pixels()[blob.start as usize..(blob.start + blob.len) as usize] {
-            let (x, y) = ((p as usize % gw) * step, (p as usize / gw) * step);
-            let o = (y * FRAME_W + x) * 3;
+        for (x, y) in scan.blob_pixels(blob) {
+            let o = (y * step * FRAME_W + x * step) * 3;
             for (s, v) in sum.iter_mut().zip(&view.truth[o..o + 3]) {
                 *s += f64::from(*v);
             }

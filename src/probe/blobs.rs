@@ -26,18 +26,20 @@
 //! Luminances are floored at [`LUM_FLOOR`] before their log, so every feature is finite.
 //!
 //! # Cost
-//! Rows without a clipped pixel are skipped by one vectorised test (the saturation scan's),
-//! and only the rows within [`RINGS`] of one are copied into the grid; the labelling visits each
-//! clipped pixel once with its 8 neighbours, the rings only grow from the blob's boundary. The
-//! labelling's cost grows with the clipped area (about 50 ns a clipped pixel on one core: a
-//! frame with 13% of it clipped spends a few hundred microseconds here — README, "The world
-//! probe", cost). Label and ring marks are stamps that are never cleared per frame, so nothing
-//! is allocated or cleared per frame once the buffers have the grid's size. At most
+//! The clipped pixels are held as runs ([`super::runs`]): rows without a clipped pixel are
+//! skipped by one vectorised test (the saturation scan's), a row with one is cut into runs, and
+//! the labelling (union-find over runs), the boundary (an erosion) and the rings (dilations) cost
+//! the number of runs; only the per-pixel sums (the clip pattern, the readings, the ring
+//! luminances) visit pixels, each once, in row order. Sums of pixel values are kept in fixed
+//! point (units of 2⁻⁴⁰, which holds every 8-bit code's linear value and its luminance terms
+//! exactly), so a feature does not depend on the order in which pixels are visited. Nothing is
+//! allocated per frame once the buffers have grown to the frame's runs and blobs. At most
 //! [`MAX_BLOBS`] blobs (the largest) are described; the rest — specks in a noisy frame — take
 //! the estimate of the smallest described one ([`super::hidden`]).
 
-use crate::colour::luminance;
-use crate::frame::{channel_mask, is_clipped, row_has_clipped, Frame, CLIPPED_CODE};
+use super::runs::{self, RowRuns, Run};
+use crate::colour::{luminance, LUMINANCE};
+use crate::frame::{channel_mask, row_has_clipped, Frame, CLIPPED_CODE};
 
 /// The grid the frame is sampled to (module docs): its nominal width and height.
 pub const GRID_W: usize = 256;
@@ -97,8 +99,10 @@ pub type Features = [f32; N_FEATURES];
 /// One blob of the current frame.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Blob {
-    /// Its grid pixels: `BlobScan::pixels()[start..start + len]` (index `y · grid_w + x`).
-    pub start: u32,
+    /// Its runs: `BlobScan::runs()[first..first + runs]`, in row-major order.
+    pub first: u32,
+    pub runs: u32,
+    /// Its grid pixels.
     pub len: u32,
     /// Mean linear RGB of its pixels as read (each channel ≤ 1).
     pub read: [f32; 3],
@@ -106,22 +110,65 @@ pub struct Blob {
     pub row: Option<u32>,
 }
 
-/// Per-blob pixel statistics gathered while labelling.
+/// Fixed-point unit of the pixel sums (module docs, "Cost"): 2⁴⁰ per unit of linear value. The
+/// smallest non-zero term, the blue luminance weight of code 1 (2.2·10⁻⁵ > 2⁻¹⁶), has no bit
+/// below 2⁻³⁹, and a sum over a 2²²-pixel grid stays below 2⁶².
+const FIXED: f64 = (1u64 << 40) as f64;
+
+/// A code's linear value and its luminance term in each byte position of a pixel (the weight of
+/// the channel the frame's format keeps there), in fixed point.
 #[derive(Clone, Copy, Debug, Default)]
+struct CodeValue {
+    lin: u64,
+    lum: [u64; 3],
+}
+
+/// A fixed-point sum as a value.
+#[inline]
+fn value(sum: u64) -> f32 {
+    (sum as f64 / FIXED) as f32
+}
+/// A fixed-point sum over `n` pixels as their mean.
+#[inline]
+fn mean(sum: u64, n: u32) -> f32 {
+    (sum as f64 / FIXED / f64::from(n)) as f32
+}
+
+/// Per-blob pixel statistics gathered from its runs.
+#[derive(Clone, Copy, Debug)]
 struct PixelStats {
     n: u32,
-    read: [f32; 3],
-    read_min: f32,
+    read: [u64; 3],
+    read_min: u64,
     clipped: [u32; 3],
     all: u32,
     border: u32,
-    sum_y: f32,
+    /// Pixels with all 8 neighbours clipped (the rest are its boundary).
+    interior: u32,
+    sum_y: u64,
     x0: u32,
     x1: u32,
     y0: u32,
     y1: u32,
-    boundary_start: u32,
-    boundary_len: u32,
+}
+
+impl Default for PixelStats {
+    fn default() -> Self {
+        PixelStats {
+            n: 0,
+            read: [0; 3],
+            read_min: 0,
+            clipped: [0; 3],
+            all: 0,
+            border: 0,
+            interior: 0,
+            sum_y: 0,
+            x0: u32::MAX,
+            x1: 0,
+            y0: u32::MAX,
+            y1: 0,
+        }
+    }
 }
 
 /// The blob scanner (module docs): owns every buffer, reused from frame to frame.
@@ -130,22 +177,21 @@ pub struct BlobScan {
     step: usize,
     gw: usize,
     gh: usize,
-    /// Label stamps: pixel `p` belongs to blob `b` of this frame when `label[p] == base + b`.
-    label: Vec<u32>,
-    base: u32,
-    next_label: u32,
-    /// Ring stamps: pixel `p` has been reached by the current blob's rings when `ring[p] == ring_stamp`.
-    ring: Vec<u32>,
-    ring_stamp: u32,
-    /// The grid's 8-bit R, G, B, filled for the rows within [`RINGS`] of a row with a clipped
-    /// pixel (the only rows the labelling and the rings read), and which rows have one.
-    grid_codes: Vec<[u8; 3]>,
-    row_clipped: Vec<bool>,
-    stack: Vec<u32>,
-    frontier: Vec<u32>,
-    next: Vec<u32>,
-    pixels: Vec<u32>,
-    boundary: Vec<u32>,
+    /// Fixed-point values of the 256 codes under the last frame's decoding table (its address)
+    /// and channel order.
+    codes: Vec<CodeValue>,
+    codes_for: (usize, [usize; 3]),
+    /// Which grid pixels of a row are clipped (scratch, one byte each).
+    flags: Vec<u8>,
+    /// Every run of clipped grid pixels, row-major, and the blob of each.
+    frame_runs: RowRuns,
+    parent: Vec<u32>,
+    run_blob: Vec<u32>,
+    /// The runs again, blob after blob.
+    runs: Vec<Run>,
+    /// Scratch of the erosion and of the rings.
+    interior: Vec<(u32, u32)>,
+    rings: [RowRuns; 2],
     stats: Vec<PixelStats>,
     blobs: Vec<Blob>,
     order: Vec<u32>,
@@ -166,9 +212,17 @@ impl BlobScan {
     pub fn blobs(&self) -> &[Blob] {
         &self.blobs
     }
-    /// Grid pixel indices of all blobs, blob after blob.
-    pub fn pixels(&self) -> &[u32] {
-        &self.pixels
+    /// The runs of all blobs, blob after blob ([`Blob::first`]).
+    pub fn runs(&self) -> &[Run] {
+        &self.runs
+    }
+    /// The runs of `blob`, in row-major order.
+    pub fn blob_runs(&self, blob: &Blob) -> &[Run] {
+        &self.runs[blob.first as usize..(blob.first + blob.runs) as usize]
+    }
+    /// The grid pixels `(x, y)` of `blob`, in row-major order.
+    pub fn blob_pixels<'s>(&'s self, blob: &Blob) -> impl Iterator<Item = (usize, usize)> + 's {
+        self.blob_runs(blob).iter().flat_map(|r| (r.x0..=r.x1).map(move |x| (x as usize, r.y as usize)))
     }
     /// The feature rows of the described blobs ([`Blob::row`]).
     pub fn features(&self) -> &[Features] {
@@ -181,158 +235,130 @@ impl BlobScan {
 
     /// Labels the clipped blobs of `frame` and describes the largest (module docs); `hfov_deg`
     /// is the camera's horizontal field of view (for the blobs' solid angle). Allocates only
-    /// when the grid grows or a frame has more blobs than any before.
+    /// when a frame has more runs or blobs than any before.
     pub fn scan(&mut self, frame: &Frame<'_>, hfov_deg: f32) {
         self.prepare(frame);
-        self.label_blobs(frame);
+        self.find_runs(frame);
+        self.label(frame);
         self.describe(frame, hfov_deg);
     }
 
-    /// Sizes the buffers for `frame`'s grid and starts a new set of stamps.
+    /// The grid of `frame`, the code values of its decoding, and an empty scan.
     fn prepare(&mut self, frame: &Frame<'_>) {
         let (w, h) = (frame.width() as usize, frame.height() as usize);
         let step = (w / GRID_W).min(h / GRID_H).max(1);
-        let (gw, gh) = (w / step, h / step);
-        let n = gw * gh;
-        if (step, gw, gh) != (self.step, self.gw, self.gh) || self.label.len() != n {
-            (self.step, self.gw, self.gh) = (step, gw, gh);
-            self.label = vec![0; n];
-            self.ring = vec![0; n];
-            self.grid_codes = vec![[0; 3]; n];
-            self.row_clipped = vec![false; gh];
-            self.next_label = 1;
-            self.ring_stamp = 0;
+        (self.step, self.gw, self.gh) = (step, w / step, h / step);
+        let (lut, offs) = frame.linear_table_and_offsets();
+        debug_assert!(
+            offs.iter().all(|&o| o < 3),
+            "R, G, B in the first three bytes (clipped_flags, Pixels)"
+        );
+        if self.codes_for != (lut.as_ptr() as usize, offs) || self.codes.len() != 256 {
+            let fixed = |v: f32, k: f32| (f64::from(k) * f64::from(v) * FIXED).round() as u64;
+            // The weight of the channel at byte position j.
+            let weight: [f32; 3] =
+                std::array::from_fn(|j| LUMINANCE[offs.iter().position(|&o| o == j).unwrap_or(0)]);
+            self.codes = lut
+                .iter()
+                .map(|&v| CodeValue { lin: fixed(v, 1.0), lum: weight.map(|k| fixed(v, k)) })
+                .collect();
+            self.codes_for = (lut.as_ptr() as usize, offs);
         }
-        // Stamps are never cleared per frame; before they could wrap, start over.
-        if self.next_label > u32::MAX - n as u32 - 1 {
-            self.label.fill(0);
-            self.next_label = 1;
-        }
-        self.base = self.next_label;
+        self.flags.resize(self.gw, 0);
         self.blobs.clear();
         self.stats.clear();
-        self.pixels.clear();
-        self.boundary.clear();
+        self.runs.clear();
         self.features.clear();
         self.clipped_total = 0;
     }
 
-    /// The 8-bit R, G, B of grid pixel `(x, y)` of a row that [`BlobScan::fill_rows`] filled.
-    #[inline]
-    fn codes(&self, x: usize, y: usize) -> [u8; 3] {
-        self.grid_codes[y * self.gw + x]
-    }
-
-    /// Marks the grid rows with a clipped pixel and copies the codes of the rows within
-    /// [`RINGS`] of one: a table read per neighbour instead of a walk into the caller's buffer.
-    fn fill_rows(&mut self, frame: &Frame<'_>, offs: [usize; 3], bpp: usize, mask: &[u8; 64]) {
-        let (gw, gh, step) = (self.gw, self.gh, self.step);
-        for y in 0..gh {
-            self.row_clipped[y] = row_has_clipped(frame.row_bytes(y * step), mask);
+    /// Every row's runs of clipped grid pixels into `frame_runs`.
+    fn find_runs(&mut self, frame: &Frame<'_>) {
+        let (_, offs) = frame.linear_table_and_offsets();
+        let bpp = frame.format().bytes_per_pixel();
+        let mask = channel_mask(bpp, offs);
+        let (gw, stride) = (self.gw, self.step * bpp);
+        self.frame_runs.start(0);
+        for y in 0..self.gh {
+            let row = frame.row_bytes(y * self.step);
+            if row_has_clipped(row, &mask) {
+                clipped_flags(row, stride, &mut self.flags[..gw]);
+                push_runs(&self.flags[..gw], y as u32, &mut self.frame_runs.runs);
+            }
+            self.frame_runs.end_row();
         }
-        let mut last_clipped: Option<usize> = None;
-        let mut next_clipped = (0..gh).find(|&y| self.row_clipped[y]);
-        for y in 0..gh {
-            if self.row_clipped[y] {
-                last_clipped = Some(y);
-            }
-            if next_clipped.is_some_and(|n| n < y) {
-                next_clipped = (y..gh).find(|&r| self.row_clipped[r]);
-            }
-            let near =
-                last_clipped.is_some_and(|l| y - l <= RINGS) || next_clipped.is_some_and(|n| n - y <= RINGS);
-            if !near {
-                continue;
-            }
-            let row = frame.row_bytes(y * step);
-            for (x, c) in self.grid_codes[y * gw..(y + 1) * gw].iter_mut().enumerate() {
-                let o = x * step * bpp;
-                *c = [row[o + offs[0]], row[o + offs[1]], row[o + offs[2]]];
-            }
-        }
-    }
-
-    /// The 8-bit R, G, B of grid pixel `(x, y)`, read from the frame (any row).
-    #[inline]
-    fn frame_codes(&self, frame: &Frame<'_>, offs: [usize; 3], bpp: usize, x: usize, y: usize) -> [u8; 3] {
-        let row = frame.row_bytes(y * self.step);
-        let o = x * self.step * bpp;
-        [row[o + offs[0]], row[o + offs[1]], row[o + offs[2]]]
     }
 
     /// The labelling pass: every 8-connected set of clipped grid pixels becomes a blob, with its
-    /// pixel statistics and boundary (the pixels with an unclipped or missing neighbour).
-    fn label_blobs(&mut self, frame: &Frame<'_>) {
-        let (lut, offs) = frame.linear_table_and_offsets();
-        let bpp = frame.format().bytes_per_pixel();
-        let mask = channel_mask(bpp, offs);
-        self.fill_rows(frame, offs, bpp, &mask);
-        let (gw, gh) = (self.gw, self.gh);
+    /// pixel statistics ([`super::runs`] for the labelling and the boundary).
+    fn label(&mut self, frame: &Frame<'_>) {
+        let count = runs::label(&self.frame_runs, &mut self.parent, &mut self.run_blob) as usize;
+        self.stats.resize(count, PixelStats::default());
+        let (_, offs) = frame.linear_table_and_offsets();
+        let stride = self.step * frame.format().bytes_per_pixel();
+        let (gw, gh) = (self.gw as u32, self.gh as u32);
         for y in 0..gh {
-            if !self.row_clipped[y] {
+            let here = self.frame_runs.row_start(y)..self.frame_runs.row_start(y + 1);
+            if here.is_empty() {
                 continue;
             }
-            for x in 0..gw {
-                let p = y * gw + x;
-                if self.label[p] >= self.base || !is_clipped(self.codes(x, y)) {
-                    continue;
-                }
-                let stamp = self.base + self.blobs.len() as u32;
-                let start = self.pixels.len() as u32;
-                let mut st = PixelStats {
-                    x0: x as u32,
-                    x1: x as u32,
-                    y0: y as u32,
-                    y1: y as u32,
-                    boundary_start: self.boundary.len() as u32,
-                    ..PixelStats::default()
+            let row = frame.row_bytes(y as usize * self.step);
+            for i in here {
+                let r = self.frame_runs.runs[i];
+                let st = &mut self.stats[self.run_blob[i] as usize];
+                let len = r.len();
+                st.n += len;
+                st.sum_y += u64::from(len) * u64::from(y);
+                (st.x0, st.x1) = (st.x0.min(r.x0), st.x1.max(r.x1));
+                (st.y0, st.y1) = (st.y0.min(y), st.y1.max(y));
+                st.border += if y == 0 || y + 1 == gh {
+                    len
+                } else {
+                    u32::from(r.x0 == 0) + u32::from(r.x1 + 1 == gw && r.x1 > 0)
                 };
-                self.label[p] = stamp;
-                self.stack.push(p as u32);
-                while let Some(q) = self.stack.pop() {
-                    let (qx, qy) = (q as usize % gw, q as usize / gw);
-                    self.pixels.push(q);
-                    let c = self.codes(qx, qy);
-                    let lin = c.map(|v| lut[v as usize]);
-                    st.n += 1;
-                    for ch in 0..3 {
-                        st.read[ch] += lin[ch];
-                        st.clipped[ch] += u32::from(c[ch] == CLIPPED_CODE);
-                    }
-                    st.read_min += lin[0].min(lin[1]).min(lin[2]);
-                    st.all += u32::from(c.iter().all(|&v| v == CLIPPED_CODE));
-                    st.sum_y += qy as f32;
-                    (st.x0, st.x1) = (st.x0.min(qx as u32), st.x1.max(qx as u32));
-                    (st.y0, st.y1) = (st.y0.min(qy as u32), st.y1.max(qy as u32));
-                    let on_border = qx == 0 || qy == 0 || qx + 1 == gw || qy + 1 == gh;
-                    st.border += u32::from(on_border);
-                    let mut boundary = on_border;
-                    for ny in qy.saturating_sub(1)..=(qy + 1).min(gh - 1) {
-                        for nx in qx.saturating_sub(1)..=(qx + 1).min(gw - 1) {
-                            let r = ny * gw + nx;
-                            if self.label[r] == stamp {
-                                continue;
-                            }
-                            if is_clipped(self.codes(nx, ny)) {
-                                self.label[r] = stamp;
-                                self.stack.push(r as u32);
-                            } else {
-                                boundary = true;
-                            }
-                        }
-                    }
-                    if boundary {
-                        self.boundary.push(q);
-                    }
+                let px = run_bytes(row, &r, stride);
+                let sums = match stride {
+                    3 => run_sums::<3>(px, stride, &self.codes),
+                    4 => run_sums::<4>(px, stride, &self.codes),
+                    _ => run_sums::<0>(px, stride, &self.codes),
+                };
+                // Byte positions to channels.
+                for (ch, &o) in offs.iter().enumerate() {
+                    st.read[ch] += sums.read[o];
+                    st.clipped[ch] += sums.clipped[o];
                 }
-                st.boundary_len = self.boundary.len() as u32 - st.boundary_start;
-                let inv = 1.0 / st.n as f32;
-                self.blobs.push(Blob { start, len: st.n, read: st.read.map(|v| v * inv), row: None });
-                self.stats.push(st);
-                self.clipped_total += st.n as usize;
+                st.read_min += sums.read_min;
+                st.all += sums.all;
             }
         }
-        self.next_label = self.base + self.blobs.len() as u32;
+        let (stats, run_blob) = (&mut self.stats, &self.run_blob);
+        runs::count_interior(&self.frame_runs, gh, &mut self.interior, |i, n| {
+            stats[run_blob[i] as usize].interior += n;
+        });
+        // The runs grouped by blob (a counting sort, stable: row-major within a blob).
+        for st in &self.stats {
+            self.blobs.push(Blob {
+                first: 0,
+                runs: 0,
+                len: st.n,
+                read: st.read.map(|s| mean(s, st.n)),
+                row: None,
+            });
+            self.clipped_total += st.n as usize;
+        }
+        for &b in &self.run_blob {
+            self.blobs[b as usize].runs += 1;
+        }
+        let mut first = 0;
+        for blob in &mut self.blobs {
+            (blob.first, first, blob.runs) = (first, first + blob.runs, 0);
+        }
+        self.runs.resize(self.frame_runs.runs.len(), Run::default());
+        for (r, &b) in self.frame_runs.runs.iter().zip(&self.run_blob) {
+            let blob = &mut self.blobs[b as usize];
+            self.runs[(blob.first + blob.runs) as usize] = *r;
+            blob.runs += 1;
+        }
     }
 
     /// Features of the [`MAX_BLOBS`] largest blobs (module docs).
@@ -341,13 +367,15 @@ impl BlobScan {
             return;
         }
         let (lut, offs) = frame.linear_table_and_offsets();
-        let bpp = frame.format().bytes_per_pixel();
+        let stride = self.step * frame.format().bytes_per_pixel();
         let (gw, gh) = (self.gw, self.gh);
         // The frame: mean luminance and bright tail on a sparse subsample.
         let (mut sum, mut bright, mut count) = (0.0f32, 0u32, 0u32);
         for y in (FRAME_SAMPLE / 2..gh).step_by(FRAME_SAMPLE) {
+            let row = frame.row_bytes(y * self.step);
             for x in (FRAME_SAMPLE / 2..gw).step_by(FRAME_SAMPLE) {
-                let c = self.frame_codes(frame, offs, bpp, x, y);
+                let p = &row[x * stride..];
+                let c = [p[offs[0]], p[offs[1]], p[offs[2]]];
                 sum += luminance(c.map(|v| lut[v as usize]));
                 bright += u32::from(c[0].max(c[1]).max(c[2]) >= BRIGHT_CODE);
                 count += 1;
@@ -369,9 +397,9 @@ impl BlobScan {
         self.order.clear();
         self.order.extend(0..self.blobs.len() as u32);
         if self.order.len() > MAX_BLOBS {
-            let stats = &self.stats;
+            let blobs = &self.blobs;
             self.order.select_nth_unstable_by(MAX_BLOBS - 1, |&a, &b| {
-                stats[b as usize].n.cmp(&stats[a as usize].n).then(a.cmp(&b))
+                blobs[b as usize].len.cmp(&blobs[a as usize].len).then(a.cmp(&b))
             });
             self.order.truncate(MAX_BLOBS);
             self.order.sort_unstable();
@@ -384,17 +412,16 @@ impl BlobScan {
             let (bw, bh) = ((st.x1 - st.x0 + 1) as f32, (st.y1 - st.y0 + 1) as f32);
             let read = self.blobs[b].read;
             let ring_ln = rings.lum.map(|l| l.max(LUM_FLOOR).ln());
-            let rim = rings.rim;
-            let (rim_g, rim_r, rim_b) = (rim[1].max(LUM_FLOOR), rim[0].max(LUM_FLOOR), rim[2].max(LUM_FLOOR));
+            let rim = rings.rim.map(|v| v.max(LUM_FLOOR));
             let row: Features = [
                 n.ln(),
                 (n / grid_px).ln(),
                 (n * pixel_sr).ln(),
                 (bw / bh).ln(),
                 n / (bw * bh),
-                st.boundary_len as f32 / n,
+                (st.n - st.interior) as f32 / n,
                 st.border as f32 / n,
-                (st.sum_y / n + 0.5) / gh as f32,
+                (st.sum_y as f32 / n + 0.5) / gh as f32,
                 st.clipped[0] as f32 / n,
                 st.clipped[1] as f32 / n,
                 st.clipped[2] as f32 / n,
@@ -402,7 +429,7 @@ impl BlobScan {
                 read[0],
                 read[1],
                 read[2],
-                st.read_min / n,
+                mean(st.read_min, st.n),
                 ring_ln[0],
                 ring_ln[1],
                 ring_ln[2],
@@ -410,8 +437,8 @@ impl BlobScan {
                 rings.ring1_max.max(LUM_FLOOR).ln(),
                 ring_ln[0] - ring_ln[1],
                 ring_ln[0] - ring_ln[3],
-                (rim_r / rim_g).ln(),
-                (rim_b / rim_g).ln(),
+                (rim[0] / rim[1]).ln(),
+                (rim[2] / rim[1]).ln(),
                 (rings.ring1_count.max(1) as f32 / n).ln(),
                 frame_features[0],
                 frame_features[1],
@@ -425,65 +452,60 @@ impl BlobScan {
     }
 
     /// The rings of blob `b` (module docs): mean luminance of each, the brightest pixel of the
-    /// first, the mean RGB of the first two (the rim), and the first ring's size.
+    /// first, the mean RGB of the first two (the rim), and the first ring's size. Ring `d` is
+    /// the blob dilated `d` times less dilated `d − 1` times ([`super::runs`]).
     fn rings(&mut self, frame: &Frame<'_>, b: usize) -> Rings {
-        let (lut, _) = frame.linear_table_and_offsets();
-        let (gw, gh) = (self.gw, self.gh);
-        if self.ring_stamp == u32::MAX {
-            self.ring.fill(0);
-            self.ring_stamp = 0;
-        }
-        self.ring_stamp += 1;
-        let stamp = self.ring_stamp;
-        let st = self.stats[b];
+        let (_, offs) = frame.linear_table_and_offsets();
+        let stride = self.step * frame.format().bytes_per_pixel();
+        let (gw, gh) = (self.gw as u32, self.gh as u32);
         let blob = self.blobs[b];
-        for &p in &self.pixels[blob.start as usize..(blob.start + blob.len) as usize] {
-            self.ring[p as usize] = stamp;
+        let [mut inner, mut outer] = std::mem::take(&mut self.rings);
+        // The blob as a set: its runs are row-major, on consecutive rows (it is connected).
+        let runs = &self.runs[blob.first as usize..(blob.first + blob.runs) as usize];
+        inner.start(runs[0].y);
+        for (k, r) in runs.iter().enumerate() {
+            inner.runs.push(*r);
+            if runs.get(k + 1).is_none_or(|next| next.y != r.y) {
+                inner.end_row();
+            }
         }
-        self.frontier.clear();
-        self.frontier.extend_from_slice(
-            &self.boundary[st.boundary_start as usize..(st.boundary_start + st.boundary_len) as usize],
-        );
         let mut out = Rings::default();
-        let (mut rim, mut rim_n) = ([0.0f32; 3], 0u32);
+        let (mut rim, mut rim_n) = ([0u64; 3], 0u32);
         for d in 0..RINGS {
-            self.next.clear();
-            let (mut sum, mut count) = (0.0f32, 0u32);
-            for i in 0..self.frontier.len() {
-                let p = self.frontier[i] as usize;
-                let (px, py) = (p % gw, p / gw);
-                for ny in py.saturating_sub(1)..=(py + 1).min(gh - 1) {
-                    for nx in px.saturating_sub(1)..=(px + 1).min(gw - 1) {
-                        let q = ny * gw + nx;
-                        if self.ring[q] == stamp {
-                            continue;
-                        }
-                        self.ring[q] = stamp;
-                        self.next.push(q as u32);
-                        let c = self.codes(nx, ny).map(|v| lut[v as usize]);
-                        let l = luminance(c);
-                        sum += l;
-                        count += 1;
-                        if d == 0 {
-                            out.ring1_max = out.ring1_max.max(l);
-                        }
-                        if d < 2 {
-                            for ch in 0..3 {
-                                rim[ch] += c[ch];
-                            }
-                            rim_n += 1;
-                        }
-                    }
+            runs::dilate(&inner, gw, gh, &mut outer);
+            let mut ring = RingSums::default();
+            runs::for_each_difference(&outer, &inner, |y, x0, x1| {
+                let row = frame.row_bytes(y as usize * self.step);
+                let px = run_bytes(row, &Run { y, x0, x1 }, stride);
+                // Ring 1 wants its brightest pixel and the rim, ring 2 the rim, the others less.
+                match (d, stride) {
+                    (0, 3) => ring.add::<3, true, true>(px, stride, &self.codes),
+                    (0, 4) => ring.add::<4, true, true>(px, stride, &self.codes),
+                    (0, _) => ring.add::<0, true, true>(px, stride, &self.codes),
+                    (1, 3) => ring.add::<3, false, true>(px, stride, &self.codes),
+                    (1, 4) => ring.add::<4, false, true>(px, stride, &self.codes),
+                    (1, _) => ring.add::<0, false, true>(px, stride, &self.codes),
+                    (_, 3) => ring.add::<3, false, false>(px, stride, &self.codes),
+                    (_, 4) => ring.add::<4, false, false>(px, stride, &self.codes),
+                    _ => ring.add::<0, false, false>(px, stride, &self.codes),
                 }
-            }
+            });
             // A ring with no pixel (a blob filling the frame) reads as the clip level.
-            out.lum[d] = if count > 0 { sum / count as f32 } else { 1.0 };
+            out.lum[d] = if ring.count > 0 { mean(ring.lum, ring.count) } else { 1.0 };
             if d == 0 {
-                out.ring1_count = count;
+                (out.ring1_count, out.ring1_max) = (ring.count, value(ring.max));
             }
-            std::mem::swap(&mut self.frontier, &mut self.next);
+            if d < 2 {
+                for (sum, r) in rim.iter_mut().zip(ring.rim) {
+                    *sum += r;
+                }
+                rim_n += ring.count;
+            }
+            std::mem::swap(&mut inner, &mut outer);
         }
-        out.rim = if rim_n > 0 { rim.map(|v| v / rim_n as f32) } else { [1.0; 3] };
+        // Byte positions to channels.
+        out.rim = if rim_n > 0 { offs.map(|j| mean(rim[j], rim_n)) } else { [1.0; 3] };
+        self.rings = [inner, outer];
         out
     }
 }
@@ -497,150 +519,123 @@ struct Rings {
     rim: [f32; 3],
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::frame::{Encoding, Origin, PixelFormat};
+/// The bytes of the grid pixels of `r` in `row` (grid pixels `stride` bytes apart): whole
+/// strides, which the row always holds (the grid is `⌊W / step⌋` wide).
+#[inline]
+fn run_bytes<'r>(row: &'r [u8], r: &Run, stride: usize) -> &'r [u8] {
+    &row[r.x0 as usize * stride..(r.x1 as usize + 1) * stride]
+}
 
-    /// A `w × h` RGB8 frame of code `bg` with the listed pixels set to `code`.
-    fn frame_with(w: usize, h: usize, bg: [u8; 3], px: &[(usize, usize, [u8; 3])]) -> Vec<u8> {
-        let mut buf: Vec<u8> = (0..w * h).flat_map(|_| bg).collect();
-        for &(x, y, c) in px {
-            buf[(y * w + x) * 3..][..3].copy_from_slice(&c);
+/// The first three bytes of every pixel of `px`, `S` bytes apart (`S = 0`: `stride`): a
+/// constant `S` lets the compiler drop the bounds checks of the pixel loops.
+#[inline(always)]
+fn pixels<const S: usize>(px: &[u8], stride: usize) -> impl Iterator<Item = [u8; 3]> + '_ {
+    px.chunks_exact(if S > 0 { S } else { stride }).map(|p| [p[0], p[1], p[2]])
+}
+
+/// One run's clip pattern and readings, by byte position (fixed point).
+#[derive(Default)]
+struct RunSums {
+    read: [u64; 3],
+    clipped: [u32; 3],
+    read_min: u64,
+    all: u32,
+}
+
+#[inline(always)]
+fn run_sums<const S: usize>(px: &[u8], stride: usize, codes: &[CodeValue]) -> RunSums {
+    let mut s = RunSums::default();
+    for c in pixels::<S>(px, stride) {
+        for j in 0..3 {
+            s.read[j] += codes[c[j] as usize].lin;
+            s.clipped[j] += u32::from(c[j] == CLIPPED_CODE);
         }
-        buf
+        s.read_min += codes[c[0].min(c[1]).min(c[2]) as usize].lin;
+        s.all += u32::from(c[0] & c[1] & c[2] == CLIPPED_CODE);
     }
+    s
+}
 
-    fn square(x0: usize, y0: usize, side: usize, c: [u8; 3]) -> Vec<(usize, usize, [u8; 3])> {
-        (0..side * side).map(|i| (x0 + i % side, y0 + i / side, c)).collect()
-    }
+/// One ring's sums (fixed point; the rim by byte position).
+#[derive(Default)]
+struct RingSums {
+    lum: u64,
+    count: u32,
+    max: u64,
+    rim: [u64; 3],
+}
 
-    fn feature(scan: &BlobScan, blob: usize, name: &str) -> f32 {
-        let i = FEATURE_NAMES.iter().position(|n| *n == name).unwrap();
-        scan.features()[scan.blobs()[blob].row.unwrap() as usize][i]
-    }
-
-    #[test]
-    fn a_white_square_on_grey_has_its_closed_form_features() {
-        let (w, h) = (256, 192);
-        let grey = [100u8, 120, 140];
-        let buf = frame_with(w, h, grey, &square(103, 51, 3, [255; 3]));
-        let frame = Frame::rgb_tight(&buf, w as u32, h as u32).unwrap();
-        let mut scan = BlobScan::new();
-        scan.scan(&frame, 75.0);
-        assert_eq!(scan.grid(), (1, 256, 192));
-        assert_eq!(scan.blobs().len(), 1);
-        assert_eq!(scan.clipped_pixels(), 9);
-        let lut = crate::colour::srgb8_to_linear_table();
-        let g = grey.map(|v| lut[v as usize]);
-        let f = |n: &str| feature(&scan, 0, n);
-        assert!((f("ln_pixels") - 9f32.ln()).abs() < 1e-6);
-        assert!((f("ln_share") - (9.0 / (256.0 * 192.0f32)).ln()).abs() < 1e-5);
-        let t = 2.0 * 37.5f32.to_radians().tan() / 256.0;
-        assert!((f("ln_solid_angle") - (9.0 * t * t).ln()).abs() < 1e-5);
-        assert_eq!((f("ln_bbox_aspect"), f("fill")), (0.0, 1.0));
-        assert!((f("boundary_share") - 8.0 / 9.0).abs() < 1e-6);
-        assert_eq!(f("border_share"), 0.0);
-        assert!((f("centre_v") - 52.5 / 192.0).abs() < 1e-6);
-        for n in ["clip_r", "clip_g", "clip_b", "clip_all", "read_r", "read_g", "read_b", "read_min"] {
-            assert_eq!(f(n), 1.0, "{n}");
-        }
-        // Every ring is the grey background: no falloff, the grey's colour, and a first ring of
-        // the 16 pixels around a 3×3 square.
-        for d in 1..=4 {
-            assert!((f(&format!("ln_ring{d}")) - luminance(g).ln()).abs() < 1e-5);
-        }
-        assert!((f("ln_ring1_max") - luminance(g).ln()).abs() < 1e-5);
-        assert!(f("falloff_12").abs() < 1e-6 && f("falloff_14").abs() < 1e-6);
-        assert!((f("rim_ln_rg") - (g[0] / g[1]).ln()).abs() < 1e-5);
-        assert!((f("rim_ln_bg") - (g[2] / g[1]).ln()).abs() < 1e-5);
-        assert!((f("ln_ring1_per_pixel") - (16.0f32 / 9.0).ln()).abs() < 1e-6);
-        assert!((f("frame_ln_blobs") - 2f32.ln()).abs() < 1e-6);
-        assert!(
-            (f("frame_ln_mean") - luminance(g).ln()).abs() < 1e-4,
-            "the subsample (every 4th pixel from 2) misses the square"
-        );
-        assert_eq!((f("frame_bright"), f("share_of_clipped")), (0.0, 1.0));
-    }
-
-    #[test]
-    fn clip_pattern_falloff_connectivity_and_the_frame_edge() {
-        let (w, h) = (64, 48);
-        let mut px = vec![(10, 10, [255, 200, 255]), (11, 11, [255, 255, 255])]; // diagonal: one blob
-        px.extend([(12, 10, [255, 128, 0])]); // touches (11, 11) diagonally
-        px.extend(square(0, 30, 3, [255, 255, 0])); // on the left edge
-        for x in 9..=13 {
-            // A bright first ring above the first blob.
-            px.push((x, 9, [250, 250, 250]));
-        }
-        let buf = frame_with(w, h, [20, 20, 20], &px);
-        let frame = Frame::rgb_tight(&buf, w as u32, h as u32).unwrap();
-        let mut scan = BlobScan::new();
-        scan.scan(&frame, 75.0);
-        assert_eq!(scan.blobs().len(), 2);
-        let f = |b, n| feature(&scan, b, n);
-        assert!((f(0, "clip_r") - 1.0).abs() < 1e-6);
-        assert!((f(0, "clip_g") - 1.0 / 3.0).abs() < 1e-6 && (f(0, "clip_b") - 2.0 / 3.0).abs() < 1e-6);
-        assert!((f(0, "clip_all") - 1.0 / 3.0).abs() < 1e-6);
-        let lut = crate::colour::srgb8_to_linear_table();
-        assert!((f(0, "read_min") - (lut[200] + 1.0) / 3.0).abs() < 1e-6);
-        assert!(f(0, "falloff_12") > 1.0, "a bright rim falls off");
-        assert!(f(0, "ln_ring1_max") > f(0, "ln_ring2"));
-        assert!((f(1, "border_share") - 3.0 / 9.0).abs() < 1e-6);
-        assert_eq!(f(1, "clip_b"), 0.0);
-        assert!((f(1, "share_of_clipped") - 9.0 / 12.0).abs() < 1e-6);
-        // Labels are stamps: a second scan of another frame starts afresh.
-        let buf2 = frame_with(w, h, [20, 20, 20], &square(30, 30, 2, [255; 3]));
-        scan.scan(&Frame::rgb_tight(&buf2, w as u32, h as u32).unwrap(), 75.0);
-        assert_eq!((scan.blobs().len(), scan.clipped_pixels()), (1, 4));
-    }
-
-    #[test]
-    fn a_large_frame_reads_its_grid_and_layouts_agree() {
-        // 1024×768 = 4 × (256×192): step 4, the grid is every 4th pixel.
-        let (w, h) = (1024usize, 768usize);
-        let buf = frame_with(w, h, [60, 60, 60], &square(400, 200, 20, [255; 3]));
-        let frame = Frame::rgb_tight(&buf, w as u32, h as u32).unwrap();
-        let mut scan = BlobScan::new();
-        scan.scan(&frame, 75.0);
-        assert_eq!(scan.grid(), (4, 256, 192));
-        assert_eq!(scan.clipped_pixels(), 25, "a 20-pixel square is 5×5 grid pixels");
-        // The same pixels as BGRA, bottom-up: the same features.
-        let mut bgra = vec![0u8; w * h * 4];
-        for y in 0..h {
-            for x in 0..w {
-                let s = &buf[(y * w + x) * 3..][..3];
-                bgra[((h - 1 - y) * w + x) * 4..][..4].copy_from_slice(&[s[2], s[1], s[0], 7]);
+impl RingSums {
+    /// Adds the pixels of `px` (its brightest pixel when `MAX`, its RGB when `RIM`).
+    #[inline(always)]
+    fn add<const S: usize, const MAX: bool, const RIM: bool>(
+        &mut self,
+        px: &[u8],
+        stride: usize,
+        codes: &[CodeValue],
+    ) {
+        for c in pixels::<S>(px, stride) {
+            let v = c.map(|b| codes[b as usize]);
+            let l = v[0].lum[0] + v[1].lum[1] + v[2].lum[2];
+            self.lum += l;
+            self.count += 1;
+            if MAX {
+                self.max = self.max.max(l);
+            }
+            if RIM {
+                for (sum, c) in self.rim.iter_mut().zip(&v) {
+                    *sum += c.lin;
+                }
             }
         }
-        let f2 = Frame::new(
-            &bgra,
-            w as u32,
-            h as u32,
-            w * 4,
-            PixelFormat::Bgra8,
-            Origin::BottomLeft,
-            Encoding::Srgb,
-        )
-        .unwrap();
-        let mut scan2 = BlobScan::new();
-        scan2.scan(&f2, 75.0);
-        assert_eq!(scan.features(), scan2.features());
-    }
-
-    #[test]
-    fn only_the_largest_blobs_are_described() {
-        let (w, h) = (256, 192);
-        // 400 isolated specks (every 4th pixel of a 80×20 block region) and one 3×3 lamp.
-        let mut px: Vec<_> = (0..400).map(|i| (4 * (i % 50) + 20, 4 * (i / 50) + 100, [255u8; 3])).collect();
-        px.extend(square(10, 10, 3, [255; 3]));
-        let buf = frame_with(w, h, [30, 30, 30], &px);
-        let mut scan = BlobScan::new();
-        scan.scan(&Frame::rgb_tight(&buf, w as u32, h as u32).unwrap(), 75.0);
-        assert_eq!(scan.blobs().len(), 401);
-        assert_eq!(scan.features().len(), MAX_BLOBS);
-        assert!(scan.blobs()[0].row.is_some(), "the lamp is described");
-        assert_eq!(scan.blobs().iter().filter(|b| b.row.is_some()).count(), MAX_BLOBS);
-        assert!(scan.features().iter().flatten().all(|v| v.is_finite()));
     }
 }
+
+/// `out[x]` = 1 where grid pixel `x` of `row` (pixels `stride` bytes apart) has a channel at
+/// [`CLIPPED_CODE`], else 0. Every format keeps R, G and B in its first three bytes (in some
+/// order), so the test is their maximum; written per pixel size so that it vectorises.
+fn clipped_flags(row: &[u8], stride: usize, out: &mut [u8]) {
+    #[inline(always)]
+    fn flags<const S: usize>(row: &[u8], out: &mut [u8]) {
+        for (o, p) in out.iter_mut().zip(row.chunks_exact(S)) {
+            *o = u8::from(p[0].max(p[1]).max(p[2]) == CLIPPED_CODE);
+        }
+    }
+    match stride {
+        3 => flags::<3>(row, out),
+        4 => flags::<4>(row, out),
+        _ => {
+            for (o, p) in out.iter_mut().zip(row.chunks(stride)) {
+                *o = u8::from(p[0].max(p[1]).max(p[2]) == CLIPPED_CODE);
+            }
+        }
+    }
+}
+
+/// The runs of the set bytes of `flags` (row `y`), appended to `out`; eight clear bytes are
+/// skipped at a time.
+fn push_runs(flags: &[u8], y: u32, out: &mut Vec<Run>) {
+    let mut x = 0;
+    while x < flags.len() {
+        if let Some(word) = flags.get(x..x + 8) {
+            if u64::from_ne_bytes(word.try_into().expect("8 bytes")) == 0 {
+                x += 8;
+                continue;
+            }
+        }
+        if flags[x] == 0 {
+            x += 1;
+            continue;
+        }
+        let x0 = x;
+        while x < flags.len() && flags[x] != 0 {
+            x += 1;
+        }
+        out.push(Run { y, x0: x0 as u32, x1: x as u32 - 1 });
+    }
+}
+
+#[cfg(test)]
+mod reference;
+#[cfg(test)]
+mod tests;

@@ -107,6 +107,7 @@ pub struct HiddenLight {
     /// Grid column / row → cell column / row of the last layout.
     col_cell: Vec<u32>,
     row_cell: Vec<u32>,
+    col_end: Vec<u32>,
     layout: (usize, usize, usize, usize),
     /// Per head, its output for every described blob (scratch).
     outputs: [Vec<f32>; 5],
@@ -128,6 +129,7 @@ impl HiddenLight {
             cells: Vec::new(),
             col_cell: Vec::new(),
             row_cell: Vec::new(),
+            col_end: Vec::new(),
             layout: (0, 0, 0, 0),
             outputs: Default::default(),
             uncertainty: true,
@@ -227,6 +229,13 @@ impl HiddenLight {
             // The cell of source column x is the largest c with ⌊c·W/cols⌋ ≤ x.
             self.col_cell = (0..gw).map(|gx| (((gx * step + 1) * cols - 1) / w) as u32).collect();
             self.row_cell = (0..gh).map(|gy| (((gy * step + 1) * rows - 1) / h) as u32).collect();
+            // The last grid column of each column's cell (cells are runs of columns).
+            self.col_end = (0..gw as u32).collect();
+            for gx in (0..gw.saturating_sub(1)).rev() {
+                if self.col_cell[gx] == self.col_cell[gx + 1] {
+                    self.col_end[gx] = self.col_end[gx + 1];
+                }
+            }
             self.layout = (gw, gh, cols, rows);
         }
         let mut cells = std::mem::take(&mut self.cells);
@@ -234,22 +243,28 @@ impl HiddenLight {
         self.cells = cells;
     }
 
-    /// Adds every clipped grid pixel's estimate to its cell of `cells` (the last layout).
+    /// Adds every clipped grid pixel's estimate to its cell of `cells` (the last layout), a
+    /// run's pixels cell by cell.
     fn gather_into(&self, estimates: &[BlobEstimate], cells: &mut Vec<HiddenCell>) {
-        let (gw, _, cols, rows) = self.layout;
+        let (_, _, cols, rows) = self.layout;
         cells.clear();
         cells.resize(cols * rows, HiddenCell::default());
-        let pixels = self.scan.pixels();
         for (blob, est) in self.scan.blobs().iter().zip(estimates) {
-            for &p in &pixels[blob.start as usize..(blob.start + blob.len) as usize] {
-                let (gx, gy) = (p as usize % gw, p as usize / gw);
-                let cell = &mut cells[self.row_cell[gy] as usize * cols + self.col_cell[gx] as usize];
-                cell.clipped += 1;
-                for c in 0..3 {
-                    cell.radiance[c] += est.radiance[c];
+            for run in self.scan.blob_runs(blob) {
+                let row = self.row_cell[run.y as usize] as usize * cols;
+                let mut x = run.x0 as usize;
+                while x <= run.x1 as usize {
+                    let end = (self.col_end[x] as usize).min(run.x1 as usize);
+                    let n = (end + 1 - x) as f32;
+                    let cell = &mut cells[row + self.col_cell[x] as usize];
+                    cell.clipped += (end + 1 - x) as u32;
+                    for c in 0..3 {
+                        cell.radiance[c] += n * est.radiance[c];
+                    }
+                    cell.far += n * est.p_far;
+                    cell.unsure += n * est.unsure;
+                    x = end + 1;
                 }
-                cell.far += est.p_far;
-                cell.unsure += est.unsure;
             }
         }
     }

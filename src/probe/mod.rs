@@ -106,6 +106,7 @@ pub mod forest;
 pub mod geometry;
 pub mod hidden;
 pub mod map;
+pub mod runs;
 
 use std::sync::{Arc, OnceLock};
 

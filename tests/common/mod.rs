@@ -47,3 +47,27 @@ pub fn lamp_frame(w: usize, h: usize, seed: u32, lamp_x: i32, lamp_y: i32) -> Ve
         })
         .collect()
 }
+
+/// `lamp_frame`'s gradient with `n` saturated discs of radius 1–12 px at fixed pseudo-random
+/// places (40 discs: 6,500 clipped pixels in 29 blobs — a busy frame for the hidden-light model's
+/// cost).
+pub fn busy_frame(w: usize, h: usize, n: u32) -> Vec<u8> {
+    let mut buf = lamp_frame(w, h, 3, -100, -100);
+    let mut s = 12345u32;
+    let mut next = |m: u32| {
+        s = s.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+        (s >> 8) % m
+    };
+    for _ in 0..n {
+        let (cx, cy, r) = (next(w as u32) as i32, next(h as u32) as i32, 1 + next(12) as i32);
+        for y in (cy - r).max(0)..(cy + r + 1).min(h as i32) {
+            for x in (cx - r).max(0)..(cx + r + 1).min(w as i32) {
+                if (x - cx).pow(2) + (y - cy).pow(2) <= r * r {
+                    let o = (y as usize * w + x as usize) * 4;
+                    buf[o..o + 3].copy_from_slice(&[255, 250, 240]);
+                }
+            }
+        }
+    }
+    buf
+}

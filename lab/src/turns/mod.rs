@@ -410,12 +410,12 @@ fn blob_ablations(
         let s = CONSTANT_LN_LUM.exp() / envlight::colour::luminance(e.radiance).max(1e-6);
         BlobEstimate { radiance: e.radiance.map(|v| v * s), ..*e }
     });
-    let (step, gw, _) = scan.grid();
+    let (step, _, _) = scan.grid();
     let oracle = hidden.cells_with(|i, e| {
         let b = scan.blobs()[i];
         let mut sum = [0.0f64; 3];
-        for &p in &scan.pixels()[b.start as usize..(b.start + b.len) as usize] {
-            let o = ((p as usize / gw) * step * FRAME_W + (p as usize % gw) * step) * 3;
+        for (x, y) in scan.blob_pixels(&b) {
+            let o = (y * step * FRAME_W + x * step) * 3;
             for c in 0..3 {
                 sum[c] += f64::from(lin[o + c] * k);
             }
