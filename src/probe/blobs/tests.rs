@@ -143,8 +143,8 @@ fn only_the_largest_blobs_are_described() {
 
 /// The features computed from sums of pixel values: the reference adds `f32`s in flood-fill
 /// order, whose rounding grows with a blob's size, while the run-length scan's fixed-point sums
-/// are exact; on the frames below they differ by at most 1.4·10⁻⁵ (`read_min` of the largest
-/// blobs). Every other feature comes from counts and must be bit-identical.
+/// are exact; they must agree within `assert_like_reference`'s tolerance (5·10⁻⁵, relative
+/// above 1). Every other feature comes from counts and must be bit-identical.
 const SUMMED: [&str; 13] = [
     "read_r",
     "read_g",
