@@ -134,6 +134,7 @@ pub mod geometry;
 pub mod hidden;
 pub mod map;
 pub mod radiance;
+pub mod runs;
 
 use std::sync::{Arc, OnceLock};
 
