@@ -197,6 +197,7 @@ fn reflections(c: &mut Criterion) {
             exposure: None,
             prior,
             clip_radiance: None,
+            hidden: None,
         };
         black_box(p.update(&obs).unwrap());
     };

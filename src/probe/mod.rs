@@ -128,8 +128,8 @@
 
 pub mod blobs;
 pub mod clip;
-pub mod forest;
 pub mod cubemap;
+pub mod forest;
 pub mod geometry;
 pub mod hidden;
 pub mod map;

@@ -302,13 +302,12 @@ impl RadianceField {
     pub(super) fn set_texels_for_tests(&mut self, texels: Vec<[f32; 3]>) {
         self.texels = texels;
         self.padding.pad(&self.texels, &mut self.cells);
-        self.inputs =
-            Some(FieldInputs {
-                gains: [1.0; 3],
-                fill: 1.0,
-                scales: MatchScales { hidden: 1.0, per_sr: 0.0, tail: false },
-                unsure: false,
-            });
+        self.inputs = Some(FieldInputs {
+            gains: [1.0; 3],
+            fill: 1.0,
+            scales: MatchScales { hidden: 1.0, per_sr: 0.0, tail: false },
+            unsure: false,
+        });
         self.fresh = true;
     }
 

@@ -3,8 +3,8 @@
 use std::path::PathBuf;
 use std::sync::Mutex;
 
-use envlight_lab::turns::camera::Camera;
 use envlight_lab::dataset::PreparedPanorama;
+use envlight_lab::turns::camera::Camera;
 use envlight_lab::turns::score::{self, TurnScores};
 use envlight_lab::turns::{self, figure, reflect, standard_specs, TurnOptions, TurnSpec, Variant};
 

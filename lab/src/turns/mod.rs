@@ -359,7 +359,8 @@ pub fn render_turn(
             yaw_step_deg: step,
             hfov_deg: opts.hfov_deg,
         };
-        let camera::Shot { pixels, exposure: k, gains, reported, oracle_clip } = cam.shoot(lin.clone(), q, &scene);
+        let camera::Shot { pixels, exposure: k, gains, reported, oracle_clip } =
+            cam.shoot(lin.clone(), q, &scene);
         let mut tail = [0.0f32; 3];
         for px in pixels.chunks_exact(3) {
             let m = px[0].max(px[1]).max(px[2]);
