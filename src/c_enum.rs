@@ -9,7 +9,7 @@
 //! enums with a macro in the same spirit.) The C# package mirrors these values and checks them
 //! against the library in its tests.
 //!
-//! A leaf: each module declares its own enums with [`c_enum!`] (`error::Status`,
+//! A leaf: each module declares its own enums with `c_enum!` (`error::Status`,
 //! `estimator::Method`, `frame::PixelFormat`, ...), and this file imports none of them. An
 //! out-of-range value is an [`UnknownValue`], which `error` turns into `InvalidArgument`.
 
