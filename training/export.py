@@ -16,6 +16,7 @@ import numpy as np
 import onnx
 import torch
 
+from . import compact_graph
 from . import encoding as encmod
 from . import models
 from . import sh as shmod
@@ -83,7 +84,7 @@ def export_run(run_dir, out_path, which="best.pt"):
 def _to_onnx(net, dummy, path, outputs):
     """torch -> ONNX with the outputs `outputs` ({name: K}), each pinned to [N, K]: reshapes in the
     graph can hide the static K from the exporter, and the Rust loader checks it (the values are
-    verified against torch by the callers)."""
+    verified against torch by the callers). The graph then goes through compact_graph.rewrite."""
     warnings.filterwarnings("ignore", message="Converting a tensor to a Python integer")
     names = list(outputs)
     torch.onnx.export(net, (dummy,), path, input_names=["frame"], output_names=names,
@@ -95,6 +96,8 @@ def _to_onnx(net, dummy, path, outputs):
         del shape.dim[:]
         shape.dim.add().dim_param = "N"
         shape.dim.add().dim_value = outputs[out.name]
+    # Whole-tensor ops for what the exporter spells out (training/compact_graph.py; issue #27).
+    m, _ = compact_graph.rewrite(m)
     return m
 
 

@@ -3,6 +3,7 @@ of compact depthwise-separable nets and (training/effnet.py) the EfficientNet-Li
 Every model maps sRGB/255 NCHW -> raw output y [B, K]; `encoding.py` turns y into SH. Input
 normalisation is inside the graph. Optional second output `clip` (models.ClipHead).
 """
+import numpy as np
 import torch
 import torch.nn as nn
 import torch.nn.functional as F
@@ -82,32 +83,38 @@ class GrayPrior(nn.Module):
         return torch.cat([y0, shape], dim=1)
 
 
+def pooling_matrix(h, w, oh, ow):
+    """[h*w, oh*ow] float32: column (i, j) averages the bin [floor(i*h/oh), ceil((i+1)*h/oh)) x
+    [floor(j*w/ow), ceil((j+1)*w/ow)) of a row-major h x w plane - torch's adaptive bins."""
+    p = np.zeros((h, w, oh, ow), np.float64)
+    for i in range(oh):
+        h0, h1 = (i * h) // oh, -((-(i + 1) * h) // oh)
+        for j in range(ow):
+            w0, w1 = (j * w) // ow, -((-(j + 1) * w) // ow)
+            p[h0:h1, w0:w1, i, j] = 1.0 / ((h1 - h0) * (w1 - w0))
+    return p.reshape(h * w, oh * ow).astype(np.float32)
+
+
 class AdaptiveAvgPool(nn.Module):
-    """nn.AdaptiveAvgPool2d written as slices + means so that it exports to ONNX for any input size
-    (the torchscript exporter only handles output sizes that divide the input). Same bins as torch:
-    [floor(i*H/oh), ceil((i+1)*H/oh))."""
+    """nn.AdaptiveAvgPool2d in a form that exports to ONNX for any input size (the torchscript
+    exporter only handles output sizes that divide the input) as whole-tensor ops: one
+    AveragePool where the bins divide the map, else the map's flattened planes times a constant
+    pooling matrix (one MatMul; `pooling_matrix`). Exports before issue #27 spelt each bin as
+    Slice + ReduceMean and stacked them with Unsqueeze + Concat: 60 tiny nodes that cost ONNX
+    Runtime more than the convolutions (`training/compact_graph.py` rewrites such files)."""
 
     def __init__(self, out_hw):
         super().__init__()
         self.oh, self.ow = out_hw
 
     def forward(self, x):
-        h, w = int(x.shape[-2]), int(x.shape[-1])
+        c, h, w = int(x.shape[-3]), int(x.shape[-2]), int(x.shape[-1])
         if h % self.oh == 0 and w % self.ow == 0:
-            # Same bins as the slices below, as one AveragePool: in ONNX Runtime the 6x8 thumbnail of
-            # GrayPrior as 48 Slice + ReduceMean nodes cost about as much as the whole compact CNN.
             if (h, w) == (self.oh, self.ow):
                 return x
             return F.avg_pool2d(x, (h // self.oh, w // self.ow))
-        rows = []
-        for i in range(self.oh):
-            h0, h1 = (i * h) // self.oh, -((-(i + 1) * h) // self.oh)
-            cols = []
-            for j in range(self.ow):
-                w0, w1 = (j * w) // self.ow, -((-(j + 1) * w) // self.ow)
-                cols.append(x[:, :, h0:h1, w0:w1].mean(dim=(2, 3)))
-            rows.append(torch.stack(cols, dim=-1))
-        return torch.stack(rows, dim=-2)
+        p = torch.from_numpy(pooling_matrix(h, w, self.oh, self.ow)).to(device=x.device, dtype=x.dtype)
+        return (x.reshape(-1, c, h * w) @ p).reshape(-1, c, self.oh, self.ow)
 
 
 # ---------------------------------------------------------------- paper replica: SqueezeNet 1.1
