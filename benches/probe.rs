@@ -80,7 +80,7 @@ fn probe(c: &mut Criterion) {
                 orientation: pose,
                 timestamp_s: Some(t),
                 exposure: None,
-                prior,
+                prior: Some(prior),
                 clip_radiance: None,
             };
             black_box(p.update(black_box(&obs)).unwrap())

@@ -1,32 +1,47 @@
-//! Runs N frames of the probe bench's workload (`benches/probe.rs`: a 256×192 lamp frame) through
-//! one path, for instruction counts under callgrind, where criterion's timing loop is too slow:
+//! The workloads whose cost `benches/instructions.py` counts under callgrind (deterministic, so
+//! no machine noise), and their wall time, where criterion's timing loop is too slow for valgrind:
 //!
 //! ```text
-//! cargo build --profile profiling --example probe_cost
-//! valgrind --tool=callgrind target/profiling/examples/probe_cost turn 50
-//! callgrind_annotate --inclusive=yes callgrind.out.<pid>
+//! cargo build --release --example probe_cost
+//! python3 benches/instructions.py                       # the table of instructions per call
+//! valgrind --tool=callgrind target/release/examples/probe_cost turn 50   # by hand
 //! ```
 //!
-//! Paths: `off` (estimate, world_probe off), `fixed` / `turn` (world_probe on, fixed pose /
-//! 7.5° per frame), `scan` (the saturation scan alone), `update` (the probe update alone, fixed
-//! pose), `time` (wall time per frame of off / fixed / turn, interleaved in batches of 10 frames
-//! for `N` rounds so that a loaded machine slows all three alike; medians). Without ONNX Runtime (`ENVLIGHT_ORT_PATH`) the classical estimator is the backend.
+//! Paths (`N` calls each; a 256×192 RGBA8 lamp frame, as `benches/probe.rs`):
+//! * `sh N` — `envlight_estimate_sh`, the C entry point (its process-wide estimator is built by the
+//!   first call);
+//! * `input N` — `Frame::write_model_input` (box resize to 64×48 and the float planes);
+//! * `run N [MODEL]` — `Model::run` of the embedded model (or an `.onnx` file) on a prepared input;
+//! * `off` / `fixed` / `turn` / `still N` — `Estimator::estimate` with an orientation: world probe
+//!   off; on at a fixed pose; on, turning 7.5° per frame; on at a fixed pose with `cnn_every_frame`
+//!   (`still` is the probe's schedule on the same fixed pose, i.e. `fixed`);
+//! * `scan N` / `update N` — the saturation scan alone; the probe update alone (fixed pose, the CNN
+//!   prior given every frame);
+//! * `turns DIR [every]` — every turn saved by `envlight eval-turns --save-turns DIR`, each through a
+//!   fresh estimator with the library defaults (`every`: `cnn_every_frame`), as a host would call
+//!   `envlight_estimate` for a head turn; prints how often the CNN ran;
+//! * `time N` — wall time per frame of off / fixed / turn, interleaved in batches of 10 frames for
+//!   `N` rounds so that a loaded machine slows all three alike (medians).
+//!
+//! Without ONNX Runtime (`ENVLIGHT_ORT_PATH`) the classical estimator is the backend.
 
 #[path = "../tests/common/mod.rs"]
 mod common;
 
 use std::hint::black_box;
+use std::path::{Path, PathBuf};
 
-use envlight::estimator::{Estimator, EstimatorConfig, Method};
+use envlight::estimator::{Estimator, EstimatorConfig, Method, ModelSource};
 use envlight::frame::{CellSaturation, Frame};
+use envlight::model::{Model, ModelOptions};
 use envlight::probe::{Observation, ProbeConfig, WorkingImage, WorldProbe};
 use glam::Quat;
 
 const W: usize = 256;
 const H: usize = 192;
 
-fn estimator(world_probe: bool) -> Estimator {
-    let cfg = EstimatorConfig { world_probe, fallback_to_classical: false, ..EstimatorConfig::default() };
+fn estimator(world_probe: bool, cnn_every_frame: bool) -> Estimator {
+    let cfg = EstimatorConfig { world_probe, cnn_every_frame, fallback_to_classical: false, ..EstimatorConfig::default() };
     Estimator::new(cfg.clone()).unwrap_or_else(|e| {
         eprintln!("the embedded model is unavailable ({e}); using the classical estimator");
         Estimator::new(EstimatorConfig { method: Method::Classical, ..cfg }).unwrap()
@@ -41,8 +56,33 @@ fn main() {
     let frame = Frame::rgba_tight(&buf, W as u32, H as u32).unwrap();
     let pose = Quat::from_rotation_y(0.4);
     match path {
-        "off" | "fixed" | "turn" => {
-            let e = estimator(path != "off");
+        "sh" => {
+            let mut out = [0.0f32; 27];
+            for _ in 0..n {
+                // SAFETY: `buf` holds W × H × 4 bytes and `out` 27 floats.
+                let status =
+                    unsafe { envlight::ffi::envlight_estimate_sh(buf.as_ptr(), W as u32, H as u32, out.as_mut_ptr()) };
+                assert!(status >= 0, "envlight_estimate_sh: status {status}");
+                black_box(&out);
+            }
+        }
+        "input" => {
+            let mut input = vec![0.0f32; 3 * 64 * 48];
+            for _ in 0..n {
+                frame.write_model_input(64, 48, black_box(&mut input));
+            }
+        }
+        "run" => {
+            let source = args.get(3).map_or(ModelSource::Embedded, |p| ModelSource::File(PathBuf::from(p)));
+            let model = Model::load(&source, &ModelOptions::default()).expect("the model (is ONNX Runtime fetched?)");
+            let (w, h) = model.input_size();
+            let input = frame.to_model_input(w, h);
+            for _ in 0..n {
+                black_box(model.run(black_box(&input)).unwrap());
+            }
+        }
+        "off" | "fixed" | "turn" | "still" => {
+            let e = estimator(path != "off", path == "still");
             for k in 0..n {
                 let q = match path {
                     "turn" => Quat::from_rotation_y((7.5 * (k % 48) as f32).to_radians()),
@@ -56,7 +96,7 @@ fn main() {
             let mut cells = vec![CellSaturation::default(); 64 * 48];
             frame.write_model_input(64, 48, &mut input);
             frame.scan_saturation(64, 48, &mut cells);
-            let prior = estimator(false).estimate_raw(&frame).unwrap();
+            let prior = estimator(false, false).estimate_raw(&frame).unwrap();
             let mut p = WorldProbe::new(ProbeConfig::default()).unwrap();
             for k in 0..n {
                 if path == "scan" {
@@ -69,21 +109,80 @@ fn main() {
                     orientation: pose,
                     timestamp_s: Some(f64::from(k) / 30.0),
                     exposure: None,
-                    prior,
+                    prior: Some(prior),
                     clip_radiance: None,
                 };
                 black_box(p.update(black_box(&obs)).unwrap());
             }
         }
+        "turns" => {
+            let dir = args.get(2).map(PathBuf::from).expect("turns DIR [every]");
+            saved_turns(&dir, args.get(3).is_some_and(|a| a == "every"));
+        }
         "time" => time_interleaved(&frame, n),
-        other => panic!("unknown path {other}: off, fixed, turn, scan, update or time"),
+        other => panic!("unknown path {other}: sh, input, run, off, fixed, turn, still, scan, update, turns or time"),
     }
+}
+
+/// One turn saved by `envlight eval-turns --save-turns` (`envlight_lab::turns::save_turn`):
+/// `ELTURN01`, then u32 width, height and frame count, then per frame the camera-to-world
+/// quaternion (4 × f32, x y z w), the timestamp (f64) and the RGB8 pixels; all little-endian.
+struct SavedTurn {
+    width: u32,
+    height: u32,
+    frames: Vec<(Quat, f64, Vec<u8>)>,
+}
+
+fn read_turn(path: &Path) -> SavedTurn {
+    let bytes = std::fs::read(path).unwrap();
+    assert_eq!(&bytes[..8], b"ELTURN01", "{}: not a saved turn", path.display());
+    let u32_at = |o: usize| u32::from_le_bytes(bytes[o..o + 4].try_into().unwrap());
+    let f32_at = |o: usize| f32::from_le_bytes(bytes[o..o + 4].try_into().unwrap());
+    let (width, height, count) = (u32_at(8), u32_at(12), u32_at(16) as usize);
+    let px = width as usize * height as usize * 3;
+    let mut at = 20;
+    let frames = (0..count)
+        .map(|_| {
+            let q = Quat::from_xyzw(f32_at(at), f32_at(at + 4), f32_at(at + 8), f32_at(at + 12));
+            let t = f64::from_le_bytes(bytes[at + 16..at + 24].try_into().unwrap());
+            // RGBA8, as the judge's frames and envlight_estimate_sh's.
+            let rgba = bytes[at + 24..at + 24 + px].chunks_exact(3).flat_map(|p| [p[0], p[1], p[2], 255]).collect();
+            at += 24 + px;
+            (q, t, rgba)
+        })
+        .collect();
+    SavedTurn { width, height, frames }
+}
+
+fn saved_turns(dir: &Path, every: bool) {
+    let mut paths: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "turn"))
+        .collect();
+    paths.sort();
+    let (mut frames, mut ran) = (0usize, 0usize);
+    for p in &paths {
+        let turn = read_turn(p);
+        // A fresh estimator per turn: its first frame is the first the host ever sends.
+        let e = estimator(true, every);
+        let mut cnn = String::new();
+        for (q, t, rgba) in &turn.frames {
+            let frame = Frame::rgba_tight(rgba, turn.width, turn.height).unwrap();
+            let est = e.estimate(black_box(&frame), Some(*q), Some(*t)).unwrap();
+            cnn.push(if est.cnn_ran { '#' } else { '.' });
+            ran += usize::from(est.cnn_ran);
+            frames += 1;
+        }
+        println!("{cnn} {}", p.file_name().unwrap().to_string_lossy());
+    }
+    println!("{} turns, {frames} frames, the CNN ran on {ran} ({:.1}%)", paths.len(), 100.0 * ran as f64 / frames.max(1) as f64);
 }
 
 /// Median wall time per frame of the three estimate paths, interleaved (module docs).
 fn time_interleaved(frame: &Frame<'_>, rounds: u32) {
     use std::time::Instant;
-    let (off, on_fixed, on_turn) = (estimator(false), estimator(true), estimator(true));
+    let (off, on_fixed, on_turn) = (estimator(false, false), estimator(true, false), estimator(true, false));
     let pose = Quat::from_rotation_y(0.4);
     let mut samples = [Vec::new(), Vec::new(), Vec::new()];
     let mut k = 0u32;

@@ -85,6 +85,9 @@ pub struct EstimatorConfig {
     /// Fuse frames that come with an orientation into the world-space probe (module docs).
     /// Default true.
     pub world_probe: bool,
+    /// With the world probe, run the CNN on every oriented frame instead of when the probe's
+    /// schedule says it can change the answer ([`crate::probe::schedule`]). Default false.
+    pub cnn_every_frame: bool,
 }
 
 impl Default for EstimatorConfig {
@@ -102,6 +105,7 @@ impl Default for EstimatorConfig {
             dering: true,
             fallback_to_classical: true,
             world_probe: true,
+            cnn_every_frame: false,
         }
     }
 }
@@ -147,6 +151,9 @@ pub struct Estimate {
     pub coverage: f32,
     /// Frames fused into the world probe since it last started (0 when it was not used).
     pub frames_fused: u32,
+    /// The backend (the CNN, or the classical estimator standing in) ran on this frame; false
+    /// when the world probe fused the frame from its pixels alone ([`crate::probe::schedule`]).
+    pub cnn_ran: bool,
 }
 
 enum Backend {
@@ -230,8 +237,12 @@ impl Estimator {
             hysteresis: Hysteresis::new(config.hysteresis_enter, config.hysteresis_exit),
             world_space: false,
         };
+        // A model's `clip` output reads each frame's clipped pixels: it is wanted on every frame.
+        let cnn_every_frame =
+            config.cnn_every_frame || matches!(&backend, Backend::Cnn(m) if m.has_clip());
+        let probe_config = ProbeConfig { hfov_deg: config.hfov_deg, cnn_every_frame, ..ProbeConfig::default() };
         let probe = ProbeState {
-            probe: WorldProbe::new(ProbeConfig { hfov_deg: config.hfov_deg, ..ProbeConfig::default() })?,
+            probe: WorldProbe::new(probe_config)?,
             input: Vec::new(),
             cells: Vec::new(),
         };
@@ -293,14 +304,15 @@ impl Estimator {
         })
     }
 
-    /// The world probe's estimate for an oriented frame: `(world SH, coverage, frames fused)`.
-    /// The model input is computed once, into the probe's buffer, for the backend and the probe.
+    /// The world probe's estimate for an oriented frame: `(world SH, coverage, frames fused, the
+    /// backend ran)`. The model input is computed once, into the probe's buffer, for the backend
+    /// (when the probe's schedule asks for it) and the probe.
     fn estimate_probe(
         &self,
         frame: &Frame<'_>,
         q: Quat,
         timestamp_s: Option<f64>,
-    ) -> Result<(ShCoefficients, f32, u32), Error> {
+    ) -> Result<(ShCoefficients, f32, u32, bool), Error> {
         let mut st = self.probe.lock().unwrap_or_else(|e| e.into_inner());
         let (w, h) = match &self.backend {
             Backend::Cnn(m) => m.input_size(),
@@ -315,13 +327,13 @@ impl Estimator {
         // A model with the `clip` output (docs/DESIGN.md) tells the probe the radiance behind
         // the clipped pixels (its log, in frame units); without it the probe uses its own rule.
         let (prior, clip_radiance) = match &self.backend {
+            _ if st.probe.cnn_reason(q, timestamp_s).is_none() => (None, None),
             Backend::Cnn(m) => {
                 let (sh, clip) = m.run_with_clip(&st.input)?;
-                (sh, clip.map(|c| c.map(f32::exp)))
+                (Some(finite_backend_sh(sh)?), clip.map(|c| c.map(f32::exp)))
             }
-            Backend::Classical => (self.classical.estimate(frame), None),
+            Backend::Classical => (Some(finite_backend_sh(self.classical.estimate(frame))?), None),
         };
-        let prior = finite_backend_sh(prior)?;
         let out = st.probe.update(&Observation {
             image: WorkingImage { width: w, height: h, srgb_planar: &st.input },
             saturation: &st.cells,
@@ -331,7 +343,7 @@ impl Estimator {
             prior,
             clip_radiance,
         })?;
-        Ok((out.sh_world, out.coverage, out.frames_fused))
+        Ok((out.sh_world, out.coverage, out.frames_fused, prior.is_some()))
     }
 
     /// Estimates the lighting of `frame`.
@@ -352,20 +364,20 @@ impl Estimator {
             None => None,
             Some(q) => Some(pose::orientation(q)?),
         };
-        let (cam, world_raw, coverage, frames_fused) = match q {
+        let (cam, world_raw, coverage, frames_fused, cnn_ran) = match q {
             Some(q) if self.config.world_probe => {
-                let (mut world, coverage, fused) = self.estimate_probe(frame, q, timestamp_s)?;
+                let (mut world, coverage, fused, ran) = self.estimate_probe(frame, q, timestamp_s)?;
                 if self.config.dering {
                     world = sh::dering(&world).0;
                 }
-                (sh::rotate(&world, q.inverse()), world, coverage, fused)
+                (sh::rotate(&world, q.inverse()), world, coverage, fused, ran)
             }
             _ => {
                 let mut cam = self.estimate_raw(frame)?;
                 if self.config.dering {
                     cam = sh::dering(&cam).0;
                 }
-                (cam, q.map_or(cam, |q| sh::rotate(&cam, q)), 0.0, 0)
+                (cam, q.map_or(cam, |q| sh::rotate(&cam, q)), 0.0, 0, true)
             }
         };
         let world = {
@@ -399,6 +411,7 @@ impl Estimator {
             used_fallback: self.uses_fallback(),
             coverage,
             frames_fused,
+            cnn_ran,
         };
         let finite = est.sh_camera.is_finite()
             && est.sh_world.is_finite()

@@ -30,6 +30,8 @@ use crate::c_enum::c_enum;
 use crate::colour;
 use crate::error::Error;
 
+mod downscale;
+
 /// Smallest accepted frame width/height in pixels.
 pub const MIN_FRAME_SIZE: u32 = 16;
 /// Largest accepted frame width/height in pixels.
@@ -262,10 +264,9 @@ impl<'a> Frame<'a> {
         self.with_resized(width, height, |px, bpp| {
             let (r, rest) = out.split_at_mut(plane);
             let (g, b) = rest.split_at_mut(plane);
-            for (i, p) in px.chunks_exact(bpp).enumerate() {
-                r[i] = lut[p[offs[0]] as usize];
-                g[i] = lut[p[offs[1]] as usize];
-                b[i] = lut[p[offs[2]] as usize];
+            match bpp {
+                4 => planes::<4>(px, offs, lut, [r, g, b]),
+                _ => planes::<3>(px, offs, lut, [r, g, b]),
             }
         });
     }
@@ -422,6 +423,12 @@ impl<'a> Frame<'a> {
     /// Resizes the frame (top row first, source channel order) to `width × height` and hands the
     /// tightly packed 8-bit pixels and their bytes per pixel to `f`.
     fn with_resized(&self, width: u32, height: u32, f: impl FnOnce(&[u8], usize)) {
+        let bpp = self.format.bytes_per_pixel();
+        let (src, dst) = ((self.width as usize, self.height as usize), (width as usize, height as usize));
+        // Whole factors (the common 256×192 → 64×48): the same bytes, without the general resizer.
+        if downscale::whole_factors(src, dst) {
+            return downscale::downscale(|y| self.row_bytes(y), src, dst, bpp, |px| f(px, bpp));
+        }
         match self.format {
             PixelFormat::Rgba8 | PixelFormat::Bgra8 => {
                 let buf = self.resize_typed::<U8x4>(width, height);
@@ -459,6 +466,16 @@ impl<'a> Frame<'a> {
             nearest(&src, &mut dst);
         }
         dst
+    }
+}
+
+/// `lut` of the R, G and B bytes (at `offs`) of `N`-byte pixels, into three planes: one loop of
+/// fixed-size pixels and iterators, so it has no bounds checks.
+fn planes<const N: usize>(px: &[u8], offs: [usize; 3], lut: &[f32; 256], [r, g, b]: [&mut [f32]; 3]) {
+    for (((p, r), g), b) in px.as_chunks::<N>().0.iter().zip(r).zip(g).zip(b) {
+        *r = lut[p[offs[0]] as usize];
+        *g = lut[p[offs[1]] as usize];
+        *b = lut[p[offs[2]] as usize];
     }
 }
 

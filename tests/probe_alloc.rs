@@ -51,7 +51,7 @@ fn probe_updates_do_not_allocate_after_warm_up() {
                 * Quat::from_rotation_x(0.05 * (i % 5) as f32),
             timestamp_s: Some(i as f64 / 30.0),
             exposure: None,
-            prior,
+            prior: Some(prior),
             clip_radiance: None,
         };
         probe.update(&obs).unwrap()
@@ -89,7 +89,7 @@ fn probe_updates_do_not_allocate_after_warm_up() {
             orientation: Quat::from_rotation_y(0.11 * i as f32),
             timestamp_s: Some(i as f64 / 30.0),
             exposure: Some(1.0),
-            prior,
+            prior: Some(prior),
             clip_radiance: Some([4.0; 3]),
         };
         probe.update(&obs).unwrap();

@@ -217,6 +217,8 @@ impl envlight_config {
             hysteresis_exit: self.hysteresis_exit,
             world_probe: bool_field(self.world_probe, "config.world_probe")?,
             runtime_search_system: bool_field(self.runtime_search_system, "config.runtime_search_system")?,
+            // Not in the C struct yet (issue #27 adds it with #24's struct_size): the default.
+            cnn_every_frame: false,
         })
     }
 }

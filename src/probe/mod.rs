@@ -69,6 +69,14 @@
 //!    not elsewhere. The factor is in [0, 50]: the estimate never drops below what the frames
 //!    read. A caller's clipped radiance (a learned `clip` output) is taken as given.
 //!
+//! # The CNN's schedule
+//! A frame's pixels are cheap to fuse; the CNN is most of its cost and only feeds the prior. With
+//! an orientation the estimator asks [`WorldProbe::cnn_reason`] before running it: the CNN runs
+//! on the first frame, after a gap, on evidence of change, when the view shows much that the
+//! prior's estimates have not seen, and at least every 16th frame ([`schedule`] has the rules and
+//! their reasons). A frame without it ([`Observation::prior`] `None`) is fused from its pixels;
+//! the prior is then not updated.
+//!
 //! # Time
 //! Timestamps only detect interruptions: time going backwards (a new clock, a replayed stream)
 //! or a gap longer than [`ProbeConfig::gap_s`] (the app was paused; the user may have moved)
@@ -89,6 +97,7 @@
 pub mod clip;
 pub mod geometry;
 pub mod map;
+pub mod schedule;
 
 use std::sync::{Arc, OnceLock};
 
@@ -101,6 +110,7 @@ use crate::sh::{self, ShCoefficients};
 use clip::{clipped_radiance, ClipRestoration, ClippedReading};
 use geometry::{CameraRays, CubeMap};
 use map::{Overlap, PixelValue, RadianceMap, WEIGHT_FULL};
+use schedule::{CnnReason, CnnSchedule};
 
 /// Texels per cube-face side: 6 × 16² = 1536 texels, 5.6° at the face centres — several
 /// working pixels (1.2° at 64×48, 75°) per texel, and a few thousand texels in all.
@@ -165,6 +175,12 @@ pub struct ProbeConfig {
     /// scaled to bring the estimate's irradiance closest to `irradiance_match ×` the prior's
     /// once half of the sphere is seen. 0 = off (the restoration as it is).
     pub irradiance_match: f32,
+    /// Ask for the CNN on every frame instead of on the schedule's evidence ([`schedule`]).
+    pub cnn_every_frame: bool,
+    /// The schedule's novel share and minimum rate ([`schedule::NOVEL_SHARE`],
+    /// [`schedule::MAX_SKIPPED`]).
+    pub cnn_novel_share: f32,
+    pub cnn_max_skipped: u32,
 }
 
 impl Default for ProbeConfig {
@@ -179,6 +195,9 @@ impl Default for ProbeConfig {
             gap_s: 2.0,
             fill: PriorFill::Plain,
             irradiance_match: IRRADIANCE_MATCH,
+            cnn_every_frame: false,
+            cnn_novel_share: schedule::NOVEL_SHARE,
+            cnn_max_skipped: schedule::MAX_SKIPPED,
         }
     }
 }
@@ -205,8 +224,9 @@ pub struct Observation<'a> {
     /// The host's relative exposure (linear pixel value = scene radiance × exposure, any fixed
     /// unit), finite and > 0; `None` = unknown, estimated.
     pub exposure: Option<f32>,
-    /// The CNN's camera-space SH27 of this frame (frame units).
-    pub prior: ShCoefficients,
+    /// The CNN's camera-space SH27 of this frame (frame units); `None` when it did not run for
+    /// this frame ([`WorldProbe::cnn_reason`]): the prior is then not updated.
+    pub prior: Option<ShCoefficients>,
     /// The mean true linear radiance of the frame's clipped pixels per channel, in frame units
     /// (the model's `clip` output, exponentiated); `None` = the probe's own rule.
     pub clip_radiance: Option<[f32; 3]>,
@@ -311,6 +331,8 @@ pub struct WorldProbe {
     /// A frame since the last restart came with the caller's clipped radiance: the restoration
     /// is the caller's knowledge, not the area rule's guess, and the irradiance match leaves it be.
     clip_given: bool,
+    /// When the CNN is needed ([`schedule`]).
+    schedule: CnnSchedule,
 }
 
 /// The shared default cube map (its basis integrals take a few milliseconds to build).
@@ -348,6 +370,7 @@ impl WorldProbe {
             epoch: None,
             evidence: 0,
             clip_given: false,
+            schedule: CnnSchedule::new(n),
         })
     }
 
@@ -376,6 +399,28 @@ impl WorldProbe {
         self.epoch = None;
         self.evidence = 0;
         self.clip_given = false;
+        self.schedule.clear();
+    }
+
+    /// Whether the next frame, at `orientation` and `timestamp_s`, needs the CNN's estimate, and
+    /// why (`None`: its pixels are enough). The rules are [`schedule`]'s; the estimator and
+    /// `envlight eval-turns` both ask here.
+    pub fn cnn_reason(&self, orientation: Quat, timestamp_s: Option<f64>) -> Option<CnnReason> {
+        if self.config.cnn_every_frame {
+            return Some(CnnReason::Forced);
+        }
+        let (Some(rays), Ok(q)) = (&self.rays, crate::pose::orientation(orientation)) else {
+            // Nothing splatted yet (or a pose that `update` will refuse).
+            return Some(CnnReason::Start);
+        };
+        if self.fused == 0 || self.prior_count == 0 {
+            return Some(CnnReason::Start);
+        }
+        if self.is_gap(timestamp_s) {
+            return Some(CnnReason::Gap);
+        }
+        let change = self.evidence > 0 || self.epoch.is_some();
+        self.schedule.reason(&self.cube, rays, Mat3::from_quat(q), &self.config, change)
     }
 
     /// Fuses one frame and returns the estimate (module docs). Errors: `NonFinite` /
@@ -432,8 +477,11 @@ impl WorldProbe {
             self.fused += 1;
             self.stamp += 1;
             self.map.merge(&self.cube, e, self.stamp);
-            self.merge_prior(&obs.prior, q, e);
+            if let Some(prior) = &obs.prior {
+                self.merge_prior(prior, q, e);
+            }
         }
+        self.schedule.note(&self.map, obs.prior.is_some(), !held, overlap.disagreement());
         self.last_exposure = e;
         let (sh_map, coverage, energies) = self.estimate_map_units();
         let sh_world = sh_map.scale(e);
@@ -464,14 +512,21 @@ impl WorldProbe {
 
     /// The time rules (module docs, "Time").
     fn note_time(&mut self, t: Option<f64>) {
-        let Some(t) = t.filter(|t| t.is_finite()) else { return };
-        if let Some(prev) = self.last_time {
-            let dt = t - prev;
-            if dt < 0.0 || dt > self.config.gap_s {
-                self.map.cap_weights(STALE_WEIGHT);
-            }
+        if self.is_gap(t) {
+            self.map.cap_weights(STALE_WEIGHT);
         }
-        self.last_time = Some(t);
+        if let Some(t) = t.filter(|t| t.is_finite()) {
+            self.last_time = Some(t);
+        }
+    }
+
+    /// A frame at `t` follows an interruption: time went backwards or jumped by more than
+    /// [`ProbeConfig::gap_s`] since the last frame (module docs, "Time").
+    fn is_gap(&self, t: Option<f64>) -> bool {
+        match (t.filter(|t| t.is_finite()), self.last_time) {
+            (Some(t), Some(prev)) => t < prev || t - prev > self.config.gap_s,
+            _ => false,
+        }
     }
 
     /// Splats the frame's pixels, clipped cells rebuilt with the clipped radiance `clip_r`.
@@ -510,7 +565,12 @@ impl WorldProbe {
             // clipped): it continues the stream, whose exposure moves little from one frame to
             // the next — far less than the CNN's guess is off (a factor ~1.7).
             None if self.map.overlaps_measured() => (f64::from(self.last_exposure), ExposureSource::Previous),
-            None => (self.prior_ratio(&obs.prior), ExposureSource::Prior),
+            // No overlap: the CNN's estimate of this frame says how bright it is (the schedule
+            // runs the CNN for such a frame; without one, the previous exposure is all there is).
+            None => match &obs.prior {
+                Some(cnn) => (self.prior_ratio(cnn), ExposureSource::Prior),
+                None => (f64::from(self.last_exposure), ExposureSource::Previous),
+            },
         };
         let (e, source) = match (obs.exposure, self.host_scale) {
             (Some(x), Some(s)) => (s * f64::from(x), ExposureSource::Host),
@@ -555,6 +615,7 @@ impl WorldProbe {
     fn restart(&mut self, obs: &Observation<'_>) -> (f32, ExposureSource) {
         self.evidence = 0;
         self.clip_given = false;
+        self.schedule.clear();
         let kept = self.epoch.take().map_or(0, |since| self.map.forget_before(since));
         let exposure = if kept > 0 {
             self.fused = kept;
@@ -791,7 +852,7 @@ fn validate(obs: &Observation<'_>) -> Result<Quat, Error> {
             return Err(Error::invalid_argument(format!("exposure is {x}; must be > 0 (or unknown)")));
         }
     }
-    if !obs.prior.is_finite() {
+    if obs.prior.is_some_and(|p| !p.is_finite()) {
         return Err(Error::non_finite("prior SH"));
     }
     if let Some(r) = obs.clip_radiance {

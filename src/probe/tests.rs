@@ -145,7 +145,7 @@ impl Feeder {
             orientation: q,
             timestamp_s: t,
             exposure,
-            prior,
+            prior: Some(prior),
             clip_radiance: clip,
         };
         self.probe.update(&obs)
@@ -501,7 +501,7 @@ fn bad_inputs_return_statuses_and_leave_the_probe_alone() {
         orientation: Quat::IDENTITY,
         timestamp_s: None,
         exposure: None,
-        prior,
+        prior: Some(prior),
         clip_radiance: None,
     };
     assert_eq!(wrong.probe.update(&obs).unwrap_err().status, Status::InvalidSize);

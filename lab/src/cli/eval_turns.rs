@@ -44,7 +44,8 @@ pub struct Args {
     #[arg(long, value_delimiter = ',')]
     pub specs: Vec<String>,
     /// Probe variants: probe (library defaults), as-read, oracle, host-exposure, match-seen,
-    /// rule:SCALE:EXPONENT, no-model-clip (ignore the model's `clip` output), `+`-joined.
+    /// rule:SCALE:EXPONENT, no-model-clip (ignore the model's `clip` output), every-frame (the
+    /// CNN on every frame), novel:X / skip:N (the CNN schedule), `+`-joined.
     #[arg(long, value_delimiter = ',', default_value = "probe,as-read,oracle,host-exposure")]
     pub variants: Vec<String>,
     /// ONNX model (default: the embedded one).
@@ -68,6 +69,10 @@ pub struct Args {
     /// Turn of the figure.
     #[arg(long, default_value = "360 auto")]
     pub figure_spec: String,
+    /// Write every rendered turn's frames and poses to this folder (one `.turn` file each, for
+    /// `examples/probe_cost.rs turns DIR`; 7 MB a turn).
+    #[arg(long)]
+    pub save_turns: Option<PathBuf>,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -99,6 +104,7 @@ pub fn run(a: Args) -> CliResult {
         variants,
         model: a.model.clone(),
         runtime: a.runtime.clone(),
+        save_turns: a.save_turns.clone(),
         ..TurnOptions::default()
     };
     let start = std::time::Instant::now();

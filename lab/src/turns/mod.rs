@@ -43,6 +43,7 @@ use envlight::estimator::{Estimator, EstimatorConfig, Method};
 use envlight::frame::{CellSaturation, Frame};
 use envlight::model::{Model, ModelSource};
 use envlight::probe::clip::{ClipRestoration, ClipRule};
+use envlight::probe::schedule::CnnReason;
 use envlight::probe::{Observation, ProbeConfig, ProbeEstimate, WorkingImage, WorldProbe};
 use envlight::sh::{self, ShCoefficients};
 
@@ -54,15 +55,18 @@ pub struct TurnSpec {
     pub locked: bool,
     /// Switch to another panorama half-way.
     pub change: bool,
+    /// A still camera: no pitch or roll jitter either (with no sweep, every frame is the same).
+    pub still: bool,
 }
 
 impl TurnSpec {
     fn new(name: &str, sweep_deg: f32, locked: bool, change: bool) -> TurnSpec {
-        TurnSpec { name: name.to_string(), sweep_deg, locked, change }
+        TurnSpec { name: name.to_string(), sweep_deg, locked, change, still: false }
     }
 }
 
-/// The turns of the README table: 360° and 120°, auto and locked exposure, a scene change.
+/// The turns of the README table: 360° and 120°, auto and locked exposure, a scene change, a
+/// still camera.
 pub fn standard_specs() -> Vec<TurnSpec> {
     vec![
         TurnSpec::new("360 auto", 360.0, false, false),
@@ -71,6 +75,7 @@ pub fn standard_specs() -> Vec<TurnSpec> {
         TurnSpec::new("120 locked", 120.0, true, false),
         TurnSpec::new("change auto", 360.0, false, true),
         TurnSpec::new("change locked", 360.0, true, true),
+        TurnSpec { still: true, ..TurnSpec::new("still", 0.0, false, false) },
     ]
 }
 
@@ -92,7 +97,8 @@ impl Variant {
     /// `probe` (library defaults) or `+`-joined modifiers of the defaults: `as-read`, `oracle`,
     /// `host` (the true exposure as the host's), `match-seen`, `rule:SCALE:EXPONENT`,
     /// `match:X` (irradiance match target, 0 = off), `prior-frames:N`, `share:X` / `spread:X` (change evidence), `no-model-clip` (ignore
-    /// the model's `clip` output), e.g.
+    /// the model's `clip` output), `every-frame` (the CNN on every frame), `novel:X` / `skip:N`
+    /// (the CNN schedule's novel share and minimum rate), e.g.
     /// `as-read+floor:1`.
     pub fn named(name: &str, hfov_deg: f32) -> Result<Variant, Error> {
         let mut v = Variant {
@@ -119,6 +125,9 @@ impl Variant {
                 ["prior-frames", x] => v.probe.prior_frames = number(x)? as u32,
                 ["share", x] => v.probe.change_share = number(x)?,
                 ["spread", x] => v.probe.change_spread = number(x)?,
+                ["every-frame"] => v.probe.cnn_every_frame = true,
+                ["novel", x] => v.probe.cnn_novel_share = number(x)?,
+                ["skip", x] => v.probe.cnn_max_skipped = number(x)? as u32,
                 _ => return Err(invalid(format!("unknown variant modifier '{token}' in '{name}'"))),
             }
         }
@@ -149,6 +158,8 @@ pub struct TurnOptions {
     pub limit: Option<usize>,
     pub specs: Vec<TurnSpec>,
     pub variants: Vec<Variant>,
+    /// Write every rendered turn's frames here ([`save_turn`]).
+    pub save_turns: Option<PathBuf>,
 }
 
 impl Default for TurnOptions {
@@ -171,6 +182,7 @@ impl Default for TurnOptions {
             limit: None,
             specs: standard_specs(),
             variants: Vec::new(),
+            save_turns: None,
         }
     }
 }
@@ -278,8 +290,9 @@ pub fn render_turn(
         let room = if spec.change && i >= n / 2 { second } else { prep };
         let yaw =
             if std::ptr::eq(room, second) && spec.change { yaw0_second } else { yaw0 } + step * i as f32;
-        let pitch = rng.uniform(-opts.pitch_jitter_deg, opts.pitch_jitter_deg);
-        let roll = rng.uniform(-opts.roll_jitter_deg, opts.roll_jitter_deg);
+        let jitter = if spec.still { 0.0 } else { 1.0 };
+        let pitch = jitter * rng.uniform(-opts.pitch_jitter_deg, opts.pitch_jitter_deg);
+        let roll = jitter * rng.uniform(-opts.roll_jitter_deg, opts.roll_jitter_deg);
         let q = camera_rotation(yaw, pitch, roll);
         let world = World { pano: &room.pano, mirror: false, gains: [1.0; 3], translation: Vec3::ZERO };
         let lin = render_linear(&world, q, opts.hfov_deg, opts.supersample);
@@ -348,6 +361,8 @@ pub struct FusedFrame {
     pub estimate: ProbeEstimate,
     /// Camera-space SH after deringing, frame units (what the estimator returns).
     pub camera: ShCoefficients,
+    /// Why the CNN ran for the frame (`None`: the probe fused its pixels alone).
+    pub cnn: Option<CnnReason>,
 }
 
 /// Feeds a turn to a fresh probe of `variant`; `observe` sees the probe and its estimate after
@@ -357,19 +372,25 @@ pub fn run_probe(
     variant: &Variant,
     mut observe: impl FnMut(usize, &WorldProbe, &ProbeEstimate),
 ) -> Result<Vec<FusedFrame>, Error> {
-    let mut probe = WorldProbe::new(variant.probe)?;
+    // A model's `clip` output is wanted on every frame (as `Estimator::new` decides).
+    let clip_model = variant.model_clip && turn.frames.iter().any(|f| f.model_clip.is_some());
+    let config = ProbeConfig { cnn_every_frame: variant.probe.cnn_every_frame || clip_model, ..variant.probe };
+    let mut probe = WorldProbe::new(config)?;
     let mut out = Vec::with_capacity(turn.frames.len());
     for (i, f) in turn.frames.iter().enumerate() {
+        // The CNN's output is at hand for every frame; the probe's schedule decides, as in
+        // `Estimator::estimate`, which frames get it.
+        let cnn = probe.cnn_reason(f.q, Some(f.t));
         let obs = Observation {
             image: WorkingImage { width: WORK_W, height: WORK_H, srgb_planar: &f.input },
             saturation: &f.cells,
             orientation: f.q,
             timestamp_s: Some(f.t),
             exposure: variant.host_exposure.then_some(f.exposure),
-            prior: f.cnn_raw,
+            prior: cnn.map(|_| f.cnn_raw),
             clip_radiance: if variant.oracle_clip {
                 f.oracle_clip
-            } else if variant.model_clip {
+            } else if variant.model_clip && cnn.is_some() {
                 f.model_clip
             } else {
                 None
@@ -378,7 +399,7 @@ pub fn run_probe(
         let estimate = probe.update(&obs)?;
         let camera = sh::dering(&sh::rotate(&estimate.sh_world, f.q.inverse())).0;
         observe(i, &probe, &estimate);
-        out.push(FusedFrame { estimate, camera });
+        out.push(FusedFrame { estimate, camera, cnn });
     }
     Ok(out)
 }
@@ -399,10 +420,38 @@ pub fn for_each_turn(
         let second =
             if needs_second { Some(PreparedPanorama::load(&paths[(i + 1) % paths.len()])?) } else { None };
         for spec in &opts.specs {
-            let turn = render_turn(&prep, second.as_ref().unwrap_or(&prep), spec, opts, model, false)?;
+            let keep = opts.save_turns.is_some();
+            let turn = render_turn(&prep, second.as_ref().unwrap_or(&prep), spec, opts, model, keep)?;
+            if let Some(dir) = &opts.save_turns {
+                save_turn(dir, &turn)?;
+            }
             visit(turn)?;
             progress.inc(1);
         }
         Ok(())
+    })
+}
+
+/// Writes `turn` (rendered with its pixels) as `DIR/<turn>-<panorama>.turn` for cost tools
+/// (`examples/probe_cost.rs turns DIR`): `ELTURN01`, u32 width, height and frame count, then per
+/// frame the camera-to-world quaternion (4 × f32, x y z w), the timestamp (f64) and the RGB8
+/// pixels, all little-endian.
+pub fn save_turn(dir: &Path, turn: &Turn) -> Result<(), Error> {
+    let stem = turn.panorama.rsplit_once('.').map_or(turn.panorama.as_str(), |(s, _)| s);
+    let name = format!("{}-{stem}.turn", turn.spec.name.replace(' ', "_"));
+    let mut out = b"ELTURN01".to_vec();
+    for v in [FRAME_W as u32, FRAME_H as u32, turn.frames.len() as u32] {
+        out.extend_from_slice(&v.to_le_bytes());
+    }
+    for f in &turn.frames {
+        let pixels = f.pixels.as_ref().ok_or_else(|| invalid("save_turn needs the turn's pixels"))?;
+        for v in f.q.to_array() {
+            out.extend_from_slice(&v.to_le_bytes());
+        }
+        out.extend_from_slice(&f.t.to_le_bytes());
+        out.extend_from_slice(pixels);
+    }
+    std::fs::create_dir_all(dir).and_then(|_| std::fs::write(dir.join(name), out)).map_err(|e| {
+        Error::new(Status::Io, format!("{}: {e}", dir.display()))
     })
 }

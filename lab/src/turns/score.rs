@@ -66,6 +66,8 @@ pub struct TurnScores {
     pub negative: usize,
     pub exposure_error: Vec<f32>,
     pub jitter: Jitter,
+    /// Per frame: the CNN ran (the probe's schedule, `envlight::probe::schedule`).
+    pub cnn: Vec<bool>,
 }
 
 /// Scores one turn.
@@ -93,6 +95,7 @@ pub fn score_turn(turn: &Turn, variant: &str, fused: &[FusedFrame]) -> TurnScore
         negative: 0,
         exposure_error: Vec::new(),
         jitter: Jitter { fused: 0.0, fused_si: 0.0, single: 0.0, single_si: 0.0 },
+        cnn: fused.iter().map(|f| f.cnn.is_some()).collect(),
     };
     let mut k_ref = turn.frames.first().map_or(1.0, |f| f.exposure);
     for (i, (f, out)) in turn.frames.iter().zip(fused).enumerate() {
@@ -164,6 +167,8 @@ pub struct SpecSummary {
     pub held_per_turn: f64,
     pub negative: usize,
     pub exposure_error_median: f64,
+    /// Share of the frames on which the CNN ran.
+    pub cnn_share: f64,
 }
 
 /// Summarises the turns of one (variant, spec).
@@ -200,6 +205,8 @@ pub fn summarise(scores: &[&TurnScores]) -> Option<SpecSummary> {
             scores.iter().flat_map(|s| s.exposure_error.iter().map(|&e| e as f64)),
         )
         .median,
+        cnn_share: scores.iter().flat_map(|s| &s.cnn).filter(|&&c| c).count() as f64
+            / scores.iter().map(|s| s.cnn.len()).sum::<usize>().max(1) as f64,
     })
 }
 
@@ -211,11 +218,11 @@ pub fn markdown(summaries: &[SpecSummary]) -> String {
     for c in &cps {
         out.push_str(&format!(" {c} fr: fused / single |"));
     }
-    out.push_str(" ratio @last | si @last fused / single | coverage | restarts | jitter fused (si) | jitter single (si) | exp. err | neg |\n|---|---|---|");
+    out.push_str(" ratio @last | si @last fused / single | coverage | restarts | jitter fused (si) | jitter single (si) | exp. err | neg | CNN |\n|---|---|---|");
     for _ in &cps {
         out.push_str("---|");
     }
-    out.push_str("---|---|---|---|---|---|---|---|\n");
+    out.push_str("---|---|---|---|---|---|---|---|---|\n");
     for s in summaries {
         out.push_str(&format!("| {} | {} | {} |", s.variant, s.spec, s.turns));
         for a in &s.at {
@@ -223,7 +230,7 @@ pub fn markdown(summaries: &[SpecSummary]) -> String {
         }
         let last = s.at.last().map_or(f64::NAN, |a| a.3);
         out.push_str(&format!(
-            " **{:.2}×** | {:.3} / {:.3} | {:.2} | {:.2} | {:.3} ({:.3}) | {:.3} ({:.3}) | {:.3} | {} |\n",
+            " **{:.2}×** | {:.3} / {:.3} | {:.2} | {:.2} | {:.3} ({:.3}) | {:.3} ({:.3}) | {:.3} | {} | {:.0}% |\n",
             last,
             s.si_at_last.0,
             s.si_at_last.1,
@@ -234,7 +241,8 @@ pub fn markdown(summaries: &[SpecSummary]) -> String {
             s.jitter.single,
             s.jitter.single_si,
             s.exposure_error_median,
-            s.negative
+            s.negative,
+            100.0 * s.cnn_share
         ));
     }
     out

@@ -1,0 +1,152 @@
+//! When the world probe needs the CNN (issue #27).
+//!
+//! The CNN is most of a frame's cost, and the probe uses it for one thing: its prior, the running
+//! mean of the CNN's estimates in world space, which fills what the map has not seen, sets the
+//! irradiance match's target and, when the pose jumps, the exposure. Once the prior holds the
+//! estimates of the views around the camera, another estimate of the same view adds almost
+//! nothing (the CNN sees the same pixels; its error is the same). So the CNN runs for a frame
+//! only when one of these says it can change the answer, all decided from the frames themselves
+//! (no clock, like the probe's change rules), first rule first:
+//!
+//! 1. **Forced**: [`ProbeConfig::cnn_every_frame`] (for
+//!    evaluation, for hosts that want it, and for a model with a `clip` output, whose per-frame
+//!    reading of the clipped pixels the splat uses).
+//! 2. **Start**: the map or the prior is empty (the first frame after a reset or a restart).
+//! 3. **Gap**: the timestamp went backwards or jumped by more than
+//!    [`ProbeConfig::gap_s`] — the rule that makes the map stale
+//!    ([`WorldProbe::is_gap`](super::WorldProbe)): the user may be somewhere else.
+//! 4. **Change**: the previous frame was evidence of a new scene (held back), an epoch is open
+//!    (a frame was merged unchecked: the pose jumped), or more than [`CHANGE_HINT`] of the
+//!    previous frame's compared texels disagreed with the map (a light switched, a door opened):
+//!    the CNN's view of the scene may no longer be the prior's, and a restart clears the prior,
+//!    so the frames of a new scene must bring fresh estimates from its first frames on.
+//! 5. **Novel view**: more than [`NOVEL_SHARE`] (the default) of the frame's solid angle falls on texels that
+//!    none of the CNN estimates in the prior's window saw (the last
+//!    [`ProbeConfig::prior_frames`] runs). This is what a
+//!    head turn triggers, about every third frame at 7.5° a frame and a 75° field of view; a
+//!    pose jump to where the map has nothing always triggers it, so the exposure fallback on the
+//!    CNN's DC has a fresh estimate.
+//! 6. **Minimum rate**: [`MAX_SKIPPED`] (the default) frames in a row went without it (slow drifts that no
+//!    rule above sees: a dimmer, clouds).
+//!
+//! A frame without a CNN estimate updates the map from its pixels as any other; the prior is
+//! simply not updated, and an exposure that would come from the CNN (no overlap) is the previous
+//! frame's. A still camera in an unchanging scene runs the CNN on one frame in
+//! `MAX_SKIPPED + 1`. The constants were chosen on the 18 validation panoramas' turns
+//! (`envlight eval-turns`, README "The world probe"), so their figures flatter a little.
+
+use glam::Mat3;
+
+use super::geometry::{CameraRays, CubeMap};
+use super::map::RadianceMap;
+use super::ProbeConfig;
+
+/// Share of a frame's solid angle, unseen by the prior's CNN estimates, that makes the CNN run
+/// (rule 5; the default of [`ProbeConfig::cnn_novel_share`]). Chosen among 0.1–0.4 on the
+/// validation turns.
+pub const NOVEL_SHARE: f32 = 0.2;
+/// Most frames in a row without the CNN (rule 6; the default of
+/// [`ProbeConfig::cnn_max_skipped`]): one frame in 16 at the least.
+pub const MAX_SKIPPED: u32 = 15;
+/// Share of disagreeing texels in a frame that makes the next frame run the CNN (rule 4); a
+/// frame of an unchanged room has a few percent (8-bit noise, texels seen at another coverage).
+pub const CHANGE_HINT: f32 = 0.1;
+/// The novelty is estimated on every `RAY_STEP`-th ray in each direction (192 of a 64×48 image).
+const RAY_STEP: usize = 4;
+
+/// Why the CNN runs for a frame (module docs, rules 1–6).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CnnReason {
+    Forced,
+    Start,
+    Gap,
+    Change,
+    NovelView,
+    MinimumRate,
+}
+
+/// The schedule's memory: which texels the prior's CNN estimates saw, and the recent frames.
+#[derive(Clone, Debug)]
+pub struct CnnSchedule {
+    /// The CNN run (counted from 1 since the last restart) that last saw each texel; 0 = none.
+    seen_by: Vec<u32>,
+    runs: u32,
+    /// Frames in a row without the CNN.
+    skipped: u32,
+    /// The last frame disagreed with the map in part (rule 4).
+    changed: bool,
+}
+
+impl CnnSchedule {
+    pub fn new(texels: usize) -> Self {
+        CnnSchedule { seen_by: vec![0; texels], runs: 0, skipped: 0, changed: false }
+    }
+
+    /// Forgets what the CNN saw (a restart or a reset: the prior is empty again).
+    pub fn clear(&mut self) {
+        self.seen_by.fill(0);
+        self.runs = 0;
+        self.changed = false;
+    }
+
+    /// Rules 4–6 for a frame at `camera_to_world` (rules 1–3 are the probe's state: the caller
+    /// checks them first); `change` is the probe's own evidence (held frame, open epoch).
+    pub fn reason(
+        &self,
+        cube: &CubeMap,
+        rays: &CameraRays,
+        camera_to_world: Mat3,
+        config: &ProbeConfig,
+        change: bool,
+    ) -> Option<CnnReason> {
+        if change || self.changed {
+            Some(CnnReason::Change)
+        } else if self.novel_share(cube, rays, camera_to_world, config.prior_frames) > config.cnn_novel_share {
+            Some(CnnReason::NovelView)
+        } else if self.skipped >= config.cnn_max_skipped {
+            Some(CnnReason::MinimumRate)
+        } else {
+            None
+        }
+    }
+
+    /// Share of the frame's solid angle on texels no CNN run of the last `window` saw.
+    fn novel_share(&self, cube: &CubeMap, rays: &CameraRays, camera_to_world: Mat3, window: u32) -> f32 {
+        let (w, h) = (rays.width as usize, rays.height as usize);
+        let (mut novel, mut all) = (0.0f32, 0.0f32);
+        for y in (RAY_STEP / 2..h).step_by(RAY_STEP) {
+            for x in (RAY_STEP / 2..w).step_by(RAY_STEP) {
+                let p = y * w + x;
+                let omega = rays.solid_angle[p];
+                let by = self.seen_by[cube.texel_of(camera_to_world * rays.ray(p))];
+                all += omega;
+                if by == 0 || self.runs - by >= window.max(1) {
+                    novel += omega;
+                }
+            }
+        }
+        if all > 0.0 {
+            novel / all
+        } else {
+            1.0
+        }
+    }
+
+    /// Books one frame: `ran` (the CNN's estimate came with it), `merged` (it entered the map and
+    /// the prior: the texels it touched are now seen by this run), `disagreement` (share of its
+    /// compared texels that disagreed).
+    pub fn note(&mut self, map: &RadianceMap, ran: bool, merged: bool, disagreement: f32) {
+        self.changed = disagreement > CHANGE_HINT;
+        if !ran {
+            self.skipped += 1;
+            return;
+        }
+        self.skipped = 0;
+        if merged {
+            self.runs += 1;
+            for t in map.touched() {
+                self.seen_by[t] = self.runs;
+            }
+        }
+    }
+}
