@@ -41,7 +41,12 @@ const W: usize = 256;
 const H: usize = 192;
 
 fn estimator(world_probe: bool, cnn_every_frame: bool) -> Estimator {
-    let cfg = EstimatorConfig { world_probe, cnn_every_frame, fallback_to_classical: false, ..EstimatorConfig::default() };
+    let cfg = EstimatorConfig {
+        world_probe,
+        cnn_every_frame,
+        fallback_to_classical: false,
+        ..EstimatorConfig::default()
+    };
     Estimator::new(cfg.clone()).unwrap_or_else(|e| {
         eprintln!("the embedded model is unavailable ({e}); using the classical estimator");
         Estimator::new(EstimatorConfig { method: Method::Classical, ..cfg }).unwrap()
@@ -60,8 +65,9 @@ fn main() {
             let mut out = [0.0f32; 27];
             for _ in 0..n {
                 // SAFETY: `buf` holds W × H × 4 bytes and `out` 27 floats.
-                let status =
-                    unsafe { envlight::ffi::envlight_estimate_sh(buf.as_ptr(), W as u32, H as u32, out.as_mut_ptr()) };
+                let status = unsafe {
+                    envlight::ffi::envlight_estimate_sh(buf.as_ptr(), W as u32, H as u32, out.as_mut_ptr())
+                };
                 assert!(status >= 0, "envlight_estimate_sh: status {status}");
                 black_box(&out);
             }
@@ -74,7 +80,8 @@ fn main() {
         }
         "run" => {
             let source = args.get(3).map_or(ModelSource::Embedded, |p| ModelSource::File(PathBuf::from(p)));
-            let model = Model::load(&source, &ModelOptions::default()).expect("the model (is ONNX Runtime fetched?)");
+            let model =
+                Model::load(&source, &ModelOptions::default()).expect("the model (is ONNX Runtime fetched?)");
             let (w, h) = model.input_size();
             let input = frame.to_model_input(w, h);
             for _ in 0..n {
@@ -111,6 +118,7 @@ fn main() {
                     exposure: None,
                     prior: Some(prior),
                     clip_radiance: None,
+                    hidden: None,
                 };
                 black_box(p.update(black_box(&obs)).unwrap());
             }
@@ -120,7 +128,9 @@ fn main() {
             saved_turns(&dir, args.get(3).is_some_and(|a| a == "every"));
         }
         "time" => time_interleaved(&frame, n),
-        other => panic!("unknown path {other}: sh, input, run, off, fixed, turn, still, scan, update, turns or time"),
+        other => panic!(
+            "unknown path {other}: sh, input, run, off, fixed, turn, still, scan, update, turns or time"
+        ),
     }
 }
 
@@ -146,7 +156,8 @@ fn read_turn(path: &Path) -> SavedTurn {
             let q = Quat::from_xyzw(f32_at(at), f32_at(at + 4), f32_at(at + 8), f32_at(at + 12));
             let t = f64::from_le_bytes(bytes[at + 16..at + 24].try_into().unwrap());
             // RGBA8, as the judge's frames and envlight_estimate_sh's.
-            let rgba = bytes[at + 24..at + 24 + px].chunks_exact(3).flat_map(|p| [p[0], p[1], p[2], 255]).collect();
+            let rgba =
+                bytes[at + 24..at + 24 + px].chunks_exact(3).flat_map(|p| [p[0], p[1], p[2], 255]).collect();
             at += 24 + px;
             (q, t, rgba)
         })
@@ -176,7 +187,11 @@ fn saved_turns(dir: &Path, every: bool) {
         }
         println!("{cnn} {}", p.file_name().unwrap().to_string_lossy());
     }
-    println!("{} turns, {frames} frames, the CNN ran on {ran} ({:.1}%)", paths.len(), 100.0 * ran as f64 / frames.max(1) as f64);
+    println!(
+        "{} turns, {frames} frames, the CNN ran on {ran} ({:.1}%)",
+        paths.len(),
+        100.0 * ran as f64 / frames.max(1) as f64
+    );
 }
 
 /// Median wall time per frame of the three estimate paths, interleaved (module docs).

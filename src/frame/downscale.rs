@@ -85,7 +85,10 @@ pub(super) fn downscale<'a, R>(
     bpp: usize,
     f: impl FnOnce(&[u8]) -> R,
 ) -> R {
-    assert!(whole_factors((src_w, src_h), (dst_w, dst_h)), "{src_w}x{src_h} -> {dst_w}x{dst_h}: not whole factors");
+    assert!(
+        whole_factors((src_w, src_h), (dst_w, dst_h)),
+        "{src_w}x{src_h} -> {dst_w}x{dst_h}: not whole factors"
+    );
     let (fx, fy) = (src_w / dst_w, src_h / dst_h);
     let (vertical, horizontal) = (Rounding::new(fy), Rounding::new(fx));
     let row_len = src_w * bpp;

@@ -101,7 +101,8 @@ impl CnnSchedule {
     ) -> Option<CnnReason> {
         if change || self.changed {
             Some(CnnReason::Change)
-        } else if self.novel_share(cube, rays, camera_to_world, config.prior_frames) > config.cnn_novel_share {
+        } else if self.novel_share(cube, rays, camera_to_world, config.prior_frames) > config.cnn_novel_share
+        {
             Some(CnnReason::NovelView)
         } else if self.skipped >= config.cnn_max_skipped {
             Some(CnnReason::MinimumRate)

@@ -133,7 +133,7 @@ impl Feeder {
         q: Quat,
         t: Option<f64>,
         exposure: Option<f32>,
-        prior: ShCoefficients,
+        prior: impl Into<Option<ShCoefficients>>,
         clip: Option<[f32; 3]>,
     ) -> Result<ProbeEstimate, Error> {
         let frame = Frame::rgb_tight(pixels, W, H).unwrap();
@@ -145,10 +145,21 @@ impl Feeder {
             orientation: q,
             timestamp_s: t,
             exposure,
-            prior: Some(prior),
+            prior: prior.into(),
             clip_radiance: clip,
+            hidden: None,
         };
         self.probe.update(&obs)
+    }
+
+    /// A frame of `room` as the estimator feeds it: the CNN-like prior only when the schedule
+    /// asks for it; returns the schedule's reason.
+    fn look_scheduled(&mut self, room: &Room, q: Quat, t: f64) -> Option<schedule::CnnReason> {
+        let reason = self.probe.cnn_reason(q, Some(t));
+        let (px, _) = room.frame(q, 1.0);
+        let prior = reason.map(|_| sh::rotate(&room.sh(), q.inverse()).scale(0.85));
+        self.feed(&px, q, Some(t), None, prior, None).unwrap();
+        reason
     }
 
     /// A frame of `room` with a CNN-like prior (the true camera SH, `prior_gain` × too bright).
@@ -503,6 +514,7 @@ fn bad_inputs_return_statuses_and_leave_the_probe_alone() {
         exposure: None,
         prior: Some(prior),
         clip_radiance: None,
+        hidden: None,
     };
     assert_eq!(wrong.probe.update(&obs).unwrap_err().status, Status::InvalidSize);
     assert!(WorldProbe::new(ProbeConfig { hfov_deg: f32::NAN, ..ProbeConfig::default() }).is_err());
@@ -565,4 +577,122 @@ fn srgb_codes_match_the_rounding_they_replace() {
     for (&v, &c) in values.iter().zip(&codes) {
         assert_eq!(c, reference(v), "{v}");
     }
+}
+
+/// The sun-room turn with the hidden light given per cell: every clipped cell's mean at
+/// `lum` (white) with a bright-tail share `far` of its clipped pixels.
+fn hidden_turn(config: ProbeConfig, room: &Room, lum: f32, far: f32, prior_gain: f32) -> ProbeEstimate {
+    let mut f = Feeder::new(config);
+    let mut last = None;
+    for i in 0..24 {
+        let q = pose(15.0 * i as f32, if i % 2 == 0 { 20.0 } else { -20.0 });
+        let (px, _) = room.frame(q, 1.5);
+        let frame = Frame::rgb_tight(&px, W, H).unwrap();
+        frame.write_model_input(WORK.0, WORK.1, &mut f.input);
+        frame.scan_saturation(WORK.0, WORK.1, &mut f.cells);
+        let hidden: Vec<HiddenCell> = f
+            .cells
+            .iter()
+            .map(|c| HiddenCell {
+                clipped: c.clipped,
+                radiance: [lum * c.clipped as f32; 3],
+                far: far * c.clipped as f32,
+                unsure: far * c.clipped as f32,
+            })
+            .collect();
+        let obs = Observation {
+            image: WorkingImage { width: WORK.0, height: WORK.1, srgb_planar: &f.input },
+            saturation: &f.cells,
+            orientation: q,
+            timestamp_s: Some(i as f64 / 30.0),
+            exposure: None,
+            prior: Some(sh::rotate(&room.sh(), q.inverse()).scale(1.5 * prior_gain)),
+            clip_radiance: None,
+            hidden: Some(&hidden),
+        };
+        last = Some(f.probe.update(&obs).unwrap());
+    }
+    last.unwrap()
+}
+
+#[test]
+fn the_hidden_light_places_the_light_and_each_match_mode_does_what_it_says() {
+    let room = Room::a();
+    let base = ProbeConfig { hfov_deg: HFOV, ..ProbeConfig::default() };
+    assert_eq!(base.hidden_match, HiddenMatch::Scale, "the default");
+    let given = ProbeConfig { hidden_match: HiddenMatch::None, ..base };
+    let tail_mode = ProbeConfig { hidden_match: HiddenMatch::Tail, ..base };
+    let truth = room.sh().scale(1.5);
+    // The sun (150 × 1.5 = 225 in frame units) restored exactly and taken as given: the turn
+    // recovers the room; with no tail share the tail mode adds nothing.
+    let exact = hidden_turn(given, &room, 225.0, 0.0, 0.85);
+    assert_eq!(hidden_turn(tail_mode, &room, 225.0, 0.0, 0.85).sh_world, exact.sh_world);
+    let err = irradiance_nrmse(&exact.sh_world, &truth);
+    assert!(err < 0.1, "nrmse {err}");
+    // The model says 20 (far too dark): taken as given the sun is lost; the default match
+    // scales the hidden light toward 1.3 × the prior (here the truth × 0.85), as it does the
+    // area rule's, and the tail mode adds light where the tail share is.
+    let dark = hidden_turn(given, &room, 20.0, 0.5, 0.85);
+    let scaled = hidden_turn(base, &room, 20.0, 0.5, 0.85);
+    let tail = hidden_turn(tail_mode, &room, 20.0, 0.5, 0.85);
+    let nrmse = |e: &ProbeEstimate| irradiance_nrmse(&e.sh_world, &truth);
+    let (e_dark, e_scaled, e_tail) = (nrmse(&dark), nrmse(&scaled), nrmse(&tail));
+    eprintln!("hidden light 20: given {e_dark}, scaled {e_scaled}, tail-matched {e_tail}, exact {err}");
+    assert!(e_scaled < 0.5 * e_dark && e_tail < 0.5 * e_dark, "{e_scaled} {e_tail} vs given {e_dark}");
+    // The tail mode never takes away what the model restored, even with a prior 10× too dark;
+    // the default can (the prior sets the amount), never below the reading.
+    let low = hidden_turn(tail_mode, &room, 225.0, 0.5, 0.1);
+    let given_low = hidden_turn(given, &room, 225.0, 0.5, 0.1);
+    assert!(energy(&low.sh_world) >= 0.999 * energy(&given_low.sh_world));
+    let scaled_low = hidden_turn(base, &room, 225.0, 0.5, 0.1);
+    assert!(energy(&scaled_low.sh_world) < 0.9 * energy(&given_low.sh_world));
+    let read = hidden_turn(ProbeConfig { irradiance_match: 0.0, ..given }, &room, 1.0, 0.0, 0.1);
+    assert!(energy(&scaled_low.sh_world) >= 0.999 * energy(&read.sh_world));
+}
+
+#[test]
+fn the_cnn_schedule_runs_the_cnn_when_it_can_change_the_answer() {
+    use schedule::CnnReason::*;
+    let room = Room::a();
+    let mut f = Feeder::new(ProbeConfig { hfov_deg: HFOV, ..ProbeConfig::default() });
+    // A still camera: the first frame, then the minimum rate only.
+    let still: Vec<_> = (0..40).map(|i| f.look_scheduled(&room, pose(0.0, 0.0), i as f64 / 30.0)).collect();
+    assert_eq!(still[0], Some(Start));
+    let runs: Vec<usize> = (0..still.len()).filter(|&i| still[i].is_some()).collect();
+    let gap = schedule::MAX_SKIPPED as usize + 1;
+    assert_eq!(runs, [0, gap, 2 * gap], "still camera: {still:?}");
+    assert!(runs[1..].iter().all(|&i| still[i] == Some(MinimumRate)), "{still:?}");
+    // A turn at 7.5° a frame: a new view every few frames, not every frame.
+    let turn: Vec<_> =
+        (0..48).map(|i| f.look_scheduled(&room, pose(7.5 * i as f32, 0.0), (40 + i) as f64 / 30.0)).collect();
+    let novel = turn.iter().filter(|r| **r == Some(NovelView)).count();
+    let ran = turn.iter().filter(|r| r.is_some()).count();
+    assert!(novel >= 6 && ran <= 30, "turn: {novel} novel views, {ran} runs of 48: {turn:?}");
+    // A gap in time, and a reset.
+    assert_eq!(f.look_scheduled(&room, pose(0.0, 0.0), 100.0), Some(Gap));
+    f.probe.reset();
+    assert_eq!(f.probe.cnn_reason(pose(0.0, 0.0), Some(100.1)), Some(Start));
+    // A pose jump to where the map has nothing: novel (or merged unchecked: change).
+    let mut g = Feeder::new(ProbeConfig { hfov_deg: HFOV, ..ProbeConfig::default() });
+    for i in 0..3 {
+        g.look_scheduled(&room, pose(0.0, 0.0), i as f64 / 30.0);
+    }
+    assert!(matches!(g.look_scheduled(&room, pose(180.0, 0.0), 0.1), Some(NovelView | Change)));
+    // Forced.
+    let mut h = Feeder::new(ProbeConfig { hfov_deg: HFOV, cnn_every_frame: true, ..ProbeConfig::default() });
+    assert!((0..20).all(|i| h.look_scheduled(&room, pose(0.0, 0.0), i as f64 / 30.0) == Some(Forced)));
+}
+
+#[test]
+fn a_change_of_scene_runs_the_cnn_until_the_probe_restarts() {
+    let (a, b) = (Room::a(), Room::b());
+    let mut f = Feeder::new(ProbeConfig { hfov_deg: HFOV, ..ProbeConfig::default() });
+    for i in 0..20 {
+        f.look_scheduled(&a, pose(0.0, 0.0), i as f64 / 30.0);
+    }
+    // Room b at the same pose: the frames disagree with the map, so the CNN runs on the next
+    // frames (rule 4) and the restarted probe gets fresh estimates of the new room.
+    let after: Vec<_> = (20..30).map(|i| f.look_scheduled(&b, pose(0.0, 0.0), i as f64 / 30.0)).collect();
+    let ran = after.iter().filter(|r| r.is_some()).count();
+    assert!(ran >= 2 && after[1].is_some(), "after the change: {after:?}");
 }
