@@ -40,6 +40,7 @@ fn eval_turns_drive_the_probe_exactly_as_the_library_does() {
             let frame = Frame::rgb_tight(pixels, FRAME_W as u32, FRAME_H as u32).unwrap();
             let est = library.estimate(&frame, Some(f.q), Some(f.t)).unwrap();
             assert_eq!(est.frames_fused, ours.estimate.frames_fused, "{}", spec.name);
+            assert_eq!(est.cnn_ran, ours.cnn.is_some(), "{}: the CNN's schedule", spec.name);
             assert!((est.coverage - ours.estimate.coverage).abs() < 1e-6, "{}", spec.name);
             let scale = ours.camera.rgb.iter().flatten().fold(1e-6f32, |m, v| m.max(v.abs()));
             for (a, b) in est.sh_camera.rgb.iter().flatten().zip(ours.camera.rgb.iter().flatten()) {
