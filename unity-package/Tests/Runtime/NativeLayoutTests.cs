@@ -29,7 +29,7 @@ namespace EnvLight.Tests
                 Assert.AreEqual(expected, actual, parts[0]);
                 checkedCount++;
             }
-            Assert.AreEqual(3 + 13 + 10 + 9, checkedCount, "every struct and field was compared");
+            Assert.AreEqual(3 + 15 + 10 + 10, checkedCount, "every struct and field was compared");
         }
 
         [Test]

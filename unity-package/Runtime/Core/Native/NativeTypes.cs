@@ -62,7 +62,7 @@ namespace EnvLight
     public static class EnvLightAbi
     {
         public const int VersionMajor = 1;
-        public const int VersionMinor = 0;
+        public const int VersionMinor = 1;
         public const int VersionPatch = 0;
 
         /// <summary>sizeof(T) of a mirror: the struct_size the library must be told.</summary>
