@@ -210,6 +210,10 @@ static void test_estimator_new(void) {
             size_t size = CONFIG_ENDS[i];
             g_case = pe ? "estimator_new, page end" : "estimator_new, guard bytes 0x80 (invalid if read)";
             placed p = place(&c, sizeof c, size, pe, 0x80);
+            /* A newer caller's fields past this header's sizeof are its INIT macro's zeros (0 is
+             * each appended field's default); 0x80 there would be an invalid value for a library
+             * that knows them. */
+            if (size > sizeof c) memset(p.at + sizeof c, 0, size - sizeof c);
             envlight_estimator *e = NULL;
             int32_t st = envlight_estimator_new((const envlight_config *)(void *)p.at, &e);
             CHECK(st == ENVLIGHT_OK && e != NULL, "struct_size %zu -> %s", size, envlight_status_name(st));
