@@ -17,11 +17,18 @@
 //!   (`still` is the probe's schedule on the same fixed pose, i.e. `fixed`);
 //! * `scan N` / `update N` — the saturation scan alone; the probe update alone (fixed pose, the CNN
 //!   prior given every frame);
+//! * `hidden N` / `hidden-busy N` — the hidden-light model alone as the library runs it, radiance
+//!   heads only, on the lamp frame / on `common::busy_frame`'s 40 clipped discs;
+//! * `busy-off N` / `busy-turn N` — `Estimator::estimate` of the busy frame, world probe off / on
+//!   turning;
 //! * `turns DIR [every]` — every turn saved by `envlight eval-turns --save-turns DIR`, each through a
 //!   fresh estimator with the library defaults (`every`: `cnn_every_frame`), as a host would call
 //!   `envlight_estimate` for a head turn; prints how often the CNN ran;
 //! * `time N` — wall time per frame of off / fixed / turn, interleaved in batches of 10 frames for
-//!   `N` rounds so that a loaded machine slows all three alike (medians).
+//!   `N` rounds so that a loaded machine slows all three alike (medians);
+//! * `reflections N` — the same for a turning estimate alone, then followed by
+//!   `Estimator::radiance` at 1,000 directions, by the default cube map (32², 6 levels, half
+//!   floats) and by the 64² one.
 //!
 //! Without ONNX Runtime (`ENVLIGHT_ORT_PATH`) the classical estimator is the backend.
 
@@ -123,13 +130,32 @@ fn main() {
                 black_box(p.update(black_box(&obs)).unwrap());
             }
         }
+        "hidden" | "hidden-busy" => {
+            let busy = common::busy_frame(W, H, 40);
+            let f = if path == "hidden" { frame } else { Frame::rgba_tight(&busy, W as u32, H as u32).unwrap() };
+            let mut hidden = envlight::probe::hidden::HiddenLight::new().unwrap();
+            hidden.set_uncertainty(false);
+            for _ in 0..n {
+                black_box(hidden.estimate(black_box(&f), 75.0, 64, 48).len());
+            }
+        }
+        "busy-off" | "busy-turn" => {
+            let busy = common::busy_frame(W, H, 40);
+            let f = Frame::rgba_tight(&busy, W as u32, H as u32).unwrap();
+            let e = estimator(path == "busy-turn", false);
+            for k in 0..n {
+                let q = Quat::from_rotation_y((7.5 * (k % 48) as f32).to_radians());
+                black_box(e.estimate(black_box(&f), Some(q), Some(f64::from(k) / 30.0)).unwrap());
+            }
+        }
         "turns" => {
             let dir = args.get(2).map(PathBuf::from).expect("turns DIR [every]");
             saved_turns(&dir, args.get(3).is_some_and(|a| a == "every"));
         }
         "time" => time_interleaved(&frame, n),
+        "reflections" => time_reflections(&frame, n),
         other => panic!(
-            "unknown path {other}: sh, input, run, off, fixed, turn, still, scan, update, turns or time"
+            "unknown path {other}: sh, input, run, off, fixed, turn, still, scan, update, hidden, hidden-busy, busy-off, busy-turn, turns, time or reflections"
         ),
     }
 }
@@ -225,4 +251,52 @@ fn time_interleaved(frame: &Frame<'_>, rounds: u32) {
     };
     let [a, b, c] = samples.each_mut().map(median);
     println!("per frame (µs, medians of {rounds} batches of 10): off {a:.1}, on fixed {b:.1} (+{:.1}), on turning {c:.1} (+{:.1})", b - a, c - a);
+}
+
+/// Median wall time per frame of a turning estimate alone and followed by each reflection output,
+/// interleaved like [`time_interleaved`].
+fn time_reflections(frame: &Frame<'_>, rounds: u32) {
+    use envlight::probe::cubemap::{CubemapFormat, CubemapSpec, DEFAULT_FACE_SIZE};
+    use std::time::Instant;
+    let estimators: Vec<Estimator> = (0..4).map(|_| estimator(true, false)).collect();
+    let dirs: Vec<[f32; 3]> = envlight::sh::fibonacci_sphere(1000).iter().map(|d| d.to_array()).collect();
+    let mut out = vec![[0.0f32; 3]; dirs.len()];
+    let small = CubemapSpec::new(DEFAULT_FACE_SIZE, 0, CubemapFormat::Rgba16F).unwrap();
+    let large = CubemapSpec::new(64, 0, CubemapFormat::Rgba16F).unwrap();
+    let mut cube = vec![0u8; large.byte_len()];
+    let mut samples = [Vec::new(), Vec::new(), Vec::new(), Vec::new()];
+    let mut k = 0u32;
+    for round in 0..rounds + 2 {
+        for (path, e) in estimators.iter().enumerate() {
+            let start = Instant::now();
+            for _ in 0..10 {
+                k += 1;
+                let q = Quat::from_rotation_y((7.5 * (k % 48) as f32).to_radians());
+                black_box(e.estimate(black_box(frame), Some(q), Some(f64::from(k) / 30.0)).unwrap());
+                match path {
+                    1 => e.radiance(&dirs, &mut out).unwrap(),
+                    2 => e.cubemap(small, &mut cube).unwrap(),
+                    3 => e.cubemap(large, &mut cube).unwrap(),
+                    _ => {}
+                }
+            }
+            if round >= 2 {
+                samples[path].push(start.elapsed().as_secs_f64() / 10.0 * 1e6);
+            }
+        }
+    }
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let [a, b, c, d] = samples.each_mut().map(median);
+    println!(
+        "per frame (µs, medians of {rounds} batches of 10): estimate {a:.1}; + radiance at 1000 directions {b:.1} (+{:.1}, {:.3}x); + cube map 32² {c:.1} (+{:.1}, {:.3}x); + cube map 64² {d:.1} (+{:.1}, {:.3}x)",
+        b - a,
+        (b - a) / a,
+        c - a,
+        (c - a) / a,
+        d - a,
+        (d - a) / a
+    );
 }

@@ -1,5 +1,5 @@
 //! The C ABI of envlight (header: `include/envlight.h`, generated from these files by cbindgen,
-//! plus the enum constants of [`crate::c_enum::header_block`]).
+//! plus what [`header`] adds: the enum constants and the struct initialisers).
 //!
 //! This module only checks and converts: every `extern "C"` body runs inside
 //! `ffi_panic_boundary!`, which catches panics (→ `ENVLIGHT_ERR_PANIC`), stores the message of
@@ -19,7 +19,8 @@
 //! Files: this one holds the boundary machinery and the library-information functions;
 //! [`sized`] the `struct_size` rule of caller-allocated structs; [`types`] the C structs and
 //! their conversion into validated Rust values; [`estimator`] the estimator handle and the
-//! estimation functions; [`sh`] the pure SH maths.
+//! estimation functions; [`reflection`] the world probe's radiance and cube map; [`sh`] the pure
+//! SH maths.
 #![allow(non_camel_case_types)]
 
 use std::cell::RefCell;
@@ -35,7 +36,7 @@ use crate::sh::ShCoefficients;
 /// library's own version at run time.
 pub const ENVLIGHT_VERSION_MAJOR: u32 = 1;
 /// The minor version: raised when a release adds functions, constants or struct fields.
-pub const ENVLIGHT_VERSION_MINOR: u32 = 1;
+pub const ENVLIGHT_VERSION_MINOR: u32 = 2;
 /// The patch version: raised for fixes that change no declaration.
 pub const ENVLIGHT_VERSION_PATCH: u32 = 0;
 
@@ -202,11 +203,14 @@ pub extern "C" fn envlight_status_name(status: i32) -> *const c_char {
 // The entry points, after the machinery above: `macro_rules!` macros are visible to the modules
 // declared below them.
 pub mod estimator;
+pub mod header;
+pub mod reflection;
 pub mod sh;
 pub mod sized;
 pub mod types;
 
 pub use estimator::*;
+pub use reflection::*;
 pub use sh::*;
 pub use types::*;
 

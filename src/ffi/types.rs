@@ -67,6 +67,12 @@ pub struct envlight_config {
     /// classical fallback) and that file is not loaded.
     pub runtime_path: *const c_char,
     /// ONNX Runtime intra-op threads, 1..=64 (`ENVLIGHT_ERR_INVALID_ARGUMENT` outside). Default 1.
+    /// n threads work on one inference: the calling thread and n − 1 threads of the estimator's
+    /// ONNX Runtime pool. Those pool threads come from one budget for the whole process: all live
+    /// CNN estimators together hold at most 63 (as many as one estimator at 64); an estimator
+    /// created while the budget is short gets the pool threads that are left (down to none, i.e.
+    /// it runs on its caller's thread alone, as with 1), and freeing an estimator returns its
+    /// threads. With the default 1, envlight starts no thread.
     pub intra_op_threads: u32,
     /// Horizontal field of view of the camera in degrees, used by the classical estimator.
     /// Default 75.
@@ -101,15 +107,15 @@ pub struct envlight_config {
     /// 1 = end the ONNX Runtime search (see `runtime_path`) with the platform loader's own library
     /// search; 0 = never use it. Other values are invalid. Default 0.
     pub runtime_search_system: u32,
-    /// Unused (the 1.0 struct's tail padding, which a 1.0 caller's `struct_size` covers, so no
-    /// field may live there); ignored by the library.
+    /// Unused (the tail padding of the 1.0 and 1.1 struct, which such a caller's `struct_size`
+    /// covers, so no field may live there); ignored by the library. (Since 1.2.)
     pub reserved0: u32,
     /// 1 = with `world_probe`, run the CNN on every frame that comes with an orientation (for
     /// evaluation, or hosts that want it); 0 = run it only when the probe's schedule says it can
     /// change the answer: the first frame after a reset, a gap or a pose jump, a view that shows
     /// much the probe's prior has not seen, evidence of a change of scene, and otherwise at least
     /// one frame in 16 (the other frames are fused from their pixels alone; `cnn_ran` reports
-    /// it). Other values are `ENVLIGHT_ERR_INVALID_ARGUMENT`. Default 0. (Since 1.1.)
+    /// it). Other values are `ENVLIGHT_ERR_INVALID_ARGUMENT`. Default 0. (Since 1.2.)
     pub cnn_every_frame: u32,
 }
 
@@ -193,7 +199,7 @@ pub struct envlight_result {
     pub frames_fused: u32,
     /// 1 when the CNN (or the classical estimator standing in for it) ran for this frame; 0 when
     /// the world probe fused the frame from its pixels alone (see `cnn_every_frame`). Always 1
-    /// for a frame estimated alone. (Since 1.1.)
+    /// for a frame estimated alone. (Since 1.2.)
     pub cnn_ran: u32,
 }
 

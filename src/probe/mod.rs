@@ -9,7 +9,8 @@
 //!   saturation state and its age;
 //! * a **prior**: the CNN's estimates rotated to world space and averaged over frames, which
 //!   fills the directions not seen yet (mostly ceiling or sky, and the floor);
-//! * the **exposure** bookkeeping that brings every frame to the map's reference units.
+//! * the **exposure** and **white-balance** bookkeeping that brings every frame to the map's
+//!   reference units.
 //!
 //! # One frame ([`WorldProbe::update`])
 //! 1. **Pixels.** The working image is the frame box-downscaled to the CNN's input (64×48 for
@@ -36,6 +37,28 @@
 //!    exposure of dark locked turns by factors up to 3.4), else (no overlap: the pose jumped) the
 //!    ratio of the CNN's DC term to the prior's. The first frame after a reset defines the map
 //!    units (`e = 1`).
+//!    **White balance.** A camera's auto white balance changes its per-channel gains from frame
+//!    to frame as the view changes, so before the exposure each frame gets gains `w_t` (frame
+//!    over map per channel on top of `e_t`, luminance 1, so that `e_t` stays a luminance
+//!    ratio): the medians over the overlap of `ln(o_R/o_G) − ln(m_R/m_G)` and of the same for
+//!    blue ([`map::RadianceMap::chroma_from_overlap`]). Ratios to green cancel the exposure and
+//!    each texel's own colour, so every texel under a pure gain change measures the same two
+//!    numbers; only mid-tone texels take part (every channel within [`map::CHROMA_DARK`],
+//!    [`map::CHROMA_BRIGHT`]), where a camera's tone curve, sRGB or not, is closest to a power
+//!    law and a ratio observed in one frame holds in the next (the map then stores what a frame
+//!    shows, as it does for the exposure), with the same window on the map's side (a window on
+//!    the frame alone would pick the texels that noise lifted over its floor). The previous
+//!    frame's gains weigh as [`WHITE_BALANCE_PRIOR_TEXELS`] texels in the new ones; with fewer
+//!    than [`EXPOSURE_MIN_TEXELS`] texels, or ratios spread by more than
+//!    [`WHITE_BALANCE_MAX_SPREAD`] (the frame does not look like a colour change of the map: a
+//!    new room), they carry on unchanged (a camera's white balance drifts slowly), and a frame
+//!    held back as evidence of a new scene leaves them as they were. The splat is divided
+//!    by `w_t` at once, so the exposure, the change rules and the merge compare and store the
+//!    frame in the map's white balance; the prior is merged as `rotate(cnn_t, q_t) / (e_t·w_t)`
+//!    and the estimate leaves as `e_t·w_t` per channel, in the current frame's white balance. A
+//!    restart that keeps part of the map re-estimates `w_t` against that part; one that starts
+//!    afresh takes the frame's own (`w = 1`). A host's exposure replaces `e_t` only: the gains
+//!    still come from the overlap.
 //! 4. **Change.** At `e_t`, a texel disagrees when its luminance differs from the map's by more
 //!    than a factor 2 ([`map::DISAGREE_LN`]). When more than [`ProbeConfig::change_share`] of at
 //!    least [`CHANGE_MIN_TEXELS`] compared texels disagree, the frame is evidence of a new
@@ -55,12 +78,12 @@
 //!    so a new room that was first seen unchecked keeps its frames when it is finally compared
 //!    with the old one. Without an epoch a restart starts from the current frame.
 //! 5. **Merge** ([`map`] module docs: saturation-aware rules) and prior update: the prior is
-//!    the running mean of `rotate(cnn_t, q_t) / e_t` over the last [`ProbeConfig::prior_frames`]
-//!    frames.
+//!    the running mean of `rotate(cnn_t, q_t) / (e_t·w_t)` over the last
+//!    [`ProbeConfig::prior_frames`] frames.
 //! 6. **Estimate.** Texel `j` is trusted in proportion to its weight, `α_j = min(1, w_j /
 //!    WEIGHT_FULL)`, and its radiance is `α_j·L_j + (1 − α_j)·max(0, prior(ω_j))`; the SH is
-//!    `Σ_j radiance_j ∫_j Y_i dω`, multiplied by `e_t` so that it is in the current frame's units,
-//!    as the SH contract wants. The caller rotates it into the camera (`rotate(sh, q⁻¹)`).
+//!    `Σ_j radiance_j ∫_j Y_i dω`, multiplied by `e_t·w_t` so that it is in the current frame's
+//!    units and white balance, as the SH contract wants. The caller rotates it into the camera (`rotate(sh, q⁻¹)`).
 //!    Coverage = `Σ_j α_j Ω_j / 4π`.
 //!    **Irradiance match.** How much light clipping hides varies by orders of magnitude
 //!    between scenes, and nothing in a frame's clipped area predicts it well (the area rule's
@@ -82,6 +105,9 @@
 //!    kept with the match only adding light where the bright tail may be
 //!    (`HiddenMatch::Tail`), or rescaling only its uncertain part (`HiddenMatch::Unsure`), it
 //!    was worse or no better on the validation turns (README, "The world probe").
+//!    **Radiance.** The texel rule above is written once (`radiance::texel_parts`); the SH
+//!    estimate projects it and [`WorldProbe::radiance_field`] evaluates it with the same
+//!    multipliers, for reflections ([`radiance`], [`cubemap`]).
 //!
 //! # The CNN's schedule
 //! A frame's pixels are cheap to fuse; the CNN is most of its cost and only feeds the prior. With
@@ -110,10 +136,13 @@
 
 pub mod blobs;
 pub mod clip;
+pub mod cubemap;
 pub mod forest;
 pub mod geometry;
 pub mod hidden;
 pub mod map;
+pub mod radiance;
+pub mod runs;
 pub mod schedule;
 
 use std::sync::{Arc, OnceLock};
@@ -128,6 +157,7 @@ use clip::{clipped_radiance, ClipRestoration, ClippedReading, HiddenMatch};
 use geometry::{CameraRays, CubeMap};
 use hidden::HiddenCell;
 use map::{Overlap, PixelValue, RadianceMap, WEIGHT_FULL};
+use radiance::{texel_parts, FieldInputs, MatchScales, RadianceField};
 use schedule::{CnnReason, CnnSchedule};
 
 /// Texels per cube-face side: 6 × 16² = 1536 texels, 5.6° at the face centres — several
@@ -156,6 +186,21 @@ pub const IRRADIANCE_MATCH: f32 = 1.3;
 /// reference frame, beyond any camera's exposure range and far inside f32's (2^±126), so that
 /// map radiance × exposure cannot overflow.
 const LN_EXPOSURE_LIMIT: f32 = 16.6;
+/// The weight of the previous frame's white balance in the next one's, in texels: a frame whose
+/// overlap has `n` comparable texels moves the gains `n / (n + 16)` of the way to its medians.
+/// A camera's white balance moves slowly, while the median of a few dark or strongly coloured
+/// texels is noisy (on the realistic camera of `envlight eval-turns`, this halves the frames'
+/// white-balance error in the few turns where few texels are comparable).
+pub const WHITE_BALANCE_PRIOR_TEXELS: f32 = 16.0;
+/// Largest spread of the texels' chroma ratios (median |ln ratio − median|, red or blue) for
+/// a white-balance estimate: under a pure gain change they agree to a few % (median spread
+/// 0.02–0.04 over the frames of the realistic camera's turns, 90th percentile at most 0.10),
+/// while a frame of another room fit to the map spreads by 0.1–0.2; such a frame keeps the
+/// previous frame's gains, so it cannot recolour the map before the change rules see it.
+pub const WHITE_BALANCE_MAX_SPREAD: f32 = 0.1;
+/// Largest |ln| of a white-balance ratio (red or blue over green, frame over map): a factor 2,
+/// beyond the gap between a camera's tungsten and daylight settings seen from one room.
+const LN_WHITE_BALANCE_LIMIT: f32 = std::f32::consts::LN_2;
 /// Largest multiplier of the hidden light under the irradiance match: 50× the area rule, about the
 /// rule's spread (ln sd 1.3, so ±3σ ≈ 50×) on the training turns.
 const MATCH_SCALE_MAX: f32 = 50.0;
@@ -202,6 +247,12 @@ pub struct ProbeConfig {
     /// What the irradiance match may do to the hidden-light model's estimate, when a frame
     /// comes with one ([`Observation::hidden`]).
     pub hidden_match: HiddenMatch,
+    /// Follow the camera's white balance: per-channel gains of each frame from its overlap
+    /// with the map (module docs, step 3). Off = every frame in the map's white balance.
+    pub white_balance: bool,
+    /// Texels per cube-face side: [`CUBE_SIZE`] (the library's), or another power of two in
+    /// 8..=64 (for measurements: README, "Reflections").
+    pub cube_size: usize,
 }
 
 impl Default for ProbeConfig {
@@ -220,6 +271,8 @@ impl Default for ProbeConfig {
             cnn_novel_share: schedule::NOVEL_SHARE,
             cnn_max_skipped: schedule::MAX_SKIPPED,
             hidden_match: HiddenMatch::default(),
+            white_balance: true,
+            cube_size: CUBE_SIZE,
         }
     }
 }
@@ -269,6 +322,9 @@ pub struct ProbeEstimate {
     pub frames_fused: u32,
     /// The exposure used: frame units per map unit.
     pub exposure: f32,
+    /// The white balance used: per-channel gains of the frame over the map on top of the
+    /// exposure (frame units per map unit are `exposure × white_balance[c]`; luminance ≈ 1).
+    pub white_balance: [f32; 3],
     /// How the exposure was found.
     pub exposure_source: ExposureSource,
     /// The comparison with the map.
@@ -347,6 +403,9 @@ pub struct WorldProbe {
     last_time: Option<f64>,
     /// The previous frame's exposure (frame units per map unit).
     last_exposure: f32,
+    /// The current (until it is estimated: the previous) frame's white balance, per channel on
+    /// top of the exposure; the splat is divided by it once estimated.
+    white_balance: [f32; 3],
     /// Frames merged since the last restart.
     fused: u32,
     /// Frames merged since the last reset: the texels' age stamp (`last_seen`).
@@ -362,6 +421,8 @@ pub struct WorldProbe {
     /// A frame since the last restart came with the hidden-light model's estimate: the match
     /// follows [`ProbeConfig::hidden_match`].
     learned: bool,
+    /// The radiance in every direction after the last update ([`radiance`]).
+    field: RadianceField,
 }
 
 /// The shared default cube map (its basis integrals take a few milliseconds to build).
@@ -380,7 +441,13 @@ impl WorldProbe {
         if config.gap_s.is_nan() || config.gap_s <= 0.0 {
             return Err(Error::invalid_argument("probe gap_s must be > 0"));
         }
-        let cube = default_cube();
+        let cube = match config.cube_size {
+            CUBE_SIZE => default_cube(),
+            8 | 32 | 64 => Arc::new(CubeMap::new(config.cube_size)),
+            other => {
+                return Err(Error::invalid_argument(format!("probe cube_size {other}: 8, 16, 32 or 64")))
+            }
+        };
         let n = cube.len();
         Ok(WorldProbe {
             config,
@@ -394,6 +461,7 @@ impl WorldProbe {
             host_scale: None,
             last_time: None,
             last_exposure: 1.0,
+            white_balance: [1.0; 3],
             fused: 0,
             stamp: 0,
             epoch: None,
@@ -401,6 +469,7 @@ impl WorldProbe {
             clip_given: false,
             schedule: CnnSchedule::new(n),
             learned: false,
+            field: RadianceField::new(config.cube_size),
         })
     }
 
@@ -424,6 +493,7 @@ impl WorldProbe {
         self.host_scale = None;
         self.last_time = None;
         self.last_exposure = 1.0;
+        self.white_balance = [1.0; 3];
         self.fused = 0;
         self.stamp = 0;
         self.epoch = None;
@@ -431,6 +501,7 @@ impl WorldProbe {
         self.clip_given = false;
         self.schedule.clear();
         self.learned = false;
+        self.field.clear();
     }
 
     /// Whether the next frame, at `orientation` and `timestamp_s`, needs the CNN's estimate, and
@@ -468,10 +539,22 @@ impl WorldProbe {
         let reading = clipped_reading(obs.saturation);
         let clip_r = clipped_radiance(&reading, obs.clip_radiance, self.config.clip);
         self.splat(obs, q, clip_r);
+        let previous_white_balance = self.white_balance;
+        let (wb_texels, wb_spread) = if self.fused > 0 {
+            self.balance_splat(None)
+        } else {
+            self.white_balance = [1.0; 3];
+            (0, 0.0)
+        };
 
         let (mut e, mut source, ln_overlap) = self.exposure(obs);
-        let mut overlap =
-            Overlap { exposure_texels: ln_overlap.1, ln_exposure: ln_overlap.0, ..Overlap::default() };
+        let mut overlap = Overlap {
+            exposure_texels: ln_overlap.1,
+            ln_exposure: ln_overlap.0,
+            white_balance_texels: wb_texels,
+            white_balance_spread: wb_spread,
+            ..Overlap::default()
+        };
         let (mut held, mut restarted) = (false, false);
         if self.fused > 0 {
             let (compared, disagreeing, spread) = self.map.disagreement(&self.cube, e, u32::MAX);
@@ -515,16 +598,29 @@ impl WorldProbe {
         }
         self.schedule.note(&self.map, obs.prior.is_some(), !held, overlap.disagreement());
         self.last_exposure = e;
-        let (sh_map, coverage, energies) = self.estimate_map_units();
-        let sh_world = sh_map.scale(e);
+        let (sh_map, coverage, energies, (fill, scales)) = self.estimate_map_units();
+        let gains = self.white_balance.map(|g| g * e);
+        let sh_world = sh_map.scale_rgb(gains);
+        let white_balance = self.white_balance;
+        if held {
+            // Evidence of a new scene: its colours say nothing of the camera's white balance.
+            self.white_balance = previous_white_balance;
+        }
         if !sh_world.is_finite() {
             return Err(Error::inference("the probe's estimate is not finite"));
         }
+        self.field.note_estimate(FieldInputs {
+            gains,
+            fill,
+            scales,
+            unsure: self.config.hidden_match == HiddenMatch::Unsure,
+        });
         Ok(ProbeEstimate {
             sh_world,
             coverage,
             frames_fused: self.fused,
             exposure: e,
+            white_balance,
             exposure_source: source,
             overlap,
             held,
@@ -624,6 +720,35 @@ impl WorldProbe {
         (clamp_exposure(e), source, overlap)
     }
 
+    /// The frame's white balance (module docs, step 3), with the splat divided by it so that
+    /// it is in the map's. `applied`: the gains the splat is already divided by (a restart that
+    /// keeps part of the map re-estimates against that part); `None`: the splat is raw.
+    fn balance_splat(&mut self, applied: Option<[f32; 3]>) -> (usize, f32) {
+        let base = applied.unwrap_or([1.0; 3]);
+        // The previous frame's gains relative to what is applied: the expectation.
+        let previous: [f32; 3] = std::array::from_fn(|c| self.white_balance[c] / base[c]);
+        let mut found = (0, 0.0);
+        let relative = if self.config.white_balance {
+            let expected = previous.map(|g| g * self.last_exposure);
+            let (u, n, spread) = self.map.chroma_from_overlap(&self.cube, EXPOSURE_MIN_TEXELS, expected);
+            found = (n, spread);
+            match (u, n) {
+                (Some(u), n) if spread <= WHITE_BALANCE_MAX_SPREAD => {
+                    // The previous gains count as WHITE_BALANCE_PRIOR_TEXELS texels of evidence.
+                    let k = n as f32 / (n as f32 + WHITE_BALANCE_PRIOR_TEXELS);
+                    let was = [(previous[0] / previous[1]).ln(), (previous[2] / previous[1]).ln()];
+                    gains_from_chroma(std::array::from_fn(|i| was[i] + k * (u[i] - was[i])))
+                }
+                _ => previous,
+            }
+        } else {
+            previous
+        };
+        self.map.scale_splat(relative.map(|g| 1.0 / g));
+        self.white_balance = std::array::from_fn(|c| base[c] * relative[c]);
+        found
+    }
+
     /// The exposure of a frame that starts the map: 1 (it defines the units); the host's
     /// exposure, if any, fixes the host-to-map factor.
     fn reference_exposure(&mut self, host: Option<f32>) -> (f32, ExposureSource) {
@@ -631,9 +756,12 @@ impl WorldProbe {
         (1.0, ExposureSource::Reference)
     }
 
-    /// No overlap: luminance DC of the CNN (frame units) over that of the prior (map units).
+    /// No overlap: luminance DC of the CNN (frame units, in the map's white balance) over that
+    /// of the prior (map units).
     fn prior_ratio(&self, cnn: &ShCoefficients) -> f64 {
-        let (a, b) = (luminance(cnn.dc()), luminance(self.prior.dc()));
+        let dc = cnn.dc();
+        let (a, b) =
+            (luminance(std::array::from_fn(|c| dc[c] / self.white_balance[c])), luminance(self.prior.dc()));
         if self.prior_count > 0 && a > 0.0 && b > 0.0 {
             f64::from(a) / f64::from(b)
         } else {
@@ -642,7 +770,7 @@ impl WorldProbe {
     }
 
     fn merge_prior(&mut self, cnn_camera: &ShCoefficients, q: Quat, e: f32) {
-        let world = sh::rotate(cnn_camera, q).scale(1.0 / e);
+        let world = sh::rotate(cnn_camera, q).scale_rgb(self.white_balance.map(|g| 1.0 / (g * e)));
         if !world.is_finite() {
             return;
         }
@@ -661,11 +789,16 @@ impl WorldProbe {
         let kept = self.epoch.take().map_or(0, |since| self.map.forget_before(since));
         let exposure = if kept > 0 {
             self.fused = kept;
+            // The white balance against what is kept (the splat is in the whole map's).
+            self.balance_splat(Some(self.white_balance));
             let (e, source, _) = self.exposure(obs);
             (e, source)
         } else {
             self.map.clear();
             self.fused = 0;
+            // The frame defines the units: back to its own white balance.
+            self.map.scale_splat(self.white_balance);
+            self.white_balance = [1.0; 3];
             self.reference_exposure(obs.exposure)
         };
         self.prior = ShCoefficients::zero();
@@ -673,12 +806,12 @@ impl WorldProbe {
         exposure
     }
 
-    /// The fused SH in map units and the coverage (module docs, step 6), in one pass over the
-    /// texels: the SH is linear in the hidden light's multiplier, so it is kept as three sums —
-    /// the texels with saturated ones at their reading (and the prior where the map is not
-    /// trusted), the hidden light, the saturated share — combined once the irradiance match has
-    /// fit the multipliers to them. Only saturated texels pay for the last two.
-    fn estimate_map_units(&mut self) -> (ShCoefficients, f32, ProbeEnergies) {
+    /// The fused SH in map units, the coverage, the energies and what the radiance field needs
+    /// (module docs, step 6), in one pass over the texels: the SH is linear in the hidden light's
+    /// multiplier, so it is kept as the projections of the three parts of every texel
+    /// ([`radiance::texel_parts`], the rule the radiance field shares), combined once the
+    /// irradiance match has fit the multipliers to them. Only saturated texels pay for the last two.
+    fn estimate_map_units(&mut self) -> (ShCoefficients, f32, ProbeEnergies, (f32, MatchScales)) {
         self.eval_prior();
         let fill = match self.config.fill {
             PriorFill::MatchSeen => self.match_seen_fill(),
@@ -687,43 +820,25 @@ impl WorldProbe {
         let (cube, map) = (&*self.cube, &self.map);
         let [pr_r, pr_g, pr_b] = &self.prior_radiance;
         let mut sums = EstimateSums::default();
+        let unsure = self.config.hidden_match == HiddenMatch::Unsure;
         for t in 0..cube.len() {
             let pr = [pr_r[t], pr_g[t], pr_b[t]];
             let a = trust(map.weight[t]);
             let (omega, b) = (cube.solid_angle[t], &cube.basis_integral[t]);
-            let lp = luminance(pr);
-            sums.prior_energy += omega * lp;
-            if a < 1.0 {
-                sums.base_energy += omega * (1.0 - a) * fill * lp;
-                add_projection(&mut sums.base, &pr, (1.0 - a) * fill, b);
-            }
-            if a <= 0.0 {
-                continue;
-            }
-            let (m, rd) = (&map.radiance[t], &map.read[t]);
+            sums.prior_energy += omega * luminance(pr);
             sums.covered += a * omega;
-            sums.base_energy += a * omega * luminance(*rd);
-            add_projection(&mut sums.base, rd, a, b);
-            let share = a * map.clipped[t];
-            if share > 0.0 {
-                let hidden: [f32; 3] = std::array::from_fn(|c| (m[c] - rd[c]).max(0.0));
-                sums.hidden_energy += a * omega * luminance(hidden);
-                add_projection(&mut sums.hidden, &hidden, a, b);
-                sums.saturated += share * omega;
-                // Energy added to a map with nothing restored goes to the saturated texels, in
-                // their own colour.
-                let ym = luminance(*m);
-                let colour = if ym > 0.0 { m.map(|v| v / ym) } else { [1.0; 3] };
-                add_projection(&mut sums.spread, &colour, share, b);
-                let far = a * map.far[t];
-                if far > 0.0 && self.config.hidden_match == HiddenMatch::Unsure {
-                    // The uncertain part of the texel's hidden light.
-                    let u = (map.far[t] / map.clipped[t]).min(1.0);
-                    add_projection(&mut sums.far, &hidden, a * u, b);
-                    sums.far_sr += a * u * omega * luminance(hidden);
-                } else if far > 0.0 {
-                    add_projection(&mut sums.far, &colour, far, b);
-                    sums.far_sr += far * omega;
+            let parts =
+                texel_parts(a, fill, pr, map.radiance[t], map.read[t], map.clipped[t], map.far[t], unsure);
+            sums.base_energy += omega * luminance(parts.base);
+            add_projection(&mut sums.base, &parts.base, b);
+            if parts.saturated > 0.0 {
+                sums.hidden_energy += omega * luminance(parts.hidden);
+                add_projection(&mut sums.hidden, &parts.hidden, b);
+                sums.saturated += parts.saturated * omega;
+                add_projection(&mut sums.spread, &parts.spread, b);
+                if parts.far_sr > 0.0 {
+                    add_projection(&mut sums.far, &parts.far, b);
+                    sums.far_sr += parts.far_sr * omega;
                 }
             }
         }
@@ -744,7 +859,8 @@ impl WorldProbe {
             saturated_sr: sums.saturated,
             estimate: sums.base_energy + hidden_scale * sums.hidden_energy + per_sr * extra_sr,
         };
-        (ShCoefficients { rgb }, coverage, energies)
+        let scales = MatchScales { hidden: hidden_scale, per_sr, tail };
+        (ShCoefficients { rgb }, coverage, energies, (fill, scales))
     }
 
     /// The [`PriorFill::MatchSeen`] factor: the map's luminous energy over the prior's, over
@@ -853,12 +969,11 @@ struct EstimateSums {
     covered: f32,
 }
 
-/// `acc += k · value ⊗ basis_integral`.
-fn add_projection(acc: &mut [[f32; 9]; 3], value: &[f32; 3], k: f32, b: &[f32; 9]) {
+/// `acc += value ⊗ basis_integral`.
+fn add_projection(acc: &mut [[f32; 9]; 3], value: &[f32; 3], b: &[f32; 9]) {
     for c in 0..3 {
-        let v = k * value[c];
         for i in 0..9 {
-            acc[c][i] += v * b[i];
+            acc[c][i] += value[c] * b[i];
         }
     }
 }
@@ -867,6 +982,15 @@ fn add_projection(acc: &mut [[f32; 9]; 3], value: &[f32; 3], k: f32, b: &[f32; 9
 #[inline]
 fn trust(w: f32) -> f32 {
     (w / WEIGHT_FULL).min(1.0)
+}
+
+/// White-balance gains from the chroma log ratios `[ln R/G, ln B/G]` (frame over map), each
+/// within ±[`LN_WHITE_BALANCE_LIMIT`]: `(e^u_R, 1, e^u_B)` scaled to luminance 1, so that the
+/// exposure stays a luminance ratio.
+fn gains_from_chroma(u: [f32; 2]) -> [f32; 3] {
+    let [r, b] = u.map(|x| x.clamp(-LN_WHITE_BALANCE_LIMIT, LN_WHITE_BALANCE_LIMIT).exp());
+    let y = luminance([r, 1.0, b]);
+    [r / y, 1.0 / y, b / y]
 }
 
 fn clamp_exposure(e: f64) -> f32 {

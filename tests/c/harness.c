@@ -16,6 +16,7 @@
  * Last line of output: "N passed, N failed"; exit status 0 only when nothing failed.
  */
 #define _POSIX_C_SOURCE 200809L
+#include <errno.h>
 #include <float.h>
 #include <math.h>
 #include <pthread.h>
@@ -30,11 +31,17 @@
 #include "envlight.h"
 
 /* The bare name of a shared library every system has that is not ONNX Runtime: a bare name is never
-   searched for, so it must be refused as a configuration error. */
+   searched for, so it must be refused as a configuration error. MISSING is an absolute path that does
+   not exist (on Windows, "/nonexistent" has no drive and is not absolute). */
 #ifdef _WIN32
+#include <direct.h>
 #define NOT_ONNX_RUNTIME_LIBRARY "kernel32.dll"
+#define MISSING "C:\\envlight-nonexistent"
+#define PATH_SEP "\\"
 #else
 #define NOT_ONNX_RUNTIME_LIBRARY "libm.so.6"
+#define MISSING "/nonexistent"
+#define PATH_SEP "/"
 #endif
 
 static int g_passed = 0, g_failed = 0;
@@ -107,6 +114,17 @@ static double urand(void) { /* xorshift64*, uniform in [0, 1) */
     return (double)((rng_state * 2685821657736338717ull) >> 11) / 9007199254740992.0;
 }
 static int last_error_nonempty(void) { return envlight_last_error_message()[0] != '\0'; }
+/* `name` in the system's temporary directory (TMPDIR, TEMP or TMP, else /tmp). */
+static void temp_path(char *out, size_t n, const char *name) {
+    const char *dirs[] = {getenv("TMPDIR"), getenv("TEMP"), getenv("TMP")};
+    const char *dir = "/tmp";
+    for (size_t i = 0; i < 3; i++)
+        if (dirs[i] && dirs[i][0]) {
+            dir = dirs[i];
+            break;
+        }
+    snprintf(out, n, "%s" PATH_SEP "%s", dir, name);
+}
 static int last_error_empty(void) { return envlight_last_error_message()[0] == '\0'; }
 
 /* ------------------------------------------------------------------------------------------ */
@@ -256,7 +274,7 @@ static void test_info(void) {
         const char *n = envlight_status_name(names[i].code);
         CHECK(n && strcmp(n, names[i].name) == 0, "status_name(%d) = %s", (int)names[i].code, n ? n : "(null)");
     }
-    const int32_t unknown[] = {2, -15, 1000, INT32_MIN, INT32_MAX};
+    const int32_t unknown[] = {2, -16, 1000, INT32_MIN, INT32_MAX};
     for (size_t i = 0; i < 5; i++)
         CHECK(strcmp(envlight_status_name(unknown[i]), "ENVLIGHT_UNKNOWN_STATUS") == 0, "status_name(%d)",
               (int)unknown[i]);
@@ -648,6 +666,7 @@ static void test_config_and_new(void) {
 #define BAD(field, value)                        \
     do {                                         \
         bad[nb].what = #field " = " #value;      \
+        bad[nb].cfg.struct_size = sizeof(envlight_config); \
         envlight_config_default(&bad[nb].cfg);   \
         bad[nb].cfg.method = ENVLIGHT_METHOD_CLASSICAL; \
         bad[nb].cfg.field = value;               \
@@ -688,10 +707,10 @@ static void test_config_and_new(void) {
     envlight_config_default(&cnn);
     cnn.method = ENVLIGHT_METHOD_CNN;
     cnn.fallback_to_classical = 0;
-    cnn.model_path = "/nonexistent/envlight/model.onnx";
+    cnn.model_path = MISSING PATH_SEP "envlight" PATH_SEP "model.onnx";
     EXPECT(ENVLIGHT_ERR_IO, envlight_estimator_new(&cnn, &e));
     cnn.model_path = g_fixture;
-    cnn.runtime_path = "/nonexistent/libonnxruntime.so";
+    cnn.runtime_path = MISSING PATH_SEP "libonnxruntime.so";
     EXPECT(ENVLIGHT_ERR_RUNTIME_NOT_FOUND, envlight_estimator_new(&cnn, &e));
     if (g_non_ort_lib) { /* loads, but is not ONNX Runtime */
         cnn.runtime_path = g_non_ort_lib;
@@ -707,7 +726,7 @@ static void test_config_and_new(void) {
     /* ... and with fallback: OK_FALLBACK, flagged on the handle and in every result */
     cnn.fallback_to_classical = 1;
     cnn.model_path = g_fixture;
-    cnn.runtime_path = "/nonexistent/libonnxruntime.so";
+    cnn.runtime_path = MISSING PATH_SEP "libonnxruntime.so";
     e = NULL;
     EXPECT(ENVLIGHT_OK_FALLBACK, envlight_estimator_new(&cnn, &e));
     CHECK(e != NULL, "fallback estimator created");
@@ -792,7 +811,8 @@ static void test_ort_path(void) {
     EXPECT(ENVLIGHT_OK, envlight_estimator_free(e));
 
     /* a file that is not ONNX */
-    char path[] = "/tmp/envlight_harness_XXXXXX";
+    char path[4096];
+    temp_path(path, sizeof path, "envlight_harness_XXXXXX");
     FILE *fp = NULL;
     int fd = mkstemp(path);
     if (fd >= 0) fp = fdopen(fd, "wb");
@@ -830,7 +850,7 @@ static void test_ort_path(void) {
     /* an explicit bad runtime path is reported even with ORT already loaded */
     cnn.model_path = g_fixture;
     cnn.fallback_to_classical = 0;
-    cnn.runtime_path = "/nonexistent/libonnxruntime.so";
+    cnn.runtime_path = MISSING PATH_SEP "libonnxruntime.so";
     EXPECT(ENVLIGHT_ERR_RUNTIME_NOT_FOUND, envlight_estimator_new(&cnn, &e));
 }
 
@@ -1178,6 +1198,70 @@ static void test_world_probe(void) {
     free(a), free(b);
 }
 
+/* Reflections (issue #26): a uniform world through the probe is uniform radiance everywhere,
+   in every texel of every level of the cube map; bad input gets its status, output untouched. */
+static void test_reflections(void) {
+    envlight_estimator *e = new_classical();
+    uint8_t *a = make_uniform_rgba(128, 96, 60, 60, 60);
+    envlight_frame fa = frame_of(a, 128 * 96 * 4, 128, 96, 0, ENVLIGHT_FORMAT_RGBA8, ENVLIGHT_ORIGIN_TOP_LEFT,
+                                 ENVLIGHT_ENCODING_LINEAR);
+    float dirs[3 * 200], out[3 * 200], sentinel[3 * 200];
+    for (int i = 0; i < 200; i++) {
+        double z = 1 - (2 * i + 1) / 200.0, r = sqrt(1 - z * z), phi = i * 2.399963;
+        dirs[3 * i] = (float)(r * cos(phi) * 3), dirs[3 * i + 1] = (float)(z * 3), dirs[3 * i + 2] = (float)(r * sin(phi) * 3);
+    }
+    for (int i = 0; i < 600; i++) sentinel[i] = out[i] = 42.0f;
+    EXPECT(ENVLIGHT_ERR_NO_PROBE, envlight_estimator_radiance(e, dirs, 200, out));
+    size_t bytes = 0;
+    EXPECT(ENVLIGHT_OK, envlight_cubemap_size(ENVLIGHT_CUBEMAP_DEFAULT_FACE_SIZE, 0, ENVLIGHT_CUBEMAP_RGBA32F, &bytes));
+    CHECK(bytes == 2 * 65520, "default cube map in floats: %zu bytes", bytes);
+    float *cube = malloc(bytes);
+    EXPECT(ENVLIGHT_ERR_NO_PROBE, envlight_estimator_cubemap(e, 32, 0, ENVLIGHT_CUBEMAP_RGBA32F, cube, bytes));
+    envlight_result r = ENVLIGHT_RESULT_INIT;
+    for (int i = 0; i < 24; i++) {
+        float q[4] = {0, (float)sin(i * 0.13), 0, (float)cos(i * 0.13)};
+        EXPECT(ENVLIGHT_OK, envlight_estimate(e, &fa, q, i / 30.0, &r));
+    }
+    const float nan3[3] = {NAN, 0, 1}, zero3[3] = {0, 0, 0};
+    EXPECT(ENVLIGHT_ERR_INVALID_HANDLE, envlight_estimator_radiance(NULL, dirs, 200, out));
+    EXPECT(ENVLIGHT_ERR_NULL_POINTER, envlight_estimator_radiance(e, NULL, 200, out));
+    EXPECT(ENVLIGHT_ERR_NULL_POINTER, envlight_estimator_radiance(e, dirs, 200, NULL));
+    EXPECT(ENVLIGHT_ERR_INVALID_SIZE, envlight_estimator_radiance(e, dirs, 0, out));
+    EXPECT(ENVLIGHT_ERR_INVALID_SIZE, envlight_estimator_radiance(e, dirs, (size_t)ENVLIGHT_RADIANCE_MAX_DIRECTIONS + 1, out));
+    EXPECT(ENVLIGHT_ERR_NON_FINITE, envlight_estimator_radiance(e, nan3, 1, out));
+    EXPECT(ENVLIGHT_ERR_INVALID_ARGUMENT, envlight_estimator_radiance(e, zero3, 1, out));
+    CHECK(memcmp(out, sentinel, sizeof out) == 0, "radiance output untouched on error");
+    EXPECT(ENVLIGHT_OK, envlight_estimator_radiance(e, dirs, 200, out));
+    double L = 60 / 255.0, worst = 0;
+    for (int i = 0; i < 600; i++) {
+        double d = fabs(out[i] / L - 1);
+        if (!(d <= worst)) worst = d;
+    }
+    CHECK(worst < 0.03, "uniform world: radiance within %.3g of %g everywhere", worst, L);
+    /* cube map: statuses, then every texel of every level is L */
+    EXPECT(ENVLIGHT_ERR_INVALID_SIZE, envlight_estimator_cubemap(e, 48, 0, ENVLIGHT_CUBEMAP_RGBA32F, cube, bytes));
+    EXPECT(ENVLIGHT_ERR_INVALID_ARGUMENT, envlight_estimator_cubemap(e, 32, 7, ENVLIGHT_CUBEMAP_RGBA32F, cube, bytes));
+    EXPECT(ENVLIGHT_ERR_INVALID_ARGUMENT, envlight_estimator_cubemap(e, 32, 0, 9, cube, bytes));
+    EXPECT(ENVLIGHT_ERR_BUFFER_TOO_SMALL, envlight_estimator_cubemap(e, 32, 0, ENVLIGHT_CUBEMAP_RGBA32F, cube, bytes - 1));
+    EXPECT(ENVLIGHT_ERR_NULL_POINTER, envlight_estimator_cubemap(e, 32, 0, ENVLIGHT_CUBEMAP_RGBA32F, NULL, bytes));
+    EXPECT(ENVLIGHT_OK, envlight_estimator_cubemap(e, 32, 0, ENVLIGHT_CUBEMAP_RGBA32F, cube, bytes));
+    double worst_cube = 0;
+    int alpha_ok = 1;
+    for (size_t t = 0; t < bytes / 16; t++) {
+        for (int c = 0; c < 3; c++) {
+            double d = fabs(cube[4 * t + c] / L - 1);
+            if (!(d <= worst_cube)) worst_cube = d;
+        }
+        alpha_ok &= cube[4 * t + 3] == 1.0f;
+    }
+    CHECK(worst_cube < 0.03 && alpha_ok, "uniform world: cube map within %.3g of %g, alpha 1", worst_cube, L);
+    printf("  reflections: uniform world, radiance within %.3g, cube map within %.3g\n", worst, worst_cube);
+    EXPECT(ENVLIGHT_OK, envlight_estimator_reset(e));
+    EXPECT(ENVLIGHT_ERR_NO_PROBE, envlight_estimator_radiance(e, dirs, 200, out));
+    EXPECT(ENVLIGHT_OK, envlight_estimator_free(e));
+    free(cube), free(a);
+}
+
 /* ------------------------------------------------------------------------------------------ */
 /* Threads                                                                                     */
 
@@ -1347,7 +1431,19 @@ static void test_hardening(void) {
     }
 
     /* Special files as model_path: never read (a FIFO without a writer would block forever). */
-    char dir[] = "/tmp/envlight_harness_dir_XXXXXX";
+    char dir[4096];
+#ifdef _WIN32
+    temp_path(dir, sizeof dir, "envlight_harness_dir");
+    if (_mkdir(dir) == 0 || errno == EEXIST) {
+        envlight_config c = cnn;
+        c.model_path = dir;
+        expect_new_refused(c, ENVLIGHT_ERR_INVALID_ARGUMENT, 3.0, "model_path = a directory");
+        c.model_path = "NUL"; /* the null device */
+        expect_new_refused(c, ENVLIGHT_ERR_INVALID_ARGUMENT, 3.0, "model_path = NUL");
+        _rmdir(dir);
+    }
+#else
+    temp_path(dir, sizeof dir, "envlight_harness_dir_XXXXXX");
     if (mkdtemp(dir)) {
         char fifo[sizeof dir + 16];
         snprintf(fifo, sizeof fifo, "%s/model.fifo", dir);
@@ -1362,6 +1458,7 @@ static void test_hardening(void) {
         unlink(fifo);
         rmdir(dir);
     }
+#endif
 
     if (!g_have_ort) {
         printf("  hardening: ORT not available -> model-bound, second-runtime and stack checks skipped\n");
@@ -1456,6 +1553,7 @@ int main(int argc, char **argv) {
     }
     test_classical_closed_forms();
     test_world_probe();
+    test_reflections();
     test_threads();
     test_create_free_cycles();
     printf("%d passed, %d failed\n", g_passed, g_failed);
