@@ -112,7 +112,7 @@ fn probe(c: &mut Criterion) {
                 orientation: pose,
                 timestamp_s: Some(t),
                 exposure: None,
-                prior,
+                prior: Some(prior),
                 clip_radiance: None,
                 hidden: None,
             };
@@ -195,7 +195,7 @@ fn reflections(c: &mut Criterion) {
             orientation: q,
             timestamp_s: Some(t),
             exposure: None,
-            prior,
+            prior: Some(prior),
             clip_radiance: None,
             hidden: None,
         };

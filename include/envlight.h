@@ -263,7 +263,7 @@ typedef int32_t envlight_status;
 /**
  * The minor version: raised when a release adds functions, constants or struct fields.
  */
-#define ENVLIGHT_VERSION_MINOR 1
+#define ENVLIGHT_VERSION_MINOR 2
 
 /**
  * The patch version: raised for fixes that change no declaration.
@@ -433,6 +433,20 @@ typedef struct envlight_config {
    * search; 0 = never use it. Other values are invalid. Default 0.
    */
   uint32_t runtime_search_system;
+  /**
+   * Unused (the tail padding of the 1.0 and 1.1 struct, which such a caller's `struct_size`
+   * covers, so no field may live there); ignored by the library. (Since 1.2.)
+   */
+  uint32_t reserved0;
+  /**
+   * 1 = with `world_probe`, run the CNN on every frame that comes with an orientation (for
+   * evaluation, or hosts that want it); 0 = run it only when the probe's schedule says it can
+   * change the answer: the first frame after a reset, a gap or a pose jump, a view that shows
+   * much the probe's prior has not seen, evidence of a change of scene, and otherwise at least
+   * one frame in 16 (the other frames are fused from their pixels alone; `cnn_ran` reports
+   * it). Other values are `ENVLIGHT_ERR_INVALID_ARGUMENT`. Default 0. (Since 1.2.)
+   */
+  uint32_t cnn_every_frame;
 } envlight_config;
 
 /**
@@ -508,7 +522,7 @@ typedef struct envlight_frame {
  * ```
  *
  * `struct_size` must reach the end of `used_fallback` (the 1.0 minimum); the library writes
- * only the fields within `struct_size` (`coverage`, `frames_fused` and any field a later release
+ * only the fields within `struct_size` (`coverage`, `frames_fused`, `cnn_ran` and any field a later release
  * appends are left alone when they lie past it).
  */
 typedef struct envlight_result {
@@ -551,6 +565,12 @@ typedef struct envlight_result {
    * or after it detected a new scene (0 when the frame was estimated alone).
    */
   uint32_t frames_fused;
+  /**
+   * 1 when the CNN (or the classical estimator standing in for it) ran for this frame; 0 when
+   * the world probe fused the frame from its pixels alone (see `cnn_every_frame`). Always 1
+   * for a frame estimated alone. (Since 1.2.)
+   */
+  uint32_t cnn_ran;
 } envlight_result;
 
 #ifdef __cplusplus

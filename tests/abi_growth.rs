@@ -117,12 +117,13 @@ fn new_fields_start_after_each_release<T: CallerSized>(c_name: &str) {
         let table: Vec<&str> = l.fields[..n].iter().map(|f| f.name).collect();
         assert_eq!(names, table, "{c_name}: the library's field table begins with {v}'s fields");
         let size = released_size(l, n);
-        for f in &l.fields[n..] {
+        // A `reservedN` field fills such padding: the library never reads it.
+        for f in l.fields[n..].iter().filter(|f| !f.name.starts_with("reserved")) {
             assert!(
                 f.offset >= size,
                 "{c_name}.{} starts at byte {} inside {v}'s sizeof({c_name}) = {size}: an older caller's \
                  struct_size covers those bytes (its tail padding), so they would be read as this field. \
-                 Put an explicit `uint32_t` before it so that it starts at {size} or later",
+                 Put an explicit `uint32_t reservedN` before it so that it starts at {size} or later",
                 f.name,
                 f.offset
             );

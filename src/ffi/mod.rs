@@ -36,7 +36,7 @@ use crate::sh::ShCoefficients;
 /// library's own version at run time.
 pub const ENVLIGHT_VERSION_MAJOR: u32 = 1;
 /// The minor version: raised when a release adds functions, constants or struct fields.
-pub const ENVLIGHT_VERSION_MINOR: u32 = 1;
+pub const ENVLIGHT_VERSION_MINOR: u32 = 2;
 /// The patch version: raised for fixes that change no declaration.
 pub const ENVLIGHT_VERSION_PATCH: u32 = 0;
 

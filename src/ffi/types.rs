@@ -107,6 +107,16 @@ pub struct envlight_config {
     /// 1 = end the ONNX Runtime search (see `runtime_path`) with the platform loader's own library
     /// search; 0 = never use it. Other values are invalid. Default 0.
     pub runtime_search_system: u32,
+    /// Unused (the tail padding of the 1.0 and 1.1 struct, which such a caller's `struct_size`
+    /// covers, so no field may live there); ignored by the library. (Since 1.2.)
+    pub reserved0: u32,
+    /// 1 = with `world_probe`, run the CNN on every frame that comes with an orientation (for
+    /// evaluation, or hosts that want it); 0 = run it only when the probe's schedule says it can
+    /// change the answer: the first frame after a reset, a gap or a pose jump, a view that shows
+    /// much the probe's prior has not seen, evidence of a change of scene, and otherwise at least
+    /// one frame in 16 (the other frames are fused from their pixels alone; `cnn_ran` reports
+    /// it). Other values are `ENVLIGHT_ERR_INVALID_ARGUMENT`. Default 0. (Since 1.2.)
+    pub cnn_every_frame: u32,
 }
 
 /// A frame descriptor. The pixels are borrowed for the duration of the call only. Declare it
@@ -161,7 +171,7 @@ pub struct envlight_frame {
 /// ```
 ///
 /// `struct_size` must reach the end of `used_fallback` (the 1.0 minimum); the library writes
-/// only the fields within `struct_size` (`coverage`, `frames_fused` and any field a later release
+/// only the fields within `struct_size` (`coverage`, `frames_fused`, `cnn_ran` and any field a later release
 /// appends are left alone when they lie past it).
 #[repr(C)]
 #[derive(Clone, Copy, Debug)]
@@ -187,6 +197,10 @@ pub struct envlight_result {
     /// Frames fused into the world probe since it last started: after `envlight_estimator_reset`
     /// or after it detected a new scene (0 when the frame was estimated alone).
     pub frames_fused: u32,
+    /// 1 when the CNN (or the classical estimator standing in for it) ran for this frame; 0 when
+    /// the world probe fused the frame from its pixels alone (see `cnn_every_frame`). Always 1
+    /// for a frame estimated alone. (Since 1.2.)
+    pub cnn_ran: u32,
 }
 
 fn bool_field(v: u32, what: &str) -> Result<bool, Error> {
@@ -229,13 +243,14 @@ fn path_from_c(bytes: &[u8], what: &str) -> Result<PathBuf, Error> {
 caller_sized!(envlight_config, "ENVLIGHT_CONFIG_INIT", required through hysteresis_exit, [
     method, model_path, runtime_path, intra_op_threads, hfov_deg, smoothing_half_life_s, dering,
     fallback_to_classical, hysteresis_enter, hysteresis_exit, world_probe, runtime_search_system,
+    reserved0, cnn_every_frame,
 ]);
 caller_sized!(envlight_frame, "ENVLIGHT_FRAME_INIT", required through encoding, [
     data, data_len, width, height, stride_bytes, format, origin, encoding, exposure,
 ]);
 caller_sized!(envlight_result, "ENVLIGHT_RESULT_INIT", required through used_fallback, [
     sh_camera, sh_world, light_direction, light_color, ambient_world, used_fallback, coverage,
-    frames_fused,
+    frames_fused, cnn_ran,
 ]);
 
 impl envlight_config {
@@ -260,6 +275,8 @@ impl envlight_config {
             hysteresis_exit: d.hysteresis_exit,
             world_probe: u32::from(d.world_probe),
             runtime_search_system: u32::from(d.runtime_search_system),
+            reserved0: 0,
+            cnn_every_frame: u32::from(d.cnn_every_frame),
         }
     }
 
@@ -285,6 +302,7 @@ impl envlight_config {
             hysteresis_exit: self.hysteresis_exit,
             world_probe: bool_field(self.world_probe, "config.world_probe")?,
             runtime_search_system: bool_field(self.runtime_search_system, "config.runtime_search_system")?,
+            cnn_every_frame: bool_field(self.cnn_every_frame, "config.cnn_every_frame")?,
         })
     }
 }
@@ -342,6 +360,7 @@ impl From<&Estimate> for envlight_result {
             used_fallback: u32::from(e.used_fallback),
             coverage: e.coverage,
             frames_fused: e.frames_fused,
+            cnn_ran: u32::from(e.cnn_ran),
         }
     }
 }

@@ -144,7 +144,7 @@ impl Feeder {
         q: Quat,
         t: Option<f64>,
         exposure: Option<f32>,
-        prior: ShCoefficients,
+        prior: impl Into<Option<ShCoefficients>>,
         clip: Option<[f32; 3]>,
     ) -> Result<ProbeEstimate, Error> {
         let frame = Frame::rgb_tight(pixels, W, H).unwrap();
@@ -156,11 +156,21 @@ impl Feeder {
             orientation: q,
             timestamp_s: t,
             exposure,
-            prior,
+            prior: prior.into(),
             clip_radiance: clip,
             hidden: None,
         };
         self.probe.update(&obs)
+    }
+
+    /// A frame of `room` as the estimator feeds it: the CNN-like prior only when the schedule
+    /// asks for it; returns the schedule's reason.
+    fn look_scheduled(&mut self, room: &Room, q: Quat, t: f64) -> Option<schedule::CnnReason> {
+        let reason = self.probe.cnn_reason(q, Some(t));
+        let (px, _) = room.frame(q, 1.0);
+        let prior = reason.map(|_| sh::rotate(&room.sh(), q.inverse()).scale(0.85));
+        self.feed(&px, q, Some(t), None, prior, None).unwrap();
+        reason
     }
 
     /// A frame of `room` with a CNN-like prior (the true camera SH, `prior_gain` × too bright).
@@ -605,7 +615,7 @@ fn bad_inputs_return_statuses_and_leave_the_probe_alone() {
         orientation: Quat::IDENTITY,
         timestamp_s: None,
         exposure: None,
-        prior,
+        prior: Some(prior),
         clip_radiance: None,
         hidden: None,
     };
@@ -699,7 +709,7 @@ fn hidden_turn(config: ProbeConfig, room: &Room, lum: f32, far: f32, prior_gain:
             orientation: q,
             timestamp_s: Some(i as f64 / 30.0),
             exposure: None,
-            prior: sh::rotate(&room.sh(), q.inverse()).scale(1.5 * prior_gain),
+            prior: Some(sh::rotate(&room.sh(), q.inverse()).scale(1.5 * prior_gain)),
             clip_radiance: None,
             hidden: Some(&hidden),
         };
@@ -741,6 +751,53 @@ fn the_hidden_light_places_the_light_and_each_match_mode_does_what_it_says() {
     assert!(energy(&scaled_low.sh_world) < 0.9 * energy(&given_low.sh_world));
     let read = hidden_turn(ProbeConfig { irradiance_match: 0.0, ..given }, &room, 1.0, 0.0, 0.1);
     assert!(energy(&scaled_low.sh_world) >= 0.999 * energy(&read.sh_world));
+}
+
+#[test]
+fn the_cnn_schedule_runs_the_cnn_when_it_can_change_the_answer() {
+    use schedule::CnnReason::*;
+    let room = Room::a();
+    let mut f = Feeder::new(ProbeConfig { hfov_deg: HFOV, ..ProbeConfig::default() });
+    // A still camera: the first frame, then the minimum rate only.
+    let still: Vec<_> = (0..40).map(|i| f.look_scheduled(&room, pose(0.0, 0.0), i as f64 / 30.0)).collect();
+    assert_eq!(still[0], Some(Start));
+    let runs: Vec<usize> = (0..still.len()).filter(|&i| still[i].is_some()).collect();
+    let gap = schedule::MAX_SKIPPED as usize + 1;
+    assert_eq!(runs, [0, gap, 2 * gap], "still camera: {still:?}");
+    assert!(runs[1..].iter().all(|&i| still[i] == Some(MinimumRate)), "{still:?}");
+    // A turn at 7.5° a frame: a new view every few frames, not every frame.
+    let turn: Vec<_> =
+        (0..48).map(|i| f.look_scheduled(&room, pose(7.5 * i as f32, 0.0), (40 + i) as f64 / 30.0)).collect();
+    let novel = turn.iter().filter(|r| **r == Some(NovelView)).count();
+    let ran = turn.iter().filter(|r| r.is_some()).count();
+    assert!(novel >= 6 && ran <= 30, "turn: {novel} novel views, {ran} runs of 48: {turn:?}");
+    // A gap in time, and a reset.
+    assert_eq!(f.look_scheduled(&room, pose(0.0, 0.0), 100.0), Some(Gap));
+    f.probe.reset();
+    assert_eq!(f.probe.cnn_reason(pose(0.0, 0.0), Some(100.1)), Some(Start));
+    // A pose jump to where the map has nothing: novel (or merged unchecked: change).
+    let mut g = Feeder::new(ProbeConfig { hfov_deg: HFOV, ..ProbeConfig::default() });
+    for i in 0..3 {
+        g.look_scheduled(&room, pose(0.0, 0.0), i as f64 / 30.0);
+    }
+    assert!(matches!(g.look_scheduled(&room, pose(180.0, 0.0), 0.1), Some(NovelView | Change)));
+    // Forced.
+    let mut h = Feeder::new(ProbeConfig { hfov_deg: HFOV, cnn_every_frame: true, ..ProbeConfig::default() });
+    assert!((0..20).all(|i| h.look_scheduled(&room, pose(0.0, 0.0), i as f64 / 30.0) == Some(Forced)));
+}
+
+#[test]
+fn a_change_of_scene_runs_the_cnn_until_the_probe_restarts() {
+    let (a, b) = (Room::a(), Room::b());
+    let mut f = Feeder::new(ProbeConfig { hfov_deg: HFOV, ..ProbeConfig::default() });
+    for i in 0..20 {
+        f.look_scheduled(&a, pose(0.0, 0.0), i as f64 / 30.0);
+    }
+    // Room b at the same pose: the frames disagree with the map, so the CNN runs on the next
+    // frames (rule 4) and the restarted probe gets fresh estimates of the new room.
+    let after: Vec<_> = (20..30).map(|i| f.look_scheduled(&b, pose(0.0, 0.0), i as f64 / 30.0)).collect();
+    let ran = after.iter().filter(|r| r.is_some()).count();
+    assert!(ran >= 2 && after[1].is_some(), "after the change: {after:?}");
 }
 // The radiance field (issue #26) against the same synthetic rooms.
 #[path = "reflection_tests.rs"]

@@ -14,7 +14,7 @@ int main(void) {
     F(envlight_config, intra_op_threads); F(envlight_config, hfov_deg); F(envlight_config, smoothing_half_life_s);
     F(envlight_config, dering); F(envlight_config, fallback_to_classical);
     F(envlight_config, hysteresis_enter); F(envlight_config, hysteresis_exit); F(envlight_config, world_probe);
-    F(envlight_config, runtime_search_system);
+    F(envlight_config, runtime_search_system); F(envlight_config, reserved0); F(envlight_config, cnn_every_frame);
     S(envlight_frame);
     F(envlight_frame, struct_size); F(envlight_frame, data); F(envlight_frame, data_len); F(envlight_frame, width); F(envlight_frame, height);
     F(envlight_frame, stride_bytes); F(envlight_frame, format); F(envlight_frame, origin); F(envlight_frame, encoding);
@@ -22,6 +22,6 @@ int main(void) {
     S(envlight_result);
     F(envlight_result, struct_size); F(envlight_result, sh_camera); F(envlight_result, sh_world); F(envlight_result, light_direction);
     F(envlight_result, light_color); F(envlight_result, ambient_world); F(envlight_result, used_fallback);
-    F(envlight_result, coverage); F(envlight_result, frames_fused);
+    F(envlight_result, coverage); F(envlight_result, frames_fused); F(envlight_result, cnn_ran);
     return 0;
 }

@@ -46,7 +46,8 @@ pub struct Args {
     #[arg(long, value_delimiter = ',')]
     pub specs: Vec<String>,
     /// Probe variants: probe (library defaults), as-read, oracle, host-exposure, match-seen,
-    /// rule:SCALE:EXPONENT, no-model-clip (ignore the model's `clip` output), `+`-joined.
+    /// rule:SCALE:EXPONENT, no-model-clip (ignore the model's `clip` output), every-frame (the
+    /// CNN on every frame), novel:X / skip:N (the CNN schedule), `+`-joined.
     #[arg(long, value_delimiter = ',', default_value = "probe,as-read,oracle,host-exposure")]
     pub variants: Vec<String>,
     /// The camera of the frames: ideal (the exposure applied exactly, sRGB, the true pose) or
@@ -76,6 +77,10 @@ pub struct Args {
     /// Turn of the figure.
     #[arg(long, default_value = "360 auto")]
     pub figure_spec: String,
+    /// Write every rendered turn's frames and poses to this folder (one `.turn` file each, for
+    /// `examples/probe_cost.rs turns DIR`; 7 MB a turn).
+    #[arg(long)]
+    pub save_turns: Option<PathBuf>,
     /// Score reflections after each turn's last frame (README, "Reflections"): glossy lobes of
     /// the probe's radiance and of the SH's against the truth.
     #[arg(long)]
@@ -115,6 +120,7 @@ pub fn run(a: Args) -> CliResult {
         camera: Camera::named(a.camera.trim())?,
         model: a.model.clone(),
         runtime: a.runtime.clone(),
+        save_turns: a.save_turns.clone(),
         ..TurnOptions::default()
     };
     let start = std::time::Instant::now();

@@ -72,7 +72,7 @@ namespace EnvLight
     public static class EnvLightAbi
     {
         public const int VersionMajor = 1;
-        public const int VersionMinor = 1;
+        public const int VersionMinor = 2;
         public const int VersionPatch = 0;
 
         /// <summary>sizeof(T) of a mirror: the struct_size the library must be told.</summary>
@@ -102,6 +102,10 @@ namespace EnvLight
         /// <summary>1 = fuse oriented frames into the world-space probe (default), 0 = per frame.</summary>
         public uint world_probe;
         public uint runtime_search_system;
+        /// <summary>Unused: the tail padding of the 1.0 and 1.1 struct (ignored by the library; since 1.2).</summary>
+        public uint reserved0;
+        /// <summary>1 = with world_probe, the CNN on every oriented frame; 0 = on the probe's schedule (default, since 1.2).</summary>
+        public uint cnn_every_frame;
 
         /// <summary>All zero but struct_size (ENVLIGHT_CONFIG_INIT).</summary>
         public static envlight_config Sized() { return new envlight_config { struct_size = EnvLightAbi.SizeOf<envlight_config>() }; }
@@ -145,6 +149,8 @@ namespace EnvLight
         public float coverage;
         /// <summary>Frames fused into the world probe since it last started (0 when alone).</summary>
         public uint frames_fused;
+        /// <summary>1 when the CNN ran for this frame, 0 when the probe fused it from its pixels alone (since 1.2).</summary>
+        public uint cnn_ran;
 
         /// <summary>All zero but struct_size (ENVLIGHT_RESULT_INIT).</summary>
         public static envlight_result Sized() { return new envlight_result { struct_size = EnvLightAbi.SizeOf<envlight_result>() }; }
