@@ -13,16 +13,16 @@
 //! * `input N` — `Frame::write_model_input` (box resize to 64×48 and the float planes);
 //! * `run N [MODEL]` — `Model::run` of the embedded model (or an `.onnx` file) on a prepared input;
 //! * `off` / `fixed` / `turn` / `still N` — `Estimator::estimate` with an orientation: world probe
-//!   off; on at a fixed pose; on, turning 7.5° per frame; on at a fixed pose with `cnn_every_frame`
-//!   (`still` is the probe's schedule on the same fixed pose, i.e. `fixed`);
+//!   off; on at a fixed pose; on, turning 7.5° per frame (library defaults: the CNN on every
+//!   frame); on at a fixed pose with the CNN's schedule (`cnn_every_frame` = 0);
 //! * `scan N` / `update N` — the saturation scan alone; the probe update alone (fixed pose, the CNN
 //!   prior given every frame);
 //! * `hidden N` / `hidden-busy N` — the hidden-light model alone as the library runs it, radiance
 //!   heads only, on the lamp frame / on `common::busy_frame`'s 40 clipped discs;
 //! * `busy-off N` / `busy-turn N` — `Estimator::estimate` of the busy frame, world probe off / on
 //!   turning;
-//! * `turns DIR [every]` — every turn saved by `envlight eval-turns --save-turns DIR`, each through a
-//!   fresh estimator with the library defaults (`every`: `cnn_every_frame`), as a host would call
+//! * `turns DIR [schedule]` — every turn saved by `envlight eval-turns --save-turns DIR`, each through a
+//!   fresh estimator with the library defaults (`schedule`: `cnn_every_frame` = 0), as a host would call
 //!   `envlight_estimate` for a head turn; prints how often the CNN ran;
 //! * `time N` — wall time per frame of off / fixed / turn, interleaved in batches of 10 frames for
 //!   `N` rounds so that a loaded machine slows all three alike (medians);
@@ -47,10 +47,12 @@ use glam::Quat;
 const W: usize = 256;
 const H: usize = 192;
 
-fn estimator(world_probe: bool, cnn_every_frame: bool) -> Estimator {
+/// The library defaults, the world probe on or off; `schedule`: the CNN's schedule
+/// (`cnn_every_frame` = false) instead of the default.
+fn estimator(world_probe: bool, schedule: bool) -> Estimator {
     let cfg = EstimatorConfig {
         world_probe,
-        cnn_every_frame,
+        cnn_every_frame: EstimatorConfig::default().cnn_every_frame && !schedule,
         fallback_to_classical: false,
         ..EstimatorConfig::default()
     };
@@ -149,8 +151,8 @@ fn main() {
             }
         }
         "turns" => {
-            let dir = args.get(2).map(PathBuf::from).expect("turns DIR [every]");
-            saved_turns(&dir, args.get(3).is_some_and(|a| a == "every"));
+            let dir = args.get(2).map(PathBuf::from).expect("turns DIR [schedule]");
+            saved_turns(&dir, args.get(3).is_some_and(|a| a == "schedule"));
         }
         "time" => time_interleaved(&frame, n),
         "reflections" => time_reflections(&frame, n),
@@ -191,7 +193,7 @@ fn read_turn(path: &Path) -> SavedTurn {
     SavedTurn { width, height, frames }
 }
 
-fn saved_turns(dir: &Path, every: bool) {
+fn saved_turns(dir: &Path, schedule: bool) {
     let mut paths: Vec<PathBuf> = std::fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().path())
@@ -202,7 +204,7 @@ fn saved_turns(dir: &Path, every: bool) {
     for p in &paths {
         let turn = read_turn(p);
         // A fresh estimator per turn: its first frame is the first the host ever sends.
-        let e = estimator(true, every);
+        let e = estimator(true, schedule);
         let mut cnn = String::new();
         for (q, t, rgba) in &turn.frames {
             let frame = Frame::rgba_tight(rgba, turn.width, turn.height).unwrap();

@@ -444,7 +444,10 @@ typedef struct envlight_config {
    * change the answer: the first frame after a reset, a gap or a pose jump, a view that shows
    * much the probe's prior has not seen, evidence of a change of scene, and otherwise at least
    * one frame in 16 (the other frames are fused from their pixels alone; `cnn_ran` reports
-   * it). Other values are `ENVLIGHT_ERR_INVALID_ARGUMENT`. Default 0. (Since 1.2.)
+   * it). Other values are `ENVLIGHT_ERR_INVALID_ARGUMENT`. Default 1, also for a caller whose
+   * `struct_size` ends before this field: on validation turns the schedule saved 8% of a
+   * posed frame's instructions and cost 13% of accuracy at 48 frames of a 360° turn, so it is
+   * opt-in (README, "The CNN's schedule"). (Since 1.2.)
    */
   uint32_t cnn_every_frame;
 } envlight_config;

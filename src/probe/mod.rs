@@ -239,6 +239,8 @@ pub struct ProbeConfig {
     /// once half of the sphere is seen. 0 = off (the restoration as it is).
     pub irradiance_match: f32,
     /// Ask for the CNN on every frame instead of on the schedule's evidence ([`schedule`]).
+    /// Default true: on the validation turns the schedule cost 13% of accuracy at 48 frames of
+    /// the 360° auto turn for 8% fewer instructions a frame (README, "The CNN's schedule").
     pub cnn_every_frame: bool,
     /// The schedule's novel share and minimum rate ([`schedule::NOVEL_SHARE`],
     /// [`schedule::MAX_SKIPPED`]).
@@ -267,7 +269,7 @@ impl Default for ProbeConfig {
             gap_s: 2.0,
             fill: PriorFill::Plain,
             irradiance_match: IRRADIANCE_MATCH,
-            cnn_every_frame: false,
+            cnn_every_frame: true,
             cnn_novel_share: schedule::NOVEL_SHARE,
             cnn_max_skipped: schedule::MAX_SKIPPED,
             hidden_match: HiddenMatch::default(),

@@ -1,5 +1,10 @@
 //! When the world probe needs the CNN (issue #27).
 //!
+//! **Opt-in** (`cnn_every_frame = 0`): the library's default runs the CNN on every frame, since on
+//! the validation turns this schedule saved 0.72 M of a posed frame's 9.02 M instructions (the
+//! rest is the pixel path: the hidden-light model, the saturation scan, the probe) and cost 13%
+//! of accuracy at 48 frames of the 360° auto turn (README, "The CNN's schedule").
+//!
 //! The CNN is most of a frame's cost, and the probe uses it for one thing: its prior, the running
 //! mean of the CNN's estimates in world space, which fills what the map has not seen, sets the
 //! irradiance match's target and, when the pose jumps, the exposure. Once the prior holds the

@@ -757,7 +757,7 @@ fn the_hidden_light_places_the_light_and_each_match_mode_does_what_it_says() {
 fn the_cnn_schedule_runs_the_cnn_when_it_can_change_the_answer() {
     use schedule::CnnReason::*;
     let room = Room::a();
-    let mut f = Feeder::new(ProbeConfig { hfov_deg: HFOV, ..ProbeConfig::default() });
+    let mut f = Feeder::new(ProbeConfig { hfov_deg: HFOV, cnn_every_frame: false, ..ProbeConfig::default() });
     // A still camera: the first frame, then the minimum rate only.
     let still: Vec<_> = (0..40).map(|i| f.look_scheduled(&room, pose(0.0, 0.0), i as f64 / 30.0)).collect();
     assert_eq!(still[0], Some(Start));
@@ -776,7 +776,7 @@ fn the_cnn_schedule_runs_the_cnn_when_it_can_change_the_answer() {
     f.probe.reset();
     assert_eq!(f.probe.cnn_reason(pose(0.0, 0.0), Some(100.1)), Some(Start));
     // A pose jump to where the map has nothing: novel (or merged unchecked: change).
-    let mut g = Feeder::new(ProbeConfig { hfov_deg: HFOV, ..ProbeConfig::default() });
+    let mut g = Feeder::new(ProbeConfig { hfov_deg: HFOV, cnn_every_frame: false, ..ProbeConfig::default() });
     for i in 0..3 {
         g.look_scheduled(&room, pose(0.0, 0.0), i as f64 / 30.0);
     }
@@ -789,7 +789,7 @@ fn the_cnn_schedule_runs_the_cnn_when_it_can_change_the_answer() {
 #[test]
 fn a_change_of_scene_runs_the_cnn_until_the_probe_restarts() {
     let (a, b) = (Room::a(), Room::b());
-    let mut f = Feeder::new(ProbeConfig { hfov_deg: HFOV, ..ProbeConfig::default() });
+    let mut f = Feeder::new(ProbeConfig { hfov_deg: HFOV, cnn_every_frame: false, ..ProbeConfig::default() });
     for i in 0..20 {
         f.look_scheduled(&a, pose(0.0, 0.0), i as f64 / 30.0);
     }

@@ -47,7 +47,8 @@ pub struct Args {
     pub specs: Vec<String>,
     /// Probe variants: probe (library defaults), as-read, oracle, host-exposure, match-seen,
     /// rule:SCALE:EXPONENT, no-model-clip (ignore the model's `clip` output), every-frame (the
-    /// CNN on every frame), novel:X / skip:N (the CNN schedule), `+`-joined.
+    /// CNN on every frame, the default), schedule (the CNN's schedule, `cnn_every_frame` = 0),
+    /// novel:X / skip:N (the schedule with another novel share / minimum rate), `+`-joined.
     #[arg(long, value_delimiter = ',', default_value = "probe,as-read,oracle,host-exposure")]
     pub variants: Vec<String>,
     /// The camera of the frames: ideal (the exposure applied exactly, sRGB, the true pose) or

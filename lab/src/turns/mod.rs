@@ -178,8 +178,15 @@ impl Variant {
                 ["share", x] => v.probe.change_share = number(x)?,
                 ["spread", x] => v.probe.change_spread = number(x)?,
                 ["every-frame"] => v.probe.cnn_every_frame = true,
-                ["novel", x] => v.probe.cnn_novel_share = number(x)?,
-                ["skip", x] => v.probe.cnn_max_skipped = number(x)? as u32,
+                ["schedule"] => v.probe.cnn_every_frame = false,
+                ["novel", x] => {
+                    v.probe.cnn_every_frame = false;
+                    v.probe.cnn_novel_share = number(x)?
+                }
+                ["skip", x] => {
+                    v.probe.cnn_every_frame = false;
+                    v.probe.cnn_max_skipped = number(x)? as u32
+                }
                 ["no-wb"] => v.probe.white_balance = false,
                 _ => return Err(invalid(format!("unknown variant modifier '{token}' in '{name}'"))),
             }

@@ -239,13 +239,15 @@ namespace EnvLight.Tests
                 Assert.IsTrue(h.TryRadiance(dirs, 3, rgb));
                 foreach (var v in rgb) Assert.IsTrue(v >= 0f && !float.IsNaN(v) && !float.IsInfinity(v), "radiance " + v);
                 Assert.Greater(rgb[1], 2f * rgb[4], "above the horizon is brighter than below");
+                // Rows 4-5 (17-24 degrees above the horizon) and 10-11 (as far below): both inside the frame's
+                // +-30 degrees of view, so both are the frame's pixels, not the prior that fills the face's edges.
                 float top = 0f, bottom = 0f;
-                for (int t = 0; t < 4 * 16; t++)
+                for (int t = 0; t < 2 * 16; t++)
                 {
-                    top += Half(o.Cubemap, 8 * (Native.CubemapFaceOffset(16, 0, 4) + t) + 2);
-                    bottom += Half(o.Cubemap, 8 * (Native.CubemapFaceOffset(16, 0, 4) + 12 * 16 + t) + 2);
+                    top += Half(o.Cubemap, 8 * (Native.CubemapFaceOffset(16, 0, 4) + 4 * 16 + t) + 2);
+                    bottom += Half(o.Cubemap, 8 * (Native.CubemapFaceOffset(16, 0, 4) + 10 * 16 + t) + 2);
                 }
-                Assert.Greater(top, 2f * bottom, "+Z face: its top rows come first");
+                Assert.Greater(top, 4f * bottom, "+Z face: its top rows come first");
                 Assert.AreEqual(1f, Half(o.Cubemap, 8 * Native.CubemapFaceOffset(16, 3, 5) + 6), "alpha 1");
                 var ex = Assert.Throws<EnvLightException>(() => h.TryCubemap(48, 0, EnvLightCubemapFormat.Rgba16F, cube));
                 Assert.AreEqual(EnvLightStatus.InvalidSize, ex.Status);

@@ -122,7 +122,9 @@ namespace EnvLight.Tests
             var build = File.ReadAllText(Path.Combine(root, "scripts/build_unity_plugins.sh"));
             var ort = System.Text.RegularExpressions.Regex.Match(fetch, "ORT_VERSION=\"([0-9.]+)\"").Groups[1].Value;
             Assert.IsNotEmpty(ort);
-            StringAssert.Contains("ORT_VERSION=\"" + ort + "\"", build, "both scripts ship the same ONNX Runtime");
+            // The plugin build takes ONNX Runtime from fetch_onnxruntime.sh (one pinned version for both).
+            StringAssert.Contains("/scripts/fetch_onnxruntime.sh\" --print-path", build, "the plugin build ships fetch_onnxruntime.sh's ONNX Runtime");
+            StringAssert.DoesNotContain("ORT_VERSION=", build, "no second pinned ONNX Runtime version");
             StringAssert.Contains("ONNX Runtime " + ort, notices);
             StringAssert.Contains("Copyright (c) Microsoft Corporation", notices);
             var lockText = File.ReadAllText(Path.Combine(root, "Cargo.lock"));
