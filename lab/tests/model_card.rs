@@ -9,9 +9,7 @@ use std::path::{Path, PathBuf};
 use envlight_lab::dataset::ViewConfig;
 use envlight_lab::eval::{self, EvalOptions, Subject};
 
-fn hdri_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/hdri")
-}
+mod common;
 
 /// nrmse median, nrmse mean, si_nrmse median and chroma° median of the card's SHIPPED row.
 fn card_row() -> [f64; 4] {
@@ -41,17 +39,14 @@ fn tiny_prior(dir: &Path) -> PathBuf {
 
 #[test]
 fn the_shipped_model_scores_what_the_model_card_says() {
-    if !hdri_dir().exists() {
-        eprintln!(
-            "skipped: {} not found (the model card's views are rendered from it)",
-            hdri_dir().display()
-        );
+    let Some(hdri) = common::shared_hdri("model_card::the_shipped_model_scores_what_the_model_card_says")
+    else {
         return;
-    }
+    };
     let tmp = std::env::temp_dir().join(format!("envlight_model_card_{}", std::process::id()));
     std::fs::create_dir_all(&tmp).unwrap();
     let opts = EvalOptions {
-        panoramas: hdri_dir(),
+        panoramas: hdri,
         subject: Subject::Cnn { model: None, runtime: None, dering: true },
         views: 16,
         seed: 1,
