@@ -52,6 +52,7 @@ struct RawConfig {
     hysteresis_exit_bits: u32,
     runtime_search_system: u32,
     world_probe: u32,
+    cnn_every_frame: u32,
 }
 
 #[derive(Arbitrary, Debug, Clone, Copy)]
@@ -260,6 +261,8 @@ pub fn run(data: &[u8]) {
                     hysteresis_exit: f32::from_bits(c.hysteresis_exit_bits),
                     runtime_search_system: c.runtime_search_system,
                     world_probe: c.world_probe,
+                    reserved0: 0,
+                    cnn_every_frame: c.cnn_every_frame,
                 };
                 let sentinel = 0x5EA1usize as *mut envlight_estimator;
                 created = sentinel;
