@@ -110,8 +110,10 @@
 //!    multipliers, for reflections ([`radiance`], [`cubemap`]).
 //!
 //! # The CNN's schedule
-//! A frame's pixels are cheap to fuse; the CNN is most of its cost and only feeds the prior. With
-//! an orientation the estimator asks [`WorldProbe::cnn_reason`] before running it: the CNN runs
+//! Opt-in ([`ProbeConfig::cnn_every_frame`] off; by default the CNN runs on every frame, since
+//! on the validation turns the schedule cost more accuracy than it saved). The CNN only feeds
+//! the prior. With the schedule and an orientation the estimator asks
+//! [`WorldProbe::cnn_reason`] before running it: the CNN runs
 //! on the first frame, after a gap, on evidence of change, when the view shows much that the
 //! prior's estimates have not seen, and at least every 16th frame ([`schedule`] has the rules and
 //! their reasons). A frame without it ([`Observation::prior`] `None`) is fused from its pixels;
