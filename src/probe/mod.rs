@@ -139,6 +139,8 @@
 pub mod blobs;
 pub mod clip;
 pub mod cubemap;
+mod estimate;
+mod exposure;
 pub mod forest;
 pub mod geometry;
 pub mod hidden;
@@ -151,62 +153,31 @@ use std::sync::{Arc, OnceLock};
 
 use glam::{Mat3, Quat};
 
-use crate::colour::{luminance, srgb8_to_linear_table};
+use crate::colour::srgb8_to_linear_table;
 use crate::error::Error;
 use crate::frame::CellSaturation;
 use crate::sh::{self, ShCoefficients};
 use clip::{clipped_radiance, ClipRestoration, ClippedReading, HiddenMatch};
 use geometry::{CameraRays, CubeMap};
 use hidden::HiddenCell;
-use map::{Overlap, PixelValue, RadianceMap, WEIGHT_FULL};
-use radiance::{texel_parts, FieldInputs, MatchScales, RadianceField};
+use map::{Overlap, PixelValue, RadianceMap};
+use radiance::{FieldInputs, RadianceField};
 use schedule::{CnnReason, CnnSchedule};
+
+pub use estimate::{ProbeEnergies, IRRADIANCE_MATCH, MATCH_RAMP_COVERAGE};
+pub use exposure::{
+    ExposureSource, EXPOSURE_MIN_TEXELS, WHITE_BALANCE_MAX_SPREAD, WHITE_BALANCE_PRIOR_TEXELS,
+};
 
 /// Texels per cube-face side: 6 × 16² = 1536 texels, 5.6° at the face centres — several
 /// working pixels (1.2° at 64×48, 75°) per texel, and a few thousand texels in all.
 pub const CUBE_SIZE: usize = 16;
-/// Fewest comparable texels for an exposure ratio from the overlap (a median of 4 is robust to
-/// one bad texel).
-pub const EXPOSURE_MIN_TEXELS: usize = 4;
 /// Fewest compared texels for a frame to count as evidence of a new scene (about a tenth of a
 /// 75° frame's texels).
 pub const CHANGE_MIN_TEXELS: usize = 12;
 /// The weight cap of a stale map (after a gap or a clock going backwards): a quarter of a fresh
 /// full-coverage observation, which then carries 80% of the blend.
 pub const STALE_WEIGHT: f32 = 0.25;
-/// Coverage at which the irradiance match reaches its full target: half of the sphere, what a 360°
-/// turn at ±20° pitch sees by its middle. Below it the target ramps from 1× the prior, since a
-/// map that has seen little is mostly the prior already.
-pub const MATCH_RAMP_COVERAGE: f32 = 0.5;
-/// The irradiance match's target, in units of the prior. The shipped CNN's single-frame
-/// estimates are darker than the truth (median ln scale +0.36 on the turns). Of 1.1–1.5, 1.3
-/// and 1.4 were best over all 118 panoramas of `../shared/hdri` (`envlight eval-turns --split
-/// all --variants match:X`), and 1.3 the better of the two on the 18 validation panoramas,
-/// which the CNN never saw (README "The world probe").
-pub const IRRADIANCE_MATCH: f32 = 1.3;
-/// Largest |ln e| accepted from any estimate: 24 stops (ln 2²⁴ = 16.6) either side of the
-/// reference frame, beyond any camera's exposure range and far inside f32's (2^±126), so that
-/// map radiance × exposure cannot overflow.
-const LN_EXPOSURE_LIMIT: f32 = 16.6;
-/// The weight of the previous frame's white balance in the next one's, in texels: a frame whose
-/// overlap has `n` comparable texels moves the gains `n / (n + 16)` of the way to its medians.
-/// A camera's white balance moves slowly, while the median of a few dark or strongly coloured
-/// texels is noisy (on the realistic camera of `envlight eval-turns`, this halves the frames'
-/// white-balance error in the few turns where few texels are comparable).
-pub const WHITE_BALANCE_PRIOR_TEXELS: f32 = 16.0;
-/// Largest spread of the texels' chroma ratios (median |ln ratio − median|, red or blue) for
-/// a white-balance estimate: under a pure gain change they agree to a few % (median spread
-/// 0.02–0.04 over the frames of the realistic camera's turns, 90th percentile at most 0.10),
-/// while a frame of another room fit to the map spreads by 0.1–0.2; such a frame keeps the
-/// previous frame's gains, so it cannot recolour the map before the change rules see it.
-pub const WHITE_BALANCE_MAX_SPREAD: f32 = 0.1;
-/// Largest |ln| of a white-balance ratio (red or blue over green, frame over map): a factor 2,
-/// beyond the gap between a camera's tungsten and daylight settings seen from one room.
-const LN_WHITE_BALANCE_LIMIT: f32 = std::f32::consts::LN_2;
-/// Largest multiplier of the hidden light under the irradiance match: 50× the area rule, about the
-/// rule's spread (ln sd 1.3, so ±3σ ≈ 50×) on the training turns.
-const MATCH_SCALE_MAX: f32 = 50.0;
-
 /// How the probe fills the texels it has not seen.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PriorFill {
@@ -345,23 +316,6 @@ pub struct ProbeEstimate {
     pub energies: ProbeEnergies,
 }
 
-/// Luminous energies `Σ_j Ω_j · lum(value_j)` of one estimate, in map units (module docs,
-/// step 6): what the irradiance match scales, exposed for the lab's calibration.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct ProbeEnergies {
-    /// The world-averaged prior over the whole sphere.
-    pub prior: f32,
-    /// The estimate without the hidden light: trusted texels as read, the prior where the map
-    /// is not trusted.
-    pub read: f32,
-    /// What the restoration adds above the reading, before the match's multiplier.
-    pub hidden: f32,
-    /// Trust-weighted saturated solid angle (steradians).
-    pub saturated_sr: f32,
-    /// The estimate's own energy, after the match.
-    pub estimate: f32,
-}
-
 /// `part / whole`, 0 when `whole` is 0 (a share of nothing is no evidence).
 fn share(part: usize, whole: usize) -> f32 {
     if whole == 0 {
@@ -369,22 +323,6 @@ fn share(part: usize, whole: usize) -> f32 {
     } else {
         part as f32 / whole as f32
     }
-}
-
-/// Where a frame's exposure came from.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ExposureSource {
-    /// The first frame of the map: it defines the units.
-    Reference,
-    /// The host's exposure.
-    Host,
-    /// The median ratio over the overlap with the map.
-    Overlap,
-    /// Nothing comparable where the frame looks at the map (too dark, too clipped): the previous
-    /// frame's exposure.
-    Previous,
-    /// No overlap at all (the pose jumped): the ratio of the CNN's DC term to the prior's.
-    Prior,
 }
 
 /// The world-space probe (module docs). Not thread-safe by itself; the estimator keeps it
@@ -691,88 +629,6 @@ impl WorldProbe {
         });
     }
 
-    /// The frame's exposure (module docs, step 3): `(e, source, (ln ratio over the overlap, texels))`.
-    fn exposure(&mut self, obs: &Observation<'_>) -> (f32, ExposureSource, (Option<f32>, usize)) {
-        let overlap = self.map.exposure_from_overlap(&self.cube, EXPOSURE_MIN_TEXELS);
-        if self.fused == 0 {
-            let (e, s) = self.reference_exposure(obs.exposure);
-            return (e, s, overlap);
-        }
-        let estimated = match overlap.0 {
-            Some(ln) => {
-                (f64::from(ln.clamp(-LN_EXPOSURE_LIMIT, LN_EXPOSURE_LIMIT)).exp(), ExposureSource::Overlap)
-            }
-            // Nothing to compare, but the frame looks where the map has seen (too dark, too
-            // clipped): it continues the stream, whose exposure moves little from one frame to
-            // the next — far less than the CNN's guess is off (a factor ~1.7).
-            None if self.map.overlaps_measured() => (f64::from(self.last_exposure), ExposureSource::Previous),
-            // No overlap: the CNN's estimate of this frame says how bright it is (the schedule
-            // runs the CNN for such a frame; without one, the previous exposure is all there is).
-            None => match &obs.prior {
-                Some(cnn) => (self.prior_ratio(cnn), ExposureSource::Prior),
-                None => (f64::from(self.last_exposure), ExposureSource::Previous),
-            },
-        };
-        let (e, source) = match (obs.exposure, self.host_scale) {
-            (Some(x), Some(s)) => (s * f64::from(x), ExposureSource::Host),
-            (Some(x), None) => {
-                self.host_scale = Some(estimated.0 / f64::from(x));
-                estimated
-            }
-            (None, _) => estimated,
-        };
-        (clamp_exposure(e), source, overlap)
-    }
-
-    /// The frame's white balance (module docs, step 3), with the splat divided by it so that
-    /// it is in the map's. `applied`: the gains the splat is already divided by (a restart that
-    /// keeps part of the map re-estimates against that part); `None`: the splat is raw.
-    fn balance_splat(&mut self, applied: Option<[f32; 3]>) -> (usize, f32) {
-        let base = applied.unwrap_or([1.0; 3]);
-        // The previous frame's gains relative to what is applied: the expectation.
-        let previous: [f32; 3] = std::array::from_fn(|c| self.white_balance[c] / base[c]);
-        let mut found = (0, 0.0);
-        let relative = if self.config.white_balance {
-            let expected = previous.map(|g| g * self.last_exposure);
-            let (u, n, spread) = self.map.chroma_from_overlap(&self.cube, EXPOSURE_MIN_TEXELS, expected);
-            found = (n, spread);
-            match (u, n) {
-                (Some(u), n) if spread <= WHITE_BALANCE_MAX_SPREAD => {
-                    // The previous gains count as WHITE_BALANCE_PRIOR_TEXELS texels of evidence.
-                    let k = n as f32 / (n as f32 + WHITE_BALANCE_PRIOR_TEXELS);
-                    let was = [(previous[0] / previous[1]).ln(), (previous[2] / previous[1]).ln()];
-                    gains_from_chroma(std::array::from_fn(|i| was[i] + k * (u[i] - was[i])))
-                }
-                _ => previous,
-            }
-        } else {
-            previous
-        };
-        self.map.scale_splat(relative.map(|g| 1.0 / g));
-        self.white_balance = std::array::from_fn(|c| base[c] * relative[c]);
-        found
-    }
-
-    /// The exposure of a frame that starts the map: 1 (it defines the units); the host's
-    /// exposure, if any, fixes the host-to-map factor.
-    fn reference_exposure(&mut self, host: Option<f32>) -> (f32, ExposureSource) {
-        self.host_scale = host.map(|x| 1.0 / f64::from(x));
-        (1.0, ExposureSource::Reference)
-    }
-
-    /// No overlap: luminance DC of the CNN (frame units, in the map's white balance) over that
-    /// of the prior (map units).
-    fn prior_ratio(&self, cnn: &ShCoefficients) -> f64 {
-        let dc = cnn.dc();
-        let (a, b) =
-            (luminance(std::array::from_fn(|c| dc[c] / self.white_balance[c])), luminance(self.prior.dc()));
-        if self.prior_count > 0 && a > 0.0 && b > 0.0 {
-            f64::from(a) / f64::from(b)
-        } else {
-            1.0
-        }
-    }
-
     fn merge_prior(&mut self, cnn_camera: &ShCoefficients, q: Quat, e: f32) {
         let world = sh::rotate(cnn_camera, q).scale_rgb(self.white_balance.map(|g| 1.0 / (g * e)));
         if !world.is_finite() {
@@ -808,201 +664,6 @@ impl WorldProbe {
         self.prior = ShCoefficients::zero();
         self.prior_count = 0;
         exposure
-    }
-
-    /// The fused SH in map units, the coverage, the energies and what the radiance field needs
-    /// (module docs, step 6), in one pass over the texels: the SH is linear in the hidden light's
-    /// multiplier, so it is kept as the projections of the three parts of every texel
-    /// ([`radiance::texel_parts`], the rule the radiance field shares), combined once the
-    /// irradiance match has fit the multipliers to them. Only saturated texels pay for the last two.
-    fn estimate_map_units(&mut self) -> (ShCoefficients, f32, ProbeEnergies, (f32, MatchScales)) {
-        self.eval_prior();
-        let fill = match self.config.fill {
-            PriorFill::MatchSeen => self.match_seen_fill(),
-            PriorFill::Plain => 1.0,
-        };
-        let (cube, map) = (&*self.cube, &self.map);
-        let [pr_r, pr_g, pr_b] = &self.prior_radiance;
-        let mut sums = EstimateSums::default();
-        let unsure = self.config.hidden_match == HiddenMatch::Unsure;
-        for t in 0..cube.len() {
-            let pr = [pr_r[t], pr_g[t], pr_b[t]];
-            let a = trust(map.weight[t]);
-            let (omega, b) = (cube.solid_angle[t], &cube.basis_integral[t]);
-            sums.prior_energy += omega * luminance(pr);
-            sums.covered += a * omega;
-            let parts =
-                texel_parts(a, fill, pr, map.radiance[t], map.read[t], map.clipped[t], map.far[t], unsure);
-            sums.base_energy += omega * luminance(parts.base);
-            add_projection(&mut sums.base, &parts.base, b);
-            if parts.saturated > 0.0 {
-                sums.hidden_energy += omega * luminance(parts.hidden);
-                add_projection(&mut sums.hidden, &parts.hidden, b);
-                sums.saturated += parts.saturated * omega;
-                add_projection(&mut sums.spread, &parts.spread, b);
-                if parts.far_sr > 0.0 {
-                    add_projection(&mut sums.far, &parts.far, b);
-                    sums.far_sr += parts.far_sr * omega;
-                }
-            }
-        }
-        let coverage = (sums.covered / (4.0 * std::f32::consts::PI)).clamp(0.0, 1.0);
-        let (hidden_scale, per_sr) = self.irradiance_match(&sums, coverage);
-        // The extra light goes to the saturated share, or to the share that may be the bright
-        // tail when the hidden-light model restored it (clip.rs, `HiddenMatch::Tail`).
-        let tail =
-            self.learned && matches!(self.config.hidden_match, HiddenMatch::Tail | HiddenMatch::Unsure);
-        let (extra, extra_sr) = if tail { (&sums.far, sums.far_sr) } else { (&sums.spread, sums.saturated) };
-        let rgb = std::array::from_fn(|c| {
-            std::array::from_fn(|i| sums.base[c][i] + hidden_scale * sums.hidden[c][i] + per_sr * extra[c][i])
-        });
-        let energies = ProbeEnergies {
-            prior: sums.prior_energy,
-            read: sums.base_energy,
-            hidden: sums.hidden_energy,
-            saturated_sr: sums.saturated,
-            estimate: sums.base_energy + hidden_scale * sums.hidden_energy + per_sr * extra_sr,
-        };
-        let scales = MatchScales { hidden: hidden_scale, per_sr, tail };
-        (ShCoefficients { rgb }, coverage, energies, (fill, scales))
-    }
-
-    /// The [`PriorFill::MatchSeen`] factor: the map's luminous energy over the prior's, over
-    /// the seen texels (weighted by trust), in [0.25, 4]; 1 without energy on either side.
-    fn match_seen_fill(&self) -> f32 {
-        let (cube, map) = (&*self.cube, &self.map);
-        let [pr_r, pr_g, pr_b] = &self.prior_radiance;
-        let (mut seen_map, mut seen_prior) = (0.0f32, 0.0f32);
-        for t in 0..cube.len() {
-            let a = trust(map.weight[t]);
-            let omega = cube.solid_angle[t];
-            seen_map += a * omega * luminance(map.radiance[t]);
-            seen_prior += a * omega * luminance([pr_r[t], pr_g[t], pr_b[t]]);
-        }
-        if seen_prior > 0.0 && seen_map > 0.0 {
-            (seen_map / seen_prior).clamp(0.25, 4.0)
-        } else {
-            1.0
-        }
-    }
-
-    /// `max(0, prior(ω_t))` of every texel into `prior_radiance`, one plane per channel: the
-    /// basis is stored by function ([`CubeMap::basis_planes`]), so the loop over the texels
-    /// vectorises. Each sum runs over `i` in order, as a per-texel dot product would.
-    fn eval_prior(&mut self) {
-        let p = &self.prior.rgb;
-        let n = self.cube.len();
-        let y: [&[f32]; 9] = std::array::from_fn(|i| &self.cube.basis_planes[i][..n]);
-        let [r, g, b] = &mut self.prior_radiance;
-        let (r, g, b) = (&mut r[..n], &mut g[..n], &mut b[..n]);
-        for t in 0..n {
-            let mut s = [p[0][0] * y[0][t], p[1][0] * y[0][t], p[2][0] * y[0][t]];
-            for i in 1..9 {
-                for c in 0..3 {
-                    s[c] += p[c][i] * y[i][t];
-                }
-            }
-            (r[t], g[t], b[t]) = (s[0].max(0.0), s[1].max(0.0), s[2].max(0.0));
-        }
-    }
-
-    /// The irradiance match (module docs, step 6): the multiplier of the hidden light and, for
-    /// a map with saturated texels but nothing restored (clipped pixels taken as read), the
-    /// luminance per steradian of saturated share to add. Either is the least-squares
-    /// coefficient `k` of `base + k·extra ≈ target·prior` in irradiance: `k = ⟨extra, target·prior
-    /// − base⟩ / ⟨extra, extra⟩`, at least 0. `(1, 0)` when off.
-    fn irradiance_match(&self, sums: &EstimateSums, coverage: f32) -> (f32, f32) {
-        let beta = self.config.irradiance_match;
-        let given = self.learned && self.config.hidden_match == HiddenMatch::None;
-        if beta <= 0.0 || self.clip_given || given || sums.saturated <= 0.0 || sums.prior_energy <= 0.0 {
-            return (1.0, 0.0);
-        }
-        let target = 1.0 + (beta - 1.0) * (coverage / MATCH_RAMP_COVERAGE).min(1.0);
-        let mut gap = self.prior.scale(target).sub(&ShCoefficients { rgb: sums.base });
-        let fit = |extra: &[[f32; 9]; 3], gap: &ShCoefficients, range: (f32, f32)| {
-            let norm = sh::irradiance_inner(extra, extra);
-            if norm > 0.0 {
-                ((sh::irradiance_inner(extra, &gap.rgb) / norm) as f32).clamp(range.0, range.1)
-            } else {
-                0.0
-            }
-        };
-        match self.config.hidden_match {
-            // The model's estimate stands (the gap is what remains beyond it); the extra light
-            // goes where the bright tail may be (added: at least 0) or rescales the uncertain
-            // part of the estimate (between none of it and 50×).
-            HiddenMatch::Tail | HiddenMatch::Unsure if self.learned => {
-                gap = gap.sub(&ShCoefficients { rgb: sums.hidden });
-                let range = if self.config.hidden_match == HiddenMatch::Tail {
-                    (0.0, clip::R_MAX)
-                } else {
-                    (-1.0, MATCH_SCALE_MAX - 1.0)
-                };
-                return (1.0, if sums.far_sr > 0.0 { fit(&sums.far, &gap, range) } else { 0.0 });
-            }
-            _ => {}
-        }
-        if sums.hidden_energy > 0.0 {
-            (fit(&sums.hidden, &gap, (0.0, MATCH_SCALE_MAX)), 0.0)
-        } else {
-            (1.0, fit(&sums.spread, &gap, (0.0, clip::R_MAX)))
-        }
-    }
-}
-
-/// The running sums of one estimate (map units): SH projections `Σ_j weight_j · value_j ·
-/// ∫_j Y_i dω` and luminous energies `Σ_j weight_j · lum(value_j) · Ω_j`.
-#[derive(Default)]
-struct EstimateSums {
-    /// Every texel with saturated ones at their reading, the prior where the map is not
-    /// trusted: `α_j · read_j + (1 − α_j) · fill · prior_j`.
-    base: [[f32; 9]; 3],
-    base_energy: f32,
-    /// What the restoration adds above the reading, `α_j · (L_j − read_j)`.
-    hidden: [[f32; 9]; 3],
-    hidden_energy: f32,
-    /// Saturated share in the texels' own colour, `α_j · clipped_j · colour_j`, and its solid angle.
-    spread: [[f32; 9]; 3],
-    saturated: f32,
-    /// The share that may be the bright tail in the texels' colour, `α_j · far_j · colour_j`,
-    /// and its solid angle ([`HiddenMatch::Tail`]); or the uncertain part of the hidden light,
-    /// `α_j · u_j · (L_j − read_j)`, and its luminous energy ([`HiddenMatch::Unsure`]).
-    far: [[f32; 9]; 3],
-    far_sr: f32,
-    prior_energy: f32,
-    covered: f32,
-}
-
-/// `acc += value ⊗ basis_integral`.
-fn add_projection(acc: &mut [[f32; 9]; 3], value: &[f32; 3], b: &[f32; 9]) {
-    for c in 0..3 {
-        for i in 0..9 {
-            acc[c][i] += value[c] * b[i];
-        }
-    }
-}
-
-/// How far a texel of weight `w` is trusted over the prior: `α = min(1, w / WEIGHT_FULL)`.
-#[inline]
-fn trust(w: f32) -> f32 {
-    (w / WEIGHT_FULL).min(1.0)
-}
-
-/// White-balance gains from the chroma log ratios `[ln R/G, ln B/G]` (frame over map), each
-/// within ±[`LN_WHITE_BALANCE_LIMIT`]: `(e^u_R, 1, e^u_B)` scaled to luminance 1, so that the
-/// exposure stays a luminance ratio.
-fn gains_from_chroma(u: [f32; 2]) -> [f32; 3] {
-    let [r, b] = u.map(|x| x.clamp(-LN_WHITE_BALANCE_LIMIT, LN_WHITE_BALANCE_LIMIT).exp());
-    let y = luminance([r, 1.0, b]);
-    [r / y, 1.0 / y, b / y]
-}
-
-fn clamp_exposure(e: f64) -> f32 {
-    let lim = f64::from(LN_EXPOSURE_LIMIT).exp();
-    if e.is_finite() && e > 0.0 {
-        e.clamp(1.0 / lim, lim) as f32
-    } else {
-        1.0
     }
 }
 

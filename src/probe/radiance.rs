@@ -42,9 +42,10 @@
 
 use glam::Vec3;
 
+use super::estimate::trust;
 use super::geometry::{face_coords, texel_of_dir, FACE_AXES};
 use super::map::RadianceMap;
-use super::{trust, WorldProbe};
+use super::WorldProbe;
 use crate::colour::luminance;
 use crate::error::Error;
 

@@ -2,6 +2,7 @@
 //! probe's tests: the one-rule identity with the SH estimate, agreement with the room where the
 //! turn has seen, statuses, and the cube map's layout and prefiltering.
 
+use super::estimate::add_projection;
 use super::*;
 use crate::probe::cubemap::{mip_roughness, CubemapFormat, CubemapSpec, CubemapWriter, UNITY_FACES};
 use crate::probe::radiance::Interpolation;

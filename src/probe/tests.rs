@@ -3,6 +3,7 @@
 
 use glam::{Quat, Vec3};
 
+use super::estimate::{EstimateSums, MATCH_SCALE_MAX};
 use super::*;
 use crate::colour::luminance;
 use crate::error::Status;
