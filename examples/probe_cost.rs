@@ -1,10 +1,11 @@
-//! The workloads whose cost `benches/instructions.py` counts under callgrind (deterministic, so
-//! no machine noise), and their wall time, where criterion's timing loop is too slow for valgrind:
+//! The workloads whose instructions the README counts under callgrind (deterministic, so no
+//! machine noise), and their wall time, where criterion's timing loop is too slow for valgrind:
 //!
 //! ```text
 //! cargo build --release --example probe_cost
-//! python3 benches/instructions.py                       # the table of instructions per call
-//! valgrind --tool=callgrind target/release/examples/probe_cost turn 50   # by hand
+//! valgrind --tool=callgrind target/release/examples/probe_cost turn 50
+//! valgrind --tool=callgrind --toggle-collect='*::estimator::Estimator::estimate' \
+//!     target/release/examples/probe_cost turns DIR      # per posed frame of saved turns
 //! ```
 //!
 //! Paths (`N` calls each; a 256×192 RGBA8 lamp frame, as `benches/probe.rs`):
