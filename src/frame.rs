@@ -360,14 +360,22 @@ impl<'a> Frame<'a> {
         let (bpp, offs) = (self.format.bytes_per_pixel(), self.format.rgb_offsets());
         let clipped = |p: &[u8]| is_clipped([p[offs[0]], p[offs[1]], p[offs[2]]]);
         let mask = channel_mask(bpp, offs);
-        // Pass 1: samples and clipped samples.
+        // Pass 1: samples and clipped samples. At unit steps a row's clipped flags are found
+        // in one vectorised pass and summed per cell; otherwise pixel by pixel.
         cells.fill(CellSaturation::default());
+        let mut flags = [0u8; FLAG_ROW];
+        let by_flags = step == 1 && w <= FLAG_ROW;
         for y in ys.clone().step_by(step) {
             let row = self.row_bytes(y);
             let any = row_has_clipped(row, &mask);
+            if any && by_flags {
+                clipped_flags(row, bpp, &mut flags[..w]);
+            }
             for (cell, xs) in cells.iter_mut().zip(cell_spans(cols, w)) {
                 cell.samples += samples_along(xs.len(), step);
-                if any {
+                if any && by_flags {
+                    cell.clipped += flags[xs].iter().map(|&f| u32::from(f)).sum::<u32>();
+                } else if any {
                     let span = row[xs.start * bpp..xs.end * bpp].chunks_exact(bpp).step_by(step);
                     cell.clipped += span.filter(|p| clipped(p)).count() as u32;
                 }
@@ -507,10 +515,35 @@ fn cell_spans(n: usize, len: usize) -> impl Iterator<Item = std::ops::Range<usiz
     })
 }
 
+/// The widest row [`Frame::scan_band`] flags at once (on the stack, 1 KiB); wider rows sampled
+/// at unit steps (rare: a wide frame's step is usually above 1) go pixel by pixel.
+const FLAG_ROW: usize = 1024;
+
 /// Samples of a `len`-pixel span taken every `step` pixels (no division at the usual step 1).
 #[inline]
 fn samples_along(len: usize, step: usize) -> u32 {
     (if step == 1 { len } else { len.div_ceil(step) }) as u32
+}
+
+/// `out[x]` = 1 where grid pixel `x` of `row` (pixels `stride` bytes apart) has a channel at
+/// [`CLIPPED_CODE`], else 0. Every format keeps R, G and B in its first three bytes (in some
+/// order), so the test is their maximum; written per pixel size so that it vectorises.
+pub(crate) fn clipped_flags(row: &[u8], stride: usize, out: &mut [u8]) {
+    #[inline(always)]
+    fn flags<const S: usize>(row: &[u8], out: &mut [u8]) {
+        for (o, p) in out.iter_mut().zip(row.chunks_exact(S)) {
+            *o = u8::from(p[0].max(p[1]).max(p[2]) == CLIPPED_CODE);
+        }
+    }
+    match stride {
+        3 => flags::<3>(row, out),
+        4 => flags::<4>(row, out),
+        _ => {
+            for (o, p) in out.iter_mut().zip(row.chunks(stride)) {
+                *o = u8::from(p[0].max(p[1]).max(p[2]) == CLIPPED_CODE);
+            }
+        }
+    }
 }
 
 /// The bytes of a 64-byte block of pixels that hold an R, G or B channel (0xFF) and those that

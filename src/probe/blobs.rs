@@ -39,7 +39,7 @@
 
 use super::runs::{self, RowRuns, Run};
 use crate::colour::{luminance, LUMINANCE};
-use crate::frame::{channel_mask, row_has_clipped, Frame, CLIPPED_CODE};
+use crate::frame::{channel_mask, clipped_flags, row_has_clipped, Frame, CLIPPED_CODE};
 
 /// The grid the frame is sampled to (module docs): its nominal width and height.
 pub const GRID_W: usize = 256;
@@ -544,6 +544,15 @@ struct RunSums {
 
 #[inline(always)]
 fn run_sums<const S: usize>(px: &[u8], stride: usize, codes: &[CodeValue]) -> RunSums {
+    // Most clipped runs are white (every channel at the clip code): their sums are `n` times
+    // one code's, exactly, since the sums are fixed point. Telling costs one AND per byte,
+    // which vectorises, against three table lookups per pixel.
+    let white = pixels::<S>(px, stride).fold(CLIPPED_CODE, |a, c| a & c[0] & c[1] & c[2]) == CLIPPED_CODE;
+    if white {
+        let n = (px.len() / if S > 0 { S } else { stride }) as u32;
+        let lin = codes[CLIPPED_CODE as usize].lin * u64::from(n);
+        return RunSums { read: [lin; 3], clipped: [n; 3], read_min: lin, all: n };
+    }
     let mut s = RunSums::default();
     for c in pixels::<S>(px, stride) {
         for j in 0..3 {
@@ -586,27 +595,6 @@ impl RingSums {
                 for (sum, c) in self.rim.iter_mut().zip(&v) {
                     *sum += c.lin;
                 }
-            }
-        }
-    }
-}
-
-/// `out[x]` = 1 where grid pixel `x` of `row` (pixels `stride` bytes apart) has a channel at
-/// [`CLIPPED_CODE`], else 0. Every format keeps R, G and B in its first three bytes (in some
-/// order), so the test is their maximum; written per pixel size so that it vectorises.
-fn clipped_flags(row: &[u8], stride: usize, out: &mut [u8]) {
-    #[inline(always)]
-    fn flags<const S: usize>(row: &[u8], out: &mut [u8]) {
-        for (o, p) in out.iter_mut().zip(row.chunks_exact(S)) {
-            *o = u8::from(p[0].max(p[1]).max(p[2]) == CLIPPED_CODE);
-        }
-    }
-    match stride {
-        3 => flags::<3>(row, out),
-        4 => flags::<4>(row, out),
-        _ => {
-            for (o, p) in out.iter_mut().zip(row.chunks(stride)) {
-                *o = u8::from(p[0].max(p[1]).max(p[2]) == CLIPPED_CODE);
             }
         }
     }

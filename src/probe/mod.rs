@@ -216,7 +216,7 @@ pub struct ProbeConfig {
     pub irradiance_match: f32,
     /// Ask for the CNN on every frame instead of on the schedule's evidence ([`schedule`]).
     /// Default true: on the validation turns the schedule cost 13% of accuracy at 48 frames of
-    /// the 360° auto turn for 8% fewer instructions a frame (README, "The CNN's schedule").
+    /// the 360° auto turn for 13% fewer instructions a frame (README, "The CNN's schedule").
     pub cnn_every_frame: bool,
     /// The schedule's novel share and minimum rate ([`schedule::NOVEL_SHARE`],
     /// [`schedule::MAX_SKIPPED`]).
