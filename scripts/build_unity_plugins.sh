@@ -163,6 +163,6 @@ write_sums
 
 # ---------------------------------------------------------------- the C harness under Wine
 if [ "$WINE" = 1 ]; then
-  say "C harness (tests/c/harness.c) for Windows, under Wine"
+  say "C harness (tests/c/harness*.c) for Windows, under Wine"
   exec bash "${ROOT}/tests/c/wine.sh"
 fi

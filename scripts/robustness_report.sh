@@ -161,7 +161,7 @@ cat <<'MD'
 * None of the three fuzz targets found a crash, hang or leak in the runs logged above; the
   stress test found no mismatch and no growth.
 
-## The ABI under abuse (`tests/c/harness.c`)
+## The ABI under abuse (`tests/c/harness*.c`)
 
 Null handles → `ENVLIGHT_ERR_INVALID_HANDLE`; a freed handle is detected by its magic field
 (where the memory still reads back, which the harness checks outside valgrind); double free is

@@ -44,7 +44,7 @@ cp tests/c/arm64_cpuinfo.txt "$PREFIX/proc/cpuinfo"
 qemu() { env -u ENVLIGHT_ORT_PATH QEMU_LD_PREFIX="$PREFIX" qemu-aarch64-static "$@"; }
 
 CC=aarch64-linux-gnu-gcc
-"$CC" -std=c11 -Wall -Wextra -Werror -pedantic -O1 -g -Iinclude tests/c/harness.c \
+"$CC" -std=c11 -Wall -Wextra -Werror -pedantic -O1 -g -Iinclude tests/c/harness*.c \
     -L"$OUT" -Wl,-rpath,"$OUT" -lenvlight -lpthread -lm -o "$OUT/envlight_c_harness"
 "$CC" -std=c11 -Wall -Wextra -Werror -pedantic -O1 -Iinclude tests/c/cnn_sh.c \
     -L"$OUT" -Wl,-rpath,"$OUT" -lenvlight -lm -o "$OUT/cnn_sh"

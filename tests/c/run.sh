@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Builds libenvlight.so (unless --no-build) and the C harness (tests/c/harness.c) against
+# Builds libenvlight.so (unless --no-build) and the C harness (tests/c/harness*.c) against
 # include/envlight.h, then runs it. The harness's last line is "N passed, N failed"; the script
 # exits non-zero when anything failed.
 #
@@ -39,7 +39,7 @@ fi
 
 CC="${CC:-cc}"
 EXE="${LIB_DIR}/envlight_c_harness"
-"${CC}" -std=c11 -Wall -Wextra -Werror -pedantic -O1 -g -I"${ROOT}/include" "${ROOT}/tests/c/harness.c" \
+"${CC}" -std=c11 -Wall -Wextra -Werror -pedantic -O1 -g -I"${ROOT}/include" "${ROOT}"/tests/c/harness*.c \
     -L"${LIB_DIR}" -Wl,-rpath,"${LIB_DIR}" -lenvlight -lpthread -lm -o "${EXE}"
 
 # libenvlight.so itself serves as a real shared library that is not ONNX Runtime (by absolute path).

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The C harness (tests/c/harness.c) on Windows x64, under Wine: envlight.dll cross-built with
+# The C harness (tests/c/harness*.c) on Windows x64, under Wine: envlight.dll cross-built with
 # MinGW-w64 (target x86_64-pc-windows-gnu), ONNX Runtime's onnxruntime.dll from its pinned
 # win_amd64 wheel next to it (scripts/fetch_onnxruntime.sh), the harness built with MinGW-w64 and
 # run by wine64 in a private prefix under target/. Its last line is "N passed, N failed".
@@ -28,7 +28,7 @@ cp "$OUT/envlight.dll" "$OUT/onnxruntime.dll" "$RUN/"
 cp "$OUT/onnxruntime.dll" "$RUN/ort-copy/"
 # Linked through cargo's import library, the C runtime and winpthreads static: only envlight.dll
 # (and Windows' own DLLs) must be found at run time.
-x86_64-w64-mingw32-gcc -std=c11 -Wall -Wextra -Werror -pedantic -O1 -Iinclude tests/c/harness.c \
+x86_64-w64-mingw32-gcc -std=c11 -Wall -Wextra -Werror -pedantic -O1 -Iinclude tests/c/harness*.c \
     "$OUT/libenvlight.dll.a" -static -lpthread -lm -o "$RUN/envlight_c_harness.exe"
 export WINEPREFIX="${WINEPREFIX:-$TARGET_DIR/wine-prefix}" WINEDEBUG="${WINEDEBUG:--all}" WINEDLLOVERRIDES="mscoree,mshtml="
 "$WINE_BIN" wineboot -u > /dev/null 2>&1 || true
