@@ -132,8 +132,8 @@
 //! vectorise), the accumulation of the pixels into their texels, a median over at most the
 //! touched texels, the merge of the touched texels, and two passes over the 1536 texels for the
 //! estimate (the prior, vectorised, and the SH sums with the irradiance match). On the frames of
-//! the validation turns the scan takes about 1.0 M instructions and the update 1.0 M, the
-//! hidden-light model ([`hidden`]) 1.75 M, against 1.49 M for a run of the compact CNN: the pixel
+//! the validation turns the scan takes about 0.9 M instructions and the update 1.0 M, the
+//! hidden-light model ([`hidden`]) 1.55 M, against 1.49 M for a run of the compact CNN: the pixel
 //! path, not the CNN, is most of a posed frame (README, "The CNN's schedule", measured by
 //! `examples/probe_cost.rs`).
 //! Every buffer is allocated when the probe is built or when the working size or field of view
@@ -216,7 +216,7 @@ pub struct ProbeConfig {
     pub irradiance_match: f32,
     /// Ask for the CNN on every frame instead of on the schedule's evidence ([`schedule`]).
     /// Default true: on the validation turns the schedule cost 13% of accuracy at 48 frames of
-    /// the 360° auto turn for 13% fewer instructions a frame (README, "The CNN's schedule").
+    /// the 360° auto turn for 14% fewer instructions a frame (README, "The CNN's schedule").
     pub cnn_every_frame: bool,
     /// The schedule's novel share and minimum rate ([`schedule::NOVEL_SHARE`],
     /// [`schedule::MAX_SKIPPED`]).
