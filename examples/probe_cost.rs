@@ -24,7 +24,8 @@
 //!   turning;
 //! * `turns DIR [schedule]` — every turn saved by `envlight eval-turns --save-turns DIR`, each through a
 //!   fresh estimator with the library defaults (`schedule`: `cnn_every_frame` = 0), as a host would call
-//!   `envlight_estimate` for a head turn; prints how often the CNN ran;
+//!   `envlight_estimate` for a head turn; prints how often the CNN ran and a digest of each turn's
+//!   outputs (equal digests: bit-identical SH);
 //! * `time N` — wall time per frame of off / fixed / turn, interleaved in batches of 10 frames for
 //!   `N` rounds so that a loaded machine slows all three alike (medians);
 //! * `reflections N` — the same for a turning estimate alone, then followed by
@@ -207,14 +208,20 @@ fn saved_turns(dir: &Path, schedule: bool) {
         // A fresh estimator per turn: its first frame is the first the host ever sends.
         let e = estimator(true, schedule);
         let mut cnn = String::new();
+        // FNV-1a over the bits of every frame's camera-space SH: equal digests, equal outputs
+        // (for changes meant to be bit-identical).
+        let mut digest = 0xcbf2_9ce4_8422_2325u64;
         for (q, t, rgba) in &turn.frames {
             let frame = Frame::rgba_tight(rgba, turn.width, turn.height).unwrap();
             let est = e.estimate(black_box(&frame), Some(*q), Some(*t)).unwrap();
+            for v in est.sh_camera.to_packed() {
+                digest = (digest ^ u64::from(v.to_bits())).wrapping_mul(0x100_0000_01b3);
+            }
             cnn.push(if est.cnn_ran { '#' } else { '.' });
             ran += usize::from(est.cnn_ran);
             frames += 1;
         }
-        println!("{cnn} {}", p.file_name().unwrap().to_string_lossy());
+        println!("{cnn} {digest:016x} {}", p.file_name().unwrap().to_string_lossy());
     }
     println!(
         "{} turns, {frames} frames, the CNN ran on {ran} ({:.1}%)",

@@ -339,9 +339,20 @@ impl Estimator {
         st.input.resize(3 * n, 0.0);
         st.cells.resize(n, CellSaturation::default());
         frame.write_model_input(w, h, &mut st.input);
-        frame.scan_saturation(w, h, &mut st.cells);
         let hfov = st.probe.config().hfov_deg;
-        let hidden = st.hidden.as_mut().map(|m| m.estimate(frame, hfov, w, h));
+        let hidden = st.hidden.as_mut().map(|m| {
+            m.estimate(frame, hfov, w, h);
+            &*m
+        });
+        // The blob scan has found every clipped pixel when its grid is the frame's own: the
+        // saturation scan reuses its runs instead of reading those rows again.
+        let with_runs = hidden
+            .filter(|m| m.scan().grid().0 == 1)
+            .and_then(|m| frame.scan_saturation_with_runs(w, h, &mut st.cells, |y| m.scan().clipped_runs(y)));
+        if with_runs.is_none() {
+            frame.scan_saturation(w, h, &mut st.cells);
+        }
+        let hidden = hidden.map(|m| m.cells());
         // A model with the `clip` output (docs/DESIGN.md) tells the probe the radiance behind
         // the clipped pixels (its log, in frame units); without it the probe uses its own rule.
         let (prior, clip_radiance) = match &self.backend {

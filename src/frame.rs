@@ -407,6 +407,107 @@ impl<'a> Frame<'a> {
         total
     }
 
+    /// [`Frame::scan_saturation`] of a frame whose clipped pixels are already known as runs, as
+    /// the hidden-light model's blob scan finds them: `runs(y)` gives the clipped pixels of row
+    /// `y` (0 = top) as sorted, disjoint, non-empty half-open column ranges, under
+    /// [`is_clipped`]. The two scans would otherwise both read every row that has a clipped
+    /// pixel. Only when the grid samples every pixel (`step` = 1: up to 511 × 383 pixels on a
+    /// 64 × 48 grid) and has at most 256 columns; otherwise it returns `None` and writes nothing. The cells are those of
+    /// [`Frame::scan_saturation`] bit for bit: the per-pixel test becomes the runs' segments,
+    /// and every sum gets the same additions in the same order (tests).
+    ///
+    /// # Panics
+    /// As [`Frame::scan_saturation`].
+    pub fn scan_saturation_with_runs<R>(
+        &self,
+        cols: u32,
+        rows: u32,
+        out: &mut [CellSaturation],
+        runs: impl Fn(usize) -> R,
+    ) -> Option<u32>
+    where
+        R: Iterator<Item = std::ops::Range<usize>>,
+    {
+        assert!(cols > 0 && rows > 0, "empty saturation grid");
+        assert_eq!(out.len(), cols as usize * rows as usize, "saturation grid has the wrong length");
+        let (w, h) = (self.width as usize, self.height as usize);
+        let (cols, rows) = (cols as usize, rows as usize);
+        if (w / cols).min(h / rows) / 4 > 1 {
+            return None;
+        }
+        if cols > RUNS_MAX_COLS {
+            return None;
+        }
+        let (bpp, offs) = (self.format.bytes_per_pixel(), self.format.rgb_offsets());
+        let (lut, _) = self.linear_table_and_offsets();
+        // Cell column c holds source columns bounds[c] .. bounds[c + 1].
+        let mut bounds = [0usize; RUNS_MAX_COLS + 1];
+        for (c, xs) in cell_spans(cols, w).enumerate() {
+            bounds[c + 1] = xs.end;
+        }
+        let mut total = 0;
+        for (cy, ys) in cell_spans(rows, h).enumerate() {
+            let band = &mut out[cy * cols..(cy + 1) * cols];
+            for (c, cell) in band.iter_mut().enumerate() {
+                let samples = (ys.len() * (bounds[c + 1] - bounds[c])) as u32;
+                *cell = CellSaturation { samples, ..CellSaturation::default() };
+            }
+            // Pass 1: each run's pixels, cell by cell, and which cells got any.
+            let mut touched = [0u64; RUNS_MAX_COLS / 64];
+            for y in ys.clone() {
+                let mut c = 0;
+                for run in runs(y) {
+                    let mut x = run.start;
+                    while x < run.end && c < cols {
+                        if bounds[c + 1] <= x {
+                            c += 1;
+                            continue;
+                        }
+                        let end = run.end.min(bounds[c + 1]);
+                        band[c].clipped += (end - x) as u32;
+                        touched[c / 64] |= 1 << (c % 64);
+                        x = end;
+                    }
+                }
+            }
+            let band_clipped: u32 = band.iter().map(|c| c.clipped).sum();
+            if band_clipped == 0 {
+                continue;
+            }
+            total += band_clipped;
+            // Pass 2: the linear sums of the cells with a clipped pixel, segment by segment.
+            for y in ys {
+                let row = self.row_bytes(y);
+                let mut runs = runs(y).peekable();
+                for (word, &bits) in touched.iter().enumerate() {
+                    let mut bits = bits;
+                    while bits != 0 {
+                        let c = word * 64 + bits.trailing_zeros() as usize;
+                        bits &= bits - 1;
+                        let cell = &mut band[c];
+                        let mut x = bounds[c];
+                        while x < bounds[c + 1] {
+                            while runs.next_if(|r| r.end <= x).is_some() {}
+                            let (end, sum) = match runs.peek() {
+                                Some(r) if r.start <= x => (r.end, &mut cell.clipped_linear),
+                                Some(r) => (r.start, &mut cell.unclipped_linear),
+                                None => (bounds[c + 1], &mut cell.unclipped_linear),
+                            };
+                            let end = end.min(bounds[c + 1]);
+                            for p in row[x * bpp..end * bpp].chunks_exact(bpp) {
+                                for (s, o) in sum.iter_mut().zip(offs) {
+                                    *s += lut[p[o] as usize];
+                                }
+                            }
+                            x = end;
+                        }
+                    }
+                }
+            }
+        }
+        Some(total)
+    }
+
     /// The 8-bit → linear table of the frame's encoding and the byte offsets of R, G, B in one
     /// pixel, for scans that read pixels in place ([`crate::probe::blobs`]).
     pub(crate) fn linear_table_and_offsets(&self) -> (&'static [f32; 256], [usize; 3]) {
@@ -515,6 +616,10 @@ fn cell_spans(n: usize, len: usize) -> impl Iterator<Item = std::ops::Range<usiz
     })
 }
 
+/// The most grid columns [`Frame::scan_saturation_with_runs`] takes (a table on the stack);
+/// wider grids go to [`Frame::scan_saturation`].
+const RUNS_MAX_COLS: usize = 256;
+
 /// The widest row [`Frame::scan_band`] flags at once (on the stack, 1 KiB); wider rows sampled
 /// at unit steps (rare: a wide frame's step is usually above 1) go pixel by pixel.
 const FLAG_ROW: usize = 1024;
@@ -537,7 +642,15 @@ pub(crate) fn clipped_flags(row: &[u8], stride: usize, out: &mut [u8]) {
     }
     match stride {
         3 => flags::<3>(row, out),
-        4 => flags::<4>(row, out),
+        4 => {
+            // As little-endian words: a channel byte at 0xFF is a zero byte of the complement
+            // (the fourth byte, alpha or padding, is masked off). Word-wise, so it vectorises.
+            debug_assert_eq!(CLIPPED_CODE, u8::MAX);
+            for (o, p) in out.iter_mut().zip(row.as_chunks::<4>().0) {
+                let x = !u32::from_le_bytes(*p);
+                *o = u8::from((x & 0xFF == 0) | (x & 0xFF00 == 0) | (x & 0xFF_0000 == 0));
+            }
+        }
         _ => {
             for (o, p) in out.iter_mut().zip(row.chunks(stride)) {
                 *o = u8::from(p[0].max(p[1]).max(p[2]) == CLIPPED_CODE);

@@ -185,3 +185,67 @@ fn clipped_fraction_follows_the_rule() {
     assert_eq!(f.clipped_fraction(), 1.0 / 16.0);
     assert!(is_clipped([0, 255, 0]) && !is_clipped([254, 254, 254]));
 }
+
+/// The clipped pixels of row `y` of `fr` as column ranges, found pixel by pixel (the test's own
+/// reading of [`is_clipped`], independent of the blob scan's runs).
+fn naive_runs(fr: &Frame<'_>, y: usize) -> Vec<std::ops::Range<usize>> {
+    let (bpp, offs) = (fr.format.bytes_per_pixel(), fr.format.rgb_offsets());
+    let row = fr.row_bytes(y);
+    let clipped: Vec<bool> =
+        row.chunks_exact(bpp).map(|p| is_clipped([p[offs[0]], p[offs[1]], p[offs[2]]])).collect();
+    let mut out = Vec::new();
+    let mut x = 0;
+    while x < clipped.len() {
+        if clipped[x] {
+            let x0 = x;
+            while x < clipped.len() && clipped[x] {
+                x += 1;
+            }
+            out.push(x0..x);
+        } else {
+            x += 1;
+        }
+    }
+    out
+}
+
+#[test]
+fn saturation_from_runs_is_the_scan_bit_for_bit() {
+    // Sizes that divide the grid and that do not, every layout, blobs of every shape (single
+    // pixels, runs across cell borders, whole white rows, one channel at 255), sRGB and linear.
+    for (w, h) in [(256u32, 192u32), (250, 190), (300, 200), (64, 48), (511, 383)] {
+        let mut s = w * 7 + h;
+        let mut rgb = test_rgb(w, h);
+        for (i, v) in rgb.iter_mut().enumerate() {
+            s = s.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            let (x, y) = ((i / 3) % w as usize, (i / 3) / w as usize);
+            let disc = (x as i32 - 40).pow(2) + (y as i32 - 30).pow(2) < 200;
+            if disc || y == 100 || (s >> 28) == 0 || (x % 37 == 3 && i % 3 == 1) {
+                *v = 255;
+            }
+        }
+        for format in [PixelFormat::Rgba8, PixelFormat::Bgra8, PixelFormat::Rgb8] {
+            for (origin, encoding) in
+                [(Origin::TopLeft, Encoding::Srgb), (Origin::BottomLeft, Encoding::Linear)]
+            {
+                let (buf, stride) = relayout(&rgb, w, h, format, 3, origin);
+                let fr = Frame::new(&buf, w, h, stride, format, origin, encoding).unwrap();
+                let (mut want, mut got) = (
+                    vec![CellSaturation::default(); 64 * 48],
+                    vec![CellSaturation { samples: 9, ..Default::default() }; 64 * 48],
+                );
+                let n = fr.scan_saturation(64, 48, &mut want);
+                assert!(n > 0);
+                let m = fr.scan_saturation_with_runs(64, 48, &mut got, |y| naive_runs(&fr, y).into_iter());
+                assert_eq!(m, Some(n), "{w}x{h} {format:?} {origin:?}");
+                assert!(want == got, "{w}x{h} {format:?} {origin:?}: cells differ");
+            }
+        }
+    }
+    // A frame sampled more sparsely than every pixel is left to the scan.
+    let big = vec![255u8; 1024 * 768 * 4];
+    let fr = Frame::rgba_tight(&big, 1024, 768).unwrap();
+    let mut cells = vec![CellSaturation { samples: 9, ..Default::default() }; 64 * 48];
+    assert_eq!(fr.scan_saturation_with_runs(64, 48, &mut cells, |y| naive_runs(&fr, y).into_iter()), None);
+    assert!(cells.iter().all(|c| c.samples == 9), "nothing written");
+}

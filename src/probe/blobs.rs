@@ -224,6 +224,11 @@ impl BlobScan {
     pub fn blob_pixels<'s>(&'s self, blob: &Blob) -> impl Iterator<Item = (usize, usize)> + 's {
         self.blob_runs(blob).iter().flat_map(|r| (r.x0..=r.x1).map(move |x| (x as usize, r.y as usize)))
     }
+    /// The clipped pixels of grid row `y` of the last scan as sorted column ranges
+    /// ([`crate::frame::Frame::scan_saturation_with_runs`] reads them).
+    pub fn clipped_runs(&self, y: usize) -> impl Iterator<Item = std::ops::Range<usize>> + '_ {
+        self.frame_runs.row(y as u32).iter().map(|r| r.x0 as usize..r.x1 as usize + 1)
+    }
     /// The feature rows of the described blobs ([`Blob::row`]).
     pub fn features(&self) -> &[Features] {
         &self.features

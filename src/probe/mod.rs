@@ -127,15 +127,16 @@
 //! is fused as the next one. [`WorldProbe::reset`] forgets everything.
 //!
 //! # Cost
-//! Per frame: the saturation scan of the source frame, a pass over the working pixels' sRGB
-//! codes and one over their rays (rotate, find the texel: both without branches, so they
-//! vectorise), the accumulation of the pixels into their texels, a median over at most the
-//! touched texels, the merge of the touched texels, and two passes over the 1536 texels for the
-//! estimate (the prior, vectorised, and the SH sums with the irradiance match). On the frames of
-//! the validation turns the scan takes about 0.9 M instructions and the update 1.0 M, the
-//! hidden-light model ([`hidden`]) 1.55 M, against 1.49 M for a run of the compact CNN: the pixel
-//! path, not the CNN, is most of a posed frame (README, "The CNN's schedule", measured by
-//! `examples/probe_cost.rs`).
+//! Per frame: the saturation scan of the source frame (from the blob scan's runs when the
+//! hidden-light model has read every pixel: the two would otherwise both read every row with a
+//! clipped pixel), a pass over the working pixels' sRGB codes and one over their rays (rotate,
+//! find the texel: both without branches, so they vectorise), the accumulation of the pixels
+//! into their texels, a median over at most the touched texels, the merge of the touched
+//! texels, and two passes over the 1536 texels for the estimate (the prior, vectorised, and the
+//! SH sums with the irradiance match). On the frames of the validation turns the scan takes
+//! about 0.42 M instructions and the update 0.85 M, the hidden-light model ([`hidden`]) 1.45 M,
+//! against 1.49 M for a run of the compact CNN: the pixel path, not the CNN, is most of a posed
+//! frame (README, "The CNN's schedule", measured by `examples/probe_cost.rs`).
 //! Every buffer is allocated when the probe is built or when the working size or field of view
 //! changes; none per frame.
 
@@ -216,7 +217,7 @@ pub struct ProbeConfig {
     pub irradiance_match: f32,
     /// Ask for the CNN on every frame instead of on the schedule's evidence ([`schedule`]).
     /// Default true: on the validation turns the schedule cost 13% of accuracy at 48 frames of
-    /// the 360° auto turn for 14% fewer instructions a frame (README, "The CNN's schedule").
+    /// the 360° auto turn for 16% fewer instructions a frame (README, "The CNN's schedule").
     pub cnn_every_frame: bool,
     /// The schedule's novel share and minimum rate ([`schedule::NOVEL_SHARE`],
     /// [`schedule::MAX_SKIPPED`]).
@@ -727,7 +728,12 @@ fn validate(obs: &Observation<'_>) -> Result<Quat, Error> {
         if h.len() != n {
             return Err(Error::invalid_size(format!("probe hidden light has {} cells; needs {n}", h.len())));
         }
-        if h.iter().any(|c| !(c.radiance.iter().all(|v| v.is_finite() && *v >= 0.0) && c.far.is_finite())) {
+        // One branch-free pass (a comparison with NaN is false): this runs on every posed frame.
+        let finite_nonneg = |v: f32| (0.0..=f32::MAX).contains(&v);
+        let ok = h.iter().fold(true, |ok, c| {
+            ok & c.radiance.iter().fold(c.far.abs() <= f32::MAX, |o, &v| o & finite_nonneg(v))
+        });
+        if !ok {
             return Err(Error::non_finite("hidden light"));
         }
     }
