@@ -318,5 +318,24 @@ mod tests {
         }
         let est = hidden.blob_estimates()[0];
         assert!(est.sd > 0.0 && (0.0..=1.0).contains(&est.p_far) && est.ln_lum.is_finite());
+        // The blob scan's runs give the saturation scan's cells bit for bit (the estimator's
+        // path), here and on a frame of many blobs with clipped single channels.
+        let mut busy = buf.clone();
+        for (i, v) in busy.iter_mut().enumerate() {
+            let (x, y) = ((i / 4) % w, (i / 4) / w);
+            if (x * 7 + y * 13) % 29 < 3 || (i % 4 == 2 && (x / 9 + y / 5) % 4 == 0) {
+                *v = 255;
+            }
+        }
+        for (px, blobs) in [(&buf, 1), (&busy, 100)] {
+            let frame = Frame::rgba_tight(px, w as u32, h as u32).unwrap();
+            hidden.estimate(&frame, 75.0, 64, 48);
+            let (mut want, mut got) = (sat.clone(), vec![CellSaturation::default(); 64 * 48]);
+            let n = frame.scan_saturation(64, 48, &mut want);
+            assert!(n > 0 && hidden.scan().blobs().len() >= blobs, "{} blobs", hidden.scan().blobs().len());
+            let m = frame.scan_saturation_with_runs(64, 48, &mut got, |y| hidden.scan().clipped_runs(y));
+            assert_eq!(m, Some(n));
+            assert!(want == got, "the cells differ");
+        }
     }
 }
