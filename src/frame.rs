@@ -320,7 +320,7 @@ impl<'a> Frame<'a> {
         assert_eq!(out.len(), cols as usize * rows as usize, "saturation grid has the wrong length");
         let (w, h) = (self.width as usize, self.height as usize);
         let (cols, rows) = (cols as usize, rows as usize);
-        let step = ((w / cols).min(h / rows) / 4).max(1);
+        let step = saturation_step(w, h, cols, rows);
         let mask = channel_mask(self.format.bytes_per_pixel(), self.format.rgb_offsets());
         let mut total = 0;
         // The last band without a clipped sample and its sampled rows: a clean band with as
@@ -386,10 +386,7 @@ impl<'a> Frame<'a> {
             return 0;
         }
         // Pass 2: the linear sums, for the cells with a clipped sample only.
-        let lut = match self.encoding {
-            Encoding::Srgb => colour::srgb8_to_linear_table(),
-            Encoding::Linear => identity_table(),
-        };
+        let (lut, _) = self.linear_table_and_offsets();
         for y in ys.step_by(step) {
             let row = self.row_bytes(y);
             for (cell, xs) in cells.iter_mut().zip(cell_spans(cols, w)) {
@@ -398,9 +395,7 @@ impl<'a> Frame<'a> {
                 }
                 for p in row[xs.start * bpp..xs.end * bpp].chunks_exact(bpp).step_by(step) {
                     let sum = if clipped(p) { &mut cell.clipped_linear } else { &mut cell.unclipped_linear };
-                    for (s, o) in sum.iter_mut().zip(offs) {
-                        *s += lut[p[o] as usize];
-                    }
+                    add_linear(sum, p, offs, lut);
                 }
             }
         }
@@ -412,9 +407,10 @@ impl<'a> Frame<'a> {
     /// `y` (0 = top) as sorted, disjoint, non-empty half-open column ranges, under
     /// [`is_clipped`]. The two scans would otherwise both read every row that has a clipped
     /// pixel. Only when the grid samples every pixel (`step` = 1: up to 511 × 383 pixels on a
-    /// 64 × 48 grid) and has at most 256 columns; otherwise it returns `None` and writes nothing. The cells are those of
-    /// [`Frame::scan_saturation`] bit for bit: the per-pixel test becomes the runs' segments,
-    /// and every sum gets the same additions in the same order (tests).
+    /// 64 × 48 grid) and has at most 256 columns; otherwise it returns `None` and writes
+    /// nothing. The cells are those of [`Frame::scan_saturation`] bit for bit: the per-pixel
+    /// test becomes the runs' segments, and every sum gets the same additions in the same order
+    /// (tests).
     ///
     /// # Panics
     /// As [`Frame::scan_saturation`].
@@ -432,10 +428,7 @@ impl<'a> Frame<'a> {
         assert_eq!(out.len(), cols as usize * rows as usize, "saturation grid has the wrong length");
         let (w, h) = (self.width as usize, self.height as usize);
         let (cols, rows) = (cols as usize, rows as usize);
-        if (w / cols).min(h / rows) / 4 > 1 {
-            return None;
-        }
-        if cols > RUNS_MAX_COLS {
+        if saturation_step(w, h, cols, rows) != 1 || cols > RUNS_MAX_COLS {
             return None;
         }
         let (bpp, offs) = (self.format.bytes_per_pixel(), self.format.rgb_offsets());
@@ -453,7 +446,7 @@ impl<'a> Frame<'a> {
                 *cell = CellSaturation { samples, ..CellSaturation::default() };
             }
             // Pass 1: each run's pixels, cell by cell, and which cells got any.
-            let mut touched = [0u64; RUNS_MAX_COLS / 64];
+            let (mut touched, mut band_clipped) = ([0u64; RUNS_MAX_COLS / 64], 0);
             for y in ys.clone() {
                 let mut c = 0;
                 for run in runs(y) {
@@ -465,12 +458,12 @@ impl<'a> Frame<'a> {
                         }
                         let end = run.end.min(bounds[c + 1]);
                         band[c].clipped += (end - x) as u32;
+                        band_clipped += (end - x) as u32;
                         touched[c / 64] |= 1 << (c % 64);
                         x = end;
                     }
                 }
             }
-            let band_clipped: u32 = band.iter().map(|c| c.clipped).sum();
             if band_clipped == 0 {
                 continue;
             }
@@ -495,9 +488,7 @@ impl<'a> Frame<'a> {
                             };
                             let end = end.min(bounds[c + 1]);
                             for p in row[x * bpp..end * bpp].chunks_exact(bpp) {
-                                for (s, o) in sum.iter_mut().zip(offs) {
-                                    *s += lut[p[o] as usize];
-                                }
+                                add_linear(sum, p, offs, lut);
                             }
                             x = end;
                         }
@@ -614,6 +605,21 @@ fn cell_spans(n: usize, len: usize) -> impl Iterator<Item = std::ops::Range<usiz
         start = end;
         span
     })
+}
+
+/// The sampling step of [`Frame::scan_saturation`] on a `cols × rows` grid over `w × h` pixels:
+/// about 4 × 4 samples per cell of a large frame, every pixel of a small one.
+fn saturation_step(w: usize, h: usize, cols: usize, rows: usize) -> usize {
+    ((w / cols).min(h / rows) / 4).max(1)
+}
+
+/// Adds pixel `p`'s R, G, B (bytes `offs`) decoded by `lut` to `sum`, in that order: both
+/// saturation scans sum through here, so their additions are the same.
+#[inline(always)]
+fn add_linear(sum: &mut [f32; 3], p: &[u8], offs: [usize; 3], lut: &[f32; 256]) {
+    for (s, o) in sum.iter_mut().zip(offs) {
+        *s += lut[p[o] as usize];
+    }
 }
 
 /// The most grid columns [`Frame::scan_saturation_with_runs`] takes (a table on the stack);

@@ -134,7 +134,7 @@
 //! into their texels, a median over at most the touched texels, the merge of the touched
 //! texels, and two passes over the 1536 texels for the estimate (the prior, vectorised, and the
 //! SH sums with the irradiance match). On the frames of the validation turns the scan takes
-//! about 0.42 M instructions and the update 0.85 M, the hidden-light model ([`hidden`]) 1.45 M,
+//! about 0.43 M instructions and the update 0.85 M, the hidden-light model ([`hidden`]) 1.45 M,
 //! against 1.49 M for a run of the compact CNN: the pixel path, not the CNN, is most of a posed
 //! frame (README, "The CNN's schedule", measured by `examples/probe_cost.rs`).
 //! Every buffer is allocated when the probe is built or when the working size or field of view
