@@ -221,6 +221,26 @@ impl HiddenLight {
         cells
     }
 
+    /// The cells of the last frame with every clipped grid pixel `(gx, gy)` of blob `i` at
+    /// radiance `f(i, gx, gy)` (blob estimates otherwise unchanged): the lab's per-pixel oracle
+    /// and the tests of within-blob rules.
+    pub fn cells_with_pixels(&self, f: impl Fn(usize, usize, usize) -> [f32; 3]) -> Vec<HiddenCell> {
+        let (_, _, cols, rows) = self.layout;
+        let mut cells = vec![HiddenCell::default(); cols * rows];
+        for (i, (blob, est)) in self.scan.blobs().iter().zip(&self.estimates).enumerate() {
+            for (x, y) in self.scan.blob_pixels(blob) {
+                let cell = &mut cells[self.row_cell[y] as usize * cols + self.col_cell[x] as usize];
+                cell.clipped += 1;
+                for (sum, v) in cell.radiance.iter_mut().zip(f(i, x, y)) {
+                    *sum += v;
+                }
+                cell.far += est.p_far;
+                cell.unsure += est.unsure;
+            }
+        }
+        cells
+    }
+
     /// Sets the grid → cell tables for `frame` and `cols × rows`, then gathers the estimates.
     fn gather(&mut self, frame: &Frame<'_>, cols: usize, rows: usize) {
         let (step, gw, gh) = self.scan.grid();
@@ -336,6 +356,26 @@ mod tests {
             let m = frame.scan_saturation_with_runs(64, 48, &mut got, |y| hidden.scan().clipped_runs(y));
             assert_eq!(m, Some(n));
             assert!(want == got, "the cells differ");
+            // Per pixel: each blob's own estimate gives the estimator's cells, and a pixel's
+            // value lands in the cell that holds it.
+            let same = hidden.cells_with_pixels(|i, _, _| hidden.blob_estimates()[i].radiance);
+            for (a, b) in same.iter().zip(hidden.cells()) {
+                assert_eq!(a.clipped, b.clipped);
+                for c in 0..3 {
+                    assert!((a.radiance[c] - b.radiance[c]).abs() <= 1e-4 * b.radiance[c].max(1.0));
+                }
+                assert!((a.far - b.far).abs() <= 1e-4 * b.far.max(1.0));
+            }
+            let at = hidden.cells_with_pixels(|_, x, y| [x as f32, y as f32, 1.0]);
+            for (k, cell) in at.iter().enumerate().filter(|(_, c)| c.clipped > 0) {
+                let [x, y, one] = cell.mean().unwrap();
+                assert_eq!(one, 1.0);
+                let (cx, cy) = ((k % 64) as f32, (k / 64) as f32);
+                assert!(
+                    (cx * 4.0..cx * 4.0 + 4.0).contains(&x) && (cy * 4.0..cy * 4.0 + 4.0).contains(&y),
+                    "cell {k}: {x}, {y}"
+                );
+            }
         }
     }
 }

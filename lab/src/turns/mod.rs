@@ -118,6 +118,9 @@ pub enum HiddenSource {
     /// The model's estimate plus its bright-tail probability times the tail's mean excess
     /// (`expected`): the mean, not the median, of a two-part prior, with no CNN.
     Expected,
+    /// Every clipped pixel at its own true radiance (`pixel-oracle`): what the distribution of
+    /// the light within each blob is worth on top of `blob-oracle`.
+    PixelOracle,
 }
 
 /// The area-weighted mean luminance of the training blobs above e⁴ (frame units; the
@@ -131,7 +134,7 @@ pub const CONSTANT_LN_LUM: f32 = 0.76;
 
 impl Variant {
     /// `probe` (library defaults) or `+`-joined modifiers of the defaults: `as-read`, `oracle`,
-    /// `area` (no hidden-light model: the area rule), `constant`, `blob-oracle`,
+    /// `area` (no hidden-light model: the area rule), `constant`, `blob-oracle`, `pixel-oracle`,
     /// `hidden-match:none|scale|tail`,
     /// `host` (the true exposure as the host's), `match-seen`, `rule:SCALE:EXPONENT`,
     /// `match:X` (irradiance match target, 0 = off), `cube:N` (texels a face side), `prior-frames:N`, `share:X` / `spread:X` (change evidence), `no-model-clip` (ignore
@@ -161,6 +164,7 @@ impl Variant {
                 ["constant"] => v.hidden = HiddenSource::Constant,
                 ["blob-oracle"] => v.hidden = HiddenSource::Oracle,
                 ["expected"] => v.hidden = HiddenSource::Expected,
+                ["pixel-oracle"] => v.hidden = HiddenSource::PixelOracle,
                 ["hidden-match", "none"] => v.probe.hidden_match = HiddenMatch::None,
                 ["hidden-match", "scale"] => v.probe.hidden_match = HiddenMatch::Scale,
                 ["hidden-match", "tail"] => v.probe.hidden_match = HiddenMatch::Tail,
@@ -276,11 +280,13 @@ pub struct TurnFrame {
     pub input: Vec<f32>,
     pub cells: Vec<CellSaturation>,
     /// The hidden-light model's cells ([`HiddenLight::estimate`]), and the same blobs at one
-    /// constant luminance or at their true means.
+    /// constant luminance, at their true means, with their expected tail excess, and every
+    /// clipped pixel at its own true radiance (`pixel-oracle`).
     pub hidden: Vec<HiddenCell>,
     pub hidden_constant: Vec<HiddenCell>,
     pub hidden_oracle: Vec<HiddenCell>,
     pub hidden_expected: Vec<HiddenCell>,
+    pub hidden_pixel_oracle: Vec<HiddenCell>,
     pub oracle_clip: Option<[f32; 3]>,
     /// The model's `clip` output, exponentiated (frame units), when the model has one.
     pub model_clip: Option<[f32; 3]>,
@@ -400,6 +406,11 @@ pub fn render_turn(
         frame.scan_saturation(WORK_W, WORK_H, &mut cells);
         let hidden = hidden_light.estimate(&frame, opts.hfov_deg, WORK_W, WORK_H).to_vec();
         let (hidden_constant, hidden_oracle, hidden_expected) = blob_ablations(&hidden_light, &lin, k, gains);
+        let (step, _, _) = hidden_light.scan().grid();
+        let hidden_pixel_oracle = hidden_light.cells_with_pixels(|_, x, y| {
+            let o = (y * step * FRAME_W + x * step) * 3;
+            std::array::from_fn(|c| lin[o + c] * k * gains[c])
+        });
         let (cnn_raw, model_clip) = model.run_with_clip(&input)?;
         let model_clip = model_clip.map(|c| c.map(f32::exp));
         frames.push(TurnFrame {
@@ -415,6 +426,7 @@ pub fn render_turn(
             hidden_constant,
             hidden_oracle,
             hidden_expected,
+            hidden_pixel_oracle,
             oracle_clip,
             model_clip,
             tail,
@@ -508,6 +520,7 @@ pub fn run_probe(
                 HiddenSource::Constant => Some(&f.hidden_constant),
                 HiddenSource::Oracle => Some(&f.hidden_oracle),
                 HiddenSource::Expected => Some(&f.hidden_expected),
+                HiddenSource::PixelOracle => Some(&f.hidden_pixel_oracle),
             },
         };
         let estimate = probe.update(&obs)?;
