@@ -104,6 +104,10 @@ pub struct HiddenLight {
     scan: BlobScan,
     estimates: Vec<BlobEstimate>,
     cells: Vec<HiddenCell>,
+    /// The cells of `cells` that the last frame wrote: the next frame clears only these, since
+    /// a frame's clipped pixels fill a few of its 3,072 cells and clearing all of them cost more
+    /// instructions than gathering.
+    dirty: Vec<u32>,
     /// Grid column / row → cell column / row of the last layout.
     col_cell: Vec<u32>,
     row_cell: Vec<u32>,
@@ -127,6 +131,7 @@ impl HiddenLight {
             scan: BlobScan::new(),
             estimates: Vec::new(),
             cells: Vec::new(),
+            dirty: Vec::new(),
             col_cell: Vec::new(),
             row_cell: Vec::new(),
             col_end: Vec::new(),
@@ -258,17 +263,34 @@ impl HiddenLight {
             }
             self.layout = (gw, gh, cols, rows);
         }
-        let mut cells = std::mem::take(&mut self.cells);
-        self.gather_into(&self.estimates, &mut cells);
-        self.cells = cells;
+        let (mut cells, mut dirty) = (std::mem::take(&mut self.cells), std::mem::take(&mut self.dirty));
+        if cells.len() == cols * rows {
+            for &c in &dirty {
+                cells[c as usize] = HiddenCell::default();
+            }
+        } else {
+            cells.clear();
+            cells.resize(cols * rows, HiddenCell::default());
+            // Room for every cell, so that no later frame allocates.
+            dirty.reserve(cols * rows);
+        }
+        dirty.clear();
+        self.add_into(&self.estimates, &mut cells, &mut dirty);
+        (self.cells, self.dirty) = (cells, dirty);
     }
 
-    /// Adds every clipped grid pixel's estimate to its cell of `cells` (the last layout), a
-    /// run's pixels cell by cell.
+    /// Every clipped grid pixel's estimate in its cell of a fresh `cells` (the last layout).
     fn gather_into(&self, estimates: &[BlobEstimate], cells: &mut Vec<HiddenCell>) {
         let (_, _, cols, rows) = self.layout;
         cells.clear();
         cells.resize(cols * rows, HiddenCell::default());
+        self.add_into(estimates, cells, &mut Vec::new());
+    }
+
+    /// Adds every clipped grid pixel's estimate to its cell of `cells` (the last layout), a
+    /// run's pixels cell by cell; the cells it writes first go to `dirty`.
+    fn add_into(&self, estimates: &[BlobEstimate], cells: &mut [HiddenCell], dirty: &mut Vec<u32>) {
+        let (_, _, cols, _) = self.layout;
         for (blob, est) in self.scan.blobs().iter().zip(estimates) {
             for run in self.scan.blob_runs(blob) {
                 let row = self.row_cell[run.y as usize] as usize * cols;
@@ -276,7 +298,11 @@ impl HiddenLight {
                 while x <= run.x1 as usize {
                     let end = (self.col_end[x] as usize).min(run.x1 as usize);
                     let n = (end + 1 - x) as f32;
-                    let cell = &mut cells[row + self.col_cell[x] as usize];
+                    let c = row + self.col_cell[x] as usize;
+                    let cell = &mut cells[c];
+                    if cell.clipped == 0 {
+                        dirty.push(c as u32);
+                    }
                     cell.clipped += (end + 1 - x) as u32;
                     for c in 0..3 {
                         cell.radiance[c] += n * est.radiance[c];
@@ -307,12 +333,11 @@ mod tests {
         }
     }
 
-    #[test]
-    fn cells_hold_every_clipped_pixel_at_no_less_than_its_reading() {
-        // The probe-benchmark lamp: a saturated disc on a noisy gradient.
+    /// The probe-benchmark lamp (256×192 RGBA): a saturated disc on a noisy gradient.
+    fn lamp() -> Vec<u8> {
         let (w, h) = (256usize, 192usize);
         let mut s = 7u32;
-        let buf: Vec<u8> = (0..w * h * 4)
+        (0..w * h * 4)
             .map(|i| {
                 s = s.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
                 let (x, y) = ((i / 4) % w, (i / 4) / w);
@@ -322,7 +347,41 @@ mod tests {
                     ((x * 160 / w) as u8).wrapping_add((s >> 28) as u8)
                 }
             })
-            .collect();
+            .collect()
+    }
+
+    /// The lamp with 100+ more blobs, some of one clipped channel.
+    fn busy() -> Vec<u8> {
+        let mut busy = lamp();
+        for (i, v) in busy.iter_mut().enumerate() {
+            let (x, y) = ((i / 4) % 256, (i / 4) / 256);
+            if (x * 7 + y * 13) % 29 < 3 || (i % 4 == 2 && (x / 9 + y / 5) % 4 == 0) {
+                *v = 255;
+            }
+        }
+        busy
+    }
+
+    #[test]
+    fn a_frame_keeps_no_cell_of_the_frame_before() {
+        // The cells are cleared where the last frame wrote them (`HiddenLight::gather`), so each
+        // frame must give what a fresh estimator gives it, whatever came before.
+        let dark: Vec<u8> = lamp().iter().map(|v| v / 2).collect();
+        let frames = [busy(), lamp(), dark, busy()];
+        let mut hidden = HiddenLight::new().unwrap();
+        for (k, px) in frames.iter().enumerate() {
+            let frame = Frame::rgba_tight(px, 256, 192).unwrap();
+            let got = hidden.estimate(&frame, 75.0, 64, 48).to_vec();
+            let want = HiddenLight::new().unwrap().estimate(&frame, 75.0, 64, 48).to_vec();
+            assert!(got == want, "frame {k}: the cells differ from a fresh estimate");
+            assert_eq!(got.iter().any(|c| c.clipped > 0), k != 2, "frame {k}");
+        }
+    }
+
+    #[test]
+    fn cells_hold_every_clipped_pixel_at_no_less_than_its_reading() {
+        let (w, h) = (256usize, 192usize);
+        let buf = lamp();
         let frame = Frame::rgba_tight(&buf, w as u32, h as u32).unwrap();
         let mut hidden = HiddenLight::new().unwrap();
         let cells = hidden.estimate(&frame, 75.0, 64, 48).to_vec();
@@ -340,13 +399,7 @@ mod tests {
         assert!(est.sd > 0.0 && (0.0..=1.0).contains(&est.p_far) && est.ln_lum.is_finite());
         // The blob scan's runs give the saturation scan's cells bit for bit (the estimator's
         // path), here and on a frame of many blobs with clipped single channels.
-        let mut busy = buf.clone();
-        for (i, v) in busy.iter_mut().enumerate() {
-            let (x, y) = ((i / 4) % w, (i / 4) / w);
-            if (x * 7 + y * 13) % 29 < 3 || (i % 4 == 2 && (x / 9 + y / 5) % 4 == 0) {
-                *v = 255;
-            }
-        }
+        let busy = busy();
         for (px, blobs) in [(&buf, 1), (&busy, 100)] {
             let frame = Frame::rgba_tight(px, w as u32, h as u32).unwrap();
             hidden.estimate(&frame, 75.0, 64, 48);

@@ -1,7 +1,7 @@
 //! When the world probe needs the CNN (issue #27).
 //!
 //! **Opt-in** (`cnn_every_frame = 0`): the library's default runs the CNN on every frame, since on
-//! the validation turns this schedule saved 0.72 M of a posed frame's 4.42 M instructions (the
+//! the validation turns this schedule saved 0.72 M of a posed frame's 4.37 M instructions (the
 //! rest is the pixel path: the hidden-light model, the saturation scan, the probe) and cost 13%
 //! of accuracy at 48 frames of the 360° auto turn (README, "The CNN's schedule").
 //!
