@@ -18,6 +18,11 @@ SH (exp(y0) * y[1:]) equals the first fixture's output.
 
 A third, tests/fixtures/mean_color_clip.onnx, is the first plus the optional second output
 `clip` float32 [N, 3] = max over the pixels of frame[c] (a closed form for the two-output path).
+
+A fourth, tests/fixtures/mean_linear.onnx, takes the optional second input `linear` (the frame
+sRGB-decoded by the library): sh[c*9 + 0] = mean of linear[c], sh[c*9 + 1] = mean of frame[c].
+It has no envlight.encoding entry (the default, linear), so the only bytes "linear" in the file
+are the input's name, and a test can rename it by patching them.
 """
 import os
 import sys
@@ -74,6 +79,47 @@ def build(log_scale: bool = False, clip: bool = False) -> onnx.ModelProto:
     return model
 
 
+def build_linear() -> onnx.ModelProto:
+    frame = helper.make_tensor_value_info("frame", TensorProto.FLOAT, ["N", 3, H, W])
+    linear = helper.make_tensor_value_info("linear", TensorProto.FLOAT, ["N", 3, H, W])
+    sh = helper.make_tensor_value_info("sh", TensorProto.FLOAT, ["N", 27])
+    select = np.zeros((6, 27), dtype=np.float32)
+    for c in range(3):
+        select[c, c * 9] = 1.0
+        select[3 + c, c * 9 + 1] = 1.0
+    nodes = [
+        helper.make_node("ReduceMean", ["linear"], ["mean_lin"], axes=[2, 3], keepdims=0, name="mean_lin_hw"),
+        helper.make_node("ReduceMean", ["frame"], ["mean_srgb"], axes=[2, 3], keepdims=0, name="mean_srgb_hw"),
+        helper.make_node("Concat", ["mean_lin", "mean_srgb"], ["means"], axis=1, name="both"),
+        helper.make_node("MatMul", ["means", "select"], ["sh"], name="to_sh"),
+    ]
+    graph = helper.make_graph(nodes, "envlight_mean_linear_fixture", [frame, linear], [sh],
+                              initializer=[numpy_helper.from_array(select, name="select")])
+    model = helper.make_model(graph, opset_imports=[helper.make_opsetid("", 17)],
+                              producer_name="envlight/scripts/make_fixture_model.py",
+                              doc_string="Analytic envlight test fixture: the optional second input.")
+    model.ir_version = 8
+    helper.set_model_props(model, {"envlight.sh_order": "2"})
+    onnx.checker.check_model(model, full_check=True)
+    return model
+
+
+def check_linear(model: onnx.ModelProto, out: str) -> None:
+    onnx.save(model, out)
+    try:
+        import onnxruntime as ort
+    except ImportError:
+        print(f"wrote {out} (onnxruntime not installed; skipped the self-check)")
+        return
+    sess = ort.InferenceSession(out, providers=["CPUExecutionProvider"])
+    x = np.random.default_rng(0).random((2, 3, H, W), dtype=np.float32)
+    lin = x ** 2
+    y = sess.run(["sh"], {"frame": x, "linear": lin})[0]
+    assert np.allclose(y[:, 0::9], lin.mean(axis=(2, 3)), atol=1e-6)
+    assert np.allclose(y[:, 1::9], x.mean(axis=(2, 3)), atol=1e-6)
+    print(f"wrote {out} ({os.path.getsize(out)} bytes); onnxruntime {ort.__version__} self-check passed")
+
+
 def main() -> int:
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     out_dir = sys.argv[1] if len(sys.argv) > 1 else os.path.join(root, "tests", "fixtures")
@@ -82,6 +128,7 @@ def main() -> int:
         name = "mean_color_log_scale.onnx" if log_scale else "mean_color.onnx"
         check(build(log_scale), os.path.join(out_dir, name), log_scale)
     check(build(clip=True), os.path.join(out_dir, "mean_color_clip.onnx"), False, clip=True)
+    check_linear(build_linear(), os.path.join(out_dir, "mean_linear.onnx"))
     return 0
 
 

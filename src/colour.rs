@@ -35,6 +35,13 @@ pub fn srgb8_to_linear_table() -> &'static [f32; 256] {
     T.get_or_init(|| std::array::from_fn(|v| srgb_to_linear(v as f32 / 255.0)))
 }
 
+/// `v / 255` for every 8-bit value: the values as stored (an sRGB frame's codes as the model
+/// input holds them, a linear frame's values).
+pub fn unit8_table() -> &'static [f32; 256] {
+    static T: std::sync::OnceLock<[f32; 256]> = std::sync::OnceLock::new();
+    T.get_or_init(|| std::array::from_fn(|v| v as f32 / 255.0))
+}
+
 /// `linear_to_srgb(v / 255)` for every 8-bit value: a linear-encoded frame as the model (which
 /// wants sRGB) sees it.
 pub fn linear8_to_srgb_table() -> &'static [f32; 256] {

@@ -98,13 +98,6 @@ pub fn is_clipped(rgb: [u8; 3]) -> bool {
     (rgb[0] == CLIPPED_CODE) | (rgb[1] == CLIPPED_CODE) | (rgb[2] == CLIPPED_CODE)
 }
 
-/// `v / 255` for every 8-bit value: the values as stored (sRGB frames fed to the model, linear
-/// frames decoded to linear). The transfer-function tables live in [`crate::colour`].
-fn identity_table() -> &'static [f32; 256] {
-    static T: std::sync::OnceLock<[f32; 256]> = std::sync::OnceLock::new();
-    T.get_or_init(|| std::array::from_fn(|v| v as f32 / 255.0))
-}
-
 /// Clipping statistics of one cell of a grid over a frame ([`Frame::scan_saturation`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct CellSaturation {
@@ -257,7 +250,7 @@ impl<'a> Frame<'a> {
         let plane = width as usize * height as usize;
         assert_eq!(out.len(), 3 * plane, "model input buffer has the wrong length");
         let lut = match self.encoding {
-            Encoding::Srgb => identity_table(),
+            Encoding::Srgb => colour::unit8_table(),
             Encoding::Linear => colour::linear8_to_srgb_table(),
         };
         let offs = self.format.rgb_offsets();
@@ -290,7 +283,7 @@ impl<'a> Frame<'a> {
         let (width, height) = (width.max(1), height.max(1));
         let lut = match self.encoding {
             Encoding::Srgb => colour::srgb8_to_linear_table(),
-            Encoding::Linear => identity_table(),
+            Encoding::Linear => colour::unit8_table(),
         };
         self.map_resized(width, height, |v| lut[v as usize])
     }
@@ -504,7 +497,7 @@ impl<'a> Frame<'a> {
     pub(crate) fn linear_table_and_offsets(&self) -> (&'static [f32; 256], [usize; 3]) {
         let lut = match self.encoding {
             Encoding::Srgb => colour::srgb8_to_linear_table(),
-            Encoding::Linear => identity_table(),
+            Encoding::Linear => colour::unit8_table(),
         };
         (lut, self.format.rgb_offsets())
     }

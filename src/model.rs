@@ -1,8 +1,12 @@
 //! The CNN: an ONNX model run by ONNX Runtime, checked against the model I/O contract of
 //! `docs/DESIGN.md` when it loads.
 //!
-//! * Input: exactly one, `frame`, float32 `[N, 3, H, W]`, N dynamic or 1, H and W fixed (the
-//!   model's input size). Values are sRGB-encoded / 255 (see [`crate::frame::Frame::to_model_input`]).
+//! * Inputs: `frame`, float32 `[N, 3, H, W]`, N dynamic or 1, H and W fixed (the model's input
+//!   size), values sRGB-encoded / 255 (see [`crate::frame::Frame::to_model_input`]); and
+//!   optionally `linear`, of the same type and shape: the same values sRGB-decoded
+//!   ([`colour::srgb_to_linear`]), which this module computes by table lookup, so that a model
+//!   that wants the frame in linear light (for its frame statistics) need not spend a Log and an
+//!   Exp over every pixel in its graph (issue #27). Nothing else.
 //! * Outputs: `sh`, float32 `[N, K]`, and optionally `clip`, float32 `[N, 3]`: per channel the
 //!   log of the mean true linear radiance behind the frame's clipped pixels
 //!   ([`crate::frame::is_clipped`]), meaningless when the frame has none. Nothing else.
@@ -20,6 +24,7 @@ use std::sync::Mutex;
 use ort::session::Session;
 use ort::value::{TensorElementType, TensorRef};
 
+use crate::colour;
 use crate::error::{Error, Status};
 use crate::frame::Frame;
 use crate::sh::{ShCoefficients, SH_COEFFS};
@@ -98,6 +103,9 @@ pub struct Model {
     /// The one preprocessed-input buffer of [`Model::estimate`], reused under this lock so that
     /// concurrent callers wait for it rather than each allocating `3 × H × W` floats.
     input: Mutex<Vec<f32>>,
+    /// The decoded copy of the input for a model with the `linear` input (empty otherwise),
+    /// reused under the session's lock.
+    linear: Mutex<Vec<f32>>,
     input_width: u32,
     input_height: u32,
     dynamic_batch: bool,
@@ -116,6 +124,30 @@ impl std::fmt::Debug for Model {
             .field("output_len", &self.output_len)
             .field("has_clip", &self.has_clip)
             .finish()
+    }
+}
+
+/// The optional second model input (module docs).
+pub const LINEAR_INPUT: &str = "linear";
+
+/// `out[i] = srgb_to_linear(input[i])`: by the 8-bit table where the value is an 8-bit code / 255
+/// (every value the library feeds), so the result is the same as the formula's, bit for bit.
+fn decode_srgb(input: &[f32], out: &mut [f32]) {
+    // The nearest code of `x` is the low mantissa bits of `x · 255 + 2²³` (ulp 1 there): no
+    // rounding call, no branch. Out-of-range values land anywhere in 0..512 and fail the test
+    // against the code's own value (a NaN past 255), so they take the formula.
+    static TABLES: std::sync::OnceLock<([f32; 512], [f32; 512])> = std::sync::OnceLock::new();
+    let (codes, linear) = TABLES.get_or_init(|| {
+        let (u, l) = (colour::unit8_table(), colour::srgb8_to_linear_table());
+        (
+            std::array::from_fn(|i| u.get(i).copied().unwrap_or(f32::NAN)),
+            std::array::from_fn(|i| l.get(i).copied().unwrap_or(0.0)),
+        )
+    });
+    const MAGIC: f32 = 8_388_608.0;
+    for (o, &x) in out.iter_mut().zip(input) {
+        let code = ((x * 255.0 + MAGIC).to_bits() & 0x1FF) as usize;
+        *o = if codes[code] == x { linear[code] } else { colour::srgb_to_linear(x) };
     }
 }
 
@@ -181,12 +213,14 @@ impl Model {
     fn validate(session: Session, threads: crate::runtime::threads::ThreadGrant) -> Result<Model, Error> {
         let inputs = session.inputs();
         let outputs = session.outputs();
-        if inputs.len() != 1 || inputs[0].name() != "frame" {
-            let names: Vec<&str> = inputs.iter().map(|o| o.name()).collect();
+        let input_names: Vec<&str> = inputs.iter().map(|o| o.name()).collect();
+        let has_linear = input_names.contains(&LINEAR_INPUT);
+        if !input_names.contains(&"frame") || inputs.len() != 1 + has_linear as usize {
             return Err(Error::model_invalid(format!(
-                "the model must have exactly one input named `frame`; it has {names:?}"
+                "the model must have an input named `frame` and at most one more, `{LINEAR_INPUT}`; it has {input_names:?}"
             )));
         }
+        let frame_in = inputs.iter().find(|i| i.name() == "frame").expect("checked above");
         let names: Vec<&str> = outputs.iter().map(|o| o.name()).collect();
         let has_clip = names.contains(&"clip");
         if !names.contains(&"sh") || names.len() != 1 + has_clip as usize {
@@ -208,8 +242,17 @@ impl Model {
             }
         }
         let sh_out = outputs.iter().find(|o| o.name() == "sh").expect("checked above");
-        let (ity, ishape) = (inputs[0].dtype().tensor_type(), inputs[0].dtype().tensor_shape());
+        let (ity, ishape) = (frame_in.dtype().tensor_type(), frame_in.dtype().tensor_shape());
         let ishape: Vec<i64> = ishape.map(|s| s.to_vec()).unwrap_or_default();
+        if let Some(l) = inputs.iter().find(|i| i.name() == LINEAR_INPUT) {
+            let (lty, lshape) = (l.dtype().tensor_type(), l.dtype().tensor_shape());
+            let lshape: Vec<i64> = lshape.map(|s| s.to_vec()).unwrap_or_default();
+            if lty != ity || lshape != ishape {
+                return Err(Error::model_invalid(format!(
+                    "input `{LINEAR_INPUT}` must have the type and shape of `frame` ({ity:?} {ishape:?}); it is {lty:?} {lshape:?}"
+                )));
+            }
+        }
         if ity != Some(TensorElementType::Float32)
             || ishape.len() != 4
             || !(ishape[0] == -1 || ishape[0] == 1)
@@ -269,6 +312,11 @@ impl Model {
             session: Mutex::new(session),
             threads,
             input: Mutex::new(vec![0.0; 3 * ishape[2] as usize * ishape[3] as usize]),
+            linear: Mutex::new(if has_linear {
+                vec![0.0; 3 * ishape[2] as usize * ishape[3] as usize]
+            } else {
+                Vec::new()
+            }),
             input_width: ishape[3] as u32,
             input_height: ishape[2] as u32,
             dynamic_batch: ishape[0] == -1 && oshape[0] == -1,
@@ -361,9 +409,18 @@ impl Model {
             let tensor = TensorRef::from_array_view((shape, input))
                 .map_err(|e| Error::inference(format!("cannot create the input tensor: {e}")))?;
             let mut session = self.session.lock().unwrap_or_else(|e| e.into_inner());
-            let outputs = session
-                .run(ort::inputs![tensor])
-                .map_err(|e| Error::inference(format!("ONNX Runtime failed: {e}")))?;
+            let mut linear = self.linear.lock().unwrap_or_else(|e| e.into_inner());
+            let outputs = if linear.is_empty() {
+                session.run(ort::inputs!["frame" => tensor])
+            } else {
+                // A batch of more than one grows the buffer once (the one-frame paths never do).
+                linear.resize(input.len(), 0.0);
+                decode_srgb(input, &mut linear);
+                let decoded = TensorRef::from_array_view((shape, &linear[..]))
+                    .map_err(|e| Error::inference(format!("cannot create the input tensor: {e}")))?;
+                session.run(ort::inputs!["frame" => tensor, LINEAR_INPUT => decoded])
+            }
+            .map_err(|e| Error::inference(format!("ONNX Runtime failed: {e}")))?;
             let (oshape, data) = outputs["sh"]
                 .try_extract_tensor::<f32>()
                 .map_err(|e| Error::inference(format!("cannot read the output `sh`: {e}")))?;

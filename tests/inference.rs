@@ -266,6 +266,41 @@ fn optional_clip_output_is_detected_by_name() {
 }
 
 #[test]
+fn the_optional_linear_input_gets_the_decoded_frame() {
+    if !common::ort_available() {
+        return;
+    }
+    let opts = ModelOptions::default();
+    let path = common::fixture().with_file_name("mean_linear.onnx");
+    let m = Model::load(&ModelSource::File(path.clone()), &opts).unwrap();
+    // 64x48 RGB at the model's size: every 8-bit code in turn, so the mean covers the table.
+    let px: Vec<u8> = (0..64 * 48 * 3).map(|i| ((i * 7 + i / 3) % 256) as u8).collect();
+    let frame = Frame::rgb_tight(&px, 64, 48).unwrap();
+    let sh = m.estimate(&frame).unwrap();
+    let table = envlight::colour::srgb8_to_linear_table();
+    for c in 0..3 {
+        let codes = px.iter().skip(c).step_by(3);
+        let n = (64 * 48) as f64;
+        let lin = codes.clone().map(|&v| table[v as usize] as f64).sum::<f64>() / n;
+        let srgb = codes.map(|&v| v as f64 / 255.0).sum::<f64>() / n;
+        assert!((sh.rgb[c][0] as f64 - lin).abs() < 1e-6, "channel {c}: {} vs {lin}", sh.rgb[c][0]);
+        assert!((sh.rgb[c][1] as f64 - srgb).abs() < 1e-6, "channel {c}: {} vs {srgb}", sh.rgb[c][1]);
+    }
+    // Values that are no 8-bit code / 255 are decoded by the formula.
+    let mut input = vec![0.3f32; 3 * 64 * 48];
+    input[0] = 0.5;
+    let sh = m.run(&input).unwrap();
+    let want = (envlight::colour::srgb_to_linear(0.5) as f64
+        + 3071.0 * envlight::colour::srgb_to_linear(0.3) as f64)
+        / 3072.0;
+    assert!((sh.rgb[0][0] as f64 - want).abs() < 1e-6, "{} vs {want}", sh.rgb[0][0]);
+    // Any other second input is rejected, by name.
+    let e = Model::load(&ModelSource::Bytes(patched_file(&path, b"linear", b"lineal")), &opts).unwrap_err();
+    assert_eq!(e.status, Status::ModelInvalid);
+    assert!(e.message.contains("lineal"), "{e}");
+}
+
+#[test]
 fn invalid_models_are_rejected_with_model_invalid() {
     if !common::ort_available() {
         return;

@@ -20,6 +20,15 @@ dispatching them (a small node costs about as much as a 1x1 convolution here). T
    of a Concat becomes that input; Mul / Div by a constant 1 and Identity disappear; dead nodes
    and initializers go.
 
+4. **The sRGB decode as an input.** A region of elementwise nodes fed by `frame` alone whose
+   result is the exact sRGB decode of it (IEC 61966-2-1, as `src/colour.rs` decodes: checked on
+   every 8-bit code and a sweep of [0, 1]) becomes a second graph input, `linear`, float32 of
+   `frame`'s shape: the library decodes the frame by table lookup anyway, while the graph spent
+   a Log and an Exp over every pixel on it (about a quarter of the shipped model's run). A
+   polynomial decode (today's `models.srgb_to_linear`) is not the exact one and stays in the
+   graph; the model I/O contract (docs/DESIGN.md) makes `linear` optional. Callers feed it with
+   `feeds`.
+
 Every pass keeps the arithmetic of what it replaces: bins of one value are that value, bins of
 two are the same two products summed, and only the regular averages of pass 1 may sum in another
 order. `check` runs both files in onnxruntime on random and real-looking frames (examples/frame.png
@@ -36,6 +45,9 @@ from onnx import helper, numpy_helper, shape_inference
 from onnx.reference import ReferenceEvaluator
 
 TOL = 1e-6
+LINEAR_INPUT = "linear"
+ELEMENTWISE_OPS = {"Add", "Sub", "Mul", "Div", "Clip", "Log", "Exp", "Pow", "Sqrt", "Where", "LessOrEqual", "Less",
+                   "Greater", "GreaterOrEqual", "Max", "Min", "Neg", "Abs"}
 SHIPPED = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "model", "envlight.onnx")
 REGION_OPS = {"Slice", "ReduceMean", "Unsqueeze", "Concat"}
 PURE_OPS = {"Add", "Sub", "Mul", "Div", "Cast", "Concat", "Unsqueeze", "Squeeze", "Reshape", "Gather", "Slice",
@@ -325,6 +337,76 @@ def pow_as_exp_log(g):
     return done
 
 
+def srgb_to_linear(x):
+    """The sRGB decode of `x` in float32 (IEC 61966-2-1), as `src/colour.rs::srgb_to_linear` computes
+    it: the values the library feeds as `linear`."""
+    x = np.asarray(x, np.float32)
+    knee = np.float32(0.04045)
+    power = ((np.maximum(x, knee) + np.float32(0.055)) / np.float32(1.055)) ** np.float32(2.4)
+    return np.where(x <= knee, x / np.float32(12.92), power).astype(np.float32)
+
+
+def feeds(session, frame):
+    """The inputs of an onnxruntime `session` for `frame` (sRGB / 255, NCHW float32): `frame`, and
+    `linear` (pass 4) when the model takes it."""
+    out = {"frame": frame}
+    if any(i.name == LINEAR_INPUT for i in session.get_inputs()):
+        out[LINEAR_INPUT] = srgb_to_linear(frame)
+    return out
+
+
+def decode_as_input(g):
+    """Pass 4 (module docs). Returns the number of exits replaced by the `linear` input (0 or 1)."""
+    inputs = [i.name for i in g.g.input]
+    if inputs != ["frame"] or LINEAR_INPUT in g.shapes:
+        return 0
+    shape = g.shapes.get("frame")
+    if not shape or len(shape) != 4 or shape[1] is None:
+        return 0
+    inside, region = {"frame"}, []
+    for n in g.nodes:
+        data = [i for i in n.input if i and g.const(i) is None]
+        consts = [g.const(i) for i in n.input if i and g.const(i) is not None]
+        if n.op_type in ELEMENTWISE_OPS and data and all(i in inside for i in data) and all(c.size == 1 for c in consts):
+            region.append(n)
+            inside.update(n.output)
+    outside_reads = {i for n in g.nodes if n not in region for i in n.input}
+    exits = [o for n in region for o in n.output if o in outside_reads and o not in g.outputs()]
+    # Every 8-bit code, and a sweep of [0, 1] between them.
+    x = np.concatenate([np.arange(256, dtype=np.float32) / np.float32(255), np.linspace(0, 1, 4097, dtype=np.float32)])
+    want = srgb_to_linear(x)
+    done = 0
+    for e in exits:
+        needed, sub = {e}, []
+        for n in reversed(region):
+            if any(o in needed for o in n.output):
+                sub.append(n)
+                needed.update(n.input)
+        sub.reverse()
+        consts = [numpy_helper.from_array(np.asarray(g.const(i)), i) for n in sub for i in n.input if i and g.const(i) is not None]
+        graph = helper.make_graph(sub, "decode", [helper.make_tensor_value_info("frame", onnx.TensorProto.FLOAT, None)],
+                                  [helper.make_tensor_value_info(e, onnx.TensorProto.FLOAT, None)], consts)
+        try:
+            (y,) = ReferenceEvaluator(helper.make_model(graph, opset_imports=list(g.model.opset_import))).run(
+                None, {"frame": x.reshape(1, 1, 1, -1)})
+        except Exception:  # noqa: BLE001 - not a float tensor of the frame's shape: not the decode
+            continue
+        y = np.asarray(y, np.float64).reshape(-1)
+        if y.shape != want.shape or not np.all(np.abs(y - want) <= 1e-6 + 1e-5 * np.abs(want)):
+            continue
+        if not done:
+            vi = onnx.ValueInfoProto()
+            vi.CopyFrom(g.g.input[0])
+            vi.name = LINEAR_INPUT
+            g.g.input.append(vi)
+        g.rename_input(e, LINEAR_INPUT)
+        done += 1
+    if done:
+        g.prune()
+        g.refresh_shapes()
+    return min(done, 1)
+
+
 def _fold_constants(g):
     changed = False
     for n in list(g.nodes):
@@ -427,6 +509,8 @@ def rewrite(model):
     done = {"pooling regions": pool_regions(g), "poolings folded into a Gemm": pooling_into_gemm(g),
             "powers as exp-log": pow_as_exp_log(g)}
     clean_up(g)
+    done["sRGB decodes as the linear input"] = decode_as_input(g)
+    clean_up(g)
     m = g.to_model()
     onnx.checker.check_model(m)
     return m, done
@@ -496,7 +580,7 @@ def check(old_path, new_path, tol=TOL):
     worst, identical = 0.0, True
     for frames in test_frames(h, w).values():
         for x in np.split(frames, len(frames)) + [frames]:
-            for ya, yb in zip(a.run(names, {"frame": x}), b.run(names, {"frame": x})):
+            for ya, yb in zip(a.run(names, feeds(a, x)), b.run(names, feeds(b, x))):
                 assert ya.shape == yb.shape and np.all(np.isfinite(yb))
                 worst = max(worst, float(np.max(np.abs(ya - yb))))
                 identical &= bool(np.array_equal(ya, yb))

@@ -122,7 +122,7 @@ def _max_abs_diff(net, sess, names, probes):
         for name, x in probes.items():
             refs = net(x)
             refs = refs if isinstance(refs, tuple) else (refs,)
-            for ref, got in zip(refs, sess.run(names, {"frame": x.numpy()})):
+            for ref, got in zip(refs, sess.run(names, compact_graph.feeds(sess, x.numpy()))):
                 ref = ref.numpy()
                 assert got.shape == ref.shape, (name, got.shape, ref.shape)
                 assert np.all(np.isfinite(got)), name

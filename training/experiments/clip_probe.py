@@ -28,6 +28,7 @@ import numpy as np
 import onnx
 import torch
 
+from training import compact_graph
 from training import data as datamod
 from training import metrics as M
 from training import report
@@ -51,7 +52,7 @@ def run_onnx_both(path, root, split):
     so.intra_op_num_threads = 1
     sess = ort.InferenceSession(path, so, providers=["CPUExecutionProvider"])
     names = [o.name for o in sess.get_outputs()]
-    outs = [sess.run(names, {"frame": x[s:s + 64]}) for s in range(0, len(x), 64)]
+    outs = [sess.run(names, compact_graph.feeds(sess, x[s:s + 64])) for s in range(0, len(x), 64)]
     sh27 = report.decode_np(np.concatenate([o[names.index("sh")] for o in outs]), meta)
     clip = np.concatenate([o[names.index("clip")] for o in outs]) if "clip" in names else None
     return sh27, clip

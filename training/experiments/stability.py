@@ -11,6 +11,7 @@ import onnx
 import onnxruntime as ort
 import torch
 
+from training import compact_graph
 from training import data as datamod
 from training import metrics as M
 from training import report
@@ -36,7 +37,7 @@ def main(argv=None):
         xu8 = split.x[idx].numpy().astype(np.int32)
         eg = split.irr[idx]
         sess = ort.InferenceSession(path, providers=["CPUExecutionProvider"])
-        run = lambda xu: report.decode_np(sess.run(["sh"], {"frame": (np.clip(xu, 0, 255) / 255.0).astype(np.float32)})[0], meta)
+        run = lambda xu: report.decode_np(sess.run(["sh"], compact_graph.feeds(sess, (np.clip(xu, 0, 255) / 255.0).astype(np.float32)))[0], meta)
         nr = lambda y: M.nrmse(shmod.irradiance(torch.from_numpy(y).view(-1, 3, 9), split.normals), eg)
         n0 = nr(run(xu8))
         d = torch.maximum((nr(run(xu8 + 1)) - n0).abs(), (nr(run(xu8 - 1)) - n0).abs()).numpy()
@@ -45,7 +46,7 @@ def main(argv=None):
         for c in range(3):
             x = np.zeros((1, 3, h, w)); x[:, c] = 1.0
             hard.append(x)
-        finite = all(np.isfinite(sess.run(["sh"], {"frame": x.astype(np.float32)})[0]).all() for x in hard)
+        finite = all(np.isfinite(sess.run(["sh"], compact_graph.feeds(sess, x.astype(np.float32)))[0]).all() for x in hard)
         if path == a.onnx[0]:
             def gw(xu):
                 v = np.clip(xu, 0, 255) / 255.0

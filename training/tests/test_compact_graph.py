@@ -46,7 +46,8 @@ def _run(model_or_path, x):
     data = model_or_path.SerializeToString() if isinstance(model_or_path, onnx.ModelProto) else model_or_path
     so = ort.SessionOptions()
     so.intra_op_num_threads = 1
-    return ort.InferenceSession(data, so, providers=["CPUExecutionProvider"]).run(None, {"frame": x})[0]
+    sess = ort.InferenceSession(data, so, providers=["CPUExecutionProvider"])
+    return sess.run(None, compact_graph.feeds(sess, x))[0]
 
 
 def _ops(m):
@@ -113,9 +114,50 @@ def test_pow_by_a_fractional_constant_becomes_exp_log_with_the_same_values():
     np.testing.assert_allclose(b, a, rtol=2.5e-6, atol=0)
 
 
+def _decode_model(poly):
+    """frame -> the sRGB decode (the exact curve as the shipped model spells it, or today's
+    polynomial, models.srgb_to_linear) -> its mean over H, W [N, 3] as `sh`."""
+    x = helper.make_tensor_value_info("frame", onnx.TensorProto.FLOAT, [None, 3, 8, 8])
+    y = helper.make_tensor_value_info("sh", onnx.TensorProto.FLOAT, [None, 3])
+    c = {"knee": 0.04045, "slope": 12.92, "zero": 0.0, "off": 0.055, "den": 1.055, "gamma": 2.4}
+    nodes = [helper.make_node("LessOrEqual", ["frame", "knee"], ["low"]), helper.make_node("Div", ["frame", "slope"], ["lin_low"])]
+    if poly:
+        coeffs = models.SRGB_POLY
+        c.update({f"p{k}": v for k, v in enumerate(coeffs)})
+        acc = f"p{len(coeffs) - 1}"
+        for k in reversed(range(len(coeffs) - 1)):
+            nodes += [helper.make_node("Mul", [acc, "frame"], [f"m{k}"]), helper.make_node("Add", [f"m{k}", f"p{k}"], [f"a{k}"])]
+            acc = f"a{k}"
+        high = acc
+    else:
+        nodes += [helper.make_node("Clip", ["frame", "zero", ""], ["clipped"]), helper.make_node("Add", ["clipped", "off"], ["shifted"]),
+                  helper.make_node("Div", ["shifted", "den"], ["scaled"]), helper.make_node("Pow", ["scaled", "gamma"], ["high"])]
+        high = "high"
+    nodes += [helper.make_node("Where", ["low", "lin_low", high], ["lin"]),
+              helper.make_node("ReduceMean", ["lin"], ["sh"], axes=[2, 3], keepdims=0)]
+    inits = [numpy_helper.from_array(np.array(v, np.float32), k) for k, v in c.items()]
+    g = helper.make_graph(nodes, "decode", [x], [y], inits)
+    return helper.make_model(g, opset_imports=[helper.make_opsetid("", 17)], ir_version=8)
+
+
+def test_an_exact_srgb_decode_becomes_the_linear_input_and_a_polynomial_one_stays():
+    exact, poly = _decode_model(False), _decode_model(True)
+    new, done = compact_graph.rewrite(exact)
+    assert done["sRGB decodes as the linear input"] == 1, done
+    assert [i.name for i in new.graph.input] == ["frame", compact_graph.LINEAR_INPUT]
+    assert not {"Log", "Exp", "Pow", "Where"} & set(_ops(new)), _ops(new)
+    rng = np.random.default_rng(1)
+    for x in (rng.random((4, 3, 8, 8), dtype=np.float32), np.round(rng.random((4, 3, 8, 8)) * 255).astype(np.float32) / 255):
+        np.testing.assert_allclose(_run(new, x), _run(exact, x), rtol=0, atol=1e-6)
+    kept, done = compact_graph.rewrite(poly)
+    assert done["sRGB decodes as the linear input"] == 0 and [i.name for i in kept.graph.input] == ["frame"], done
+
+
 def test_the_shipped_model_is_in_the_rewritten_form():
     m = onnx.load(compact_graph.SHIPPED)
     ops = _ops(m)
     assert ops["Slice"] <= 2 and ops["ReduceMean"] <= 2 and ops["Unsqueeze"] <= 3 and "Pow" not in ops, ops
+    # Its frame statistics read the library's decode (pass 4): no Where / Exp over the frame left.
+    assert [i.name for i in m.graph.input] == ["frame", compact_graph.LINEAR_INPUT] and "Where" not in ops, ops
     again, done = compact_graph.rewrite(m)
     assert sum(done.values()) == 0 and compact_graph.count_nodes(again) == compact_graph.count_nodes(m)

@@ -9,7 +9,7 @@ import onnx
 import pytest
 import torch
 
-from training import data, distill, export, models, report, sh, train
+from training import compact_graph, data, distill, export, models, report, sh, train
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
@@ -75,8 +75,8 @@ def test_train_export_report(shards_dir, tmp_path):
     sess = ort.InferenceSession(comb, providers=["CPUExecutionProvider"])
     single = ort.InferenceSession(os.path.join(out, "model.onnx"), providers=["CPUExecutionProvider"])
     x = np.random.default_rng(0).random((3, 3, 48, 64), dtype=np.float32)
-    y = sess.run(["sh"], {"frame": x})[0]
-    s1 = report.decode_np(single.run(["sh"], {"frame": x})[0], meta | {"envlight.encoding": "log_scale"})
+    y = sess.run(["sh"], compact_graph.feeds(sess, x))[0]
+    s1 = report.decode_np(single.run(["sh"], compact_graph.feeds(single, x))[0], meta | {"envlight.encoding": "log_scale"})
     # the graph's sRGB decoding (models.srgb_to_linear, within 0.1% of the exact curve)
     lin = models.srgb_to_linear(torch.from_numpy(x)).double().numpy().mean(axis=(2, 3))
     gw = np.zeros((3, 27), np.float32)
