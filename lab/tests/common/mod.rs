@@ -26,7 +26,9 @@ pub fn shared_hdri(test: &str) -> Option<PathBuf> {
     eprintln!("SKIPPED {test}: {why}");
     if let Some(log) = std::env::var_os("ENVLIGHT_SKIP_LOG") {
         if let Ok(mut f) = std::fs::OpenOptions::new().create(true).append(true).open(log) {
-            let _ = writeln!(f, "{test}");
+            // One write of the whole line: tests run in threads, and `writeln!` may write the
+            // name and the newline apart, so that two names ran together in the log.
+            let _ = f.write_all(format!("{test}\n").as_bytes());
         }
     }
     None
