@@ -179,6 +179,8 @@ struct Smoothing {
 struct ProbeState {
     probe: WorldProbe,
     input: Vec<f32>,
+    /// The input sRGB-decoded, for a model with the `linear` input (empty otherwise).
+    linear: Vec<f32>,
     cells: Vec<CellSaturation>,
     /// The hidden-light model (`None` if its embedded trees did not load: the probe's rule).
     hidden: Option<HiddenLight>,
@@ -254,6 +256,7 @@ impl Estimator {
         let probe = ProbeState {
             probe: WorldProbe::new(probe_config)?,
             input: Vec::new(),
+            linear: Vec::new(),
             cells: Vec::new(),
             hidden: HiddenLight::new().ok().map(|mut h| {
                 // The default match reads only the radiance.
@@ -338,7 +341,13 @@ impl Estimator {
         let st = &mut *st;
         st.input.resize(3 * n, 0.0);
         st.cells.resize(n, CellSaturation::default());
-        frame.write_model_input(w, h, &mut st.input);
+        // The schedule reads the probe's state, not this frame: decided first, so that the
+        // model's decoded input is made only for a frame the CNN will see.
+        let run_backend = st.probe.cnn_reason(q, timestamp_s).is_some();
+        let has_linear = matches!(&self.backend, Backend::Cnn(m) if m.has_linear());
+        let decoded = run_backend && has_linear;
+        st.linear.resize(if has_linear { 3 * n } else { 0 }, 0.0);
+        frame.write_model_inputs(w, h, &mut st.input, decoded.then_some(&mut st.linear[..]));
         let hfov = st.probe.config().hfov_deg;
         let hidden = st.hidden.as_mut().map(|m| {
             m.estimate(frame, hfov, w, h);
@@ -356,9 +365,9 @@ impl Estimator {
         // A model with the `clip` output (docs/DESIGN.md) tells the probe the radiance behind
         // the clipped pixels (its log, in frame units); without it the probe uses its own rule.
         let (prior, clip_radiance) = match &self.backend {
-            _ if st.probe.cnn_reason(q, timestamp_s).is_none() => (None, None),
+            _ if !run_backend => (None, None),
             Backend::Cnn(m) => {
-                let (sh, clip) = m.run_with_clip(&st.input)?;
+                let (sh, clip) = m.run_with_clip_decoded(&st.input, decoded.then_some(&st.linear[..]))?;
                 (Some(finite_backend_sh(sh)?), clip.map(|c| c.map(f32::exp)))
             }
             Backend::Classical => (Some(finite_backend_sh(self.classical.estimate(frame))?), None),

@@ -246,20 +246,40 @@ impl<'a> Frame<'a> {
     /// # Panics
     /// If `out.len() != 3 × width × height` (a programming error, not bad input).
     pub fn write_model_input(&self, width: u32, height: u32, out: &mut [f32]) {
+        self.write_model_inputs(width, height, out, None);
+    }
+
+    /// [`Frame::write_model_input`], and into `linear` (when given, of the same length) the same
+    /// values sRGB-decoded: a model's optional `linear` input ([`crate::model`]), from the one
+    /// resize, by table.
+    ///
+    /// # Panics
+    /// If a buffer's length is not `3 × width × height` (a programming error, not bad input).
+    pub fn write_model_inputs(&self, width: u32, height: u32, out: &mut [f32], linear: Option<&mut [f32]>) {
         let (width, height) = (width.max(1), height.max(1));
         let plane = width as usize * height as usize;
         assert_eq!(out.len(), 3 * plane, "model input buffer has the wrong length");
-        let lut = match self.encoding {
-            Encoding::Srgb => colour::unit8_table(),
-            Encoding::Linear => colour::linear8_to_srgb_table(),
+        assert!(
+            linear.as_ref().is_none_or(|l| l.len() == 3 * plane),
+            "linear input buffer has the wrong length"
+        );
+        let (lut, decoded) = match self.encoding {
+            Encoding::Srgb => (colour::unit8_table(), colour::srgb8_to_linear_table()),
+            Encoding::Linear => (colour::linear8_to_srgb_table(), linear8_decoded_table()),
         };
         let offs = self.format.rgb_offsets();
         self.with_resized(width, height, |px, bpp| {
-            let (r, rest) = out.split_at_mut(plane);
-            let (g, b) = rest.split_at_mut(plane);
-            match bpp {
-                4 => planes::<4>(px, offs, lut, [r, g, b]),
-                _ => planes::<3>(px, offs, lut, [r, g, b]),
+            let split = |out: &mut [f32], lut, px| {
+                let (r, rest) = out.split_at_mut(plane);
+                let (g, b) = rest.split_at_mut(plane);
+                match bpp {
+                    4 => planes::<4>(px, offs, lut, [r, g, b]),
+                    _ => planes::<3>(px, offs, lut, [r, g, b]),
+                }
+            };
+            split(out, lut, px);
+            if let Some(l) = linear {
+                split(l, decoded, px);
             }
         });
     }
@@ -574,6 +594,14 @@ impl<'a> Frame<'a> {
 
 /// `lut` of the R, G and B bytes (at `offs`) of `N`-byte pixels, into three planes: one loop of
 /// fixed-size pixels and iterators, so it has no bounds checks.
+/// `srgb_to_linear(linear_to_srgb(v / 255))` for every 8-bit value: the `linear` model input of
+/// a linear-encoded frame, the decode of what its `frame` input holds (not `v / 255`, which
+/// differs from it by rounding).
+fn linear8_decoded_table() -> &'static [f32; 256] {
+    static T: std::sync::OnceLock<[f32; 256]> = std::sync::OnceLock::new();
+    T.get_or_init(|| colour::linear8_to_srgb_table().map(colour::srgb_to_linear))
+}
+
 fn planes<const N: usize>(px: &[u8], offs: [usize; 3], lut: &[f32; 256], [r, g, b]: [&mut [f32]; 3]) {
     for (((p, r), g), b) in px.as_chunks::<N>().0.iter().zip(r).zip(g).zip(b) {
         *r = lut[p[offs[0]] as usize];

@@ -100,9 +100,10 @@ pub struct Model {
     /// The session's ONNX Runtime threads, drawn from the process budget ([`crate::runtime::threads`]);
     /// returned when the model drops.
     threads: crate::runtime::threads::ThreadGrant,
-    /// The one preprocessed-input buffer of [`Model::estimate`], reused under this lock so that
-    /// concurrent callers wait for it rather than each allocating `3 × H × W` floats.
-    input: Mutex<Vec<f32>>,
+    /// The preprocessed-input buffers of [`Model::estimate`] (the input, and its decoded copy
+    /// for a model with the `linear` input), reused under this lock so that concurrent callers
+    /// wait for them rather than each allocating `3 × H × W` floats.
+    input: Mutex<(Vec<f32>, Vec<f32>)>,
     /// The decoded copy of the input for a model with the `linear` input (empty otherwise),
     /// reused under the session's lock.
     linear: Mutex<Vec<f32>>,
@@ -113,6 +114,7 @@ pub struct Model {
     sh_order: u32,
     output_len: usize,
     has_clip: bool,
+    has_linear: bool,
 }
 
 impl std::fmt::Debug for Model {
@@ -123,6 +125,7 @@ impl std::fmt::Debug for Model {
             .field("sh_order", &self.sh_order)
             .field("output_len", &self.output_len)
             .field("has_clip", &self.has_clip)
+            .field("has_linear", &self.has_linear)
             .finish()
     }
 }
@@ -308,15 +311,12 @@ impl Model {
                 oshape[1]
             )));
         }
+        let per = 3 * ishape[2] as usize * ishape[3] as usize;
         Ok(Model {
             session: Mutex::new(session),
             threads,
-            input: Mutex::new(vec![0.0; 3 * ishape[2] as usize * ishape[3] as usize]),
-            linear: Mutex::new(if has_linear {
-                vec![0.0; 3 * ishape[2] as usize * ishape[3] as usize]
-            } else {
-                Vec::new()
-            }),
+            input: Mutex::new((vec![0.0; per], if has_linear { vec![0.0; per] } else { Vec::new() })),
+            linear: Mutex::new(if has_linear { vec![0.0; per] } else { Vec::new() }),
             input_width: ishape[3] as u32,
             input_height: ishape[2] as u32,
             dynamic_batch: ishape[0] == -1 && oshape[0] == -1,
@@ -324,6 +324,7 @@ impl Model {
             sh_order,
             output_len,
             has_clip,
+            has_linear,
         })
     }
 
@@ -363,7 +364,23 @@ impl Model {
     /// Like [`Model::run`], plus the `clip` output when the model has one (see
     /// [`Model::estimate_with_clip`]).
     pub fn run_with_clip(&self, input: &[f32]) -> Result<(ShCoefficients, Option<[f32; 3]>), Error> {
-        let (y, clip) = self.run_raw(input, 1)?;
+        self.run_with_clip_decoded(input, None)
+    }
+
+    /// True when the model takes the optional `linear` input (module docs).
+    pub fn has_linear(&self) -> bool {
+        self.has_linear
+    }
+
+    /// [`Model::run_with_clip`] with the `linear` input given (from
+    /// [`Frame::write_model_inputs`]) instead of decoded here; ignored by a model without it.
+    /// `InvalidArgument` when its length is not the input's.
+    pub fn run_with_clip_decoded(
+        &self,
+        input: &[f32],
+        linear: Option<&[f32]>,
+    ) -> Result<(ShCoefficients, Option<[f32; 3]>), Error> {
+        let (y, clip) = self.run_raw(input, 1, linear)?;
         let clip = clip.map(|c| [c[0], c[1], c[2]]);
         if clip.is_some_and(|c| c.iter().any(|v| !v.is_finite())) {
             return Err(Error::inference("the model produced a non-finite `clip` value"));
@@ -374,9 +391,12 @@ impl Model {
     /// Preprocesses `frame` and runs the model: camera-space SH27.
     pub fn estimate(&self, frame: &Frame<'_>) -> Result<ShCoefficients, Error> {
         // Held across `run`, which then takes the session lock: always in this order.
-        let mut input = self.input.lock().unwrap_or_else(|e| e.into_inner());
-        frame.write_model_input(self.input_width, self.input_height, &mut input);
-        self.run(&input)
+        let mut buffers = self.input.lock().unwrap_or_else(|e| e.into_inner());
+        let (input, linear) = &mut *buffers;
+        let decoded = (!linear.is_empty()).then_some(&mut linear[..]);
+        frame.write_model_inputs(self.input_width, self.input_height, input, decoded);
+        let (y, _) = self.run_raw(input, 1, (!linear.is_empty()).then_some(&linear[..]))?;
+        decode_output(&y, self.encoding, self.sh_order)
     }
 
     /// Runs one preprocessed input (NCHW, N = 1, `3 × H × W` floats).
@@ -386,12 +406,17 @@ impl Model {
 
     /// Runs `n` preprocessed inputs at once (`n × 3 × H × W` floats); `n > 1` needs a dynamic batch.
     pub fn run_batch(&self, input: &[f32], n: usize) -> Result<Vec<ShCoefficients>, Error> {
-        let (y, _) = self.run_raw(input, n)?;
+        let (y, _) = self.run_raw(input, n, None)?;
         y.chunks_exact(self.output_len).map(|row| decode_output(row, self.encoding, self.sh_order)).collect()
     }
 
     /// The raw `sh` rows (`n × K`) and, if the model has it, the `clip` rows (`n × 3`).
-    fn run_raw(&self, input: &[f32], n: usize) -> Result<(Vec<f32>, Option<Vec<f32>>), Error> {
+    fn run_raw(
+        &self,
+        input: &[f32],
+        n: usize,
+        decoded: Option<&[f32]>,
+    ) -> Result<(Vec<f32>, Option<Vec<f32>>), Error> {
         let per = 3 * self.input_width as usize * self.input_height as usize;
         if n == 0 || input.len() != n * per {
             return Err(Error::invalid_argument(format!(
@@ -400,6 +425,9 @@ impl Model {
                 self.input_height,
                 self.input_width
             )));
+        }
+        if decoded.is_some_and(|d| d.len() != input.len()) {
+            return Err(Error::invalid_argument("the decoded input's length is not the input's"));
         }
         if n > 1 && !self.dynamic_batch {
             return Err(Error::invalid_argument("this model has a fixed batch size of 1"));
@@ -413,10 +441,17 @@ impl Model {
             let outputs = if linear.is_empty() {
                 session.run(ort::inputs!["frame" => tensor])
             } else {
-                // A batch of more than one grows the buffer once (the one-frame paths never do).
-                linear.resize(input.len(), 0.0);
-                decode_srgb(input, &mut linear);
-                let decoded = TensorRef::from_array_view((shape, &linear[..]))
+                let decoded = match decoded {
+                    Some(d) => d,
+                    None => {
+                        // A batch of more than one grows the buffer once (the one-frame paths
+                        // never do).
+                        linear.resize(input.len(), 0.0);
+                        decode_srgb(input, &mut linear);
+                        &linear[..]
+                    }
+                };
+                let decoded = TensorRef::from_array_view((shape, decoded))
                     .map_err(|e| Error::inference(format!("cannot create the input tensor: {e}")))?;
                 session.run(ort::inputs!["frame" => tensor, LINEAR_INPUT => decoded])
             }

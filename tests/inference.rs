@@ -286,6 +286,30 @@ fn the_optional_linear_input_gets_the_decoded_frame() {
         assert!((sh.rgb[c][0] as f64 - lin).abs() < 1e-6, "channel {c}: {} vs {lin}", sh.rgb[c][0]);
         assert!((sh.rgb[c][1] as f64 - srgb).abs() < 1e-6, "channel {c}: {} vs {srgb}", sh.rgb[c][1]);
     }
+    // A linear-encoded frame: `frame` holds its sRGB encoding, `linear` the decode of that.
+    let lin_px = vec![128u8; 64 * 48 * 3];
+    let frame =
+        Frame::new(&lin_px, 64, 48, 64 * 3, PixelFormat::Rgb8, Origin::TopLeft, Encoding::Linear).unwrap();
+    let sh = m.estimate(&frame).unwrap();
+    let encoded = linear_to_srgb(128.0 / 255.0);
+    let decoded = envlight::colour::srgb_to_linear(encoded);
+    let (l, e) = (sh.rgb[1][0] - decoded, sh.rgb[1][1] - encoded);
+    // (ONNX Runtime's float mean of 3,072 equal values is within a few ulps of 1536 / 3072.)
+    assert!(l.abs() < 1e-5 && e.abs() < 1e-5, "{:?} {l} {e}", sh.rgb[1]);
+    // The probe path hands the model its decode too (through an estimator with an orientation).
+    let est = Estimator::new(EstimatorConfig {
+        method: Method::Cnn,
+        model: ModelSource::File(path.clone()),
+        ..EstimatorConfig::default()
+    })
+    .unwrap();
+    let frame = Frame::rgb_tight(&px, 64, 48).unwrap();
+    let turned = est.estimate(&frame, Some(glam::Quat::IDENTITY), None).unwrap();
+    assert!(turned.cnn_ran && turned.frames_fused == 1);
+    // A decoded input of the wrong length is refused.
+    let input = frame.to_model_input(64, 48);
+    let e = m.run_with_clip_decoded(&input, Some(&input[1..])).unwrap_err();
+    assert_eq!(e.status, Status::InvalidArgument);
     // Values that are no 8-bit code / 255 are decoded by the formula.
     let mut input = vec![0.3f32; 3 * 64 * 48];
     input[0] = 0.5;
