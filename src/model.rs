@@ -96,7 +96,9 @@ impl Default for ModelOptions {
 
 /// A loaded, validated model.
 pub struct Model {
-    session: Mutex<Session>,
+    /// The session, and the decoded copy of the input for a model with the `linear` input
+    /// (empty otherwise), reused under the one lock.
+    session: Mutex<(Session, Vec<f32>)>,
     /// The session's ONNX Runtime threads, drawn from the process budget ([`crate::runtime::threads`]);
     /// returned when the model drops.
     threads: crate::runtime::threads::ThreadGrant,
@@ -104,9 +106,6 @@ pub struct Model {
     /// for a model with the `linear` input), reused under this lock so that concurrent callers
     /// wait for them rather than each allocating `3 × H × W` floats.
     input: Mutex<(Vec<f32>, Vec<f32>)>,
-    /// The decoded copy of the input for a model with the `linear` input (empty otherwise),
-    /// reused under the session's lock.
-    linear: Mutex<Vec<f32>>,
     input_width: u32,
     input_height: u32,
     dynamic_batch: bool,
@@ -313,10 +312,9 @@ impl Model {
         }
         let per = 3 * ishape[2] as usize * ishape[3] as usize;
         Ok(Model {
-            session: Mutex::new(session),
+            session: Mutex::new((session, if has_linear { vec![0.0; per] } else { Vec::new() })),
             threads,
             input: Mutex::new((vec![0.0; per], if has_linear { vec![0.0; per] } else { Vec::new() })),
-            linear: Mutex::new(if has_linear { vec![0.0; per] } else { Vec::new() }),
             input_width: ishape[3] as u32,
             input_height: ishape[2] as u32,
             dynamic_batch: ishape[0] == -1 && oshape[0] == -1,
@@ -436,8 +434,8 @@ impl Model {
             let shape = [n as i64, 3, self.input_height as i64, self.input_width as i64];
             let tensor = TensorRef::from_array_view((shape, input))
                 .map_err(|e| Error::inference(format!("cannot create the input tensor: {e}")))?;
-            let mut session = self.session.lock().unwrap_or_else(|e| e.into_inner());
-            let mut linear = self.linear.lock().unwrap_or_else(|e| e.into_inner());
+            let mut guard = self.session.lock().unwrap_or_else(|e| e.into_inner());
+            let (session, linear) = &mut *guard;
             let outputs = if linear.is_empty() {
                 session.run(ort::inputs!["frame" => tensor])
             } else {
@@ -447,7 +445,7 @@ impl Model {
                         // A batch of more than one grows the buffer once (the one-frame paths
                         // never do).
                         linear.resize(input.len(), 0.0);
-                        decode_srgb(input, &mut linear);
+                        decode_srgb(input, linear);
                         &linear[..]
                     }
                 };
