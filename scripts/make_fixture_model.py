@@ -104,20 +104,34 @@ def build_linear() -> onnx.ModelProto:
     return model
 
 
-def check_linear(model: onnx.ModelProto, out: str) -> None:
+def saved_session(model: onnx.ModelProto, out: str):
+    """Saves `model` to `out` and returns an onnxruntime session of it for the self-check, or None
+    when onnxruntime is not installed (it is not needed to build the file)."""
     onnx.save(model, out)
     try:
         import onnxruntime as ort
     except ImportError:
         print(f"wrote {out} (onnxruntime not installed; skipped the self-check)")
+        return None
+    return ort.InferenceSession(out, providers=["CPUExecutionProvider"])
+
+
+def passed(out: str) -> None:
+    import onnxruntime as ort
+
+    print(f"wrote {out} ({os.path.getsize(out)} bytes); onnxruntime {ort.__version__} self-check passed")
+
+
+def check_linear(model: onnx.ModelProto, out: str) -> None:
+    sess = saved_session(model, out)
+    if sess is None:
         return
-    sess = ort.InferenceSession(out, providers=["CPUExecutionProvider"])
     x = np.random.default_rng(0).random((2, 3, H, W), dtype=np.float32)
     lin = x ** 2
     y = sess.run(["sh"], {"frame": x, "linear": lin})[0]
     assert np.allclose(y[:, 0::9], lin.mean(axis=(2, 3)), atol=1e-6)
     assert np.allclose(y[:, 1::9], x.mean(axis=(2, 3)), atol=1e-6)
-    print(f"wrote {out} ({os.path.getsize(out)} bytes); onnxruntime {ort.__version__} self-check passed")
+    passed(out)
 
 
 def main() -> int:
@@ -133,14 +147,9 @@ def main() -> int:
 
 
 def check(model: onnx.ModelProto, out: str, log_scale: bool, clip: bool = False) -> None:
-    onnx.save(model, out)
-    # Self-check with onnxruntime when it is installed (it is not needed to build the file).
-    try:
-        import onnxruntime as ort
-    except ImportError:
-        print(f"wrote {out} (onnxruntime not installed; skipped the self-check)")
+    sess = saved_session(model, out)
+    if sess is None:
         return
-    sess = ort.InferenceSession(out, providers=["CPUExecutionProvider"])
     x = np.random.default_rng(0).random((2, 3, H, W), dtype=np.float32)
     y = sess.run(["sh"], {"frame": x})[0]
     if log_scale:
@@ -153,7 +162,7 @@ def check(model: onnx.ModelProto, out: str, log_scale: bool, clip: bool = False)
     if clip:
         c = sess.run(["clip"], {"frame": x})[0]
         assert np.array_equal(c, x.max(axis=(2, 3))), c
-    print(f"wrote {out} ({os.path.getsize(out)} bytes); onnxruntime {ort.__version__} self-check passed")
+    passed(out)
 
 
 if __name__ == "__main__":

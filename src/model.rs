@@ -391,9 +391,9 @@ impl Model {
         // Held across `run`, which then takes the session lock: always in this order.
         let mut buffers = self.input.lock().unwrap_or_else(|e| e.into_inner());
         let (input, linear) = &mut *buffers;
-        let decoded = (!linear.is_empty()).then_some(&mut linear[..]);
+        let decoded = self.has_linear.then_some(&mut linear[..]);
         frame.write_model_inputs(self.input_width, self.input_height, input, decoded);
-        let (y, _) = self.run_raw(input, 1, (!linear.is_empty()).then_some(&linear[..]))?;
+        let (y, _) = self.run_raw(input, 1, self.has_linear.then_some(&linear[..]))?;
         decode_output(&y, self.encoding, self.sh_order)
     }
 
@@ -436,7 +436,7 @@ impl Model {
                 .map_err(|e| Error::inference(format!("cannot create the input tensor: {e}")))?;
             let mut guard = self.session.lock().unwrap_or_else(|e| e.into_inner());
             let (session, linear) = &mut *guard;
-            let outputs = if linear.is_empty() {
+            let outputs = if !self.has_linear {
                 session.run(ort::inputs!["frame" => tensor])
             } else {
                 let decoded = match decoded {
