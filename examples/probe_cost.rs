@@ -14,18 +14,21 @@
 //! * `input N` — `Frame::write_model_input` (box resize to 64×48 and the float planes);
 //! * `run N [MODEL]` — `Model::run` of the embedded model (or an `.onnx` file) on a prepared input;
 //! * `off` / `fixed` / `turn` / `still N` — `Estimator::estimate` with an orientation: world probe
-//!   off; on at a fixed pose; on, turning 7.5° per frame (library defaults: the CNN on every
-//!   frame); on at a fixed pose with the CNN's schedule (`cnn_every_frame` = 0);
+//!   off; on at a fixed pose; on, turning 7.5° per frame (these three with the CNN on every
+//!   frame, `cnn_every_frame` = 1, so that they measure what the probe adds to a CNN run); on at
+//!   a fixed pose with the library defaults (the CNN's schedule);
 //! * `scan N` / `update N` — the saturation scan alone; the probe update alone (fixed pose, the CNN
 //!   prior given every frame);
 //! * `hidden N` / `hidden-busy N` — the hidden-light model alone as the library runs it, radiance
 //!   heads only, on the lamp frame / on `common::busy_frame`'s 40 clipped discs;
 //! * `busy-off N` / `busy-turn N` — `Estimator::estimate` of the busy frame, world probe off / on
 //!   turning;
-//! * `turns DIR [schedule]` — every turn saved by `envlight eval-turns --save-turns DIR`, each through a
-//!   fresh estimator with the library defaults (`schedule`: `cnn_every_frame` = 0), as a host would call
+//! * `turns DIR [every]` — every turn saved by `envlight eval-turns --save-turns DIR`, each through a
+//!   fresh estimator with the library defaults (`every`: `cnn_every_frame` = 1), as a host would call
 //!   `envlight_estimate` for a head turn; prints how often the CNN ran and a digest of each turn's
 //!   outputs (equal digests: bit-identical SH);
+//! * `turns-time DIR [ROUNDS]` — wall time per frame of the same turns with the library defaults
+//!   and with the CNN on every frame, the two fed each frame in turn (means over `ROUNDS`, 3);
 //! * `time N` — wall time per frame of off / fixed / turn, interleaved in batches of 10 frames for
 //!   `N` rounds so that a loaded machine slows all three alike (medians);
 //! * `reflections N` — the same for a turning estimate alone, then followed by
@@ -49,12 +52,12 @@ use glam::Quat;
 const W: usize = 256;
 const H: usize = 192;
 
-/// The library defaults, the world probe on or off; `schedule`: the CNN's schedule
-/// (`cnn_every_frame` = false) instead of the default.
-fn estimator(world_probe: bool, schedule: bool) -> Estimator {
+/// The library defaults, the world probe on or off; `every`: the CNN on every frame
+/// (`cnn_every_frame` = true) instead of the schedule.
+fn estimator(world_probe: bool, every: bool) -> Estimator {
     let cfg = EstimatorConfig {
         world_probe,
-        cnn_every_frame: EstimatorConfig::default().cnn_every_frame && !schedule,
+        cnn_every_frame: every,
         fallback_to_classical: false,
         ..EstimatorConfig::default()
     };
@@ -100,7 +103,7 @@ fn main() {
             }
         }
         "off" | "fixed" | "turn" | "still" => {
-            let e = estimator(path != "off", path == "still");
+            let e = estimator(path != "off", path != "still");
             for k in 0..n {
                 let q = match path {
                     "turn" => Quat::from_rotation_y((7.5 * (k % 48) as f32).to_radians()),
@@ -146,15 +149,19 @@ fn main() {
         "busy-off" | "busy-turn" => {
             let busy = common::busy_frame(W, H, 40);
             let f = Frame::rgba_tight(&busy, W as u32, H as u32).unwrap();
-            let e = estimator(path == "busy-turn", false);
+            let e = estimator(path == "busy-turn", true);
             for k in 0..n {
                 let q = Quat::from_rotation_y((7.5 * (k % 48) as f32).to_radians());
                 black_box(e.estimate(black_box(&f), Some(q), Some(f64::from(k) / 30.0)).unwrap());
             }
         }
+        "turns-time" => {
+            let dir = args.get(2).map(PathBuf::from).expect("turns-time DIR [ROUNDS]");
+            saved_turns_time(&dir, args.get(3).and_then(|s| s.parse().ok()).unwrap_or(3));
+        }
         "turns" => {
-            let dir = args.get(2).map(PathBuf::from).expect("turns DIR [schedule]");
-            saved_turns(&dir, args.get(3).is_some_and(|a| a == "schedule"));
+            let dir = args.get(2).map(PathBuf::from).expect("turns DIR [every]");
+            saved_turns(&dir, args.get(3).is_some_and(|a| a == "every"));
         }
         "time" => time_interleaved(&frame, n),
         "reflections" => time_reflections(&frame, n),
@@ -195,18 +202,24 @@ fn read_turn(path: &Path) -> SavedTurn {
     SavedTurn { width, height, frames }
 }
 
-fn saved_turns(dir: &Path, schedule: bool) {
+/// The `.turn` files of `dir`, sorted.
+fn turn_paths(dir: &Path) -> Vec<PathBuf> {
     let mut paths: Vec<PathBuf> = std::fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().path())
         .filter(|p| p.extension().is_some_and(|x| x == "turn"))
         .collect();
     paths.sort();
+    paths
+}
+
+fn saved_turns(dir: &Path, every: bool) {
+    let paths = turn_paths(dir);
     let (mut frames, mut ran) = (0usize, 0usize);
     for p in &paths {
         let turn = read_turn(p);
         // A fresh estimator per turn: its first frame is the first the host ever sends.
-        let e = estimator(true, schedule);
+        let e = estimator(true, every);
         let mut cnn = String::new();
         // FNV-1a over the bits of every frame's camera-space SH: equal digests, equal outputs
         // (for changes meant to be bit-identical).
@@ -230,10 +243,40 @@ fn saved_turns(dir: &Path, schedule: bool) {
     );
 }
 
+/// Wall time per frame of the saved turns through the library defaults (the schedule) and with
+/// the CNN on every frame, the two estimators fed the same frame one after the other so that
+/// the machine's load hits both alike (module docs).
+fn saved_turns_time(dir: &Path, rounds: u32) {
+    use std::time::Instant;
+    let paths = turn_paths(dir);
+    let turns: Vec<SavedTurn> = paths.iter().map(|p| read_turn(p)).collect();
+    let (mut scheduled, mut every) = (Vec::new(), Vec::new());
+    for _ in 0..rounds {
+        for turn in &turns {
+            let (a, b) = (estimator(true, false), estimator(true, true));
+            for (q, t, rgba) in &turn.frames {
+                let frame = Frame::rgba_tight(rgba, turn.width, turn.height).unwrap();
+                for (e, out) in [(&a, &mut scheduled), (&b, &mut every)] {
+                    let start = Instant::now();
+                    black_box(e.estimate(black_box(&frame), Some(*q), Some(*t)).unwrap());
+                    out.push(start.elapsed().as_secs_f64() * 1e6);
+                }
+            }
+        }
+    }
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+    let (ms, me) = (mean(&scheduled), mean(&every));
+    println!(
+        "{} frames x {rounds}: mean {ms:.1} us a frame with the schedule, {me:.1} us with the CNN on every frame ({:.2}x)",
+        scheduled.len() / rounds.max(1) as usize,
+        ms / me
+    );
+}
+
 /// Median wall time per frame of the three estimate paths, interleaved (module docs).
 fn time_interleaved(frame: &Frame<'_>, rounds: u32) {
     use std::time::Instant;
-    let (off, on_fixed, on_turn) = (estimator(false, false), estimator(true, false), estimator(true, false));
+    let (off, on_fixed, on_turn) = (estimator(false, true), estimator(true, true), estimator(true, true));
     let pose = Quat::from_rotation_y(0.4);
     let mut samples = [Vec::new(), Vec::new(), Vec::new()];
     let mut k = 0u32;
@@ -268,7 +311,7 @@ fn time_interleaved(frame: &Frame<'_>, rounds: u32) {
 fn time_reflections(frame: &Frame<'_>, rounds: u32) {
     use envlight::probe::cubemap::{CubemapFormat, CubemapSpec, DEFAULT_FACE_SIZE};
     use std::time::Instant;
-    let estimators: Vec<Estimator> = (0..4).map(|_| estimator(true, false)).collect();
+    let estimators: Vec<Estimator> = (0..4).map(|_| estimator(true, true)).collect();
     let dirs: Vec<[f32; 3]> = envlight::sh::fibonacci_sphere(1000).iter().map(|d| d.to_array()).collect();
     let mut out = vec![[0.0f32; 3]; dirs.len()];
     let small = CubemapSpec::new(DEFAULT_FACE_SIZE, 0, CubemapFormat::Rgba16F).unwrap();

@@ -268,7 +268,7 @@ typedef int32_t envlight_status;
 /**
  * The patch version: raised for fixes that change no declaration.
  */
-#define ENVLIGHT_VERSION_PATCH 1
+#define ENVLIGHT_VERSION_PATCH 2
 
 /**
  * Number of floats in a packed SH27 array: `sh[c*9 + i]`, channel c ∈ {R,G,B}, basis i ∈ 0..9.
@@ -444,10 +444,10 @@ typedef struct envlight_config {
    * change the answer: the first frame after a reset, a gap or a pose jump, a view that shows
    * much the probe's prior has not seen, evidence of a change of scene, and otherwise at least
    * one frame in 16 (the other frames are fused from their pixels alone; `cnn_ran` reports
-   * it). Other values are `ENVLIGHT_ERR_INVALID_ARGUMENT`. Default 1, also for a caller whose
-   * `struct_size` ends before this field: on validation turns the schedule saved 16% of a
-   * posed frame's instructions and cost 13% of accuracy at 48 frames of a 360° turn, so it is
-   * opt-in (README, "The CNN's schedule"). (Since 1.2.)
+   * it). Other values are `ENVLIGHT_ERR_INVALID_ARGUMENT`. Default 0 since 1.3 (1 in 1.2), also
+   * for a caller whose `struct_size` ends before this field: on validation turns the schedule
+   * runs the CNN on 40–55% of a head turn's frames and 6% of a still camera's, within 2% of
+   * the accuracy of 1 (README, "The CNN's schedule"). (Since 1.2.)
    */
   uint32_t cnn_every_frame;
 } envlight_config;

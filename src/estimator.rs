@@ -90,9 +90,8 @@ pub struct EstimatorConfig {
     /// Default true.
     pub world_probe: bool,
     /// With the world probe, run the CNN on every oriented frame instead of when the probe's
-    /// schedule says it can change the answer ([`crate::probe::schedule`]). Default true (the
-    /// schedule is opt-in: on the validation turns it cost more accuracy than it saved; README,
-    /// "The CNN's schedule").
+    /// schedule says it can change the answer ([`crate::probe::schedule`]). Default false (the
+    /// schedule; README, "The CNN's schedule").
     pub cnn_every_frame: bool,
 }
 
@@ -111,7 +110,7 @@ impl Default for EstimatorConfig {
             dering: true,
             fallback_to_classical: true,
             world_probe: true,
-            cnn_every_frame: true,
+            cnn_every_frame: false,
         }
     }
 }

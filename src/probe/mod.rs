@@ -79,7 +79,7 @@
 //!    with the old one. Without an epoch a restart starts from the current frame.
 //! 5. **Merge** ([`map`] module docs: saturation-aware rules) and prior update: the prior is
 //!    the running mean of `rotate(cnn_t, q_t) / (e_t·w_t)` over the last
-//!    [`ProbeConfig::prior_frames`] frames.
+//!    [`ProbeConfig::prior_window`] CNN runs.
 //! 6. **Estimate.** Texel `j` is trusted in proportion to its weight, `α_j = min(1, w_j /
 //!    WEIGHT_FULL)`, and its radiance is `α_j·L_j + (1 − α_j)·max(0, prior(ω_j))`; the SH is
 //!    `Σ_j radiance_j ∫_j Y_i dω`, multiplied by `e_t·w_t` so that it is in the current frame's
@@ -110,14 +110,15 @@
 //!    multipliers, for reflections ([`radiance`], [`cubemap`]).
 //!
 //! # The CNN's schedule
-//! Opt-in ([`ProbeConfig::cnn_every_frame`] off; by default the CNN runs on every frame, since
-//! on the validation turns the schedule cost more accuracy than it saved). The CNN only feeds
+//! The default ([`ProbeConfig::cnn_every_frame`] off). The CNN only feeds
 //! the prior. With the schedule and an orientation the estimator asks
 //! [`WorldProbe::cnn_reason`] before running it: the CNN runs
 //! on the first frame, after a gap, on evidence of change, when the view shows much that the
 //! prior's estimates have not seen, and at least every 16th frame ([`schedule`] has the rules and
 //! their reasons). A frame without it ([`Observation::prior`] `None`) is fused from its pixels;
-//! the prior is then not updated.
+//! the prior is then not updated, and it averages fewer runs
+//! ([`ProbeConfig::scheduled_prior_runs`], 16) so that it remembers about as many frames as
+//! with the CNN on every frame.
 //!
 //! # Time
 //! Timestamps only detect interruptions: time going backwards (a new clock, a replayed stream)
@@ -134,9 +135,10 @@
 //! into their texels, a median over at most the touched texels, the merge of the touched
 //! texels, and two passes over the 1536 texels for the estimate (the prior, vectorised, and the
 //! SH sums with the irradiance match). On the frames of the validation turns the scan takes
-//! about 0.43 M instructions and the update 0.85 M, the hidden-light model ([`hidden`]) 1.45 M,
-//! against 1.49 M for a run of the compact CNN: the pixel path, not the CNN, is most of a posed
-//! frame (README, "The CNN's schedule", measured by `examples/probe_cost.rs`).
+//! about 0.43 M instructions and the update 0.85 M, the hidden-light model ([`hidden`]) 1.40 M,
+//! against 1.09 M for a run of the compact CNN, which the schedule runs on about half of a
+//! turn's frames: the pixel path, not the CNN, is most of a posed frame (README, "The CNN's
+//! schedule", measured by `examples/probe_cost.rs`).
 //! Every buffer is allocated when the probe is built or when the working size or field of view
 //! changes; none per frame.
 
@@ -198,8 +200,13 @@ pub struct ProbeConfig {
     pub hfov_deg: f32,
     /// Restoration of clipped pixels when the caller gives no clipped radiance.
     pub clip: ClipRestoration,
-    /// Frames averaged into the prior (a running mean over at most this many).
+    /// CNN runs averaged into the prior with the CNN on every frame (a running mean over at most
+    /// this many: about a second of a 30 fps turn).
     pub prior_frames: u32,
+    /// The same with the CNN's schedule ([`schedule::SCHEDULED_PRIOR_RUNS`], the default), which
+    /// runs it on about half the frames of a turn: the prior then remembers about as many frames
+    /// as with the CNN on every frame. Also the window of the schedule's novelty rule.
+    pub scheduled_prior_runs: u32,
     /// Consecutive evidence frames before a restart.
     pub change_frames: u32,
     /// Share of disagreeing texels that makes a frame evidence of a new scene.
@@ -216,8 +223,7 @@ pub struct ProbeConfig {
     /// once half of the sphere is seen. 0 = off (the restoration as it is).
     pub irradiance_match: f32,
     /// Ask for the CNN on every frame instead of on the schedule's evidence ([`schedule`]).
-    /// Default true: on the validation turns the schedule cost 13% of accuracy at 48 frames of
-    /// the 360° auto turn for 16% fewer instructions a frame (README, "The CNN's schedule").
+    /// Default false: the schedule (README, "The CNN's schedule").
     pub cnn_every_frame: bool,
     /// The schedule's novel share and minimum rate ([`schedule::NOVEL_SHARE`],
     /// [`schedule::MAX_SKIPPED`]).
@@ -240,19 +246,28 @@ impl Default for ProbeConfig {
             hfov_deg: 75.0,
             clip: ClipRestoration::default(),
             prior_frames: 32,
+            scheduled_prior_runs: schedule::SCHEDULED_PRIOR_RUNS,
             change_frames: 2,
             change_share: 0.5,
             change_spread: 0.25,
             gap_s: 2.0,
             fill: PriorFill::Plain,
             irradiance_match: IRRADIANCE_MATCH,
-            cnn_every_frame: true,
+            cnn_every_frame: false,
             cnn_novel_share: schedule::NOVEL_SHARE,
             cnn_max_skipped: schedule::MAX_SKIPPED,
             hidden_match: HiddenMatch::default(),
             white_balance: true,
             cube_size: CUBE_SIZE,
         }
+    }
+}
+
+impl ProbeConfig {
+    /// How many CNN runs the prior averages: [`ProbeConfig::prior_frames`] with the CNN on every
+    /// frame, [`ProbeConfig::scheduled_prior_runs`] with the schedule (at least 1).
+    pub fn prior_window(&self) -> u32 {
+        if self.cnn_every_frame { self.prior_frames } else { self.scheduled_prior_runs }.max(1)
     }
 }
 
@@ -467,7 +482,10 @@ impl WorldProbe {
         if self.is_gap(timestamp_s) {
             return Some(CnnReason::Gap);
         }
-        let change = self.evidence > 0 || self.epoch.is_some();
+        let young_epoch = self
+            .epoch
+            .is_some_and(|since| self.stamp.saturating_add(1).saturating_sub(since) <= schedule::EPOCH_RUNS);
+        let change = self.evidence > 0 || young_epoch;
         self.schedule.reason(&self.cube, rays, Mat3::from_quat(q), &self.config, change)
     }
 
@@ -638,7 +656,7 @@ impl WorldProbe {
         if !world.is_finite() {
             return;
         }
-        self.prior_count = (self.prior_count + 1).min(self.config.prior_frames.max(1));
+        self.prior_count = (self.prior_count + 1).min(self.config.prior_window());
         self.prior = self.prior.lerp(&world, 1.0 / self.prior_count as f32);
     }
 

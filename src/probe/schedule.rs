@@ -1,9 +1,9 @@
 //! When the world probe needs the CNN (issue #27).
 //!
-//! **Opt-in** (`cnn_every_frame = 0`): the library's default runs the CNN on every frame, since on
-//! the validation turns this schedule saved 0.72 M of a posed frame's 4.37 M instructions (the
-//! rest is the pixel path: the hidden-light model, the saturation scan, the probe) and cost 13%
-//! of accuracy at 48 frames of the 360° auto turn (README, "The CNN's schedule").
+//! The library's default since 1.3 (`cnn_every_frame = 0`). On the validation turns it runs the
+//! CNN on 40–55% of a head turn's frames and on 6% of a still camera's, and its fused error at 16
+//! and 48 frames is within 2% of the CNN on every frame, pooled over 108 turns a cell (README,
+//! "The CNN's schedule").
 //!
 //! The CNN is most of a frame's cost, and the probe uses it for one thing: its prior, the running
 //! mean of the CNN's estimates in world space, which fills what the map has not seen, sets the
@@ -20,8 +20,8 @@
 //! 3. **Gap**: the timestamp went backwards or jumped by more than
 //!    [`ProbeConfig::gap_s`] — the rule that makes the map stale
 //!    ([`WorldProbe::is_gap`](super::WorldProbe)): the user may be somewhere else.
-//! 4. **Change**: the previous frame was evidence of a new scene (held back), an epoch is open
-//!    (a frame was merged unchecked: the pose jumped), or more than [`CHANGE_HINT`] of the
+//! 4. **Change**: the previous frame was evidence of a new scene (held back), an epoch opened
+//!    in the last [`EPOCH_RUNS`] frames (a frame was merged unchecked: the pose jumped), or more than [`CHANGE_HINT`] of the
 //!    previous frame's compared texels disagreed with the map (a light switched, a door opened):
 //!    the CNN's view of the scene may no longer be the prior's, and a restart clears the prior,
 //!    so the frames of a new scene must bring fresh estimates from its first frames on.
@@ -35,7 +35,8 @@
 //!    rule above sees: a dimmer, clouds).
 //!
 //! A frame without a CNN estimate updates the map from its pixels as any other; the prior is
-//! simply not updated, and an exposure that would come from the CNN (no overlap) is the previous
+//! simply not updated (it averages the last [`SCHEDULED_PRIOR_RUNS`] runs, about as many frames
+//! as the 32 runs of the CNN on every frame), and an exposure that would come from the CNN (no overlap) is the previous
 //! frame's. A still camera in an unchanging scene runs the CNN on one frame in
 //! `MAX_SKIPPED + 1`. The constants were chosen on the 18 validation panoramas' turns
 //! (`envlight eval-turns`, README "The world probe"), so their figures flatter a little.
@@ -50,9 +51,24 @@ use super::ProbeConfig;
 /// (rule 5; the default of [`ProbeConfig::cnn_novel_share`]). Chosen among 0.1–0.4 on the
 /// validation turns.
 pub const NOVEL_SHARE: f32 = 0.2;
+/// CNN runs in the prior under the schedule (the default of
+/// [`ProbeConfig::scheduled_prior_runs`]): half of [`ProbeConfig::prior_frames`]' 32, since the
+/// schedule runs the CNN on about half the frames of a turn (38–54% of the validation turns'
+/// frames). With 32 runs the prior remembered the whole of a 48-frame turn, the first frames,
+/// where every view is new and the CNN runs on each, weighing most: +7.4% at 48 frames of the 360°
+/// auto turn over 108 turns, against −1.2% with 16 (README, "The CNN's schedule").
+pub const SCHEDULED_PRIOR_RUNS: u32 = 16;
 /// Most frames in a row without the CNN (rule 6; the default of
 /// [`ProbeConfig::cnn_max_skipped`]): one frame in 16 at the least.
 pub const MAX_SKIPPED: u32 = 15;
+/// Frames of an open epoch that run the CNN (rule 4): a pose jump into another room needs the
+/// new room's estimates before the restart. Only the first few: a turn that grazes the map's
+/// edge (too few texels to compare, common in a heavily clipped room at a locked exposure)
+/// opens an epoch that can stay open for the rest of the turn, and ran the CNN on every one of
+/// its frames (on 5% of the runs over the validation turns, up to half of a turn's frames)
+/// for no gain in accuracy (README, "The CNN's schedule"). After them the other rules decide; a restart empties the prior, so the
+/// next frame runs it anyway (rule 2).
+pub const EPOCH_RUNS: u32 = 3;
 /// Share of disagreeing texels in a frame that makes the next frame run the CNN (rule 4); a
 /// frame of an unchanged room has a few percent (8-bit noise, texels seen at another coverage).
 pub const CHANGE_HINT: f32 = 0.1;
@@ -106,7 +122,8 @@ impl CnnSchedule {
     ) -> Option<CnnReason> {
         if change || self.changed {
             Some(CnnReason::Change)
-        } else if self.novel_share(cube, rays, camera_to_world, config.prior_frames) > config.cnn_novel_share
+        } else if self.novel_share(cube, rays, camera_to_world, config.prior_window())
+            > config.cnn_novel_share
         {
             Some(CnnReason::NovelView)
         } else if self.skipped >= config.cnn_max_skipped {
@@ -126,7 +143,7 @@ impl CnnSchedule {
                 let omega = rays.solid_angle[p];
                 let by = self.seen_by[cube.texel_of(camera_to_world * rays.ray(p))];
                 all += omega;
-                if by == 0 || self.runs - by >= window.max(1) {
+                if by == 0 || self.runs - by >= window {
                     novel += omega;
                 }
             }

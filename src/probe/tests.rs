@@ -684,9 +684,36 @@ fn the_cnn_schedule_runs_the_cnn_when_it_can_change_the_answer() {
         g.look_scheduled(&room, pose(0.0, 0.0), i as f64 / 30.0);
     }
     assert!(matches!(g.look_scheduled(&room, pose(180.0, 0.0), 0.1), Some(NovelView | Change)));
+    // Staying there: the epoch that the jump opened stays open (nothing seen before it is in
+    // view to close it), but only its first frames run the CNN, then the minimum rate.
+    let stay: Vec<_> =
+        (0..20).map(|i| g.look_scheduled(&room, pose(180.0, 0.0), 0.2 + i as f64 / 30.0)).collect();
+    let changes = stay.iter().filter(|r| **r == Some(Change)).count();
+    assert!(changes >= 1 && changes <= schedule::EPOCH_RUNS as usize, "after the jump: {stay:?}");
+    assert!(stay.iter().filter(|r| r.is_some()).count() <= schedule::EPOCH_RUNS as usize + 2, "{stay:?}");
     // Forced.
     let mut h = Feeder::new(ProbeConfig { hfov_deg: HFOV, cnn_every_frame: true, ..ProbeConfig::default() });
     assert!((0..20).all(|i| h.look_scheduled(&room, pose(0.0, 0.0), i as f64 / 30.0) == Some(Forced)));
+}
+
+#[test]
+fn the_prior_remembers_fewer_runs_under_the_schedule() {
+    // The same frames, each with a CNN estimate: 40 at one brightness, then 12 at twice it. The
+    // prior is a running mean over its window, so after the step it has moved by
+    // 1 − (1 − 1/window)^12 of it: 16 runs under the schedule, 32 with the CNN on every frame.
+    let room = Room::a();
+    let moved = |cnn_every_frame: bool| {
+        let mut f = Feeder::new(ProbeConfig { hfov_deg: HFOV, cnn_every_frame, ..ProbeConfig::default() });
+        let before = (0..40).map(|i| f.look(&room, pose(0.0, 0.0), 1.0, i as f64 / 30.0, false, 1.0)).last();
+        let after = (40..52).map(|i| f.look(&room, pose(0.0, 0.0), 1.0, i as f64 / 30.0, false, 2.0)).last();
+        after.unwrap().energies.prior / before.unwrap().energies.prior - 1.0
+    };
+    let expected = |window: u32| 1.0 - (1.0 - 1.0 / window as f32).powi(12);
+    let defaults = ProbeConfig::default();
+    let (scheduled, every) = (moved(false), moved(true));
+    assert!((scheduled - expected(defaults.scheduled_prior_runs)).abs() < 0.01, "{scheduled}");
+    assert!((every - expected(defaults.prior_frames)).abs() < 0.01, "{every}");
+    assert_eq!((defaults.prior_window(), defaults.scheduled_prior_runs, defaults.prior_frames), (16, 16, 32));
 }
 
 #[test]

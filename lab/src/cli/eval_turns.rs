@@ -47,8 +47,10 @@ pub struct Args {
     pub specs: Vec<String>,
     /// Probe variants: probe (library defaults), as-read, oracle, host-exposure, match-seen,
     /// rule:SCALE:EXPONENT, no-model-clip (ignore the model's `clip` output), every-frame (the
-    /// CNN on every frame, the default), schedule (the CNN's schedule, `cnn_every_frame` = 0),
-    /// novel:X / skip:N (the schedule with another novel share / minimum rate), `+`-joined.
+    /// CNN on every frame, `cnn_every_frame` = 1), schedule (the CNN's schedule, the default),
+    /// novel:X / skip:N / prior-runs:N (the schedule with another novel share / minimum rate /
+    /// prior memory in runs), prior-frames:N (the prior's memory with the CNN on every frame),
+    /// `+`-joined.
     #[arg(long, value_delimiter = ',', default_value = "probe,as-read,oracle,host-exposure")]
     pub variants: Vec<String>,
     /// The camera of the frames: ideal (the exposure applied exactly, sRGB, the true pose) or

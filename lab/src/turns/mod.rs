@@ -137,9 +137,11 @@ impl Variant {
     /// `area` (no hidden-light model: the area rule), `constant`, `blob-oracle`, `pixel-oracle`,
     /// `hidden-match:none|scale|tail`,
     /// `host` (the true exposure as the host's), `match-seen`, `rule:SCALE:EXPONENT`,
-    /// `match:X` (irradiance match target, 0 = off), `cube:N` (texels a face side), `prior-frames:N`, `share:X` / `spread:X` (change evidence), `no-model-clip` (ignore
+    /// `match:X` (irradiance match target, 0 = off), `cube:N` (texels a face side), `prior-frames:N`
+    /// / `prior-runs:N` (the prior's memory with the CNN on every frame / on the schedule),
+    /// `share:X` / `spread:X` (change evidence), `no-model-clip` (ignore
     /// the model's `clip` output), `no-wb` (the probe does not follow the white balance),
-    /// `every-frame` (the CNN on every frame), `novel:X` / `skip:N` (the CNN schedule's novel
+    /// `every-frame` (the CNN on every frame), `schedule` (the default), `novel:X` / `skip:N` (the CNN schedule's novel
     /// share and minimum rate), e.g.
     /// `as-read+floor:1`.
     pub fn named(name: &str, hfov_deg: f32) -> Result<Variant, Error> {
@@ -179,6 +181,7 @@ impl Variant {
                 ["match", x] => v.probe.irradiance_match = number(x)?,
                 ["cube", x] => v.probe.cube_size = number(x)? as usize,
                 ["prior-frames", x] => v.probe.prior_frames = number(x)? as u32,
+                ["prior-runs", x] => v.probe.scheduled_prior_runs = number(x)? as u32,
                 ["share", x] => v.probe.change_share = number(x)?,
                 ["spread", x] => v.probe.change_spread = number(x)?,
                 ["every-frame"] => v.probe.cnn_every_frame = true,
