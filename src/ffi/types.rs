@@ -115,10 +115,10 @@ pub struct envlight_config {
     /// change the answer: the first frame after a reset, a gap or a pose jump, a view that shows
     /// much the probe's prior has not seen, evidence of a change of scene, and otherwise at least
     /// one frame in 16 (the other frames are fused from their pixels alone; `cnn_ran` reports
-    /// it). Other values are `ENVLIGHT_ERR_INVALID_ARGUMENT`. Default 0 since 1.3 (1 in 1.2), also
-    /// for a caller whose `struct_size` ends before this field: on validation turns the schedule
-    /// runs the CNN on 40–55% of a head turn's frames and 6% of a still camera's, within 2% of
-    /// the accuracy of 1 (README, "The CNN's schedule"). (Since 1.2.)
+    /// it). Other values are `ENVLIGHT_ERR_INVALID_ARGUMENT`. Default 0 since 1.2.2 (1 in 1.2.0 and
+    /// 1.2.1), also for a caller whose `struct_size` ends before this field: on validation turns
+    /// the schedule runs the CNN on 20–48% of a head turn's frames and 6% of a still camera's,
+    /// within 2.1% of the accuracy of 1 (README, "The CNN's schedule"). (Since 1.2.)
     pub cnn_every_frame: u32,
 }
 

@@ -1,8 +1,8 @@
 //! When the world probe needs the CNN (issue #27).
 //!
-//! The library's default since 1.3 (`cnn_every_frame = 0`). On the validation turns it runs the
-//! CNN on 40–55% of a head turn's frames and on 6% of a still camera's, and its fused error at 16
-//! and 48 frames is within 2% of the CNN on every frame, pooled over 108 turns a cell (README,
+//! The library's default since 1.2.2 (`cnn_every_frame = 0`). On the validation turns it runs the
+//! CNN on 20–48% of a head turn's frames and on 6% of a still camera's, and its fused error at 16
+//! and 48 frames is within 2.1% of the CNN on every frame, pooled over 108 turns a cell (README,
 //! "The CNN's schedule").
 //!
 //! The CNN is most of a frame's cost, and the probe uses it for one thing: its prior, the running
@@ -21,7 +21,8 @@
 //!    [`ProbeConfig::gap_s`] — the rule that makes the map stale
 //!    ([`WorldProbe::is_gap`](super::WorldProbe)): the user may be somewhere else.
 //! 4. **Change**: the previous frame was evidence of a new scene (held back), an epoch opened
-//!    in the last [`EPOCH_RUNS`] frames (a frame was merged unchecked: the pose jumped), or more than [`CHANGE_HINT`] of the
+//!    in the last [`EPOCH_RUNS`] frames (a frame was merged unchecked: the pose jumped), or more
+//!    than [`CHANGE_HINT`] of the
 //!    previous frame's compared texels disagreed with the map (a light switched, a door opened):
 //!    the CNN's view of the scene may no longer be the prior's, and a restart clears the prior,
 //!    so the frames of a new scene must bring fresh estimates from its first frames on.
@@ -36,8 +37,8 @@
 //!
 //! A frame without a CNN estimate updates the map from its pixels as any other; the prior is
 //! simply not updated (it averages the last [`SCHEDULED_PRIOR_RUNS`] runs, about as many frames
-//! as the 32 runs of the CNN on every frame), and an exposure that would come from the CNN (no overlap) is the previous
-//! frame's. A still camera in an unchanging scene runs the CNN on one frame in
+//! as the 32 runs of the CNN on every frame), and an exposure that would come from the CNN (no
+//! overlap) is the previous frame's. A still camera in an unchanging scene runs the CNN on one frame in
 //! `MAX_SKIPPED + 1`. The constants were chosen on the 18 validation panoramas' turns
 //! (`envlight eval-turns`, README "The world probe"), so their figures flatter a little.
 
@@ -53,8 +54,8 @@ use super::ProbeConfig;
 pub const NOVEL_SHARE: f32 = 0.2;
 /// CNN runs in the prior under the schedule (the default of
 /// [`ProbeConfig::scheduled_prior_runs`]): half of [`ProbeConfig::prior_frames`]' 32, since the
-/// schedule runs the CNN on about half the frames of a turn (38–54% of the validation turns'
-/// frames). With 32 runs the prior remembered the whole of a 48-frame turn, the first frames,
+/// schedule runs the CNN on about half the frames of a 360° or change turn (45–48% of the
+/// validation turns' frames). With 32 runs the prior remembered the whole of a 48-frame turn, the first frames,
 /// where every view is new and the CNN runs on each, weighing most: +7.4% at 48 frames of the 360°
 /// auto turn over 108 turns, against −1.2% with 16 (README, "The CNN's schedule").
 pub const SCHEDULED_PRIOR_RUNS: u32 = 16;
@@ -66,8 +67,8 @@ pub const MAX_SKIPPED: u32 = 15;
 /// edge (too few texels to compare, common in a heavily clipped room at a locked exposure)
 /// opens an epoch that can stay open for the rest of the turn, and ran the CNN on every one of
 /// its frames (on 5% of the runs over the validation turns, up to half of a turn's frames)
-/// for no gain in accuracy (README, "The CNN's schedule"). After them the other rules decide; a restart empties the prior, so the
-/// next frame runs it anyway (rule 2).
+/// for no gain in accuracy (README, "The CNN's schedule"). After them the other rules decide;
+/// a restart empties the prior, so the next frame runs it anyway (rule 2).
 pub const EPOCH_RUNS: u32 = 3;
 /// Share of disagreeing texels in a frame that makes the next frame run the CNN (rule 4); a
 /// frame of an unchanged room has a few percent (8-bit noise, texels seen at another coverage).
