@@ -25,8 +25,10 @@
 //!   turning;
 //! * `turns DIR [every]` — every turn saved by `envlight eval-turns --save-turns DIR`, each through a
 //!   fresh estimator with the library defaults (`every`: `cnn_every_frame` = 1), as a host would call
-//!   `envlight_estimate` for a head turn; prints how often the CNN ran and a digest of each turn's
-//!   outputs (equal digests: bit-identical SH);
+//!   `envlight_estimate` for a head turn; prints per frame whether the CNN ran and whether the
+//!   frame was merged into the map (`#` both, `+` the CNN only, `.` merged only, `-` neither:
+//!   tracked or held), how often each happened, and a digest of each turn's outputs (equal
+//!   digests: bit-identical SH);
 //! * `turns-time DIR [ROUNDS]` — wall time per frame of the same turns with the library defaults
 //!   and with the CNN on every frame, the two fed each frame in turn (means over `ROUNDS`, 3);
 //! * `time N` — wall time per frame of off / fixed / turn, interleaved in batches of 10 frames for
@@ -215,7 +217,7 @@ fn turn_paths(dir: &Path) -> Vec<PathBuf> {
 
 fn saved_turns(dir: &Path, every: bool) {
     let paths = turn_paths(dir);
-    let (mut frames, mut ran) = (0usize, 0usize);
+    let (mut frames, mut ran, mut merged) = (0usize, 0usize, 0usize);
     for p in &paths {
         let turn = read_turn(p);
         // A fresh estimator per turn: its first frame is the first the host ever sends.
@@ -224,22 +226,34 @@ fn saved_turns(dir: &Path, every: bool) {
         // FNV-1a over the bits of every frame's camera-space SH: equal digests, equal outputs
         // (for changes meant to be bit-identical).
         let mut digest = 0xcbf2_9ce4_8422_2325u64;
+        let mut fused = 0;
         for (q, t, rgba) in &turn.frames {
             let frame = Frame::rgba_tight(rgba, turn.width, turn.height).unwrap();
             let est = e.estimate(black_box(&frame), Some(*q), Some(*t)).unwrap();
             for v in est.sh_camera.to_packed() {
                 digest = (digest ^ u64::from(v.to_bits())).wrapping_mul(0x100_0000_01b3);
             }
-            cnn.push(if est.cnn_ran { '#' } else { '.' });
+            // Merged into the map (`frames_fused` moved: also a restart) or not (tracked, held).
+            let into_map = est.frames_fused != fused;
+            fused = est.frames_fused;
+            cnn.push(match (est.cnn_ran, into_map) {
+                (true, true) => '#',
+                (true, false) => '+',
+                (false, true) => '.',
+                (false, false) => '-',
+            });
             ran += usize::from(est.cnn_ran);
+            merged += usize::from(into_map);
             frames += 1;
         }
         println!("{cnn} {digest:016x} {}", p.file_name().unwrap().to_string_lossy());
     }
+    let pct = |n: usize| 100.0 * n as f64 / frames.max(1) as f64;
     println!(
-        "{} turns, {frames} frames, the CNN ran on {ran} ({:.1}%)",
+        "{} turns, {frames} frames, the CNN ran on {ran} ({:.1}%), {merged} merged into the map ({:.1}%)",
         paths.len(),
-        100.0 * ran as f64 / frames.max(1) as f64
+        pct(ran),
+        pct(merged)
     );
 }
 

@@ -347,6 +347,35 @@ impl Estimator {
         let decoded = run_backend && has_linear;
         st.linear.resize(if has_linear { 3 * n } else { 0 }, 0.0);
         frame.write_model_inputs(w, h, &mut st.input, decoded.then_some(&mut st.linear[..]));
+        // A model with the `clip` output (docs/DESIGN.md) tells the probe the radiance behind
+        // the clipped pixels (its log, in frame units); without it the probe uses its own rule.
+        let (prior, clip_radiance) = match &self.backend {
+            _ if !run_backend => (None, None),
+            Backend::Cnn(m) => {
+                let (sh, clip) = m.run_with_clip_decoded(&st.input, decoded.then_some(&st.linear[..]))?;
+                (Some(finite_backend_sh(sh)?), clip.map(|c| c.map(f32::exp)))
+            }
+            Backend::Classical => (Some(finite_backend_sh(self.classical.estimate(frame))?), None),
+        };
+        // A frame the map already holds is tracked, not merged (`probe::track`): it needs the
+        // working image, the CNN's estimate when the schedule ran it, and where its clipped
+        // pixels are, not their sums nor the hidden light.
+        if st.probe.tracks(q, timestamp_s) {
+            frame.scan_clipped(w, h, &mut st.cells);
+            let tracked = st.probe.track(&Observation {
+                image: WorkingImage { width: w, height: h, srgb_planar: &st.input },
+                saturation: &st.cells,
+                orientation: q,
+                timestamp_s,
+                exposure: frame.exposure(),
+                prior,
+                clip_radiance: None,
+                hidden: None,
+            })?;
+            if let Some(out) = tracked {
+                return Ok((out.sh_world, out.coverage, out.frames_fused, prior.is_some()));
+            }
+        }
         let hfov = st.probe.config().hfov_deg;
         let hidden = st.hidden.as_mut().map(|m| {
             m.estimate(frame, hfov, w, h);
@@ -361,16 +390,6 @@ impl Estimator {
             frame.scan_saturation(w, h, &mut st.cells);
         }
         let hidden = hidden.map(|m| m.cells());
-        // A model with the `clip` output (docs/DESIGN.md) tells the probe the radiance behind
-        // the clipped pixels (its log, in frame units); without it the probe uses its own rule.
-        let (prior, clip_radiance) = match &self.backend {
-            _ if !run_backend => (None, None),
-            Backend::Cnn(m) => {
-                let (sh, clip) = m.run_with_clip_decoded(&st.input, decoded.then_some(&st.linear[..]))?;
-                (Some(finite_backend_sh(sh)?), clip.map(|c| c.map(f32::exp)))
-            }
-            Backend::Classical => (Some(finite_backend_sh(self.classical.estimate(frame))?), None),
-        };
         let out = st.probe.update(&Observation {
             image: WorkingImage { width: w, height: h, srgb_planar: &st.input },
             saturation: &st.cells,

@@ -329,6 +329,22 @@ impl<'a> Frame<'a> {
     /// # Panics
     /// If `out.len() != cols × rows` or a dimension is 0 (programming errors).
     pub fn scan_saturation(&self, cols: u32, rows: u32, out: &mut [CellSaturation]) -> u32 {
+        self.scan_cells(cols, rows, out, true)
+    }
+
+    /// [`Frame::scan_saturation`] without the linear sums: every cell's `samples` and
+    /// `clipped`, with `unclipped_linear` and `clipped_linear` left at 0 (so a cell with
+    /// `clipped > 0` and zero sums is a count only: a clipped sample reads 1 in some channel).
+    /// The world probe tracks a frame with it ([`crate::probe::WorldProbe::track`]): it needs
+    /// where the clipped pixels are, not their exact readings, and the sums are most of the
+    /// scan's cost in a frame with much clipped light. Same panics.
+    pub fn scan_clipped(&self, cols: u32, rows: u32, out: &mut [CellSaturation]) -> u32 {
+        self.scan_cells(cols, rows, out, false)
+    }
+
+    /// The saturation scan, with (`sums`) or without the linear sums of the cells with a clipped
+    /// sample.
+    fn scan_cells(&self, cols: u32, rows: u32, out: &mut [CellSaturation], sums: bool) -> u32 {
         assert!(cols > 0 && rows > 0, "empty saturation grid");
         assert_eq!(out.len(), cols as usize * rows as usize, "saturation grid has the wrong length");
         let (w, h) = (self.width as usize, self.height as usize);
@@ -346,7 +362,7 @@ impl<'a> Frame<'a> {
             let band = cy * cols..(cy + 1) * cols;
             let mut sampled = ys.clone().step_by(step);
             if sampled.any(|y| row_has_clipped(self.row_bytes(y), &mask)) {
-                total += self.scan_band(ys, step, &mut out[band]);
+                total += self.scan_band(ys, step, &mut out[band], sums);
                 continue;
             }
             let band_rows = ys.step_by(step).len();
@@ -368,7 +384,13 @@ impl<'a> Frame<'a> {
 
     /// [`Frame::scan_saturation`] of one band of cells (source rows `ys`) that has a clipped
     /// pixel in one of its sampled rows; returns the band's clipped samples.
-    fn scan_band(&self, ys: std::ops::Range<usize>, step: usize, cells: &mut [CellSaturation]) -> u32 {
+    fn scan_band(
+        &self,
+        ys: std::ops::Range<usize>,
+        step: usize,
+        cells: &mut [CellSaturation],
+        sums: bool,
+    ) -> u32 {
         let (w, cols) = (self.width as usize, cells.len());
         let (bpp, offs) = (self.format.bytes_per_pixel(), self.format.rgb_offsets());
         let clipped = |p: &[u8]| is_clipped([p[offs[0]], p[offs[1]], p[offs[2]]]);
@@ -378,25 +400,39 @@ impl<'a> Frame<'a> {
         cells.fill(CellSaturation::default());
         let mut flags = [0u8; FLAG_ROW];
         let by_flags = step == 1 && w <= FLAG_ROW;
+        let sampled_rows = ys.clone().step_by(step).len() as u32;
+        for (cell, xs) in cells.iter_mut().zip(cell_spans(cols, w)) {
+            cell.samples = sampled_rows * samples_along(xs.len(), step);
+        }
         for y in ys.clone().step_by(step) {
             let row = self.row_bytes(y);
-            let any = row_has_clipped(row, &mask);
-            if any && by_flags {
-                clipped_flags(row, bpp, &mut flags[..w]);
+            if !row_has_clipped(row, &mask) {
+                continue;
             }
-            for (cell, xs) in cells.iter_mut().zip(cell_spans(cols, w)) {
-                cell.samples += samples_along(xs.len(), step);
-                if any && by_flags {
-                    cell.clipped += flags[xs].iter().map(|&f| u32::from(f)).sum::<u32>();
-                } else if any {
+            if by_flags {
+                clipped_flags(row, bpp, &mut flags[..w]);
+                if w == 4 * cols {
+                    // Cells of 4 columns (a 256-wide frame on 64 cells): a cell's flags are one
+                    // word, and their sum (at most 4) its top byte times 0x01010101.
+                    for (cell, f) in cells.iter_mut().zip(flags[..w].chunks_exact(4)) {
+                        let word = u32::from_le_bytes([f[0], f[1], f[2], f[3]]);
+                        cell.clipped += word.wrapping_mul(0x0101_0101) >> 24;
+                    }
+                } else {
+                    for (cell, xs) in cells.iter_mut().zip(cell_spans(cols, w)) {
+                        cell.clipped += flags[xs].iter().map(|&f| u32::from(f)).sum::<u32>();
+                    }
+                }
+            } else {
+                for (cell, xs) in cells.iter_mut().zip(cell_spans(cols, w)) {
                     let span = row[xs.start * bpp..xs.end * bpp].chunks_exact(bpp).step_by(step);
                     cell.clipped += span.filter(|p| clipped(p)).count() as u32;
                 }
             }
         }
         let total: u32 = cells.iter().map(|c| c.clipped).sum();
-        if total == 0 {
-            return 0;
+        if total == 0 || !sums {
+            return total;
         }
         // Pass 2: the linear sums, for the cells with a clipped sample only.
         let (lut, _) = self.linear_table_and_offsets();

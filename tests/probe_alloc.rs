@@ -38,6 +38,26 @@ static GLOBAL: Counting = Counting;
 /// The tests count the same allocator: one at a time.
 static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
+/// A frame of the still camera at `q`, at a known exposure, with the CNN's `prior` or without.
+fn still<'a>(
+    input: &'a [f32],
+    cells: &'a [CellSaturation],
+    q: Quat,
+    t: Option<f64>,
+    prior: Option<ShCoefficients>,
+) -> Observation<'a> {
+    Observation {
+        image: WorkingImage { width: 64, height: 48, srgb_planar: input },
+        saturation: cells,
+        orientation: q,
+        timestamp_s: t,
+        exposure: Some(1.0),
+        prior,
+        clip_radiance: None,
+        hidden: None,
+    }
+}
+
 #[test]
 fn probe_updates_do_not_allocate_after_warm_up() {
     let _one = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
@@ -112,6 +132,28 @@ fn probe_updates_do_not_allocate_after_warm_up() {
         0,
         "probe + scan allocated (resize alone: {resize_only})"
     );
+    // Tracked frames (`probe::track`: counts-only scan, no hidden light) allocate nothing either.
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let mut tracked = 0;
+    for i in 100..130 {
+        let (q, t) = (Quat::from_rotation_y(0.11 * 99.0), Some(i as f64 / 30.0));
+        // The CNN as the schedule asks for it (the restart the new frame causes empties the prior).
+        let cnn = probe.cnn_reason(q, t).map(|_| prior);
+        let track = probe.tracks(q, t);
+        if track {
+            frame.scan_clipped(64, 48, &mut cells);
+        } else {
+            frame.scan_saturation(64, 48, &mut cells);
+        }
+        if track && probe.track(&still(&input, &cells, q, t, cnn)).unwrap().is_some() {
+            tracked += 1;
+        } else {
+            frame.scan_saturation(64, 48, &mut cells);
+            probe.update(&still(&input, &cells, q, t, cnn)).unwrap();
+        }
+    }
+    assert!(tracked >= 10, "{tracked} of 30 still frames tracked");
+    assert_eq!(ALLOCATIONS.load(Ordering::Relaxed) - before, 0, "tracking allocated");
 }
 
 #[test]

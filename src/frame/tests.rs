@@ -239,6 +239,18 @@ fn saturation_from_runs_is_the_scan_bit_for_bit() {
                 let m = fr.scan_saturation_with_runs(64, 48, &mut got, |y| naive_runs(&fr, y).into_iter());
                 assert_eq!(m, Some(n), "{w}x{h} {format:?} {origin:?}");
                 assert!(want == got, "{w}x{h} {format:?} {origin:?}: cells differ");
+                // The counts alone: the same samples and clipped samples, no sums.
+                let mut counts = vec![CellSaturation { samples: 9, ..Default::default() }; 64 * 48];
+                assert_eq!(fr.scan_clipped(64, 48, &mut counts), n);
+                let no_sums = |c: &CellSaturation| CellSaturation {
+                    samples: c.samples,
+                    clipped: c.clipped,
+                    ..Default::default()
+                };
+                assert!(
+                    counts.iter().zip(&want).all(|(c, f)| *c == no_sums(f)),
+                    "{w}x{h} {format:?}: counts differ"
+                );
             }
         }
     }

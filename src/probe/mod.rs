@@ -154,6 +154,7 @@ pub mod map;
 pub mod radiance;
 pub mod runs;
 pub mod schedule;
+mod track;
 
 use std::sync::{Arc, OnceLock};
 
@@ -238,6 +239,13 @@ pub struct ProbeConfig {
     /// Texels per cube-face side: [`CUBE_SIZE`] (the library's), or another power of two in
     /// 8..=64 (for measurements: README, "Reflections").
     pub cube_size: usize,
+    /// Tracking under the schedule ([`track`]): a frame without the CNN whose view has at most
+    /// this share of its solid angle on texels the last merged frame did not touch may be
+    /// tracked instead of merged ([`track::TRACK_NOVEL_SHARE`]); 0 = never. In [0, 1]. No frame
+    /// is tracked with [`ProbeConfig::cnn_every_frame`].
+    pub track_novel_share: f32,
+    /// Most frames tracked in a row ([`track::TRACK_MAX`]); 0 = never.
+    pub track_max: u32,
 }
 
 impl Default for ProbeConfig {
@@ -259,6 +267,8 @@ impl Default for ProbeConfig {
             hidden_match: HiddenMatch::default(),
             white_balance: true,
             cube_size: CUBE_SIZE,
+            track_novel_share: track::TRACK_NOVEL_SHARE,
+            track_max: track::TRACK_MAX,
         }
     }
 }
@@ -384,6 +394,11 @@ pub struct WorldProbe {
     learned: bool,
     /// The radiance in every direction after the last update ([`radiance`]).
     field: RadianceField,
+    /// The last update's estimate in map units: what a tracked frame returns at its own
+    /// exposure and white balance ([`track`]; the map and the prior are unchanged).
+    last_estimate: Option<track::MapEstimate>,
+    /// Frames tracked in a row.
+    tracked: u32,
 }
 
 /// The shared default cube map (its basis integrals take a few milliseconds to build).
@@ -401,6 +416,9 @@ impl WorldProbe {
         }
         if config.gap_s.is_nan() || config.gap_s <= 0.0 {
             return Err(Error::invalid_argument("probe gap_s must be > 0"));
+        }
+        if !(0.0..=1.0).contains(&config.track_novel_share) {
+            return Err(Error::invalid_argument("probe track_novel_share must be in [0, 1]"));
         }
         let cube = match config.cube_size {
             CUBE_SIZE => default_cube(),
@@ -431,6 +449,8 @@ impl WorldProbe {
             schedule: CnnSchedule::new(n),
             learned: false,
             field: RadianceField::new(config.cube_size),
+            last_estimate: None,
+            tracked: 0,
         })
     }
 
@@ -463,6 +483,8 @@ impl WorldProbe {
         self.schedule.clear();
         self.learned = false;
         self.field.clear();
+        self.last_estimate = None;
+        self.tracked = 0;
     }
 
     /// Whether the next frame, at `orientation` and `timestamp_s`, needs the CNN's estimate, and
@@ -502,7 +524,7 @@ impl WorldProbe {
         }
         let reading = clipped_reading(obs.saturation);
         let clip_r = clipped_radiance(&reading, obs.clip_radiance, self.config.clip);
-        self.splat(obs, q, clip_r);
+        self.splat(obs, q, clip_r, false);
         let previous_white_balance = self.white_balance;
         let (wb_texels, wb_spread) = if self.fused > 0 {
             self.balance_splat(None)
@@ -562,7 +584,9 @@ impl WorldProbe {
         }
         self.schedule.note(&self.map, obs.prior.is_some(), !held, overlap.disagreement());
         self.last_exposure = e;
+        self.tracked = 0;
         let (sh_map, coverage, energies, (fill, scales)) = self.estimate_map_units();
+        self.last_estimate = Some(track::MapEstimate { sh_map, coverage, energies, fill, scales });
         let gains = self.white_balance.map(|g| g * e);
         let sh_world = sh_map.scale_rgb(gains);
         let white_balance = self.white_balance;
@@ -621,8 +645,11 @@ impl WorldProbe {
         }
     }
 
-    /// Splats the frame's pixels, clipped cells rebuilt with the clipped radiance `clip_r`.
-    fn splat(&mut self, obs: &Observation<'_>, q: Quat, clip_r: [f32; 3]) {
+    /// Splats the frame's pixels, clipped cells rebuilt with the clipped radiance `clip_r`; a
+    /// `tracked` frame's clipped cells ([`crate::frame::Frame::scan_clipped`]: counts, no sums)
+    /// at their working pixel's value, a lower bound (sRGB decoding is convex) and nothing
+    /// restored: a tracked frame is compared with the map, never merged.
+    fn splat(&mut self, obs: &Observation<'_>, q: Quat, clip_r: [f32; 3], tracked: bool) {
         let lut = srgb8_to_linear_table();
         let plane = obs.image.width as usize * obs.image.height as usize;
         srgb_codes(obs.image.srgb_planar, &mut self.codes);
@@ -631,11 +658,15 @@ impl WorldProbe {
         let rays = self.rays.as_ref().expect("rays are set before the splat");
         self.map.splat_frame(&self.cube, rays, Mat3::from_quat(q), |p| {
             let cell = &obs.saturation[p];
+            let measured = [lut[r[p] as usize], lut[g[p] as usize], lut[b[p] as usize]];
             if cell.clipped == 0 || cell.samples == 0 {
-                return PixelValue::Measured([lut[r[p] as usize], lut[g[p] as usize], lut[b[p] as usize]]);
+                return PixelValue::Measured(measured);
             }
             let inv = 1.0 / cell.samples as f32;
             let n = cell.clipped as f32;
+            if tracked {
+                return PixelValue::Clipped { restored: measured, read: measured, share: n * inv, far: 0.0 };
+            }
             // The model's estimate for the cell where it has one (not with a caller's clip).
             let learned =
                 obs.hidden.filter(|_| obs.clip_radiance.is_none()).and_then(|h| Some((h[p].mean()?, h[p])));

@@ -156,6 +156,12 @@ impl CnnSchedule {
         }
     }
 
+    /// The last frame's disagreement was a hint of change (rule 4): the next frame runs the CNN
+    /// and is merged, not tracked ([`super::track`]).
+    pub fn hints_change(&self) -> bool {
+        self.changed
+    }
+
     /// Books one frame: `ran` (the CNN's estimate came with it), `merged` (it entered the map and
     /// the prior: the texels it touched are now seen by this run), `disagreement` (share of its
     /// compared texels that disagreed).

@@ -11,6 +11,8 @@ use crate::frame::Frame;
 
 /// Bad inputs and garbage frames (split off so that each test file reads in one sitting).
 mod inputs;
+/// Tracking.
+mod track;
 
 const W: u32 = 256;
 const H: u32 = 192;

@@ -142,7 +142,8 @@ impl Variant {
     /// `share:X` / `spread:X` (change evidence), `no-model-clip` (ignore
     /// the model's `clip` output), `no-wb` (the probe does not follow the white balance),
     /// `every-frame` (the CNN on every frame), `schedule` (the default), `novel:X` / `skip:N` (the CNN schedule's novel
-    /// share and minimum rate), e.g.
+    /// share and minimum rate), `track:X` / `track-max:N` (tracking's novel share, 0 = off, and
+    /// most frames tracked in a row: `envlight::probe::track`), e.g.
     /// `as-read+floor:1`.
     pub fn named(name: &str, hfov_deg: f32) -> Result<Variant, Error> {
         let mut v = Variant {
@@ -194,6 +195,8 @@ impl Variant {
                     v.probe.cnn_every_frame = false;
                     v.probe.cnn_max_skipped = number(x)? as u32
                 }
+                ["track", x] => v.probe.track_novel_share = number(x)?,
+                ["track-max", x] => v.probe.track_max = number(x)? as u32,
                 ["no-wb"] => v.probe.white_balance = false,
                 _ => return Err(invalid(format!("unknown variant modifier '{token}' in '{name}'"))),
             }
@@ -282,6 +285,8 @@ pub struct TurnFrame {
     pub pixels: Option<Vec<u8>>,
     pub input: Vec<f32>,
     pub cells: Vec<CellSaturation>,
+    /// The same cells as counts only (`Frame::scan_clipped`), what a tracked frame gets.
+    pub clipped_cells: Vec<CellSaturation>,
     /// The hidden-light model's cells ([`HiddenLight::estimate`]), and the same blobs at one
     /// constant luminance, at their true means, with their expected tail excess, and every
     /// clipped pixel at its own true radiance (`pixel-oracle`).
@@ -407,6 +412,8 @@ pub fn render_turn(
         frame.write_model_input(WORK_W, WORK_H, &mut input);
         let mut cells = vec![CellSaturation::default(); (WORK_W * WORK_H) as usize];
         frame.scan_saturation(WORK_W, WORK_H, &mut cells);
+        let mut clipped_cells = cells.clone();
+        frame.scan_clipped(WORK_W, WORK_H, &mut clipped_cells);
         let hidden = hidden_light.estimate(&frame, opts.hfov_deg, WORK_W, WORK_H).to_vec();
         let (hidden_constant, hidden_oracle, hidden_expected) = blob_ablations(&hidden_light, &lin, k, gains);
         let (step, _, _) = hidden_light.scan().grid();
@@ -425,6 +432,7 @@ pub fn render_turn(
             pixels: keep_pixels.then_some(pixels),
             input,
             cells,
+            clipped_cells,
             hidden,
             hidden_constant,
             hidden_oracle,
@@ -526,7 +534,18 @@ pub fn run_probe(
                 HiddenSource::PixelOracle => Some(&f.hidden_pixel_oracle),
             },
         };
-        let estimate = probe.update(&obs)?;
+        // A frame the map already holds is tracked, as `Estimator::estimate` does, from what
+        // the estimator prepares for it (the CNN's estimate when the schedule ran it); when the
+        // comparison says otherwise it is fused in full.
+        let tracked = if probe.tracks(f.q, Some(f.t)) {
+            probe.track(&Observation { saturation: &f.clipped_cells, hidden: None, ..obs })?
+        } else {
+            None
+        };
+        let estimate = match tracked {
+            Some(e) => e,
+            None => probe.update(&obs)?,
+        };
         let camera = sh::dering(&sh::rotate(&estimate.sh_world, f.q.inverse())).0;
         observe(i, &mut probe, &estimate);
         out.push(FusedFrame { estimate, camera, cnn });

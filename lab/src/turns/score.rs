@@ -81,6 +81,8 @@ pub struct TurnScores {
     pub jitter: Jitter,
     /// Per frame: the CNN ran (the probe's schedule, `envlight::probe::schedule`).
     pub cnn: Vec<bool>,
+    /// Per frame: the probe's frames merged since its last restart.
+    pub frames_fused: Vec<u32>,
     /// Reflections after the last frame (`--reflections`, [`super::reflect`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub reflections: Option<super::reflect::ReflectionScores>,
@@ -115,6 +117,7 @@ pub fn score_turn(turn: &Turn, variant: &str, fused: &[FusedFrame]) -> TurnScore
         white_balance_error: Vec::new(),
         jitter: Jitter { fused: 0.0, fused_si: 0.0, single: 0.0, single_si: 0.0 },
         cnn: fused.iter().map(|f| f.cnn.is_some()).collect(),
+        frames_fused: fused.iter().map(|f| f.estimate.frames_fused).collect(),
         reflections: None,
     };
     let mut k_ref = turn.frames.first().map_or(1.0, |f| f.exposure);

@@ -1,0 +1,145 @@
+//! Tracking ([`super::super::track`]): which frames are tracked, what a tracked frame changes
+//! (nothing but the exposure, the white balance and the clock) and when it is fused after all.
+
+use super::*;
+
+/// What the estimator does with a frame of `room` at exposure `k`: the schedule's prior, then
+/// tracking when the probe allows it (counts-only cells, nothing else), else the full update.
+/// Returns the estimate and whether the frame was tracked.
+fn look_estimator(f: &mut Feeder, room: &Room, q: Quat, k: f32, t: f64) -> (ProbeEstimate, bool) {
+    let reason = f.probe.cnn_reason(q, Some(t));
+    let (px, _) = room.frame(q, k);
+    if reason.is_none() && f.probe.tracks(q, Some(t)) {
+        let frame = Frame::rgb_tight(&px, W, H).unwrap();
+        frame.write_model_input(WORK.0, WORK.1, &mut f.input);
+        frame.scan_clipped(WORK.0, WORK.1, &mut f.cells);
+        let obs = Observation {
+            image: WorkingImage { width: WORK.0, height: WORK.1, srgb_planar: &f.input },
+            saturation: &f.cells,
+            orientation: q,
+            timestamp_s: Some(t),
+            exposure: None,
+            prior: None,
+            clip_radiance: None,
+            hidden: None,
+        };
+        if let Some(est) = f.probe.track(&obs).unwrap() {
+            return (est, true);
+        }
+    }
+    let prior = reason.map(|_| sh::rotate(&room.sh(), q.inverse()).scale(0.85 * k));
+    (f.feed(&px, q, Some(t), None, prior, None).unwrap(), false)
+}
+
+fn scheduled() -> Feeder {
+    Feeder::new(ProbeConfig { hfov_deg: HFOV, cnn_every_frame: false, ..ProbeConfig::default() })
+}
+
+#[test]
+fn a_still_camera_is_tracked_between_merges_and_follows_the_exposure() {
+    let room = Room::a();
+    let mut f = scheduled();
+    let q = pose(0.0, 0.0);
+    let looks: Vec<_> = (0..24).map(|i| look_estimator(&mut f, &room, q, 1.0, i as f64 / 30.0)).collect();
+    let tracked: Vec<bool> = looks.iter().map(|l| l.1).collect();
+    assert!(!tracked[0], "the first frame is merged");
+    // Never more than TRACK_MAX in a row, and most frames of a still view tracked.
+    let max = super::super::track::TRACK_MAX as usize;
+    assert!(tracked.windows(max + 1).all(|w| w.iter().any(|t| !t)), "{tracked:?}");
+    assert!(tracked.iter().filter(|&&t| t).count() >= 24 * max / (max + 1) - 2, "{tracked:?}");
+    // A tracked frame merges nothing: the count and the map stay as they were.
+    for w in looks.windows(2) {
+        if w[1].1 {
+            assert_eq!(w[1].0.frames_fused, w[0].0.frames_fused);
+        }
+    }
+    // Bring the probe to a frame that will be tracked, then halve the exposure: the tracked
+    // estimate is the merged one in the new units, and the map is untouched.
+    let mut i = 24;
+    while !(f.probe.cnn_reason(q, Some(i as f64 / 30.0)).is_none()
+        && f.probe.tracks(q, Some(i as f64 / 30.0)))
+    {
+        look_estimator(&mut f, &room, q, 1.0, i as f64 / 30.0);
+        i += 1;
+    }
+    let (weights, radiance, before) =
+        (f.probe.map().weight.clone(), f.probe.map().radiance.clone(), f.probe.fused);
+    let (dark, tracked) = look_estimator(&mut f, &room, q, 0.5, i as f64 / 30.0);
+    assert!(tracked, "a still frame at another exposure is tracked");
+    assert_eq!(
+        (&f.probe.map().weight, &f.probe.map().radiance, f.probe.fused),
+        (&weights, &radiance, before)
+    );
+    let last = f.probe.last_estimate.unwrap();
+    let ratio = dark.sh_world.rgb[1][0] / last.sh_map.rgb[1][0];
+    assert!(
+        (ratio / (dark.exposure * dark.white_balance[1]) - 1.0).abs() < 1e-5
+            && (dark.exposure - 0.5).abs() < 0.05,
+        "{ratio} {}",
+        dark.exposure
+    );
+}
+
+#[test]
+fn a_tracked_frame_that_disagrees_with_the_map_is_fused_in_full() {
+    let (a, b) = (Room::a(), Room::b());
+    let mut f = scheduled();
+    let q = pose(0.0, 0.0);
+    let mut i = 0;
+    while i < 3
+        || !(f.probe.cnn_reason(q, Some(i as f64 / 30.0)).is_none()
+            && f.probe.tracks(q, Some(i as f64 / 30.0)))
+    {
+        look_estimator(&mut f, &a, q, 1.0, i as f64 / 30.0);
+        i += 1;
+    }
+    // Another room at the same pose: the rules (pose and state) allow tracking, the comparison
+    // does not, and the probe is left as it was for the full update.
+    let t = i as f64 / 30.0;
+    let (px, _) = b.frame(q, 1.0);
+    let frame = Frame::rgb_tight(&px, W, H).unwrap();
+    frame.write_model_input(WORK.0, WORK.1, &mut f.input);
+    frame.scan_clipped(WORK.0, WORK.1, &mut f.cells);
+    let (wb, exposure, evidence) = (f.probe.white_balance, f.probe.last_exposure, f.probe.evidence);
+    let obs = Observation {
+        image: WorkingImage { width: WORK.0, height: WORK.1, srgb_planar: &f.input },
+        saturation: &f.cells,
+        orientation: q,
+        timestamp_s: Some(t),
+        exposure: None,
+        prior: None,
+        clip_radiance: None,
+        hidden: None,
+    };
+    assert!(f.probe.track(&obs).unwrap().is_none(), "another room is not tracked");
+    assert_eq!((f.probe.white_balance, f.probe.last_exposure, f.probe.evidence), (wb, exposure, evidence));
+    // The full update sees the evidence, and the next frame is not tracked.
+    let est = f.feed(&px, q, Some(t), None, None, None).unwrap();
+    assert!(est.held, "{:?}", est.overlap);
+    assert!(!f.probe.tracks(q, Some(t + 1.0 / 30.0)));
+}
+
+#[test]
+fn a_turn_merges_a_frame_every_few_and_nothing_is_tracked_with_the_cnn_on_every_frame() {
+    let room = Room::a();
+    let mut f = scheduled();
+    let turn: Vec<bool> = (0..48)
+        .map(|i| look_estimator(&mut f, &room, pose(7.5 * i as f32, 0.0), 1.0, i as f64 / 30.0).1)
+        .collect();
+    let max = super::super::track::TRACK_MAX as usize;
+    assert!(turn.windows(max + 1).all(|w| w.iter().any(|t| !t)), "{turn:?}");
+    assert!(turn.iter().any(|&t| t), "a turn at 7.5° a frame has frames the map holds: {turn:?}");
+    let mut every =
+        Feeder::new(ProbeConfig { hfov_deg: HFOV, cnn_every_frame: true, ..ProbeConfig::default() });
+    let q = pose(0.0, 0.0);
+    assert!((0..20).all(|i| !look_estimator(&mut every, &room, q, 1.0, i as f64 / 30.0).1));
+    // Off, and a bad share.
+    let mut off =
+        Feeder::new(ProbeConfig { hfov_deg: HFOV, track_novel_share: 0.0, ..ProbeConfig::default() });
+    assert!((0..20).all(|i| !look_estimator(&mut off, &room, q, 1.0, i as f64 / 30.0).1));
+    for share in [-0.1, 1.5, f32::NAN] {
+        let e =
+            WorldProbe::new(ProbeConfig { track_novel_share: share, ..ProbeConfig::default() }).unwrap_err();
+        assert_eq!(e.status, Status::InvalidArgument);
+    }
+}
