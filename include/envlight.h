@@ -444,15 +444,14 @@ typedef struct envlight_config {
    * change the answer: the first frame after a reset, a gap or a pose jump, a view that shows
    * much the probe's prior has not seen, evidence of a change of scene, and otherwise at least
    * one frame in 16 (the other frames are fused from their pixels alone; `cnn_ran` reports
-   * it). With 0, since 1.2.3, a frame whose view the probe's map already holds is also
-   * *tracked* instead of merged, at most 2 in a row: its exposure, white balance and agreement
-   * with the map are read from it (a frame that disagrees is merged as any other), and its
-   * pixels are not merged (`frames_fused` does not grow); 1 turns that off too. Other values
-   * are `ENVLIGHT_ERR_INVALID_ARGUMENT`. Default 0 since 1.2.2 (1 in 1.2.0 and 1.2.1), also
-   * for a caller whose `struct_size` ends before this field: on validation turns the schedule
-   * runs the CNN on 20–48% of a head turn's frames and 6% of a still camera's, and with
-   * tracking merges about half of them, within 3% of the accuracy of 1 (README, "The CNN's
-   * schedule"). (Since 1.2.)
+   * it). With 0, since 1.2.3, a frame whose view the probe's map already holds may also be
+   * *tracked*, at most every other frame: fused without the hidden-light model, its texels with
+   * a clipped pixel left to the next full frame (a frame that disagrees with the map is fused
+   * in full); 1 turns that off too. Other values are `ENVLIGHT_ERR_INVALID_ARGUMENT`. Default 0
+   * since 1.2.2 (1 in 1.2.0 and 1.2.1), also for a caller whose `struct_size` ends before this
+   * field: on validation turns the schedule runs the CNN on 20–48% of a head turn's frames and
+   * 6% of a still camera's, within 3% of the accuracy of 1 (README, "The CNN's schedule").
+   * (Since 1.2.)
    */
   uint32_t cnn_every_frame;
 } envlight_config;
@@ -570,8 +569,7 @@ typedef struct envlight_result {
   float coverage;
   /**
    * Frames fused into the world probe since it last started: after `envlight_estimator_reset`
-   * or after it detected a new scene (0 when the frame was estimated alone). A frame the probe
-   * tracked or held back (see `cnn_every_frame`) leaves it as it was.
+   * or after it detected a new scene (0 when the frame was estimated alone).
    */
   uint32_t frames_fused;
   /**

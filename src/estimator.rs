@@ -89,9 +89,11 @@ pub struct EstimatorConfig {
     /// Fuse frames that come with an orientation into the world-space probe (module docs).
     /// Default true.
     pub world_probe: bool,
-    /// With the world probe, run the CNN on every oriented frame instead of when the probe's
-    /// schedule says it can change the answer ([`crate::probe::schedule`]). Default false (the
-    /// schedule; README, "The CNN's schedule").
+    /// With the world probe, run the CNN and the whole pixel path on every oriented frame
+    /// instead of when the probe's schedule says it can change the answer
+    /// ([`crate::probe::schedule`]; at most every other frame tracked without the hidden-light
+    /// model, [`crate::probe::track`]). Default false (the schedule; README, "The CNN's
+    /// schedule").
     pub cnn_every_frame: bool,
 }
 

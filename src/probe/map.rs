@@ -410,10 +410,16 @@ impl RadianceMap {
     }
 
     /// Merges the splat at exposure `e` (module docs, rules 1–5); `frame` stamps `last_seen`.
-    pub fn merge(&mut self, cube: &CubeMap, e: f32, frame: u32) {
+    /// Without `clipped_too`, the texels the splat saw any clipped pixel in are left as they
+    /// are: a tracked frame knows where its clipped pixels are, not what is behind them
+    /// ([`super::track`]).
+    pub fn merge(&mut self, cube: &CubeMap, e: f32, frame: u32, clipped_too: bool) {
         let inv_e = 1.0 / e;
         for i in 0..self.touched.len() {
             let t = self.touched[i] as usize;
+            if !clipped_too && self.splat[t].clipped > 0.0 {
+                continue;
+            }
             let (o, read, kappa, c) = self.observation(cube, t);
             let o = o.map(|v| v * inv_e);
             let o_read = read.map(|v| v * inv_e);
@@ -522,7 +528,7 @@ mod tests {
     fn a_uniform_frame_fills_its_texels_exactly() {
         let (cube, rays, mut map) = setup();
         splat_uniform(&mut map, &cube, &rays, Quat::IDENTITY, 0.3, 0.0);
-        map.merge(&cube, 1.0, 1);
+        map.merge(&cube, 1.0, 1, true);
         let seen: Vec<usize> = map.touched().collect();
         assert!(!seen.is_empty());
         for &t in &seen {
@@ -543,7 +549,7 @@ mod tests {
     fn exposure_ratio_of_a_bracketed_pair() {
         let (cube, rays, mut map) = setup();
         splat_uniform(&mut map, &cube, &rays, Quat::IDENTITY, 0.1, 0.0);
-        map.merge(&cube, 1.0, 1);
+        map.merge(&cube, 1.0, 1, true);
         // The same scene two stops brighter, turned by 10°: most texels overlap.
         let q = Quat::from_rotation_y(10f32.to_radians());
         splat_uniform(&mut map, &cube, &rays, q, 0.1 * 4.0, 0.0);
@@ -564,7 +570,7 @@ mod tests {
             [0.05 + 0.002 * (p % 100) as f32, 0.08 + 0.001 * (p % 37) as f32, 0.03 + 0.003 * (p % 41) as f32]
         };
         map.splat_frame(&cube, &rays, Mat3::IDENTITY, |p| PixelValue::Measured(colour(p)));
-        map.merge(&cube, 1.0, 1);
+        map.merge(&cube, 1.0, 1, true);
         // The same pixels (so the same texels) through gains 1.2, 1, 0.7 at twice the exposure.
         let gains = [1.2f32, 1.0, 0.7];
         map.splat_frame(&cube, &rays, Mat3::IDENTITY, |p| {
@@ -592,20 +598,20 @@ mod tests {
         let (cube, rays, mut map) = setup();
         // Saturated at exposure 1 with a restored guess of 5; later seen unclipped at 1/16: 3.
         splat_uniform(&mut map, &cube, &rays, Quat::IDENTITY, 5.0, 1.0);
-        map.merge(&cube, 1.0, 1);
+        map.merge(&cube, 1.0, 1, true);
         let t = cube.texel_of(Vec3::Z);
         splat_uniform(&mut map, &cube, &rays, Quat::IDENTITY, 3.0 / 16.0, 0.0);
-        map.merge(&cube, 1.0 / 16.0, 2);
+        map.merge(&cube, 1.0 / 16.0, 2, true);
         assert!((map.radiance[t][0] - 3.0).abs() < 1e-5);
         assert_eq!(map.clipped[t], 0.0);
         // A clipped reading at exposure 1 (bound 1) does not move a measured 3 ...
         splat_uniform(&mut map, &cube, &rays, Quat::IDENTITY, 7.0, 1.0);
-        map.merge(&cube, 1.0, 3);
+        map.merge(&cube, 1.0, 3, true);
         assert!((map.radiance[t][0] - 3.0).abs() < 1e-5);
         assert_eq!(map.last_seen[t], 3);
         // ... but one at exposure 1/8 (bound 8 > 3·2) means the light got brighter.
         splat_uniform(&mut map, &cube, &rays, Quat::IDENTITY, 20.0 / 8.0, 1.0);
-        map.merge(&cube, 1.0 / 8.0, 4);
+        map.merge(&cube, 1.0 / 8.0, 4, true);
         assert!((map.radiance[t][0] - 20.0).abs() < 1e-4, "{}", map.radiance[t][0]);
     }
 
@@ -614,7 +620,7 @@ mod tests {
         let (cube, rays, mut map) = setup();
         for k in 0..20 {
             splat_uniform(&mut map, &cube, &rays, Quat::IDENTITY, 0.2, 0.0);
-            map.merge(&cube, 1.0, k);
+            map.merge(&cube, 1.0, k, true);
         }
         let t = cube.texel_of(Vec3::Z);
         assert_eq!(map.weight[t], WEIGHT_MAX);
@@ -622,12 +628,12 @@ mod tests {
         splat_uniform(&mut map, &cube, &rays, Quat::IDENTITY, 0.22, 0.0);
         let k = map.coverage(&cube, t);
         assert!(k > 0.5, "{k}");
-        map.merge(&cube, 1.0, 21);
+        map.merge(&cube, 1.0, 21, true);
         let blended = (WEIGHT_MAX * 0.2 + k * 0.22) / (WEIGHT_MAX + k);
         assert!((map.radiance[t][0] - blended).abs() < 1e-6, "{}", map.radiance[t][0]);
         // 5× darker: the history keeps 10% of its weight.
         splat_uniform(&mut map, &cube, &rays, Quat::IDENTITY, 0.04, 0.0);
-        map.merge(&cube, 1.0, 22);
+        map.merge(&cube, 1.0, 22, true);
         let keep = DISAGREE_KEEP * WEIGHT_MAX;
         let want = (keep * blended + k * 0.04) / (keep + k);
         assert!((map.radiance[t][0] - want).abs() < 1e-3, "{} vs {want}", map.radiance[t][0]);
@@ -637,7 +643,7 @@ mod tests {
     fn a_clipped_reading_disagrees_only_with_a_map_below_its_bound() {
         let (cube, rays, mut map) = setup();
         splat_uniform(&mut map, &cube, &rays, Quat::IDENTITY, 0.1, 0.0);
-        map.merge(&cube, 1.0, 1);
+        map.merge(&cube, 1.0, 1, true);
         // Clipped at full white where the map measured 0.1: a factor 10 under the bound.
         splat_uniform(&mut map, &cube, &rays, Quat::IDENTITY, 4.0, 1.0);
         let (compared, disagreeing, spread) = map.disagreement(&cube, 1.0, u32::MAX);
@@ -652,12 +658,12 @@ mod tests {
     fn comparing_with_what_came_before_and_forgetting_keep_to_their_stamps() {
         let (cube, rays, mut map) = setup();
         splat_uniform(&mut map, &cube, &rays, Quat::IDENTITY, 0.1, 0.0);
-        map.merge(&cube, 1.0, 1);
+        map.merge(&cube, 1.0, 1, true);
         let q = Quat::from_rotation_y(std::f32::consts::PI);
         splat_uniform(&mut map, &cube, &rays, q, 0.2, 0.0);
         assert_eq!(map.disagreement(&cube, 1.0, u32::MAX).0, 0, "facing away: a jump of the pose");
         assert!(!map.overlaps_measured());
-        map.merge(&cube, 1.0, 2);
+        map.merge(&cube, 1.0, 2, true);
         // Frame 2's texels are compared with everything, but not with what came before it.
         splat_uniform(&mut map, &cube, &rays, q, 0.2, 0.0);
         let (all, _, _) = map.disagreement(&cube, 1.0, u32::MAX);

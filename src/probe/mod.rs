@@ -120,6 +120,16 @@
 //! ([`ProbeConfig::scheduled_prior_runs`], 16) so that it remembers about as many frames as
 //! with the CNN on every frame.
 //!
+//! # Tracking
+//! Also under the schedule, a frame whose view the map already holds (at most 30% of it on
+//! texels no frame merged since the last full one, nothing pointing to a change, the frame
+//! before it fused in full) is **tracked** ([`track`]): from its working image and where its
+//! clipped pixels are (no sums, no hidden-light model), the probe reads its white balance and
+//! exposure and compares it with the map as in steps 3 and 4, and merges it except for the
+//! texels it sees clipped, which keep what the full frames restored. A frame that disagrees is
+//! fused in full after all. It skips the costliest part of a frame, the clipped light, on up to
+//! every other frame.
+//!
 //! # Time
 //! Timestamps only detect interruptions: time going backwards (a new clock, a replayed stream)
 //! or a gap longer than [`ProbeConfig::gap_s`] (the app was paused; the user may have moved)
@@ -137,7 +147,8 @@
 //! SH sums with the irradiance match). On the frames of the validation turns the scan takes
 //! about 0.43 M instructions and the update 0.85 M, the hidden-light model ([`hidden`]) 1.40 M,
 //! against 1.09 M for a run of the compact CNN, which the schedule runs on about half of a
-//! turn's frames: the pixel path, not the CNN, is most of a posed frame (README, "The CNN's
+//! turn's frames: the pixel path, not the CNN, is most of a merged frame, and a tracked one
+//! skips the model, the sums, the merge and the estimate (README, "The CNN's
 //! schedule", measured by `examples/probe_cost.rs`).
 //! Every buffer is allocated when the probe is built or when the working size or field of view
 //! changes; none per frame.
@@ -154,7 +165,7 @@ pub mod map;
 pub mod radiance;
 pub mod runs;
 pub mod schedule;
-mod track;
+pub mod track;
 
 use std::sync::{Arc, OnceLock};
 
@@ -239,10 +250,10 @@ pub struct ProbeConfig {
     /// Texels per cube-face side: [`CUBE_SIZE`] (the library's), or another power of two in
     /// 8..=64 (for measurements: README, "Reflections").
     pub cube_size: usize,
-    /// Tracking under the schedule ([`track`]): a frame without the CNN whose view has at most
-    /// this share of its solid angle on texels the last merged frame did not touch may be
-    /// tracked instead of merged ([`track::TRACK_NOVEL_SHARE`]); 0 = never. In [0, 1]. No frame
-    /// is tracked with [`ProbeConfig::cnn_every_frame`].
+    /// Tracking under the schedule ([`track`]): a frame whose view has at most this share of its
+    /// solid angle on texels no frame merged since the last full one may be tracked
+    /// ([`track::TRACK_NOVEL_SHARE`]); 0 = never. In [0, 1]. No frame is tracked with
+    /// [`ProbeConfig::cnn_every_frame`].
     pub track_novel_share: f32,
     /// Most frames tracked in a row ([`track::TRACK_MAX`]); 0 = never.
     pub track_max: u32,
@@ -337,7 +348,8 @@ pub struct ProbeEstimate {
     pub held: bool,
     /// The probe restarted from this frame.
     pub restarted: bool,
-    /// The clipped radiance used (frame units; the reading itself when nothing was clipped).
+    /// The clipped radiance used (frame units; the reading itself when nothing was clipped; 0
+    /// for a tracked frame, which restores nothing).
     pub clip_radiance: [f32; 3],
     /// Share of the frame's samples that were clipped.
     pub clipped_share: f32,
@@ -394,11 +406,10 @@ pub struct WorldProbe {
     learned: bool,
     /// The radiance in every direction after the last update ([`radiance`]).
     field: RadianceField,
-    /// The last update's estimate in map units: what a tracked frame returns at its own
-    /// exposure and white balance ([`track`]; the map and the prior are unchanged).
-    last_estimate: Option<track::MapEstimate>,
     /// Frames tracked in a row.
     tracked: u32,
+    /// The stamp of the last frame merged in full (not tracked).
+    full_stamp: u32,
 }
 
 /// The shared default cube map (its basis integrals take a few milliseconds to build).
@@ -449,8 +460,8 @@ impl WorldProbe {
             schedule: CnnSchedule::new(n),
             learned: false,
             field: RadianceField::new(config.cube_size),
-            last_estimate: None,
             tracked: 0,
+            full_stamp: 0,
         })
     }
 
@@ -483,8 +494,8 @@ impl WorldProbe {
         self.schedule.clear();
         self.learned = false;
         self.field.clear();
-        self.last_estimate = None;
         self.tracked = 0;
+        self.full_stamp = 0;
     }
 
     /// Whether the next frame, at `orientation` and `timestamp_s`, needs the CNN's estimate, and
@@ -577,7 +588,8 @@ impl WorldProbe {
             self.learned |= obs.clip_radiance.is_none() && obs.hidden.is_some();
             self.fused += 1;
             self.stamp += 1;
-            self.map.merge(&self.cube, e, self.stamp);
+            self.map.merge(&self.cube, e, self.stamp, true);
+            self.full_stamp = self.stamp;
             if let Some(prior) = &obs.prior {
                 self.merge_prior(prior, q, e);
             }
@@ -585,24 +597,12 @@ impl WorldProbe {
         self.schedule.note(&self.map, obs.prior.is_some(), !held, overlap.disagreement());
         self.last_exposure = e;
         self.tracked = 0;
-        let (sh_map, coverage, energies, (fill, scales)) = self.estimate_map_units();
-        self.last_estimate = Some(track::MapEstimate { sh_map, coverage, energies, fill, scales });
-        let gains = self.white_balance.map(|g| g * e);
-        let sh_world = sh_map.scale_rgb(gains);
         let white_balance = self.white_balance;
+        let (sh_world, coverage, energies) = self.estimate_frame(e)?;
         if held {
             // Evidence of a new scene: its colours say nothing of the camera's white balance.
             self.white_balance = previous_white_balance;
         }
-        if !sh_world.is_finite() {
-            return Err(Error::inference("the probe's estimate is not finite"));
-        }
-        self.field.note_estimate(FieldInputs {
-            gains,
-            fill,
-            scales,
-            unsure: self.config.hidden_match == HiddenMatch::Unsure,
-        });
         Ok(ProbeEstimate {
             sh_world,
             coverage,
@@ -617,6 +617,24 @@ impl WorldProbe {
             clipped_share: reading.fraction(),
             energies,
         })
+    }
+
+    /// Step 6 for a frame at exposure `e` and the current white balance: the estimate in the
+    /// frame's units, its coverage and energies; the radiance field is told of it.
+    fn estimate_frame(&mut self, e: f32) -> Result<(ShCoefficients, f32, ProbeEnergies), Error> {
+        let (sh_map, coverage, energies, (fill, scales)) = self.estimate_map_units();
+        let gains = self.white_balance.map(|g| g * e);
+        let sh_world = sh_map.scale_rgb(gains);
+        if !sh_world.is_finite() {
+            return Err(Error::inference("the probe's estimate is not finite"));
+        }
+        self.field.note_estimate(FieldInputs {
+            gains,
+            fill,
+            scales,
+            unsure: self.config.hidden_match == HiddenMatch::Unsure,
+        });
+        Ok((sh_world, coverage, energies))
     }
 
     /// A frame whose comparison with the map says "new scene" (module docs, step 4).

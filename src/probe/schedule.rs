@@ -3,7 +3,8 @@
 //! The library's default since 1.2.2 (`cnn_every_frame = 0`). On the validation turns it runs the
 //! CNN on 20–48% of a head turn's frames and on 6% of a still camera's, and its fused error at 16
 //! and 48 frames is within 2.1% of the CNN on every frame, pooled over 108 turns a cell (README,
-//! "The CNN's schedule").
+//! "The CNN's schedule"). Since 1.2.3 frames whose view the map already holds are also tracked
+//! rather than merged ([`super::track`]).
 //!
 //! The CNN is most of a frame's cost, and the probe uses it for one thing: its prior, the running
 //! mean of the CNN's estimates in world space, which fills what the map has not seen, sets the
@@ -35,8 +36,8 @@
 //! 6. **Minimum rate**: [`MAX_SKIPPED`] (the default) frames in a row went without it (slow drifts that no
 //!    rule above sees: a dimmer, clouds).
 //!
-//! A frame without a CNN estimate updates the map from its pixels as any other; the prior is
-//! simply not updated (it averages the last [`SCHEDULED_PRIOR_RUNS`] runs, about as many frames
+//! A frame without a CNN estimate updates the map from its pixels as any other (or is tracked,
+//! [`super::track`], as a frame with one may be too); the prior is simply not updated (it averages the last [`SCHEDULED_PRIOR_RUNS`] runs, about as many frames
 //! as the 32 runs of the CNN on every frame), and an exposure that would come from the CNN (no
 //! overlap) is the previous frame's. A still camera in an unchanging scene runs the CNN on one frame in
 //! `MAX_SKIPPED + 1`. The constants were chosen on the 18 validation panoramas' turns
@@ -136,24 +137,10 @@ impl CnnSchedule {
 
     /// Share of the frame's solid angle on texels no CNN run of the last `window` saw.
     fn novel_share(&self, cube: &CubeMap, rays: &CameraRays, camera_to_world: Mat3, window: u32) -> f32 {
-        let (w, h) = (rays.width as usize, rays.height as usize);
-        let (mut novel, mut all) = (0.0f32, 0.0f32);
-        for y in (RAY_STEP / 2..h).step_by(RAY_STEP) {
-            for x in (RAY_STEP / 2..w).step_by(RAY_STEP) {
-                let p = y * w + x;
-                let omega = rays.solid_angle[p];
-                let by = self.seen_by[cube.texel_of(camera_to_world * rays.ray(p))];
-                all += omega;
-                if by == 0 || self.runs - by >= window {
-                    novel += omega;
-                }
-            }
-        }
-        if all > 0.0 {
-            novel / all
-        } else {
-            1.0
-        }
+        view_share(cube, rays, camera_to_world, |t| {
+            let by = self.seen_by[t];
+            by == 0 || self.runs - by >= window
+        })
     }
 
     /// The last frame's disagreement was a hint of change (rule 4): the next frame runs the CNN
@@ -178,5 +165,33 @@ impl CnnSchedule {
                 self.seen_by[t] = self.runs;
             }
         }
+    }
+}
+
+/// Share of a view's solid angle (camera `rays` at `camera_to_world`) on the texels where
+/// `novel(texel)` holds, estimated on every [`RAY_STEP`]-th ray in each direction; 1 for a view
+/// without rays.
+pub(super) fn view_share(
+    cube: &CubeMap,
+    rays: &CameraRays,
+    camera_to_world: Mat3,
+    novel: impl Fn(usize) -> bool,
+) -> f32 {
+    let (w, h) = (rays.width as usize, rays.height as usize);
+    let (mut part, mut all) = (0.0f32, 0.0f32);
+    for y in (RAY_STEP / 2..h).step_by(RAY_STEP) {
+        for x in (RAY_STEP / 2..w).step_by(RAY_STEP) {
+            let p = y * w + x;
+            let omega = rays.solid_angle[p];
+            all += omega;
+            if novel(cube.texel_of(camera_to_world * rays.ray(p))) {
+                part += omega;
+            }
+        }
+    }
+    if all > 0.0 {
+        part / all
+    } else {
+        1.0
     }
 }

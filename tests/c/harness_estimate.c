@@ -574,21 +574,13 @@ void test_world_probe(void) {
     EXPECT(ENVLIGHT_OK, envlight_estimate(e, &fa, NULL, NAN, &r));
     CHECK(r.coverage == 0.0f && r.frames_fused == 0, "no orientation: estimated alone");
     float last_cov = 0, worst = 0;
-    uint32_t last_fused = 0;
-    int unmerged = 0;
     for (int i = 0; i < 24; i++) {
         float q[4] = {0, (float)sin(i * 0.13), 0, (float)cos(i * 0.13)}; /* yaw 15 degrees a frame */
         envlight_frame f = i % 2 ? fb : fa;
         f.exposure = i % 2 ? 2.0f : 1.0f; /* the host's exposure: b is a at twice the exposure */
         if (i % 4 == 3) f.exposure = 0; /* unknown now and then: estimated from the overlap */
         EXPECT(ENVLIGHT_OK, envlight_estimate(e, &f, q, i / 30.0, &r));
-        /* merged (one more) or, since 1.2.3, tracked (the map already holds the view: as it
-           was), never more than 2 frames in a row; the first frame always merged */
-        CHECK(r.frames_fused == last_fused + 1 || (i > 0 && r.frames_fused == last_fused), "frame %d: frames_fused %u after %u",
-              i, r.frames_fused, last_fused);
-        unmerged = r.frames_fused == last_fused ? unmerged + 1 : 0;
-        CHECK(unmerged <= 2, "frame %d: %d frames in a row not merged", i, unmerged);
-        last_fused = r.frames_fused;
+        CHECK(r.frames_fused == (uint32_t)i + 1, "frame %d: frames_fused %u", i, r.frames_fused);
         CHECK(r.coverage >= last_cov && r.coverage <= 1.0f, "frame %d: coverage %g after %g", i, r.coverage, last_cov);
         last_cov = r.coverage;
         double L = (i % 2 ? 120 : 60) / 255.0, c0 = 2 * sqrt(PI) * L;
@@ -600,7 +592,6 @@ void test_world_probe(void) {
         CHECK(all_finite(r.sh_world, 27) && all_finite(r.ambient_world, 27), "frame %d finite", i);
     }
     CHECK(worst < 0.02, "uniform world through the probe: c0 within %.3g of 2 sqrt(pi) L", worst);
-    CHECK(last_fused >= 8, "a 345-degree turn merges %u of 24 frames", last_fused);
     CHECK(last_cov > 0.4, "a 345-degree turn covers %.2f of the sphere", last_cov);
     printf("  world probe: uniform world over a 24-frame turn, c0 error %.3g, coverage %.2f\n", worst, last_cov);
     /* bad exposures, orientations: documented statuses, result untouched */
@@ -625,8 +616,7 @@ void test_world_probe(void) {
     for (size_t k = 0; k < 4; k++) {
         f.exposure = k == 0 ? NAN : 0.0f;
         EXPECT(ENVLIGHT_OK, envlight_estimate(e, &f, qid, times[k], &r));
-        CHECK(all_finite(r.sh_camera, 27) && r.frames_fused >= last_fused, "odd clock %zu: finite, still fusing", k);
-        last_fused = r.frames_fused;
+        CHECK(all_finite(r.sh_camera, 27) && r.frames_fused > 24, "odd clock %zu: finite, still fusing", k);
     }
     /* reset clears the probe */
     EXPECT(ENVLIGHT_OK, envlight_estimator_reset(e));

@@ -492,6 +492,8 @@ pub struct FusedFrame {
     pub camera: ShCoefficients,
     /// Why the CNN ran for the frame (`None`: the probe fused its pixels alone).
     pub cnn: Option<CnnReason>,
+    /// The probe tracked the frame (`envlight::probe::track`) instead of fusing it in full.
+    pub tracked: bool,
 }
 
 /// Feeds a turn to a fresh probe of `variant`; `observe` sees the probe and its estimate after
@@ -542,13 +544,13 @@ pub fn run_probe(
         } else {
             None
         };
-        let estimate = match tracked {
-            Some(e) => e,
-            None => probe.update(&obs)?,
+        let (estimate, tracked) = match tracked {
+            Some(e) => (e, true),
+            None => (probe.update(&obs)?, false),
         };
         let camera = sh::dering(&sh::rotate(&estimate.sh_world, f.q.inverse())).0;
         observe(i, &mut probe, &estimate);
-        out.push(FusedFrame { estimate, camera, cnn });
+        out.push(FusedFrame { estimate, camera, cnn, tracked });
     }
     Ok(out)
 }

@@ -83,6 +83,8 @@ pub struct TurnScores {
     pub cnn: Vec<bool>,
     /// Per frame: the probe's frames merged since its last restart.
     pub frames_fused: Vec<u32>,
+    /// Per frame: the probe tracked it (`envlight::probe::track`) instead of fusing it in full.
+    pub tracked: Vec<bool>,
     /// Reflections after the last frame (`--reflections`, [`super::reflect`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub reflections: Option<super::reflect::ReflectionScores>,
@@ -118,6 +120,7 @@ pub fn score_turn(turn: &Turn, variant: &str, fused: &[FusedFrame]) -> TurnScore
         jitter: Jitter { fused: 0.0, fused_si: 0.0, single: 0.0, single_si: 0.0 },
         cnn: fused.iter().map(|f| f.cnn.is_some()).collect(),
         frames_fused: fused.iter().map(|f| f.estimate.frames_fused).collect(),
+        tracked: fused.iter().map(|f| f.tracked).collect(),
         reflections: None,
     };
     let mut k_ref = turn.frames.first().map_or(1.0, |f| f.exposure);
@@ -201,6 +204,8 @@ pub struct SpecSummary {
     pub exposure_error_median: f64,
     /// Share of the frames on which the CNN ran.
     pub cnn_share: f64,
+    /// Share of the frames the probe tracked (`envlight::probe::track`).
+    pub tracked_share: f64,
     pub white_balance_error_median: f64,
     /// The last frame in the terms (fused, single).
     pub last: LastFrame,
@@ -256,6 +261,8 @@ pub fn summarise(scores: &[&TurnScores]) -> Option<SpecSummary> {
         .median,
         cnn_share: scores.iter().flat_map(|s| &s.cnn).filter(|&&c| c).count() as f64
             / scores.iter().map(|s| s.cnn.len()).sum::<usize>().max(1) as f64,
+        tracked_share: scores.iter().flat_map(|s| &s.tracked).filter(|&&c| c).count() as f64
+            / scores.iter().map(|s| s.tracked.len()).sum::<usize>().max(1) as f64,
         white_balance_error_median: Stats::of(
             scores.iter().flat_map(|s| s.white_balance_error.iter().map(|&e| e as f64)),
         )
@@ -318,11 +325,11 @@ pub fn markdown(summaries: &[SpecSummary]) -> String {
     for c in &cps {
         out.push_str(&format!(" {c} fr: fused / single |"));
     }
-    out.push_str(" ratio @last | si @last fused / single | coverage | restarts | jitter fused (si) | jitter single (si) | exp. err | neg | CNN |\n|---|---|---|");
+    out.push_str(" ratio @last | si @last fused / single | coverage | restarts | jitter fused (si) | jitter single (si) | exp. err | neg | CNN | tracked |\n|---|---|---|");
     for _ in &cps {
         out.push_str("---|");
     }
-    out.push_str("---|---|---|---|---|---|---|---|---|\n");
+    out.push_str("---|---|---|---|---|---|---|---|---|---|\n");
     for s in summaries {
         out.push_str(&format!("| {} | {} | {} |", s.variant, s.spec, s.turns));
         for a in &s.at {
@@ -330,7 +337,7 @@ pub fn markdown(summaries: &[SpecSummary]) -> String {
         }
         let last = s.at.last().map_or(f64::NAN, |a| a.3);
         out.push_str(&format!(
-            " **{:.2}×** | {:.3} / {:.3} | {:.2} | {:.2} | {:.3} ({:.3}) | {:.3} ({:.3}) | {:.3} | {} | {:.0}% |\n",
+            " **{:.2}×** | {:.3} / {:.3} | {:.2} | {:.2} | {:.3} ({:.3}) | {:.3} ({:.3}) | {:.3} | {} | {:.0}% | {:.0}% |\n",
             last,
             s.si_at_last.0,
             s.si_at_last.1,
@@ -342,7 +349,8 @@ pub fn markdown(summaries: &[SpecSummary]) -> String {
             s.jitter.single_si,
             s.exposure_error_median,
             s.negative,
-            100.0 * s.cnn_share
+            100.0 * s.cnn_share,
+            100.0 * s.tracked_share
         ));
     }
     out

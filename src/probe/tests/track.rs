@@ -1,5 +1,5 @@
 //! Tracking ([`super::super::track`]): which frames are tracked, what a tracked frame changes
-//! (nothing but the exposure, the white balance and the clock) and when it is fused after all.
+//! (not the texels it sees clipped) and when it is fused in full after all.
 
 use super::*;
 
@@ -39,7 +39,7 @@ fn scheduled() -> Feeder {
 fn a_still_camera_is_tracked_between_merges_and_follows_the_exposure() {
     let room = Room::a();
     let mut f = scheduled();
-    let q = pose(0.0, 0.0);
+    let q = pose(35.0, 0.0); // the sun in view
     let looks: Vec<_> = (0..24).map(|i| look_estimator(&mut f, &room, q, 1.0, i as f64 / 30.0)).collect();
     let tracked: Vec<bool> = looks.iter().map(|l| l.1).collect();
     assert!(!tracked[0], "the first frame is merged");
@@ -47,34 +47,31 @@ fn a_still_camera_is_tracked_between_merges_and_follows_the_exposure() {
     let max = super::super::track::TRACK_MAX as usize;
     assert!(tracked.windows(max + 1).all(|w| w.iter().any(|t| !t)), "{tracked:?}");
     assert!(tracked.iter().filter(|&&t| t).count() >= 24 * max / (max + 1) - 2, "{tracked:?}");
-    // A tracked frame merges nothing: the count and the map stay as they were.
+    // A tracked frame is merged (the count grows) but for the texels it sees clipped.
     for w in looks.windows(2) {
-        if w[1].1 {
-            assert_eq!(w[1].0.frames_fused, w[0].0.frames_fused);
-        }
+        assert_eq!(w[1].0.frames_fused, w[0].0.frames_fused + 1);
     }
-    // Bring the probe to a frame that will be tracked, then halve the exposure: the tracked
-    // estimate is the merged one in the new units, and the map is untouched.
+    // Bring the probe to a frame that will be tracked, then halve the exposure: the estimate
+    // follows it, and the sun's texels (clipped at either exposure) keep what the full frames
+    // restored.
     let mut i = 24;
-    while !(f.probe.cnn_reason(q, Some(i as f64 / 30.0)).is_none()
-        && f.probe.tracks(q, Some(i as f64 / 30.0)))
-    {
-        look_estimator(&mut f, &room, q, 1.0, i as f64 / 30.0);
+    let mut last = looks.last().unwrap().0;
+    while !f.probe.tracks(q, Some(i as f64 / 30.0)) {
+        last = look_estimator(&mut f, &room, q, 1.0, i as f64 / 30.0).0;
         i += 1;
     }
-    let (weights, radiance, before) =
-        (f.probe.map().weight.clone(), f.probe.map().radiance.clone(), f.probe.fused);
+    let map = f.probe.map();
+    let sun: Vec<usize> =
+        (0..map.weight.len()).filter(|&t| map.weight[t] > 0.0 && map.clipped[t] > map::C_LOW).collect();
+    let before: Vec<[f32; 3]> = sun.iter().map(|&t| map.radiance[t]).collect();
+    assert!(!sun.is_empty(), "the sun is clipped");
     let (dark, tracked) = look_estimator(&mut f, &room, q, 0.5, i as f64 / 30.0);
     assert!(tracked, "a still frame at another exposure is tracked");
-    assert_eq!(
-        (&f.probe.map().weight, &f.probe.map().radiance, f.probe.fused),
-        (&weights, &radiance, before)
-    );
-    let last = f.probe.last_estimate.unwrap();
-    let ratio = dark.sh_world.rgb[1][0] / last.sh_map.rgb[1][0];
+    let after: Vec<[f32; 3]> = sun.iter().map(|&t| f.probe.map().radiance[t]).collect();
+    assert_eq!(before, after, "the texels a tracked frame sees clipped are left as they were");
+    let ratio = dark.sh_world.rgb[1][0] / last.sh_world.rgb[1][0];
     assert!(
-        (ratio / (dark.exposure * dark.white_balance[1]) - 1.0).abs() < 1e-5
-            && (dark.exposure - 0.5).abs() < 0.05,
+        (ratio - 0.5).abs() < 0.02 && (dark.exposure / last.exposure - 0.5).abs() < 0.02,
         "{ratio} {}",
         dark.exposure
     );
