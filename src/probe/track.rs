@@ -59,10 +59,10 @@ use crate::error::Error;
 /// [`TRACK_MAX`] on the validation turns, against 0.2 and 0.5 (docs/frame-cost.md).
 pub const TRACK_NOVEL_SHARE: f32 = 0.3;
 /// Most frames tracked in a row (the default of [`ProbeConfig::track_max`](super::ProbeConfig)):
-/// 1, every other frame at most. With 2 or 3 the irradiance was as close to the CNN and the
-/// full path on every frame (within 2% pairwise), but the clipped texels, restored from a third
-/// of the frames or fewer, made glossy reflections worse (n = 64 si-nrmse after the 360° turns
-/// up to 0.06 above the full path's, 0.00–0.01 with 1).
+/// 1, every other frame at most. With 2 the irradiance was as close to the CNN and the full
+/// path on every frame (within 1.7% pairwise), but the clipped texels, restored from a third of
+/// the frames, made glossy reflections worse (n = 64 si-nrmse after the 360° auto turns up to
+/// 0.06 the SH's above 1.2.2's; with 1, within 0.01 of it).
 pub const TRACK_MAX: u32 = 1;
 
 impl WorldProbe {
