@@ -100,9 +100,10 @@ impl WorldProbe {
 
     /// Tracks one frame (module docs of [`track`](self)): `obs.saturation` may be
     /// [`crate::frame::Frame::scan_clipped`]'s counts, and `obs.clip_radiance` and `obs.hidden`
-    /// are not read; `obs.prior` (the CNN ran for the frame) goes into the prior. `Ok(None)` when the frame is not to be tracked (the rules, or
-    /// what its comparison with the map showed): the probe is as it was and the caller fuses the
-    /// frame with [`WorldProbe::update`]. Errors as `update`, the probe then unchanged.
+    /// are not read; `obs.prior` (the CNN ran for the frame) goes into the prior. `Ok(None)`
+    /// when the frame is not to be tracked (the rules, or what its comparison with the map
+    /// showed): the probe is as it was and the caller fuses the frame with
+    /// [`WorldProbe::update`]. Errors as `update`.
     pub fn track(&mut self, obs: &Observation<'_>) -> Result<Option<ProbeEstimate>, Error> {
         let q = super::validate(obs)?;
         let (w, h) = (obs.image.width, obs.image.height);
