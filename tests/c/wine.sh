@@ -42,8 +42,12 @@ win() { "$WINE_BIN" winepath -w "$1" 2>/dev/null; }
 cd "$RUN"
 # ENVLIGHT_ORT_PATH (a Linux path, when the caller set one) means nothing to Windows: the harness
 # finds onnxruntime.dll next to envlight.dll (search step 3), as a Unity player does.
+# --no-uaf: the harness's deliberate use of a freed handle (detected "where cheap, not
+# guaranteed", envlight_estimator_free) reads memory Wine's heap may already have unmapped: in
+# library 1.2.3, with a heap layout that moved by a few allocations, it faulted there
+# (2026-12-24). Linux and qemu still run it; under Wine it is undefined behaviour, not a check.
 set +e
-env -u ENVLIGHT_ORT_PATH timeout 900 "$WINE_BIN" envlight_c_harness.exe \
+env -u ENVLIGHT_ORT_PATH timeout 900 "$WINE_BIN" envlight_c_harness.exe --no-uaf \
     --fixture "$(win "$ROOT/tests/fixtures/mean_color.onnx")" --nonfinite-model "$(win "$ROOT/tests/c/nonfinite.onnx")" \
     --non-ort-lib "$(win "$RUN/envlight.dll")" --bound-models "$(win "$ROOT/tests/c/models")" \
     --ort-copy "$(win "$RUN/ort-copy/onnxruntime.dll")" > harness.log 2>&1
