@@ -1,6 +1,6 @@
 //! `Frame::scan_saturation` against a plain reference that follows its documentation cell by
-//! cell (spans `⌊i·W/cols⌋`, samples every `step` pixels, linear sums in row-major order within
-//! the cell), on frames with scattered clipped pixels and blocks, in every layout, origin and
+//! cell (spans `⌊i·W/cols⌋`, samples every `step` pixels, linear sums exact, here in `f64`,
+//! and rounded to `f32` once), on frames with scattered clipped pixels and blocks, in every layout, origin and
 //! encoding, at sizes that sample every pixel and sizes that sample every few. The scan's
 //! fast paths (whole bands without a clipped pixel, vectorised row tests) must give exactly the
 //! reference's counts and sums.
@@ -26,6 +26,9 @@ fn reference(frame: &Frame<'_>, data: &[u8], cols: usize, rows: usize) -> (Vec<C
     for cy in 0..rows {
         for cx in 0..cols {
             let c = &mut cells[cy * cols + cx];
+            // Exact in f64: every decoded value is a multiple of 2^-40 below 1, and a cell has
+            // far fewer than 2^13 samples.
+            let (mut unclipped, mut clipped) = ([0.0f64; 3], [0.0f64; 3]);
             for y in (cy * h / rows..(cy + 1) * h / rows).step_by(step) {
                 let buf_row = if frame.origin() == Origin::BottomLeft { h - 1 - y } else { y };
                 for x in (cx * w / cols..(cx + 1) * w / cols).step_by(step) {
@@ -34,15 +37,16 @@ fn reference(frame: &Frame<'_>, data: &[u8], cols: usize, rows: usize) -> (Vec<C
                     c.samples += 1;
                     let sum = if is_clipped(rgb) {
                         c.clipped += 1;
-                        &mut c.clipped_linear
+                        &mut clipped
                     } else {
-                        &mut c.unclipped_linear
+                        &mut unclipped
                     };
                     for (s, v) in sum.iter_mut().zip(rgb) {
-                        *s += decode(v);
+                        *s += f64::from(decode(v));
                     }
                 }
             }
+            (c.unclipped_linear, c.clipped_linear) = (unclipped.map(|v| v as f32), clipped.map(|v| v as f32));
             if c.clipped == 0 {
                 c.unclipped_linear = [0.0; 3];
             }

@@ -8,6 +8,7 @@ use super::radiance::{texel_parts, MatchScales};
 use super::{PriorFill, WorldProbe};
 use crate::colour::luminance;
 use crate::sh::{self, ShCoefficients};
+use glam::Vec4;
 
 /// Coverage at which the irradiance match reaches its full target: half of the sphere, what a 360°
 /// turn at ±20° pitch sees by its middle. Below it the target ramps from 1× the prior, since a
@@ -58,27 +59,47 @@ impl WorldProbe {
         let [pr_r, pr_g, pr_b] = &self.prior_radiance;
         let mut sums = EstimateSums::default();
         let unsure = self.config.hidden_match == HiddenMatch::Unsure;
-        for t in 0..cube.len() {
+        // Two passes, each coefficient still summed in texel order: every texel's base part,
+        // whose sums then stay in registers, and the few saturated texels' other parts.
+        let mut base = Projection::default();
+        // Slices of one length, so that the loop has no bounds checks.
+        let n = cube.len();
+        let (pr_r, pr_g, pr_b) = (&pr_r[..n], &pr_g[..n], &pr_b[..n]);
+        let (weight, read, omegas, basis) =
+            (&map.weight[..n], &map.read[..n], &cube.solid_angle[..n], &cube.basis_integral[..n]);
+        for t in 0..n {
             let pr = [pr_r[t], pr_g[t], pr_b[t]];
-            let a = trust(map.weight[t]);
-            let (omega, b) = (cube.solid_angle[t], &cube.basis_integral[t]);
+            let a = trust(weight[t]);
+            let omega = omegas[t];
             sums.prior_energy += omega * luminance(pr);
             sums.covered += a * omega;
+            // `texel_parts(..).base`: the saturated parts come in the second pass.
+            let parts = texel_parts(a, fill, pr, [0.0; 3], read[t], 0.0, 0.0, unsure);
+            sums.base_energy += omega * luminance(parts.base);
+            base.add(&parts.base, &basis_lanes(&basis[t]));
+        }
+        let mut proj = [Projection::default(); 3];
+        for t in 0..cube.len() {
+            if map.clipped[t] <= 0.0 || map.weight[t] <= 0.0 {
+                continue;
+            }
+            let (a, pr) = (trust(map.weight[t]), [pr_r[t], pr_g[t], pr_b[t]]);
             let parts =
                 texel_parts(a, fill, pr, map.radiance[t], map.read[t], map.clipped[t], map.far[t], unsure);
-            sums.base_energy += omega * luminance(parts.base);
-            add_projection(&mut sums.base, &parts.base, b);
             if parts.saturated > 0.0 {
+                let (omega, b) = (cube.solid_angle[t], basis_lanes(&cube.basis_integral[t]));
                 sums.hidden_energy += omega * luminance(parts.hidden);
-                add_projection(&mut sums.hidden, &parts.hidden, b);
+                proj[0].add(&parts.hidden, &b);
                 sums.saturated += parts.saturated * omega;
-                add_projection(&mut sums.spread, &parts.spread, b);
+                proj[1].add(&parts.spread, &b);
                 if parts.far_sr > 0.0 {
-                    add_projection(&mut sums.far, &parts.far, b);
+                    proj[2].add(&parts.far, &b);
                     sums.far_sr += parts.far_sr * omega;
                 }
             }
         }
+        sums.base = base.coefficients();
+        [sums.hidden, sums.spread, sums.far] = proj.map(|p| p.coefficients());
         let coverage = (sums.covered / (4.0 * std::f32::consts::PI)).clamp(0.0, 1.0);
         let (hidden_scale, per_sr) = self.irradiance_match(&sums, coverage);
         // The extra light goes to the saturated share, or to the share that may be the bright
@@ -206,7 +227,8 @@ pub(super) struct EstimateSums {
     pub(super) covered: f32,
 }
 
-/// `acc += value ⊗ basis_integral`.
+/// `acc += value ⊗ basis_integral` (the reference [`Projection`] is checked against).
+#[cfg(test)]
 pub(super) fn add_projection(acc: &mut [[f32; 9]; 3], value: &[f32; 3], b: &[f32; 9]) {
     for c in 0..3 {
         for i in 0..9 {
@@ -215,8 +237,70 @@ pub(super) fn add_projection(acc: &mut [[f32; 9]; 3], value: &[f32; 3], b: &[f32
     }
 }
 
+/// A texel's 9 basis integrals in 4-wide lanes (the last 3 lanes zero), for [`Projection`].
+#[inline(always)]
+fn basis_lanes(b: &[f32; 9]) -> [Vec4; 3] {
+    [Vec4::from_slice(&b[0..4]), Vec4::from_slice(&b[4..8]), Vec4::new(b[8], 0.0, 0.0, 0.0)]
+}
+
+/// [`add_projection`]'s sums held in 4-wide lanes: every lane is one coefficient's running sum,
+/// added in the same texel order with the same multiply and add, so the result is bit for bit
+/// [`add_projection`]'s (a test checks it), at a third of the instructions: the estimate runs on
+/// every frame, over every texel.
+#[derive(Clone, Copy, Default)]
+struct Projection([[Vec4; 3]; 3]);
+
+impl Projection {
+    #[inline(always)]
+    fn add(&mut self, value: &[f32; 3], b: &[Vec4; 3]) {
+        for (acc, &v) in self.0.iter_mut().zip(value) {
+            let v = Vec4::splat(v);
+            for (a, &bk) in acc.iter_mut().zip(b) {
+                *a += v * bk;
+            }
+        }
+    }
+
+    fn coefficients(&self) -> [[f32; 9]; 3] {
+        self.0.map(|[l0, l1, l2]| {
+            let (l0, l1) = (l0.to_array(), l1.to_array());
+            [l0[0], l0[1], l0[2], l0[3], l1[0], l1[1], l1[2], l1[3], l2.x]
+        })
+    }
+}
+
 /// How far a texel of weight `w` is trusted over the prior: `α = min(1, w / WEIGHT_FULL)`.
 #[inline]
 pub(super) fn trust(w: f32) -> f32 {
     (w / WEIGHT_FULL).min(1.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lane_projection_is_bit_for_bit_the_scalar_one() {
+        let cube = crate::probe::geometry::CubeMap::new(8);
+        let mut scalar = [[0.0f32; 9]; 3];
+        let mut lanes = Projection::default();
+        let mut seed = 0x9E37_79B9_u32;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 17;
+            seed ^= seed << 5;
+            (seed as f32 / u32::MAX as f32) * 3.0 - 0.5
+        };
+        for b in &cube.basis_integral {
+            let v = [next(), next(), next()];
+            add_projection(&mut scalar, &v, b);
+            lanes.add(&v, &basis_lanes(b));
+        }
+        let got = lanes.coefficients();
+        for c in 0..3 {
+            for i in 0..9 {
+                assert_eq!(got[c][i].to_bits(), scalar[c][i].to_bits(), "coefficient [{c}][{i}]");
+            }
+        }
+    }
 }
