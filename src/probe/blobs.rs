@@ -559,13 +559,20 @@ fn run_sums<const S: usize>(px: &[u8], stride: usize, codes: &[CodeValue]) -> Ru
         return RunSums { read: [lin; 3], clipped: [n; 3], read_min: lin, all: n };
     }
     let mut s = RunSums::default();
+    // The clip pattern in one pass of comparisons, which vectorises, and the readings in
+    // another, whose table lookups do not.
+    for c in pixels::<S>(px, stride) {
+        #[allow(clippy::needless_range_loop)] // indexed: the zipped form costs 0.5% more
+        for j in 0..3 {
+            s.clipped[j] += u32::from(c[j] == CLIPPED_CODE);
+        }
+        s.all += u32::from(c[0] & c[1] & c[2] == CLIPPED_CODE);
+    }
     for c in pixels::<S>(px, stride) {
         for j in 0..3 {
             s.read[j] += codes[c[j] as usize].lin;
-            s.clipped[j] += u32::from(c[j] == CLIPPED_CODE);
         }
         s.read_min += codes[c[0].min(c[1]).min(c[2]) as usize].lin;
-        s.all += u32::from(c[0] & c[1] & c[2] == CLIPPED_CODE);
     }
     s
 }
@@ -621,6 +628,13 @@ fn push_runs(flags: &[u8], y: u32, out: &mut Vec<Run>) {
             continue;
         }
         let x0 = x;
+        // Eight set bytes at a time too: a clipped sky's rows are long runs.
+        while let Some(word) = flags.get(x..x + 8) {
+            if u64::from_ne_bytes(word.try_into().expect("8 bytes")) != 0x0101_0101_0101_0101 {
+                break;
+            }
+            x += 8;
+        }
         while x < flags.len() && flags[x] != 0 {
             x += 1;
         }

@@ -146,7 +146,7 @@
 //! texels, and three passes over the 1536 texels for the estimate (the prior, vectorised; every
 //! texel's reading and prior, its SH sums in 4-wide lanes; the saturated texels' hidden light,
 //! with the irradiance match). On the frames of 16 saved turns (library 1.2.4) a frame fused in
-//! full spends about 0.45 M instructions in the scan, 0.79 M in the update and 1.37 M in the
+//! full spends about 0.45 M instructions in the scan, 0.79 M in the update and 1.28 M in the
 //! hidden-light model ([`hidden`]), against 1.10 M for a run of the compact CNN, which the
 //! schedule runs on about half of a turn's frames: the pixel path, not the CNN, is most of a
 //! merged frame, and a tracked one skips the model and the scan's sums (README, "The CNN's
