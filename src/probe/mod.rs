@@ -123,12 +123,13 @@
 //! # Tracking
 //! Also under the schedule, a frame whose view the map already holds (at most 30% of it on
 //! texels no frame merged since the last full one, nothing pointing to a change, the frame
-//! before it fused in full) is **tracked** ([`track`]): from its working image and where its
+//! before it fused in full, or one of the last 8 while the camera stays within 1° of it) is
+//! **tracked** ([`track`]): from its working image and where its
 //! clipped pixels are (no sums, no hidden-light model), the probe reads its white balance and
 //! exposure and compares it with the map as in steps 3 and 4, and merges it except for the
 //! texels it sees clipped, which keep what the full frames restored. A frame that disagrees is
 //! fused in full after all. It skips the costliest part of a frame, the clipped light, on up to
-//! every other frame.
+//! every other frame of a turn and 7 in 8 of a still camera's.
 //!
 //! # Time
 //! Timestamps only detect interruptions: time going backwards (a new clock, a replayed stream)
@@ -258,6 +259,9 @@ pub struct ProbeConfig {
     pub track_novel_share: f32,
     /// Most frames tracked in a row ([`track::TRACK_MAX`]); 0 = never.
     pub track_max: u32,
+    /// Most frames tracked in a row while the camera stays within [`track::STILL_DEG`] of the
+    /// last frame merged in full ([`track::TRACK_MAX_STILL`]); `track_max` when that is higher.
+    pub track_max_still: u32,
 }
 
 impl Default for ProbeConfig {
@@ -281,6 +285,7 @@ impl Default for ProbeConfig {
             cube_size: CUBE_SIZE,
             track_novel_share: track::TRACK_NOVEL_SHARE,
             track_max: track::TRACK_MAX,
+            track_max_still: track::TRACK_MAX_STILL,
         }
     }
 }
@@ -411,6 +416,8 @@ pub struct WorldProbe {
     tracked: u32,
     /// The stamp of the last frame merged in full (not tracked).
     full_stamp: u32,
+    /// The orientation of the last frame merged in full.
+    full_orientation: Quat,
 }
 
 /// The shared default cube map (its basis integrals take a few milliseconds to build).
@@ -463,6 +470,7 @@ impl WorldProbe {
             field: RadianceField::new(config.cube_size),
             tracked: 0,
             full_stamp: 0,
+            full_orientation: Quat::IDENTITY,
         })
     }
 
@@ -591,6 +599,7 @@ impl WorldProbe {
             self.stamp += 1;
             self.map.merge(&self.cube, e, self.stamp, true);
             self.full_stamp = self.stamp;
+            self.full_orientation = q;
             if let Some(prior) = &obs.prior {
                 self.merge_prior(prior, q, e);
             }

@@ -21,7 +21,9 @@
 //!   the prior as for any frame;
 //! * the frame before it was fused in full (at most [`ProbeConfig::track_max`](super::ProbeConfig)
 //!   tracked frames in a row, 1 by default), so clipped light in view is restored from every
-//!   other frame;
+//!   other frame; while the camera stays within [`STILL_DEG`] of the last frame fused in full,
+//!   at most [`ProbeConfig::track_max_still`](super::ProbeConfig) (7 by default), since the
+//!   hidden-light model would only estimate the same pixels again;
 //! * at most [`ProbeConfig::track_novel_share`](super::ProbeConfig) of the view's solid angle
 //!   falls on texels that no frame merged since the last full one (never seen, seen long ago, or
 //!   seen clipped by tracked frames only).
@@ -44,7 +46,8 @@
 //! clipped light, read again on the next frame.
 //!
 //! **Measured** (README, "The CNN's schedule"; docs/frame-cost.md for the constants): see
-//! [`TRACK_NOVEL_SHARE`] and [`TRACK_MAX`]. The constants were chosen on the validation turns.
+//! [`TRACK_NOVEL_SHARE`], [`TRACK_MAX`] and [`TRACK_MAX_STILL`]. The constants were chosen on
+//! the validation turns.
 
 use glam::Mat3;
 
@@ -64,6 +67,22 @@ pub const TRACK_NOVEL_SHARE: f32 = 0.3;
 /// the frames, made glossy reflections worse (n = 64 si-nrmse after the 360° auto turns up to
 /// 0.06 the SH's above 1.2.2's; with 1, within 0.01 of it).
 pub const TRACK_MAX: u32 = 1;
+/// Most frames tracked in a row while the camera has not moved (the default of
+/// [`ProbeConfig::track_max_still`](super::ProbeConfig)): a full frame at least every 8th
+/// frame, so the restored light in view is read again several times a second at 30 fps and a
+/// slow change in a lamp is followed within 8 frames (a switch shows as disagreement on the
+/// tracked frame itself, which is then fused in full). The limit of every other frame is for
+/// turns, where each clipped texel is in view for a few frames only and needs them all; a
+/// camera that keeps its view gains nothing from the hidden-light model's same estimate of the
+/// same pixels.
+/// Measured (library 1.2.4, validation, six draws of the still-camera turns): 87.5% of the
+/// frames tracked against 50%, the same fused nrmse at frames 16 and 48 (0.609), and 1.52 M
+/// instructions a frame against 2.26 M on 8 saved still turns; the turns, which move by more
+/// than [`STILL_DEG`] a frame, are unchanged to the bit.
+pub const TRACK_MAX_STILL: u32 = 7;
+/// Rotation from the last frame merged in full under which the camera counts as still, in
+/// degrees: a fifth of a map texel (5.6° at 16² a face), so the view's texels are the same.
+pub const STILL_DEG: f32 = 1.0;
 
 impl WorldProbe {
     /// Whether the next frame, at `orientation` and `timestamp_s`, may be tracked instead of
@@ -72,12 +91,17 @@ impl WorldProbe {
     /// [`WorldProbe::track`] reads.
     pub fn tracks(&self, orientation: glam::Quat, timestamp_s: Option<f64>) -> bool {
         let c = &self.config;
-        if c.cnn_every_frame || c.track_novel_share <= 0.0 || self.tracked >= c.track_max {
+        if c.cnn_every_frame || c.track_novel_share <= 0.0 || c.track_max == 0 {
             return false;
         }
         let (Some(rays), Ok(q)) = (&self.rays, crate::pose::orientation(orientation)) else {
             return false;
         };
+        // |cos(θ/2)| of the rotation between the two orientations, against that of STILL_DEG.
+        let still = q.dot(self.full_orientation).abs() >= (STILL_DEG.to_radians() / 2.0).cos();
+        if self.tracked >= if still { c.track_max.max(c.track_max_still) } else { c.track_max } {
+            return false;
+        }
         if self.fused == 0
             || self.prior_count == 0
             || self.epoch.is_some()

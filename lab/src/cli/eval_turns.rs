@@ -50,8 +50,8 @@ pub struct Args {
     /// CNN on every frame, `cnn_every_frame` = 1), schedule (the CNN's schedule, the default),
     /// novel:X / skip:N / prior-runs:N (the schedule with another novel share / minimum rate /
     /// prior memory in runs), prior-frames:N (the prior's memory with the CNN on every frame),
-    /// track:X / track-max:N (tracking's novel share, 0 = never tracked / most tracked frames in
-    /// a row), `+`-joined.
+    /// track:X / track-max:N / track-still:N (tracking's novel share, 0 = never tracked / most
+    /// tracked frames in a row / the same for a still camera), `+`-joined.
     #[arg(long, value_delimiter = ',', default_value = "probe,as-read,oracle,host-exposure")]
     pub variants: Vec<String>,
     /// The camera of the frames: ideal (the exposure applied exactly, sRGB, the true pose) or

@@ -142,8 +142,9 @@ impl Variant {
     /// `share:X` / `spread:X` (change evidence), `no-model-clip` (ignore
     /// the model's `clip` output), `no-wb` (the probe does not follow the white balance),
     /// `every-frame` (the CNN on every frame), `schedule` (the default), `novel:X` / `skip:N` (the CNN schedule's novel
-    /// share and minimum rate), `track:X` / `track-max:N` (tracking's novel share, 0 = off, and
-    /// most frames tracked in a row: `envlight::probe::track`), e.g.
+    /// share and minimum rate), `track:X` / `track-max:N` / `track-still:N` (tracking's novel
+    /// share, 0 = off, most frames tracked in a row, and that of a still camera:
+    /// `envlight::probe::track`), e.g.
     /// `as-read+floor:1`.
     pub fn named(name: &str, hfov_deg: f32) -> Result<Variant, Error> {
         let mut v = Variant {
@@ -197,6 +198,7 @@ impl Variant {
                 }
                 ["track", x] => v.probe.track_novel_share = number(x)?,
                 ["track-max", x] => v.probe.track_max = number(x)? as u32,
+                ["track-still", x] => v.probe.track_max_still = number(x)? as u32,
                 ["no-wb"] => v.probe.white_balance = false,
                 _ => return Err(invalid(format!("unknown variant modifier '{token}' in '{name}'"))),
             }

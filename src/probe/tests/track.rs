@@ -43,8 +43,8 @@ fn a_still_camera_is_tracked_between_merges_and_follows_the_exposure() {
     let looks: Vec<_> = (0..24).map(|i| look_estimator(&mut f, &room, q, 1.0, i as f64 / 30.0)).collect();
     let tracked: Vec<bool> = looks.iter().map(|l| l.1).collect();
     assert!(!tracked[0], "the first frame is merged");
-    // Never more than TRACK_MAX in a row, and most frames of a still view tracked.
-    let max = super::super::track::TRACK_MAX as usize;
+    // Never more than TRACK_MAX_STILL in a row, and most frames of a still view tracked.
+    let max = super::super::track::TRACK_MAX_STILL as usize;
     assert!(tracked.windows(max + 1).all(|w| w.iter().any(|t| !t)), "{tracked:?}");
     assert!(tracked.iter().filter(|&&t| t).count() >= 24 * max / (max + 1) - 2, "{tracked:?}");
     // A tracked frame is merged (the count grows) but for the texels it sees clipped.
@@ -114,6 +114,38 @@ fn a_tracked_frame_that_disagrees_with_the_map_is_fused_in_full() {
     let est = f.feed(&px, q, Some(t), None, None, None).unwrap();
     assert!(est.held, "{:?}", est.overlap);
     assert!(!f.probe.tracks(q, Some(t + 1.0 / 30.0)));
+}
+
+#[test]
+fn a_camera_that_moves_by_more_than_still_deg_is_tracked_at_most_every_other_frame() {
+    // 1.5° a frame: more than STILL_DEG from the last full frame whenever one was tracked, so
+    // the turn's limit holds; at 0.3° a frame the still one does, until the view has moved.
+    let room = Room::a();
+    let run = |step: f32| {
+        let mut f = scheduled();
+        (0..40)
+            .map(|i| look_estimator(&mut f, &room, pose(30.0 + step * i as f32, 0.0), 1.0, i as f64 / 30.0).1)
+            .collect::<Vec<bool>>()
+    };
+    let (slow, fast) = (run(0.3), run(1.5));
+    let turn_max = super::super::track::TRACK_MAX as usize;
+    assert!(fast.windows(turn_max + 1).all(|w| w.iter().any(|t| !t)), "{fast:?}");
+    assert!(fast.iter().any(|&t| t), "{fast:?}");
+    // Within 1° of the last full frame: at most 3 frames of 0.3° (0.9°) tracked in a row.
+    assert!(slow.windows(5).all(|w| w.iter().any(|t| !t)), "{slow:?}");
+    assert!(slow.windows(turn_max + 1).any(|w| w.iter().all(|&t| t)), "{slow:?}");
+    // The turn's limit also holds for a still camera when the still one is set lower.
+    let mut f = Feeder::new(ProbeConfig {
+        hfov_deg: HFOV,
+        cnn_every_frame: false,
+        track_max_still: 0,
+        ..ProbeConfig::default()
+    });
+    let q = pose(35.0, 0.0);
+    let still: Vec<bool> =
+        (0..24).map(|i| look_estimator(&mut f, &room, q, 1.0, i as f64 / 30.0).1).collect();
+    assert!(still.windows(turn_max + 1).all(|w| w.iter().any(|t| !t)), "{still:?}");
+    assert!(still.iter().any(|&t| t), "{still:?}");
 }
 
 #[test]
