@@ -68,17 +68,18 @@ pub const TRACK_NOVEL_SHARE: f32 = 0.3;
 /// 0.06 the SH's above 1.2.2's; with 1, within 0.01 of it).
 pub const TRACK_MAX: u32 = 1;
 /// Most frames tracked in a row while the camera has not moved (the default of
-/// [`ProbeConfig::track_max_still`](super::ProbeConfig)): a full frame at least every 8th
-/// frame, so the restored light in view is read again several times a second at 30 fps and a
-/// slow change in a lamp is followed within 8 frames (a switch shows as disagreement on the
-/// tracked frame itself, which is then fused in full). The limit of every other frame is for
-/// turns, where each clipped texel is in view for a few frames only and needs them all; a
-/// camera that keeps its view gains nothing from the hidden-light model's same estimate of the
-/// same pixels.
-/// Measured (library 1.2.4, validation, six draws of the still-camera turns): 87.5% of the
-/// frames tracked against 50%, the same fused nrmse at frames 16 and 48 (0.609), and 1.52 M
-/// instructions a frame against 2.26 M on 8 saved still turns; the turns, which move by more
-/// than [`STILL_DEG`] a frame, are unchanged to the bit.
+/// [`ProbeConfig::track_max_still`](super::ProbeConfig)): a full frame at least every 8th frame, so
+/// the restored light in view is read again several times a second at 30 fps. A change that shows
+/// in unclipped pixels is disagreement on the tracked frame itself, which is then fused in full;
+/// one that shows only in clipped pixels (a small lamp switched on) waits for the next full frame,
+/// at most 7 frames on (a test checks it). The limit of every other frame is for turns, where each
+/// clipped texel is in view for a few frames only and needs them all; a camera that keeps its view
+/// gains nothing from the hidden-light model's same estimate of the same pixels.
+///
+/// Measured (library 1.2.4, validation, six draws of the still-camera turns): 87.5% of the frames
+/// tracked against 50%, the same fused nrmse at frames 16 and 48 (0.609), and 1.52 M instructions a
+/// frame against 2.26 M on 8 saved still turns; the turns, which move by more than [`STILL_DEG`] a
+/// frame, are unchanged to the bit.
 pub const TRACK_MAX_STILL: u32 = 7;
 /// Rotation from the last frame merged in full under which the camera counts as still, in
 /// degrees: a fifth of a map texel (5.6° at 16² a face), so the view's texels are the same.

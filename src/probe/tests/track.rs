@@ -172,3 +172,31 @@ fn a_turn_merges_a_frame_every_few_and_nothing_is_tracked_with_the_cnn_on_every_
         assert_eq!(e.status, Status::InvalidArgument);
     }
 }
+
+#[test]
+fn a_light_switched_on_in_front_of_a_still_camera_is_restored_within_track_max_still_frames() {
+    // The switch shows only in pixels that clip (a small bright source), so no tracked frame
+    // disagrees with the map: the next full frame, at most TRACK_MAX_STILL frames on, restores
+    // it. Compared with the limit of every other frame (1.2.3's) after as many frames.
+    let on = Room { sun_radius_deg: 4.0, ..Room::a() };
+    let off = Room { sun_radiance: 0.0, ..on };
+    let q = pose(35.0, 0.0);
+    let max = super::super::track::TRACK_MAX_STILL as usize;
+    let run = |track_max_still: u32| {
+        let mut f = Feeder::new(ProbeConfig {
+            hfov_deg: HFOV,
+            cnn_every_frame: false,
+            track_max_still,
+            ..ProbeConfig::default()
+        });
+        let looks: Vec<_> = (0..16 + max + 1)
+            .map(|i| look_estimator(&mut f, if i < 16 { &off } else { &on }, q, 1.0, i as f64 / 30.0))
+            .collect();
+        let dc = |l: &(ProbeEstimate, bool)| l.0.sh_world.rgb[1][0];
+        (dc(&looks[15]), dc(looks.last().unwrap()), looks[16..].iter().filter(|l| l.1).count())
+    };
+    let ((dark, still, tracked), (_, every_other, _)) = (run(max as u32), run(1));
+    assert!(tracked <= max, "a full frame within {} frames of the switch", max + 1);
+    assert!(every_other > 1.2 * dark, "the light matters: {dark} -> {every_other}");
+    assert!((still / every_other - 1.0).abs() < 0.05, "{dark} -> {still}, against {every_other}");
+}

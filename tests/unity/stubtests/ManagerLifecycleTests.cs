@@ -192,9 +192,26 @@ namespace EnvLight.StubTests
                 System.Threading.Thread.Sleep(10);
                 for (int i = 0; i < 4; i++) { info.timestamp += 1; sink.SubmitPixels(px, W, H, false, info); }
             }
-            long before = GC.GetAllocatedBytesForCurrentThread();
-            for (int i = 0; i < 50; i++) { info.timestamp += 1; sink.SubmitPixels(px, W, H, false, info); }
-            Assert.AreEqual(0, GC.GetAllocatedBytesForCurrentThread() - before, "managed bytes for 50 submitted frames");
+            // The warm-up cannot force that state: it needs a burst to arrive while the worker is inside
+            // an estimate, which the machine's scheduling decides (CI once saw the third job allocated
+            // inside the measured frames: 307,320 bytes, one 320x240 RGBA buffer and its job). So the
+            // claim is measured as what it is: a per-frame allocation would show in every round of 50
+            // frames, the pool's growth to its bound (at most 3 jobs for one stream) in at most 2 rounds,
+            // each time a whole frame buffer.
+            long frameBytes = (long)W * H * 4;
+            int allocatingRounds = 0;
+            var rounds = new System.Collections.Generic.List<long>();
+            for (int round = 0; round < 10; round++)
+            {
+                long before = GC.GetAllocatedBytesForCurrentThread();
+                for (int i = 0; i < 50; i++) { info.timestamp += 1; sink.SubmitPixels(px, W, H, false, info); }
+                long bytes = GC.GetAllocatedBytesForCurrentThread() - before;
+                rounds.Add(bytes);
+                if (bytes == 0) continue;
+                allocatingRounds++;
+                Assert.GreaterOrEqual(bytes, frameBytes, "managed bytes for 50 submitted frames: only a pooled frame buffer may be allocated (rounds: " + string.Join(", ", rounds) + ")");
+            }
+            Assert.LessOrEqual(allocatingRounds, 2, "managed bytes per round of 50 submitted frames: " + string.Join(", ", rounds));
         }
 
         [Test]
