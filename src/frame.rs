@@ -33,6 +33,8 @@ use crate::error::Error;
 mod downscale;
 mod saturation;
 
+pub(crate) use saturation::is_white;
+
 /// Smallest accepted frame width/height in pixels.
 pub const MIN_FRAME_SIZE: u32 = 16;
 /// Largest accepted frame width/height in pixels.

@@ -332,9 +332,10 @@ fn for_each_bit(words: &[u64], mut f: impl FnMut(usize)) {
 }
 
 /// Whether every pixel of `px` (`bpp` bytes each) is at the clip code in R, G and B. Every
-/// format keeps R, G and B in its first three bytes, in some order ([`clipped_flags`]).
+/// format keeps R, G and B in its first three bytes, in some order ([`clipped_flags`]). The
+/// saturation scan and the hidden-light model's blob scan both add such a run at once.
 #[inline]
-fn is_white(px: &[u8], bpp: usize) -> bool {
+pub(crate) fn is_white(px: &[u8], bpp: usize) -> bool {
     #[inline(always)]
     fn all<const S: usize>(px: &[u8]) -> bool {
         px.chunks_exact(S).fold(CLIPPED_CODE, |a, p| a & p[0] & p[1] & p[2]) == CLIPPED_CODE

@@ -552,8 +552,7 @@ fn run_sums<const S: usize>(px: &[u8], stride: usize, codes: &[CodeValue]) -> Ru
     // Most clipped runs are white (every channel at the clip code): their sums are `n` times
     // one code's, exactly, since the sums are fixed point. Telling costs one AND per byte,
     // which vectorises, against three table lookups per pixel.
-    let white = pixels::<S>(px, stride).fold(CLIPPED_CODE, |a, c| a & c[0] & c[1] & c[2]) == CLIPPED_CODE;
-    if white {
+    if crate::frame::is_white(px, if S > 0 { S } else { stride }) {
         let n = (px.len() / if S > 0 { S } else { stride }) as u32;
         let lin = codes[CLIPPED_CODE as usize].lin * u64::from(n);
         return RunSums { read: [lin; 3], clipped: [n; 3], read_min: lin, all: n };

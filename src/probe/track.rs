@@ -77,7 +77,7 @@ pub const TRACK_MAX: u32 = 1;
 /// gains nothing from the hidden-light model's same estimate of the same pixels.
 ///
 /// Measured (library 1.2.4, validation, six draws of the still-camera turns): 87.5% of the frames
-/// tracked against 50%, the same fused nrmse at frames 16 and 48 (0.609), and 1.52 M instructions a
+/// tracked against 50%, the same fused nrmse at frames 16 and 48 (0.609), and 1.50 M instructions a
 /// frame against 2.26 M on 8 saved still turns; the turns, which move by more than [`STILL_DEG`] a
 /// frame, are unchanged to the bit.
 pub const TRACK_MAX_STILL: u32 = 7;
