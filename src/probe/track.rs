@@ -65,7 +65,8 @@ pub const TRACK_NOVEL_SHARE: f32 = 0.3;
 /// 1, every other frame at most. With 2 the irradiance was as close to the CNN and the full
 /// path on every frame (within 1.7% pairwise), but the clipped texels, restored from a third of
 /// the frames, made glossy reflections worse (n = 64 si-nrmse after the 360° auto turns up to
-/// 0.06 the SH's above 1.2.2's; with 1, within 0.01 of it).
+/// 0.06 the SH's above 1.2.2's; with 1, within 0.01 of it on the validation turns, and 0.02 above
+/// it over all 118 panoramas, +2.4% turn by turn: README, "The CNN's schedule").
 pub const TRACK_MAX: u32 = 1;
 /// Most frames tracked in a row while the camera has not moved (the default of
 /// [`ProbeConfig::track_max_still`](super::ProbeConfig)): a full frame at least every 8th frame, so
