@@ -268,7 +268,7 @@ typedef int32_t envlight_status;
 /**
  * The patch version: raised for fixes that change no declaration.
  */
-#define ENVLIGHT_VERSION_PATCH 4
+#define ENVLIGHT_VERSION_PATCH 5
 
 /**
  * Number of floats in a packed SH27 array: `sh[c*9 + i]`, channel c ∈ {R,G,B}, basis i ∈ 0..9.

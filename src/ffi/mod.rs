@@ -38,7 +38,7 @@ pub const ENVLIGHT_VERSION_MAJOR: u32 = 1;
 /// The minor version: raised when a release adds functions, constants or struct fields.
 pub const ENVLIGHT_VERSION_MINOR: u32 = 2;
 /// The patch version: raised for fixes that change no declaration.
-pub const ENVLIGHT_VERSION_PATCH: u32 = 4;
+pub const ENVLIGHT_VERSION_PATCH: u32 = 5;
 
 /// Number of floats in a packed SH27 array: `sh[c*9 + i]`, channel c ∈ {R,G,B}, basis i ∈ 0..9.
 pub const ENVLIGHT_SH_FLOATS: u32 = 27;

@@ -34,8 +34,9 @@
 //! point (units of 2⁻⁴⁰, which holds every 8-bit code's linear value and its luminance terms
 //! exactly), so a feature does not depend on the order in which pixels are visited. Nothing is
 //! allocated per frame once the buffers have grown to the frame's runs and blobs. At most
-//! [`MAX_BLOBS`] blobs (the largest) are described; the rest — specks in a noisy frame — take
-//! the estimate of the smallest described one ([`super::hidden`]).
+//! [`MAX_BLOBS`] blobs (the largest) are described, and the library's hidden-light model leaves
+//! specks undescribed ([`BlobScan::set_speck_pixels`]); the rest take the estimate of the
+//! smallest described one ([`super::hidden`]).
 
 use super::runs::{self, RowRuns, Run};
 use crate::colour::{luminance, LUMINANCE};
@@ -197,11 +198,22 @@ pub struct BlobScan {
     order: Vec<u32>,
     features: Vec<Features>,
     clipped_total: usize,
+    /// Blobs of at most this many grid pixels are not described unless every blob is one
+    /// ([`BlobScan::set_speck_pixels`]; 0, the default, describes them all).
+    speck_pixels: u32,
 }
 
 impl BlobScan {
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// Leaves blobs of at most `pixels` grid pixels undescribed (no rings, no feature row), unless
+    /// every blob of the frame is one, when the largest is described. The lab's training rows
+    /// describe every blob (0, the default); the library's hidden-light model skips specks
+    /// ([`super::hidden::SPECK_PIXELS`]).
+    pub fn set_speck_pixels(&mut self, pixels: u32) {
+        self.speck_pixels = pixels;
     }
 
     /// Grid step and size of the last scan.
@@ -398,9 +410,16 @@ impl BlobScan {
             (sum / count).max(LUM_FLOOR).ln(),
             bright as f32 / count,
         ];
-        // The largest blobs, ties by scan order.
+        // The blobs to describe: all but the specks (at most `speck_pixels`), or the largest
+        // when every blob is one; then the largest of them, ties by scan order.
         self.order.clear();
-        self.order.extend(0..self.blobs.len() as u32);
+        let (blobs, speck) = (&self.blobs, self.speck_pixels);
+        self.order.extend((0..blobs.len() as u32).filter(|&b| blobs[b as usize].len > speck));
+        if self.order.is_empty() {
+            let largest =
+                (0..blobs.len() as u32).min_by_key(|&b| (std::cmp::Reverse(blobs[b as usize].len), b));
+            self.order.extend(largest);
+        }
         if self.order.len() > MAX_BLOBS {
             let blobs = &self.blobs;
             self.order.select_nth_unstable_by(MAX_BLOBS - 1, |&a, &b| {

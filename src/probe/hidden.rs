@@ -16,8 +16,9 @@
 //! * `ln_sd` — the ln of the expected |error| of `ln_lum`.
 //!
 //! Its radiance is `exp(ln_lum)` in that colour, never below what the blob reads in any
-//! channel. Blobs beyond [`super::blobs::MAX_BLOBS`] (specks of a noisy frame) take the estimate
-//! of the smallest described blob.
+//! channel. Specks of at most [`SPECK_PIXELS`] grid pixels, and blobs beyond
+//! [`super::blobs::MAX_BLOBS`], are not described: they take the estimate of the smallest
+//! described blob (never below their own reading).
 //!
 //! # Per cell ([`HiddenCell`])
 //! The probe works on a coarser grid (the CNN's input, [`crate::frame::Frame::scan_saturation`]'s
@@ -72,6 +73,16 @@ pub struct BlobEstimate {
     pub unsure: f32,
 }
 
+/// Blobs of at most this many grid pixels (a 4 × 4 patch, about 1.2° at a 75° field of view) are
+/// specks: they take the estimate of the smallest blob described instead of their own rings and
+/// trees, unless every blob of the frame is one (the largest is then described). On the 64 turns
+/// of `docs/frame-cost.md` they are 70% of the blobs and 0.23% of the hidden light the trees
+/// estimate, and on the validation panoramas' exact targets 82% of the blobs and 0.065% of the
+/// hidden light. Skipping them saves two thirds of the trees' instructions (8% of a posed
+/// frame's), and over all 118 panoramas' 360° turns the fused irradiance and the reflections
+/// moved by at most 0.25% in the mean (docs/frame-cost.md, "Specks").
+pub const SPECK_PIXELS: u32 = 16;
+
 /// An expected |ln error| at which a blob's estimate counts as wholly uncertain: a factor
 /// e^0.5 ≈ 1.65, the spread of the area rule on ordinary blobs.
 pub const SD_UNSURE: f32 = 0.5;
@@ -125,10 +136,12 @@ impl HiddenLight {
     pub fn new() -> Result<HiddenLight, Error> {
         let forest = embedded_trees().map_err(Clone::clone)?;
         let heads = HEADS.map(|h| forest.head(h).expect("checked in embedded_trees"));
+        let mut scan = BlobScan::new();
+        scan.set_speck_pixels(SPECK_PIXELS);
         Ok(HiddenLight {
             forest,
             heads,
-            scan: BlobScan::new(),
+            scan,
             estimates: Vec::new(),
             cells: Vec::new(),
             dirty: Vec::new(),
@@ -360,6 +373,41 @@ mod tests {
             }
         }
         busy
+    }
+
+    #[test]
+    fn specks_take_the_estimate_of_the_smallest_blob_described() {
+        let busy = busy();
+        let mut hidden = HiddenLight::new().unwrap();
+        hidden.estimate(&Frame::rgba_tight(&busy, 256, 192).unwrap(), 75.0, 64, 48);
+        let (blobs, est) = (hidden.scan().blobs(), hidden.blob_estimates());
+        let described: Vec<usize> = (0..blobs.len()).filter(|&i| blobs[i].row.is_some()).collect();
+        let specks = blobs.iter().filter(|b| b.len <= SPECK_PIXELS).count();
+        assert!(specks >= 50 && !described.is_empty(), "{specks} specks, {} described", described.len());
+        assert!(described.iter().all(|&i| blobs[i].len > SPECK_PIXELS), "no speck is described");
+        let smallest = *described.iter().min_by_key(|&&i| (blobs[i].len, i)).unwrap();
+        for (b, e) in blobs.iter().zip(est).filter(|(b, _)| b.row.is_none()) {
+            for c in 0..3 {
+                assert_eq!(e.radiance[c], est[smallest].radiance[c].max(b.read[c]));
+            }
+        }
+        // A frame of specks alone describes its largest, which the others then follow.
+        let mut specks_only = vec![40u8; 256 * 192 * 4];
+        for (x, y, r) in [(20usize, 20usize, 1usize), (100, 50, 2), (200, 150, 3)] {
+            for (dy, dx) in (0..r).flat_map(|dy| (0..r).map(move |dx| (dy, dx))) {
+                let i = ((y + dy) * 256 + x + dx) * 4;
+                specks_only[i..i + 3].fill(255);
+            }
+        }
+        hidden.estimate(&Frame::rgba_tight(&specks_only, 256, 192).unwrap(), 75.0, 64, 48);
+        let blobs = hidden.scan().blobs();
+        assert_eq!(blobs.len(), 3);
+        assert_eq!(
+            blobs.iter().map(|b| (b.len, b.row.is_some())).collect::<Vec<_>>(),
+            [(1, false), (4, false), (9, true)]
+        );
+        let est = hidden.blob_estimates();
+        assert!(est[2].radiance.iter().all(|&v| v >= 1.0) && est[0] == est[2] && est[1] == est[2]);
     }
 
     #[test]

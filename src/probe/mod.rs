@@ -146,12 +146,12 @@
 //! into their texels, a median over at most the touched texels, the merge of the touched
 //! texels, and three passes over the 1536 texels for the estimate (the prior, vectorised; every
 //! texel's reading and prior, its SH sums in 4-wide lanes; the saturated texels' hidden light,
-//! with the irradiance match). On the frames of 16 saved turns (library 1.2.4) a frame fused in
-//! full spends about 0.45 M instructions in the scan, 0.79 M in the update and 1.28 M in the
-//! hidden-light model ([`hidden`]), against 1.10 M for a run of the compact CNN, which the
-//! schedule runs on about half of a turn's frames: the pixel path, not the CNN, is most of a
-//! merged frame, and a tracked one skips the model and the scan's sums (README, "The CNN's
-//! schedule", measured by `examples/probe_cost.rs`).
+//! with the irradiance match). On the frames of 16 saved turns (library 1.2.5) a frame fused in
+//! full spends about 0.45 M instructions in the scan, 0.79 M in the update and 1.11 M in the
+//! hidden-light model ([`hidden`]; 1.37 M on 64 turns with more clipped light), against 1.10 M
+//! for a run of the compact CNN, which the schedule runs on about half of a turn's frames: the
+//! pixel path, not the CNN, is most of a merged frame, and a tracked one skips the model and the
+//! scan's sums (README, "The CNN's schedule", measured by `examples/probe_cost.rs`).
 //! Every buffer is allocated when the probe is built or when the working size or field of view
 //! changes; none per frame.
 

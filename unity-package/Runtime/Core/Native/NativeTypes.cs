@@ -73,7 +73,7 @@ namespace EnvLight
     {
         public const int VersionMajor = 1;
         public const int VersionMinor = 2;
-        public const int VersionPatch = 4;
+        public const int VersionPatch = 5;
 
         /// <summary>sizeof(T) of a mirror: the struct_size the library must be told.</summary>
         public static uint SizeOf<T>() where T : struct { return (uint)Marshal.SizeOf(typeof(T)); }
